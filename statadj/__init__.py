@@ -1,0 +1,47 @@
+"""statadj: QP-based state adjustment of redundant robot manipulators.
+
+>>> import statadj
+>>> traj = statadj.simulate(statadj.THETA0, statadj.THETA_D, lam=1.0, tau=10.0, solver="e47")
+>>> traj.final_error.max() < 1e-4
+True
+"""
+
+from statadj.exceptions import (
+    InputError,
+    SolverError,
+    SolverNotInstalledError,
+    StatadjError,
+    UnknownSolverError,
+)
+from statadj.paper import THETA0, THETA_D
+from statadj.qp import BoundQP, QPResult, Solver, Status
+from statadj.robot import MDPR, Robot
+from statadj.scheme import Scheme
+from statadj.simulate import simulate
+from statadj.solvers import available_solvers, make_solver, register, solver_specs
+from statadj.trajectory import Trajectory
+
+__version__ = "0.1.0"
+
+__all__ = [
+    "BoundQP",
+    "InputError",
+    "MDPR",
+    "QPResult",
+    "Robot",
+    "Scheme",
+    "Solver",
+    "SolverError",
+    "SolverNotInstalledError",
+    "StatadjError",
+    "Status",
+    "THETA0",
+    "THETA_D",
+    "Trajectory",
+    "UnknownSolverError",
+    "available_solvers",
+    "make_solver",
+    "register",
+    "simulate",
+    "solver_specs",
+]

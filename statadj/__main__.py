@@ -1,0 +1,7 @@
+"""``python -m statadj``: the same as the ``statadj`` console script."""
+
+import sys
+
+from statadj.cli import main
+
+sys.exit(main())

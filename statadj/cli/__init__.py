@@ -1,0 +1,50 @@
+"""The ``statadj`` command line: one module per subcommand, each with ``add_parser`` and ``run``.
+
+Errors a user can cause print one line, ``statadj: error: …``, and exit with status 2.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from collections.abc import Sequence
+
+from statadj.cli import simulate as _simulate
+from statadj.exceptions import StatadjError
+
+__all__ = ["main", "ParseError"]
+
+#: Subcommand modules, in the order ``statadj --help`` lists them.
+COMMANDS = [_simulate]
+
+
+class ParseError(StatadjError):
+    """A command-line argument that could not be parsed."""
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message: str):  # one line, no usage dump
+        raise ParseError(message)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The top-level parser with every subcommand attached."""
+    parser = _Parser(prog="statadj", description=__doc__.splitlines()[0])
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+    for command in COMMANDS:
+        command.add_parser(sub)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of the console script; returns the exit status."""
+    try:
+        args = build_parser().parse_args(argv)
+        return int(args.run(args) or 0)
+    except StatadjError as exc:
+        print(f"statadj: error: {exc}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

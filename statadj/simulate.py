@@ -1,0 +1,130 @@
+"""The time loop: integrate θ_{k+1} = θ_k + h x_k, with x_k the optimum of the scheme's QP."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from statadj.exceptions import InputError, SolverError
+from statadj.qp import Solver
+from statadj.robot import MDPR, Robot
+from statadj.scheme import Scheme
+from statadj.solvers import make_solver
+from statadj.trajectory import Trajectory
+from statadj.validation import positive, vector, within
+
+__all__ = ["simulate", "steps_for"]
+
+
+def steps_for(duration: float, h: float) -> int:
+    """Number of steps N with N h = duration; raises unless duration is a multiple of h."""
+    n_steps = round(duration / h)
+    if n_steps < 1 or abs(n_steps * h - duration) > 1e-9 * max(1.0, duration):
+        raise InputError(f"duration = {duration} s must be a positive whole multiple of h = {h} s")
+    return n_steps
+
+
+def simulate(
+    theta0,
+    theta_d,
+    *,
+    lam: float = 1.0,
+    tau: float = 10.0,
+    kappa: float = 4.0,
+    h: float = 0.01,
+    ramp: bool = True,
+    solver: str | Solver = "e47",
+    robot: Robot | None = None,
+    duration: float | None = None,
+) -> Trajectory:
+    """Adjust the robot from θ(0) to θd by solving the scheme's QP every h seconds.
+
+    Parameters
+    ----------
+    theta0, theta_d : array_like, shape (n,)
+        Initial and desired configurations, rad; both inside the joint limits.
+    lam : float
+        Convergence rate λ > 0, 1/s (Eq. 1).
+    tau : float
+        Task duration τ > 0 of the ramp, s (Eq. 14).
+    kappa : float
+        κ > 0 of Eq. (10), 1/s, with κh ≤ 1 so that a step never crosses a joint limit.
+    h : float
+        Sampling gap, s (the paper's 0.01 s).
+    ramp : bool
+        Impose the zero-initial-velocity ramp (Eqs. 13–14); else Eqs. (11)–(12).
+    solver : str or Solver
+        A registry name (see ``statadj.available_solvers()``) or a solver instance.
+    robot : Robot, optional
+        Defaults to :class:`MDPR`.
+    duration : float, optional
+        Simulated time T, s; defaults to τ. Must be a whole multiple of h.
+
+    Returns
+    -------
+    Trajectory
+
+    Raises
+    ------
+    InputError
+        A bad argument; the message says which and what is allowed.
+    SolverError
+        The solver failed at a step (non-converged, or no usable answer).
+    """
+    robot = MDPR() if robot is None else robot
+    theta0 = vector("theta0", theta0, robot.n)
+    within("theta0", theta0, robot.theta_lo, robot.theta_hi, " rad")
+    scheme = Scheme(robot, theta_d, lam=lam, kappa=kappa, tau=tau, ramp=ramp)
+    h = positive("h", h)
+    if scheme.kappa * h > 1.0:
+        raise InputError(
+            f"kappa * h = {scheme.kappa * h:.6g} must be <= 1: otherwise one step may cross a "
+            "joint limit (Eq. 10)"
+        )
+    duration = scheme.tau if duration is None else positive("duration", duration)
+    n_steps = steps_for(duration, h)
+    if isinstance(solver, Solver):
+        qp_solver = solver
+    elif isinstance(solver, str):
+        qp_solver = make_solver(solver)
+    else:
+        raise InputError(f"solver must be a registry name or a Solver, got {solver!r}")
+    qp_solver.reset()
+
+    n = robot.n
+    t = np.arange(n_steps + 1) * h
+    theta = np.empty((n_steps + 1, n))
+    theta_dot = np.empty((n_steps, n))
+    lower = np.empty((n_steps, n))
+    upper = np.empty((n_steps, n))
+    iterations = np.empty(n_steps, dtype=np.int64)
+    solve_time = np.empty(n_steps)
+    theta[0] = theta0
+    for k in range(n_steps):
+        qp = scheme.qp(t[k], theta[k])
+        result = qp_solver.solve(qp)
+        if not result.success:
+            raise SolverError(
+                f"returned status {result.status.value!r} at t = {t[k]:.4g} s",
+                solver=qp_solver.name,
+                step=k,
+                qp=qp,
+                status=result.status.value,
+            )
+        theta_dot[k] = result.x
+        lower[k] = qp.lower
+        upper[k] = qp.upper
+        iterations[k] = result.iterations
+        solve_time[k] = result.solve_time
+        theta[k + 1] = theta[k] + h * result.x
+    params = {
+        "lam": scheme.lam,
+        "tau": scheme.tau,
+        "kappa": scheme.kappa,
+        "h": h,
+        "ramp": scheme.ramp,
+        "solver": qp_solver.name,
+        "duration": duration,
+    }
+    return Trajectory(
+        t, theta, theta_dot, lower, upper, iterations, solve_time, scheme.theta_d.copy(), params
+    )

@@ -1,0 +1,105 @@
+"""The paper's native solver: the E47 projection iteration, Eqs. (18)–(21).
+
+For the box Ω = {x− ≤ x ≤ x+} and the residual E(x) = x − P_Ω[x − (Wx + z)] (Eq. 18), each
+iteration takes the direction g = WᵀE + (Wx + z) (Eq. 19), the step ρ = ‖E‖² / ‖(Wᵀ + I)E‖²
+(Eq. 21) and sets x ← P_Ω[x − ρg] (Eq. 20). It converges globally and linearly for any symmetric
+positive-definite W (Lemma, Eq. 22). The kernel is compiled by numba.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+from numba import njit
+
+from statadj.exceptions import InputError
+from statadj.qp import BoundQP, QPResult, Solver, Status
+from statadj.validation import positive
+
+__all__ = ["E47Solver", "e47_kernel", "DEFAULT_TOL", "DEFAULT_MAX_ITER"]
+
+#: Default stopping tolerance on ‖E(x)‖₂. For W = I, ‖E(x)‖₂ = ‖x − x*‖₂, so this is the distance
+#: to the exact optimum, rad/s; 1e-10 keeps the solver's error far below what a run accumulates.
+DEFAULT_TOL = 1e-10
+#: Default iteration cap; reaching it is a reported failure (Status.MAX_ITER).
+DEFAULT_MAX_ITER = 10_000
+
+
+@njit(cache=True, fastmath=False)
+def e47_kernel(W, z, lower, upper, x, tol, max_iter):
+    """Run Eqs. (18)–(21) from ``x`` (updated in place) until ‖E(x)‖₂ ≤ tol.
+
+    Returns ``(iterations, converged)``; ``iterations`` counts the updates of Eq. (20).
+    """
+    n = z.shape[0]
+    r = np.empty(n)  # W x + z
+    e = np.empty(n)  # E(x), Eq. (18)
+    tol2 = tol * tol
+    for k in range(max_iter + 1):
+        ee = 0.0
+        for i in range(n):
+            acc = z[i]
+            for j in range(n):
+                acc += W[i, j] * x[j]
+            r[i] = acc
+            u = min(max(x[i] - acc, lower[i]), upper[i])
+            e[i] = x[i] - u
+            ee += e[i] * e[i]
+        if ee <= tol2:
+            return k, True
+        if k == max_iter:
+            return k, False
+        # (Wᵀ + I)E, whose squared norm is the denominator of ρ, Eq. (21); WᵀE + r is g, Eq. (19).
+        dd = 0.0
+        for i in range(n):
+            acc = e[i]
+            for j in range(n):
+                acc += W[j, i] * e[j]
+            dd += acc * acc
+            r[i] += acc - e[i]  # r becomes g = WᵀE + (Wx + z)
+        rho = ee / dd
+        for i in range(n):
+            x[i] = min(max(x[i] - rho * r[i], lower[i]), upper[i])
+    return max_iter, False
+
+
+class E47Solver(Solver):
+    """E47 (Eqs. 18–21) behind the common interface, warm-started from the previous step.
+
+    Parameters
+    ----------
+    tol : float
+        Stop when ‖E(x)‖₂ ≤ tol (default :data:`DEFAULT_TOL` = 1e-10).
+    max_iter : int
+        Iteration cap (default :data:`DEFAULT_MAX_ITER`); hitting it gives Status.MAX_ITER.
+    warm_start : bool
+        Start each solve from the previous solution (default) instead of x = 0.
+    """
+
+    name = "e47"
+    warm_starts = True
+
+    def __init__(
+        self, tol: float = DEFAULT_TOL, max_iter: int = DEFAULT_MAX_ITER, warm_start: bool = True
+    ) -> None:
+        self.tol = positive("tol", tol)
+        if not isinstance(max_iter, (int, np.integer)) or max_iter < 1:
+            raise InputError(f"max_iter must be an integer >= 1, got {max_iter!r}")
+        self.max_iter = int(max_iter)
+        self.warm_start = bool(warm_start)
+        self._x: np.ndarray | None = None
+
+    def reset(self) -> None:
+        self._x = None
+
+    def solve(self, qp: BoundQP) -> QPResult:
+        x = self._x.copy() if self.warm_start and self._x is not None else np.zeros(qp.n)
+        t0 = time.perf_counter()
+        iterations, converged = e47_kernel(
+            qp.W, qp.z, qp.lower, qp.upper, x, self.tol, self.max_iter
+        )
+        elapsed = time.perf_counter() - t0
+        if converged:
+            self._x = x
+        return QPResult(x, iterations, Status.SOLVED if converged else Status.MAX_ITER, elapsed)

@@ -1,0 +1,44 @@
+import numpy as np
+import pytest
+
+from statadj import MDPR, InputError, Robot, Scheme
+from statadj.paper import THETA0, THETA_D
+
+
+def test_eta_combines_joint_and_velocity_limits():
+    robot = Robot([0.0, 0.0], [1.0, 1.0], [2.0, 2.0])
+    s = Scheme(robot, [0.5, 0.5], kappa=4.0, ramp=False)
+    lo, hi = s.eta(np.array([0.1, 0.95]))
+    # Joint 1 near its lower limit: κ(θ− − θ) = −0.4 binds; joint 2 near its upper: κ·0.05 = 0.2.
+    np.testing.assert_allclose(lo, [-0.4, -2.0])
+    np.testing.assert_allclose(hi, [2.0, 0.2])
+
+
+def test_qp_without_ramp_is_eqs_11_12():
+    s = Scheme(MDPR(), THETA_D, lam=2.0, ramp=False)
+    qp = s.qp(3.0, THETA0)
+    np.testing.assert_array_equal(qp.W, np.eye(6))
+    np.testing.assert_allclose(qp.z, 2.0 * (THETA0 - THETA_D))
+    lo, hi = s.eta(THETA0)
+    np.testing.assert_array_equal(qp.lower, lo)
+    np.testing.assert_array_equal(qp.upper, hi)
+
+
+def test_ramp_is_eq_14():
+    s = Scheme(MDPR(), THETA_D, tau=10.0)
+    assert s.ramp_factor(0.0) == 0.0
+    assert s.ramp_factor(5.0) == pytest.approx(np.sin(np.pi / 4))
+    assert s.ramp_factor(10.0) == 1.0
+    assert s.ramp_factor(12.0) == 1.0  # held after τ
+    qp = s.qp(5.0, THETA0)
+    np.testing.assert_allclose(qp.upper, np.sin(np.pi / 4) * s.eta(THETA0)[1])
+    z = s.qp(0.0, THETA0)
+    np.testing.assert_array_equal(z.lower, 0.0)
+    np.testing.assert_array_equal(z.upper, 0.0)
+
+
+def test_scheme_rejects_bad_parameters():
+    with pytest.raises(InputError, match="lam"):
+        Scheme(MDPR(), THETA_D, lam=0.0)
+    with pytest.raises(InputError, match="theta_d"):
+        Scheme(MDPR(), THETA_D + 10)
