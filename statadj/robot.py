@@ -8,6 +8,7 @@ arm of the paper (Table I, Eqs. 15–16, 23–24).
 from __future__ import annotations
 
 import numpy as np
+from numba import njit
 
 from statadj.exceptions import InputError
 
@@ -50,8 +51,11 @@ class Robot:
         return self.theta_lo.size
 
     def velocity_limits(self, theta: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Joint-velocity limits (θ̇−, θ̇+) at θ, Eq. (3), rad/s; shape of ``theta``."""
-        hi = np.broadcast_to(self._dtheta_hi, np.shape(theta))
+        """Joint-velocity limits (θ̇−, θ̇+) at θ, Eq. (3), rad/s; shape of ``theta``.
+
+        Returns two new arrays, which the caller may overwrite (the scheme does).
+        """
+        hi = np.broadcast_to(self._dtheta_hi, np.shape(theta)).copy()
         return -hi, hi
 
     def forward_kinematics(self, theta: np.ndarray) -> np.ndarray:
@@ -102,33 +106,43 @@ class MDPR(Robot):
         self._ab = self.a * self.b
         self._a2b2 = self.a**2 + self.b**2
 
-    def _rod_gain(self, theta: np.ndarray) -> np.ndarray:
-        """√(a² + b² + 2ab sin θ) / (ab cos θ) for joints 2–6: rod speed → joint speed, 1/m."""
-        t = theta[..., 1:]
-        return np.sqrt(self._a2b2 + 2.0 * self._ab * np.sin(t)) / (self._ab * np.cos(t))
-
     def velocity_limits(self, theta: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """VJVL (θ̇−(θ), θ̇+(θ)), Eqs. (15)–(16), rad/s; shape of ``theta``, (n,) or (m, n).
 
         With v− = −v+ = −|v|max the two limits are symmetric: θ̇− = −θ̇+.
         """
         theta = np.asarray(theta, dtype=np.float64)
-        hi = np.empty_like(theta)
-        hi[..., 0] = self.DTHETA1_MAX
-        hi[..., 1:] = self.V_MAX * self.S * self._rod_gain(theta)
+        rows = theta.reshape(-1, self.n)
+        hi = np.empty_like(rows)
+        _vjvl_hi(rows, self._a2b2, self._ab, self.V_MAX * self.S, self.DTHETA1_MAX, hi)
+        hi = hi.reshape(theta.shape)
         return -hi, hi
 
     def pulse_rates(self, theta: np.ndarray, theta_dot: np.ndarray) -> np.ndarray:
         """Pulses per second sent to each motor, Eqs. (23)–(24); shape of ``theta``.
 
         PPS1 = γ θ̇1 / 2π for the servo; PPS_{i+1} = 2π / (step angle / subdivision) · v_{i+1}
-        for the stepping motors, with the motor rate v_{i+1} = θ̇_{i+1} / (s · gain(θ_{i+1})).
-        Signed: negative pulses turn the motor backwards.
+        for the stepping motors, with the motor rate
+        v_{i+1} = ab θ̇ cos θ / (s √(a² + b² + 2ab sin θ)) = |v|max · θ̇ / θ̇+(θ), since Eq. (16) is
+        that same law of cosines at the rate |v|max. Signed: negative pulses turn a motor backwards.
         """
         theta = np.asarray(theta, dtype=np.float64)
         theta_dot = np.asarray(theta_dot, dtype=np.float64)
         pps = np.empty(np.broadcast_shapes(theta.shape, theta_dot.shape))
         pps[..., 0] = self.GAMMA * theta_dot[..., 0] / (2 * np.pi)
         per_rot = 2 * np.pi / (self.STEP_ANGLE / self.SUBDIVISION)
-        pps[..., 1:] = per_rot * theta_dot[..., 1:] / (self.S * self._rod_gain(theta))
+        _, hi = self.velocity_limits(theta)
+        pps[..., 1:] = per_rot * self.V_MAX * theta_dot[..., 1:] / hi[..., 1:]
         return pps
+
+
+@njit(cache=True)
+def _vjvl_hi(theta, a2b2, ab, vs, dtheta1, hi):
+    """θ̇+ of Eq. (16) for rows of θ (m, 6) into ``hi``; compiled, as it runs every control step."""
+    for r in range(theta.shape[0]):
+        hi[r, 0] = dtheta1
+        for i in range(1, theta.shape[1]):
+            t = theta[r, i]
+            hi[r, i] = (
+                vs * np.sqrt(a2b2[i - 1] + 2.0 * ab[i - 1] * np.sin(t)) / (ab[i - 1] * np.cos(t))
+            )

@@ -9,6 +9,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from numba import njit
 
 from statadj.qp import BoundQP
 from statadj.robot import Robot
@@ -61,11 +62,22 @@ class Scheme:
         η+ = min(θ̇+(θ), κ(θ+ − θ)) and η− = max(θ̇−(θ), κ(θ− − θ)): a joint slows down as it nears a
         limit, so that with κh ≤ 1 an Euler step θ + hθ̇ never crosses it.
         """
-        dlo, dhi = self.robot.velocity_limits(theta)
+        theta = np.asarray(theta, dtype=np.float64)
+        eta_lo, eta_hi = self.robot.velocity_limits(theta)
+        self._bounds(theta, 1.0, eta_lo, eta_hi)
+        return eta_lo, eta_hi
+
+    def _bounds(self, theta: np.ndarray, s: float, lo: np.ndarray, hi: np.ndarray) -> None:
+        """Overwrite θ̇± in (lo, hi) with s·η± (Eqs. 10, 14), in one compiled pass."""
         r = self.robot
-        return (
-            np.maximum(dlo, self.kappa * (r.theta_lo - theta)),
-            np.minimum(dhi, self.kappa * (r.theta_hi - theta)),
+        _ramped_eta(
+            theta.reshape(-1, r.n),
+            r.theta_lo,
+            r.theta_hi,
+            self.kappa,
+            s,
+            lo.reshape(-1, r.n),
+            hi.reshape(-1, r.n),
         )
 
     def ramp_factor(self, t: float) -> float:
@@ -79,9 +91,15 @@ class Scheme:
 
         W = I, z = λ(θ − θd), bounds s(t)·η±.
         """
-        eta_lo, eta_hi = self.eta(theta)
-        s = self.ramp_factor(t)
-        if s != 1.0:
-            eta_lo *= s
-            eta_hi *= s
-        return BoundQP(self.W, self.lam * (theta - self.theta_d), eta_lo, eta_hi)
+        lower, upper = self.robot.velocity_limits(theta)
+        self._bounds(theta, self.ramp_factor(t), lower, upper)
+        return BoundQP(self.W, self.lam * (theta - self.theta_d), lower, upper)
+
+
+@njit(cache=True)
+def _ramped_eta(theta, theta_lo, theta_hi, kappa, s, lo, hi):
+    """lo ← s·max(lo, κ(θ− − θ)), hi ← s·min(hi, κ(θ+ − θ)) per row of θ (m, n), Eqs. 10, 14."""
+    for r in range(theta.shape[0]):
+        for i in range(theta.shape[1]):
+            lo[r, i] = s * max(lo[r, i], kappa * (theta_lo[i] - theta[r, i]))
+            hi[r, i] = s * min(hi[r, i], kappa * (theta_hi[i] - theta[r, i]))
