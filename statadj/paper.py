@@ -1,8 +1,29 @@
-"""The paper's printed inputs (Section 4 and 5), for examples, tests and the reproduction."""
+"""The paper's printed inputs (Sections 4 and 5) and published results (Sections 4–5, Appendix A).
+
+Used by the examples, the tests and the reproduction (``python -m reproduce``); every number is as
+printed in the paper.
+"""
 
 import numpy as np
 
-__all__ = ["THETA0", "THETA_D", "THETA_D_EXPERIMENT"]
+__all__ = [
+    "THETA0",
+    "THETA_D",
+    "THETA_D_EXPERIMENT",
+    "TABLE_II",
+    "DELTA_PERCENT",
+    "THETA_DOT0_LAM1",
+    "THETA_DOT0_LAM2_EQ6",
+    "DTHETA_HI_THETA0",
+    "TABLE_III",
+    "CONVERGENCE_TIME",
+    "MAX_SPEED_SITUATION_2",
+    "ERRORS_EXPERIMENT",
+    "DTHETA_MIN_PLUS",
+    "T1_INC",
+    "TRAPEZOID_FINAL_STATE",
+    "TRAPEZOID_ERRORS",
+]
 
 #: θ(0) of Section 4, rad, as printed (4 decimals).
 THETA0 = np.array([1.2219, 0.3491, 0.5062, 0.0611, 0.0349, 0.0349])
@@ -10,3 +31,48 @@ THETA0 = np.array([1.2219, 0.3491, 0.5062, 0.0611, 0.0349, 0.0349])
 THETA_D = np.array([0.3491, 0.3491, np.pi / 12, np.pi / 12, np.pi / 12, np.pi / 12])
 #: θd of the experiment of Section 5, rad.
 THETA_D_EXPERIMENT = np.array([1.135, 0.349, np.pi / 12, np.pi / 12, np.pi / 12, np.pi / 12])
+
+# ---------------------------------------------------------------------------------------------
+# The paper's published results, as printed, for the tests and the reproduction (`reproduce/`).
+# ---------------------------------------------------------------------------------------------
+
+#: Table II: θ(t) at the listed instants t (s) for λ = 1, τ = 30 s, no ramp (Eqs. 11–12), rad.
+TABLE_II = {
+    0.5: np.array([0.87712, 0.34910, 0.40966, 0.14037, 0.12453, 0.12453]),
+    1: np.array([0.66856, 0.34910, 0.35126, 0.18833, 0.17875, 0.17875]),
+    2: np.array([0.46603, 0.34910, 0.29454, 0.23491, 0.23140, 0.23140]),
+    3: np.array([0.39190, 0.34910, 0.27379, 0.25196, 0.25067, 0.25067]),
+    6: np.array([0.35120, 0.34910, 0.26240, 0.26132, 0.26125, 0.26125]),
+    10: np.array([0.34914, 0.34910, 0.26181, 0.26180, 0.26180, 0.26180]),
+    15: np.array([0.34910, 0.34910, 0.26180, 0.26180, 0.26180, 0.26180]),
+}
+#: Section 4.1: δ(t) of Eq. (8) in percent at t (s), from Table II's run.
+DELTA_PERCENT = {0.5: 60.50, 1: 36.60, 2: 13.40, 3: 4.90, 6: 0.24, 10: 0.00}
+#: Section 4.1: θ̇(0) = −λ(θ(0) − θd) for λ = 1 without the ramp, rad/s.
+THETA_DOT0_LAM1 = np.array([-0.8728, 0.0000, -0.2444, 0.2007, 0.2269, 0.2269])
+#: Section 4.1, λ = 2: θ̇4..6(0) by Eq. (6), rad/s, which exceed the VJVL ...
+THETA_DOT0_LAM2_EQ6 = np.array([0.4014, 0.4538, 0.4538])
+#: ... θ̇4..6+(θ(0)) by Eq. (16), rad/s, at which the λ = 2 run is clamped.
+DTHETA_HI_THETA0 = np.array([0.3470, 0.3450, 0.3487])
+#: Table III: |e_i(τ)| with the ramp (Eqs. 13–14), rad, keyed by (λ, τ): Situations 1, 2, 3.
+TABLE_III = {
+    (1.0, 30.0): 1e-7 * np.array([3.32930, 3.32929, 2.45206, 2.45206, 2.45206, 2.45206]),
+    (1.0, 10.0): 1e-5 * np.array([7.40662, 0.03329, 3.84190, 2.93454, 3.76557, 3.72127]),
+    (2.0, 10.0): 1e-7 * np.array([1.77145, 1.66465, 1.34676, 1.10760, 1.05763, 1.06175]),
+}
+#: Section 4.2: "converge to the desired values within" t (s), keyed by (λ, τ); read off Figs. 6–7.
+CONVERGENCE_TIME = {(1.0, 10.0): 6.5, (2.0, 10.0): 5.0}
+#: Section 4.2: the maximal |θ̇| of Situation 2 (λ = 1, τ = 10 s), "about" this, rad/s.
+MAX_SPEED_SITUATION_2 = 0.58
+#: Section 5: |e_i(τ)| of the experiment (θd = THETA_D_EXPERIMENT, λ = 1, τ = 10 s), rad. Its θ(0)
+#: is "set the same as before", printed to 3 decimals as [1.222, 0.349, 0.506, 0.061, 0.035, 0.035].
+ERRORS_EXPERIMENT = 1e-5 * np.array([0.46534, 0.01664, 3.82939, 2.94700, 3.77802, 3.73372])
+#: Appendix A: θ̇min+, the minimum of the upper VJVL (Eq. 16 at θ = 0; joint 1 is 25π/24 rounded
+#: to 3.27), rad/s. The trapezoid of Eq. (25) moves θ(0) = THETA0 to THETA_D with τ = 10 s.
+DTHETA_MIN_PLUS = np.array([3.27000, 0.32811, 0.32811, 0.33907, 0.34047, 0.343947])
+#: Appendix A: joint 1's acceleration time t_1inc of Eq. (25) before rounding to h, s.
+T1_INC = 0.471620711823168
+#: Appendix A: the trapezoid's final state θ(τ), rad ...
+TRAPEZOID_FINAL_STATE = np.array([0.36124, 0.34910, 0.26151, 0.25952, 0.26370, 0.25990])
+#: ... and its final errors |e_i(τ)|, rad.
+TRAPEZOID_ERRORS = 1e-2 * np.array([1.21400, 0.00000, 0.02894, 0.22794, 0.19006, 0.18994])

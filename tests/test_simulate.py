@@ -4,26 +4,18 @@ import numpy as np
 import pytest
 
 from statadj import MDPR
-from statadj.paper import THETA0, THETA_D
+from statadj.paper import (
+    DELTA_PERCENT,
+    DTHETA_HI_THETA0,
+    TABLE_II,
+    TABLE_III,
+    THETA0,
+    THETA_D,
+    THETA_DOT0_LAM1,
+    THETA_DOT0_LAM2_EQ6,
+)
 
 from .conftest import PAPER_RUNS, paper_run
-
-#: Table II: θ(t) for λ = 1, τ = 30 s, no ramp.
-TABLE_II = {
-    0.5: [0.87712, 0.34910, 0.40966, 0.14037, 0.12453, 0.12453],
-    1: [0.66856, 0.34910, 0.35126, 0.18833, 0.17875, 0.17875],
-    2: [0.46603, 0.34910, 0.29454, 0.23491, 0.23140, 0.23140],
-    3: [0.39190, 0.34910, 0.27379, 0.25196, 0.25067, 0.25067],
-    6: [0.35120, 0.34910, 0.26240, 0.26132, 0.26125, 0.26125],
-    10: [0.34914, 0.34910, 0.26181, 0.26180, 0.26180, 0.26180],
-    15: [0.34910, 0.34910, 0.26180, 0.26180, 0.26180, 0.26180],
-}
-#: Table III: |e_i(τ)| for the three ramp situations, rad.
-TABLE_III = {
-    (1.0, 30.0): 1e-7 * np.array([3.32930, 3.32929, 2.45206, 2.45206, 2.45206, 2.45206]),
-    (1.0, 10.0): 1e-5 * np.array([7.40662, 0.03329, 3.84190, 2.93454, 3.76557, 3.72127]),
-    (2.0, 10.0): 1e-7 * np.array([1.77145, 1.66465, 1.34676, 1.10760, 1.05763, 1.06175]),
-}
 
 
 @pytest.mark.parametrize("t", sorted(TABLE_II))
@@ -31,7 +23,7 @@ def test_table_ii(t):
     np.testing.assert_allclose(paper_run(1.0, 30.0, False).at(t), TABLE_II[t], atol=5e-5, rtol=0)
 
 
-@pytest.mark.parametrize("t,percent", [(0.5, 60.50), (1, 36.60), (2, 13.40), (3, 4.90), (6, 0.24)])
+@pytest.mark.parametrize("t,percent", sorted(DELTA_PERCENT.items()))
 def test_delta_section_4_1(t, percent):
     traj = paper_run(1.0, 30.0, False)
     assert round(100 * traj.delta[traj.index(t)], 2) == percent
@@ -39,16 +31,16 @@ def test_delta_section_4_1(t, percent):
 
 def test_initial_velocity_lambda_one():
     x0 = paper_run(1.0, 30.0, False).theta_dot[0]
-    np.testing.assert_array_equal(np.round(x0, 4), [-0.8728, 0, -0.2444, 0.2007, 0.2269, 0.2269])
+    np.testing.assert_array_equal(np.round(x0, 4), THETA_DOT0_LAM1)
 
 
 def test_initial_velocity_clamped_at_vjvl_lambda_two():
     traj = paper_run(2.0, 10.0, False)
     x0 = traj.theta_dot[0]
-    np.testing.assert_array_equal(np.round(x0[3:], 4), [0.3470, 0.3450, 0.3487])
+    np.testing.assert_array_equal(np.round(x0[3:], 4), DTHETA_HI_THETA0)
     # Unclamped Eq. (6) would give 0.4014, 0.4538, 0.4538: the VJVL binds exactly.
     np.testing.assert_array_equal(x0[3:], traj.upper[0, 3:])
-    assert (-2.0 * (THETA0 - THETA_D))[3:] == pytest.approx([0.4014, 0.4538, 0.4538], abs=1e-4)
+    assert (-2.0 * (THETA0 - THETA_D))[3:] == pytest.approx(THETA_DOT0_LAM2_EQ6, abs=1e-4)
 
 
 def test_situation_2_final_errors_within_3_percent():
