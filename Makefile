@@ -23,15 +23,15 @@ test: $(STAMP)
 	$(PY) -m pytest -q
 
 lint: $(STAMP)
-	$(VENV)/bin/ruff check statadj tests
-	$(VENV)/bin/ruff format --check statadj tests
+	$(VENV)/bin/ruff check statadj tests benchmarks
+	$(VENV)/bin/ruff format --check statadj tests benchmarks
 
 format: $(STAMP)
-	$(VENV)/bin/ruff format statadj tests
-	$(VENV)/bin/ruff check --fix statadj tests
+	$(VENV)/bin/ruff format statadj tests benchmarks
+	$(VENV)/bin/ruff check --fix statadj tests benchmarks
 
 bench: $(STAMP)
-	$(VENV)/bin/statadj simulate --solver e47 --lam 1 --tau 10
+	$(PY) -m benchmarks --out results
 
 clean:
 	rm -rf $(VENV) build *.egg-info .pytest_cache

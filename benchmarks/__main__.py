@@ -1,0 +1,147 @@
+"""``python -m benchmarks``: run the solver × preset × scenario matrix and write the report."""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import sys
+import time
+from pathlib import Path
+
+import statadj
+from benchmarks.plots import plot_accuracy, plot_times
+from benchmarks.report import PRESET_ORDER, write_report
+from benchmarks.runner import run_matrix
+from benchmarks.scenarios import ACCURACY_SCENARIO, paper_scenarios, random_scenarios
+from benchmarks.store import Store
+from statadj.presets import PRESETS
+
+DEFAULT_RANDOM = 20
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message: str):
+        self.exit(2, f"benchmarks: error: {message}\n")
+
+
+def _names(text: str) -> list[str]:
+    return [t for t in text.split(",") if t]
+
+
+def default_solvers() -> list[str]:
+    """Every installed solver but the `exact` oracle, which the runs are measured against."""
+    return [s for s in statadj.available_solvers() if s != "exact"]
+
+
+def main(argv: list[str] | None = None) -> int:
+    p = _Parser(prog="python -m benchmarks", description=__doc__)
+    p.add_argument("--solvers", type=_names, help="comma-separated names (default: installed)")
+    p.add_argument("--presets", type=_names, help="comma-separated presets (default: all)")
+    p.add_argument("--scenarios", type=_names, help="comma-separated scenario names (default: all)")
+    p.add_argument(
+        "--random",
+        type=int,
+        default=DEFAULT_RANDOM,
+        metavar="N",
+        help=f"random start/goal pairs (default {DEFAULT_RANDOM})",
+    )
+    p.add_argument("--seed", type=int, default=0, help="seed of the random scenarios (0)")
+    p.add_argument("--max-steps", type=int, default=None, help="cap the steps of every run")
+    p.add_argument(
+        "--quick",
+        action="store_true",
+        help="smoke run: Situation 2 and 2 random pairs, 100 steps each",
+    )
+    p.add_argument("--timeout", type=float, default=300.0, help="seconds per run (300)")
+    p.add_argument("--out", default="results", help="output folder (results)")
+    p.add_argument(
+        "--plugin",
+        action="append",
+        default=[],
+        metavar="MODULE",
+        help="import MODULE in every worker first (to register extra solvers)",
+    )
+    args = p.parse_args(argv)
+
+    for name in args.plugin:
+        importlib.import_module(name)
+    known = statadj.available_solvers()
+    solvers = args.solvers or default_solvers()
+    presets = args.presets or [q for q in PRESET_ORDER if q in PRESETS]
+    n_random, max_steps = (2, 100) if args.quick else (args.random, args.max_steps)
+    scenarios = paper_scenarios() + random_scenarios(n_random, args.seed)
+    if args.quick and not args.scenarios:
+        args.scenarios = [ACCURACY_SCENARIO] + [s.name for s in scenarios if "random" in s.name]
+    by_name = {s.name: s for s in scenarios}
+    for what, given, allowed in [
+        ("solver", solvers, known),
+        ("preset", presets, list(PRESETS)),
+        ("scenario", args.scenarios or [], list(by_name)),
+    ]:
+        bad = [g for g in given if g not in allowed]
+        if bad:
+            p.error(f"unknown {what} {bad[0]!r}; allowed: {', '.join(allowed)}")
+    if args.scenarios:
+        scenarios = [by_name[s] for s in args.scenarios]
+    if max_steps is not None and max_steps < 1:
+        p.error("--max-steps must be >= 1")
+    full = (
+        not args.solvers
+        and not args.presets
+        and not args.scenarios
+        and not args.quick
+        and args.random == DEFAULT_RANDOM
+        and max_steps is None
+    )
+
+    out = Path(args.out)
+    store = Store(out)
+    total = len(solvers) * len(presets) * len(scenarios)
+    t0 = time.perf_counter()
+    try:
+        from tqdm import tqdm
+
+        bar = tqdm(total=total, unit="run", desc="benchmark", file=sys.stderr)
+    except ImportError:  # the report extra is absent: run without a bar
+        bar = None
+    if bar is not None:
+        bar.update(
+            sum(
+                1
+                for s in solvers
+                for q in presets
+                for c in scenarios
+                if (s, q, c.name, c.n_steps(0.01, max_steps)) in store
+            )
+        )
+    try:
+        run_matrix(
+            store,
+            solvers,
+            presets,
+            scenarios,
+            max_steps=max_steps,
+            timeout=args.timeout,
+            plugins=args.plugin,
+            progress=bar.update if bar is not None else None,
+        )
+    finally:
+        if bar is not None:
+            bar.close()
+    wall = time.perf_counter() - t0
+
+    traces = store.traces()
+    figures = []
+    if traces:
+        plot_times(traces, out / "bench_time.png", presets)
+        plot_accuracy(traces, out / "bench_accuracy.png")
+        figures = ["bench_time.png", "bench_accuracy.png"]
+    rows = list(store.rows.values())
+    write_report(rows, out / "bench.md", wall_time=wall, full=full, figures=figures)
+    failed = sum(str(r["success"]) != "True" for r in rows)
+    print(f"{len(rows)} runs ({failed} failed) in {out / 'bench.csv'}; report {out / 'bench.md'}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

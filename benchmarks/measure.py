@@ -1,0 +1,124 @@
+"""One benchmark run: a full adjustment with one solver at one preset, and what it measures."""
+
+from __future__ import annotations
+
+import time
+import traceback
+
+import numpy as np
+
+import statadj
+from benchmarks.scenarios import Scenario
+from statadj import MDPR, SolverError
+from statadj.solvers import make_solver
+
+__all__ = ["H", "COLUMNS", "run_one"]
+
+#: The sampling gap, s: the deadline each step's solve must meet.
+H = 0.01
+
+#: bench.csv columns, in order; times are in microseconds (us) or seconds (s).
+COLUMNS = [
+    "solver",
+    "preset",
+    "scenario",
+    "n_steps",
+    "package",
+    "version",
+    "warm_starts",
+    "success",
+    "failure",
+    "failed_step",
+    "final_error",
+    "max_dev_exact",
+    "max_bound_violation",
+    "max_joint_violation",
+    "step_time_median_us",
+    "step_time_p99_us",
+    "step_time_max_us",
+    "solve_time_total_s",
+    "run_time_s",
+    "iterations_mean",
+    "iterations_max",
+    "deadline_misses",
+]
+
+
+def _deviations(traj: statadj.Trajectory, lam: float) -> tuple[float, float, float]:
+    """Max ‖x − x*‖∞ to the exact optimum, max bound violation, max joint-limit violation."""
+    robot = MDPR()
+    theta = traj.theta[:-1]
+    # Each step's QP has W = I, z = λ(θk − θd), box [lower, upper]: x* = P_Ω(−z) exactly.
+    x_star = np.clip(-lam * (theta - traj.theta_d), traj.lower, traj.upper)
+    dev = float(np.max(np.abs(traj.theta_dot - x_star)))
+    bound = float(
+        max(0.0, np.max(traj.lower - traj.theta_dot), np.max(traj.theta_dot - traj.upper))
+    )
+    joint = float(
+        max(0.0, np.max(robot.theta_lo - traj.theta), np.max(traj.theta - robot.theta_hi))
+    )
+    return dev, bound, joint
+
+
+def run_one(
+    solver: str, preset: str, scenario: Scenario, max_steps: int | None
+) -> tuple[dict, dict]:
+    """Run ``scenario`` with a fresh ``solver`` at ``preset``; never raises.
+
+    Returns the bench.csv row and a trace (t, per-step times, max-joint error) for the figures.
+    """
+    spec = {s.name: s for s in statadj.solver_specs()}[solver]
+    n_steps = scenario.n_steps(H, max_steps)
+    row: dict = {
+        "solver": solver,
+        "preset": preset,
+        "scenario": scenario.name,
+        "n_steps": n_steps,
+        "package": spec.package,
+        "version": spec.version or "",
+        "warm_starts": spec.warm_starts,
+        "success": False,
+        "failure": "",
+        "failed_step": "",
+    }
+    try:
+        qp_solver = make_solver(solver, preset=preset)
+        t0 = time.perf_counter()
+        traj = statadj.simulate(
+            scenario.theta0,
+            scenario.theta_d,
+            lam=scenario.lam,
+            tau=scenario.tau,
+            ramp=scenario.ramp,
+            solver=qp_solver,
+            duration=n_steps * H,
+            h=H,
+        )
+        run_time = time.perf_counter() - t0
+    except SolverError as exc:
+        row["failure"] = str(exc)
+        row["failed_step"] = "" if exc.step is None else exc.step
+        return row, {}
+    except Exception as exc:  # a backend raising anything else is a failure of that backend
+        last = traceback.format_exception_only(type(exc), exc)[-1].strip()
+        row["failure"] = f"{solver} raised {last}"
+        return row, {}
+    dev, bound, joint = _deviations(traj, scenario.lam)
+    st = traj.solve_time
+    row.update(
+        success=True,
+        final_error=float(traj.final_error.max()),
+        max_dev_exact=dev,
+        max_bound_violation=bound,
+        max_joint_violation=joint,
+        step_time_median_us=float(np.median(st) * 1e6),
+        step_time_p99_us=float(np.percentile(st, 99) * 1e6),
+        step_time_max_us=float(st.max() * 1e6),
+        solve_time_total_s=float(st.sum()),
+        run_time_s=run_time,
+        iterations_mean=float(traj.iterations.mean()),
+        iterations_max=int(traj.iterations.max()),
+        deadline_misses=int((st > H).sum()),
+    )
+    trace = {"t": traj.t, "solve_time": st, "error": traj.error.max(axis=1)}
+    return row, trace

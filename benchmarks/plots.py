@@ -1,0 +1,61 @@
+"""bench_time.png (per-step time distributions) and bench_accuracy.png (Situation 2 errors)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+__all__ = ["plot_times", "plot_accuracy"]
+
+
+def _plt():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def plot_times(traces: dict, path: Path, presets: list[str]) -> None:
+    """Box plots of per-step solve time per solver (log scale), one panel per preset."""
+    plt = _plt()
+    presets = [p for p in presets if any(k[1] == p for k in traces)]
+    fig, axes = plt.subplots(len(presets), 1, figsize=(11, 3.2 * len(presets)), squeeze=False)
+    for ax, preset in zip(axes[:, 0], presets, strict=True):
+        items = sorted(
+            ((s, tr["solve_time"] * 1e6) for (s, p), tr in traces.items() if p == preset),
+            key=lambda kv: np.median(kv[1]),
+        )
+        ax.boxplot([v for _, v in items], whis=(1, 99), showfliers=False)
+        ax.set_xticks(range(1, len(items) + 1), [s for s, _ in items], rotation=30, ha="right")
+        ax.set_yscale("log")
+        ax.set_ylabel("per-step solve time (µs)")
+        ax.set_title(f"preset {preset}: Situation 2 (λ = 1, τ = 10 s), whiskers p1–p99")
+        ax.grid(True, which="both", axis="y", alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def plot_accuracy(traces: dict, path: Path, preset: str = "high") -> None:
+    """max_i |θi(t) − θdi| vs t for Situation 2, one curve per solver (log scale)."""
+    plt = _plt()
+    fig, ax = plt.subplots(figsize=(9, 5.5))
+    for (solver, p), tr in sorted(traces.items()):
+        if p == preset:
+            ax.semilogy(
+                tr["t"],
+                np.maximum(tr["error"], 1e-16),
+                label=solver,
+                lw=2.5 if solver == "e47" else 1.0,
+            )
+    ax.set_xlabel("t (s)")
+    ax.set_ylabel("max_i |θ_i(t) − θd_i| (rad)")
+    ax.set_title(f"Situation 2 (λ = 1, τ = 10 s, ramp), preset {preset}")
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(ncol=3, fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)

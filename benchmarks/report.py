@@ -1,0 +1,189 @@
+"""bench.md: the machine, the versions, a ranking per preset, the E47 bars and every failure."""
+
+from __future__ import annotations
+
+import datetime as dt
+import os
+import platform
+from collections import defaultdict
+
+import numpy as np
+
+from benchmarks.measure import H
+from benchmarks.scenarios import paper_scenarios
+from benchmarks.store import atomic_write_text
+from benchmarks.summary import SHIFT_US, e47_bars, rank
+
+__all__ = ["machine", "write_report"]
+
+PRESET_ORDER = ["default", "high", "mid", "low"]
+
+
+def _cpu() -> str:
+    try:
+        with open("/proc/cpuinfo") as f:
+            for line in f:
+                if line.startswith("model name"):
+                    return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.processor() or platform.machine()
+
+
+def machine() -> dict[str, str]:
+    """CPU, cores, OS, Python, numpy and numba versions."""
+    import numba
+
+    return {
+        "CPU": _cpu(),
+        "cores": str(os.cpu_count()),
+        "OS": platform.platform(),
+        "Python": platform.python_version(),
+        "numpy": np.__version__,
+        "numba": numba.__version__,
+    }
+
+
+def _fmt(x: float, spec: str = ".3g") -> str:
+    return "—" if x != x else format(x, spec)  # NaN → dash
+
+
+def _ranking_table(rows: list[dict], preset: str) -> list[str]:
+    lines = [
+        "| # | solver | success | sgm ratio | median step (µs) | p99 step (µs) | "
+        "max ‖x − x*‖∞ | max final error (rad) | deadline misses |",
+        "|---:|---|---:|---:|---:|---:|---:|---:|---:|",
+    ]
+    for i, r in enumerate(rank(rows, preset), start=1):
+        lines.append(
+            f"| {i} | `{r.solver}` | {r.successes}/{r.runs} | {_fmt(r.ratio, '.2f')} | "
+            f"{_fmt(r.median_us, '.1f')} | {_fmt(r.p99_us, '.1f')} | {_fmt(r.max_dev, '.1e')} | "
+            f"{_fmt(r.max_final_error, '.2e')} | {r.deadline_misses} |"
+        )
+    return lines
+
+
+def _bars(rows: list[dict], wall_time: float | None, full: bool) -> list[str]:
+    bars = e47_bars(rows, "high")
+    lines = [
+        "## Bars",
+        "",
+        "Measured in this run, at the `high` preset, on the scenarios both solvers solved.",
+        "",
+    ]
+    names = {"qpsolvers": "fastest qpsolvers backend", "native": "fastest native adapter"}
+    for family, bar in bars.items():
+        if bar is None:
+            lines.append(
+                f"- E47 vs the {names[family]}: not measured (no successful runs of both)."
+            )
+            continue
+        step_ok = "meets" if bar.step_ratio <= 0.25 else "MISSES"
+        lines.append(
+            f"- E47 vs the {names[family]} (`{bar.rival}`, {bar.scenarios} scenarios): median "
+            f"per-step time ratio **{bar.step_ratio:.3f}**"
+            + (f" ({step_ok} the bar ≤ 0.25)" if family == "qpsolvers" else "")
+            + f"; whole `simulate()` time ratio **{bar.run_ratio:.3f}**"
+            + (
+                (" (meets the bar ≤ 0.5)" if bar.run_ratio <= 0.5 else " (MISSES the bar ≤ 0.5)")
+                if family == "qpsolvers"
+                else ""
+            )
+            + "."
+        )
+    if wall_time is not None:
+        verdict = "meets the 10-minute bar" if wall_time <= 600 else "MISSES the 10-minute bar"
+        scope = "" if full else " (not the default matrix, so the 10-minute bar does not apply)"
+        lines.append(
+            f"- Wall time of this `python -m benchmarks` run: {wall_time:.0f} s"
+            + (f", which {verdict}" if full else scope)
+            + "."
+        )
+    paper = {s.name for s in paper_scenarios()}
+    high = [r for r in rows if r["preset"] == "high" and r["scenario"] in paper]
+    failed = sorted({r["solver"] for r in high if str(r["success"]) != "True"})
+    solvers = sorted({r["solver"] for r in high})
+    if solvers:
+        lines.append(
+            "- Success at `high` on every paper scenario: "
+            + (
+                f"all {len(solvers)} solvers."
+                if not failed
+                else f"{len(solvers) - len(failed)} of {len(solvers)}; not "
+                + ", ".join(f"`{s}`" for s in failed)
+                + " (see Failures for why)."
+            )
+        )
+    return lines + [""]
+
+
+def _failures(rows: list[dict]) -> list[str]:
+    groups: dict[tuple[str, str], list[str]] = defaultdict(list)
+    for r in rows:
+        if str(r["success"]) != "True":
+            why = r["failure"].replace("|", "/").replace("\n", " ")
+            if len(why) > 240:
+                why = why[:237] + "..."
+            groups[(r["solver"], why)].append(f"{r['preset']}:{r['scenario']}")
+    if not groups:
+        return ["## Failures", "", "None: every run solved and validated every step.", ""]
+    lines = [
+        "## Failures",
+        "",
+        "Each distinct failure once, with the (preset:scenario) runs it ended.",
+        "",
+        "| solver | runs | what happened |",
+        "|---|---|---|",
+    ]
+    for (solver, why), runs in sorted(groups.items()):
+        shown = ", ".join(runs[:6]) + (f", … ({len(runs)} in all)" if len(runs) > 6 else "")
+        lines.append(f"| `{solver}` | {shown} | {why} |")
+    return lines + [""]
+
+
+def write_report(
+    rows: list[dict],
+    path,
+    *,
+    wall_time: float | None = None,
+    full: bool = False,
+    figures: list[str] = (),
+) -> None:
+    """Write bench.md for ``rows`` (every row of bench.csv)."""
+    presets = [p for p in PRESET_ORDER if any(r["preset"] == p for r in rows)]
+    solvers = sorted({r["solver"] for r in rows})
+    scenarios = sorted({r["scenario"] for r in rows})
+    versions = sorted({(r["solver"], r["package"], r["version"]) for r in rows})
+    lines = [
+        "# statadj solver benchmark",
+        "",
+        f"Generated {dt.datetime.now(dt.timezone.utc):%Y-%m-%d %H:%M UTC} by"
+        f" `python -m benchmarks`. {len(rows)} runs: {len(solvers)} solvers × {len(presets)} presets × "
+        f"{len(scenarios)} scenarios of the MDPR adjustment (h = {H * 1e3:g} ms).",
+        "",
+        "Every step's QP is validated independently of the solver (bound violation, KKT residual,"
+        " distance to the exact projection optimum); a run succeeds when every step is solved and"
+        " validated. Per-step times are wall times of the solver call alone, measured after a"
+        " discarded warm-up run, one run at a time.",
+        "",
+        "## Machine",
+        "",
+    ]
+    lines += [f"- {k}: {v}" for k, v in machine().items()] + [""]
+    lines += _bars(rows, wall_time, full)
+    for preset in presets:
+        lines += [
+            f"## Ranking at `{preset}`",
+            "",
+            f"sgm ratio: shifted geometric mean (shift {SHIFT_US:g} µs) of each run's median"
+            f" per-step time, failures counted at h = {H * 1e3:g} ms, relative to the best"
+            " solver at this preset.",
+            "",
+        ]
+        lines += _ranking_table(rows, preset) + [""]
+    lines += _failures(rows)
+    lines += ["## Versions", "", "| solver | package | version |", "|---|---|---|"]
+    lines += [f"| `{s}` | {p} | {v} |" for s, p, v in versions] + [""]
+    if figures:
+        lines += ["## Figures", ""] + [f"![{f}]({f})" for f in figures] + [""]
+    atomic_write_text(path, "\n".join(lines))

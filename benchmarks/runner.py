@@ -1,0 +1,123 @@
+"""Drives the matrix: one worker process per solver, with a timeout, so a crash costs one row.
+
+Runs go one at a time (the machine has 2 cores and timings must not compete). A worker that dies
+or stays silent longer than the timeout is killed, its current run is recorded as a failure, and a
+fresh worker takes the solver's remaining runs.
+"""
+
+from __future__ import annotations
+
+import importlib
+import multiprocessing as mp
+import queue
+import time
+from collections.abc import Iterable, Sequence
+
+from benchmarks.measure import H, run_one
+from benchmarks.scenarios import ACCURACY_SCENARIO, Scenario
+from benchmarks.store import Store
+
+__all__ = ["Job", "run_matrix"]
+
+Job = tuple[str, Scenario]  # (preset, scenario) of one solver
+
+#: Steps of the discarded warm-up run before a (solver, preset)'s timed runs.
+WARMUP_STEPS = 100
+
+
+def _worker(
+    solver: str, jobs: Sequence[Job], max_steps: int | None, plugins: Sequence[str], out: mp.Queue
+) -> None:
+    for name in plugins:
+        importlib.import_module(name)
+    warmed: set[str] = set()
+    for preset, scenario in jobs:
+        if preset not in warmed:  # JIT, caches and first-call set-up stay out of the timings
+            run_one(solver, preset, scenario, WARMUP_STEPS)
+            warmed.add(preset)
+        row, trace = run_one(solver, preset, scenario, max_steps)
+        out.put((row, trace if scenario.name == ACCURACY_SCENARIO else None))
+
+
+def _failure_row(
+    solver: str, preset: str, scenario: Scenario, max_steps: int | None, why: str
+) -> dict:
+    import statadj
+
+    spec = {s.name: s for s in statadj.solver_specs()}[solver]
+    return {
+        "solver": solver,
+        "preset": preset,
+        "scenario": scenario.name,
+        "n_steps": scenario.n_steps(H, max_steps),
+        "package": spec.package,
+        "version": spec.version or "",
+        "warm_starts": spec.warm_starts,
+        "success": False,
+        "failure": why,
+        "failed_step": "",
+    }
+
+
+def _results(proc, out: mp.Queue, count: int, timeout: float):
+    """Yield each run's (row, trace) in order; on a crash or a hang, yield (why, None) and stop."""
+    for _ in range(count):
+        deadline = time.monotonic() + timeout
+        while True:
+            try:
+                yield out.get(timeout=0.2)
+                break
+            except queue.Empty:
+                if not proc.is_alive():
+                    try:  # a row sent just before a clean exit may still be in the pipe
+                        yield out.get(timeout=1.0)
+                        break
+                    except queue.Empty:
+                        yield f"worker process died (exit code {proc.exitcode})", None
+                        return
+                if time.monotonic() > deadline:
+                    yield f"timed out after {timeout:g} s", None
+                    return
+
+
+def run_matrix(
+    store: Store,
+    solvers: Iterable[str],
+    presets: Sequence[str],
+    scenarios: Sequence[Scenario],
+    *,
+    max_steps: int | None = None,
+    timeout: float = 300.0,
+    plugins: Sequence[str] = (),
+    progress=None,
+) -> int:
+    """Run every (solver, preset, scenario) not yet in ``store``; return how many ran.
+
+    ``progress``, if given, is called once per finished run (a tqdm bar's ``update``).
+    """
+    ctx = mp.get_context("spawn")  # a clean interpreter: no inherited threads or registry state
+    done = 0
+    for solver in solvers:
+        jobs = [
+            (p, s)
+            for p in presets
+            for s in scenarios
+            if (solver, p, s.name, s.n_steps(H, max_steps)) not in store
+        ]
+        while jobs:
+            out = ctx.Queue()
+            proc = ctx.Process(
+                target=_worker, args=(solver, jobs, max_steps, list(plugins), out), daemon=True
+            )
+            proc.start()
+            for row, trace in _results(proc, out, len(jobs), timeout):
+                preset, scenario = jobs.pop(0)
+                if isinstance(row, str):  # the worker crashed or hung on this run
+                    row, trace = _failure_row(solver, preset, scenario, max_steps, row), None
+                store.add(row, trace)
+                done += 1
+                if progress is not None:
+                    progress(1)
+            proc.kill()
+            proc.join()
+    return done

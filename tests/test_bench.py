@@ -1,0 +1,111 @@
+"""The benchmark harness: smoke run, crash isolation, timeouts and resume (issue 4)."""
+
+import csv
+
+import pytest
+
+from benchmarks.__main__ import main
+from benchmarks.measure import COLUMNS
+
+SMOKE = ["--scenarios", "situation-2", "--max-steps", "50", "--presets", "high"]
+
+
+def _rows(out):
+    with (out / "bench.csv").open(newline="") as f:
+        reader = csv.DictReader(f)
+        return reader.fieldnames, list(reader)
+
+
+def test_smoke_run_writes_csv_and_report(tmp_path):
+    assert main(["--solvers", "e47,exact", *SMOKE, "--out", str(tmp_path)]) == 0
+    fields, rows = _rows(tmp_path)
+    assert fields == COLUMNS
+    assert sorted(r["solver"] for r in rows) == ["e47", "exact"]
+    for r in rows:
+        assert r["success"] == "True" and r["n_steps"] == "50", r
+        assert float(r["max_dev_exact"]) < 1e-8
+        assert float(r["step_time_median_us"]) > 0
+    report = (tmp_path / "bench.md").read_text()
+    assert "`e47`" in report and "`exact`" in report
+    assert "## Machine" in report and "## Ranking at `high`" in report
+    assert (tmp_path / "bench_time.png").stat().st_size > 0
+    assert (tmp_path / "bench_accuracy.png").stat().st_size > 0
+
+
+def test_crashing_solver_is_a_failure_and_others_are_kept(tmp_path):
+    args = [
+        "--plugin",
+        "tests.bench_plugin",
+        "--solvers",
+        "crash,e47",
+        "--scenarios",
+        "situation-2,situation-3",
+        "--max-steps",
+        "20",
+        "--presets",
+        "high",
+        "--out",
+        str(tmp_path),
+    ]
+    assert main(args) == 0
+    _, rows = _rows(tmp_path)
+    crash = [r for r in rows if r["solver"] == "crash"]
+    e47 = [r for r in rows if r["solver"] == "e47"]
+    assert len(crash) == 2 and all(r["success"] == "False" for r in crash)
+    assert all("worker process died (exit code 70)" in r["failure"] for r in crash)
+    assert len(e47) == 2 and all(r["success"] == "True" for r in e47)
+    assert "worker process died" in (tmp_path / "bench.md").read_text()
+
+
+def test_hanging_solver_times_out(tmp_path):
+    args = [
+        "--plugin",
+        "tests.bench_plugin",
+        "--solvers",
+        "hang",
+        "--scenarios",
+        "situation-2",
+        "--max-steps",
+        "5",
+        "--presets",
+        "high",
+        "--timeout",
+        "3",
+        "--out",
+        str(tmp_path),
+    ]
+    assert main(args) == 0
+    _, rows = _rows(tmp_path)
+    assert len(rows) == 1 and rows[0]["failure"] == "timed out after 3 s"
+
+
+def test_interrupted_run_resumes_without_recomputing(tmp_path):
+    assert main(["--solvers", "e47", *SMOKE, "--out", str(tmp_path)]) == 0
+    fields, rows = _rows(tmp_path)
+    rows[0]["step_time_median_us"] = "123456"  # a marker no real run produces
+    with (tmp_path / "bench.csv").open("w", newline="") as f:
+        writer = csv.DictWriter(f, fieldnames=fields)
+        writer.writeheader()
+        writer.writerows(rows)
+    assert main(["--solvers", "e47,exact", *SMOKE, "--out", str(tmp_path)]) == 0
+    _, rows = _rows(tmp_path)
+    by_solver = {r["solver"]: r for r in rows}
+    assert by_solver["e47"]["step_time_median_us"] == "123456"
+    assert by_solver["exact"]["success"] == "True"
+
+
+@pytest.mark.parametrize(
+    "bad",
+    [
+        ["--solvers", "nosuch"],
+        ["--presets", "ultra"],
+        ["--scenarios", "situation-9"],
+        ["--max-steps", "0"],
+    ],
+)
+def test_bad_options_exit_2(bad, tmp_path, capsys):
+    with pytest.raises(SystemExit) as info:
+        main([*bad, "--out", str(tmp_path)])
+    assert info.value.code == 2
+    err = capsys.readouterr().err.strip()
+    assert err.startswith("benchmarks: error: ") and len(err.splitlines()) == 1
