@@ -158,8 +158,9 @@ def write_report(
         "# statadj solver benchmark",
         "",
         f"Generated {dt.datetime.now(dt.timezone.utc):%Y-%m-%d %H:%M UTC} by"
-        f" `python -m benchmarks`. {len(rows)} runs: {len(solvers)} solvers × {len(presets)} presets × "
-        f"{len(scenarios)} scenarios of the MDPR adjustment (h = {H * 1e3:g} ms).",
+        f" `python -m benchmarks`. {len(rows)} runs: {len(solvers)} solvers ×"
+        f" {len(presets)} presets × {len(scenarios)} scenarios of the MDPR adjustment"
+        f" (h = {H * 1e3:g} ms).",
         "",
         "Every step's QP is validated independently of the solver (bound violation, KKT residual,"
         " distance to the exact projection optimum); a run succeeds when every step is solved and"
