@@ -6,6 +6,7 @@
 True
 """
 
+from statadj.baselines import dtheta_min_plus, trapezoid
 from statadj.exceptions import (
     InputError,
     SolverError,
@@ -40,8 +41,10 @@ __all__ = [
     "Trajectory",
     "UnknownSolverError",
     "available_solvers",
+    "dtheta_min_plus",
     "make_solver",
     "register",
     "simulate",
     "solver_specs",
+    "trapezoid",
 ]
