@@ -9,6 +9,7 @@ import time
 from pathlib import Path
 
 import statadj
+from benchmarks.measure import H
 from benchmarks.plots import plot_accuracy, plot_times
 from benchmarks.report import PRESET_ORDER, write_report
 from benchmarks.runner import run_matrix
@@ -95,25 +96,27 @@ def main(argv: list[str] | None = None) -> int:
     )
 
     out = Path(args.out)
-    store = Store(out)
-    total = len(solvers) * len(presets) * len(scenarios)
+    matrix = {
+        "solvers": solvers,
+        "presets": presets,
+        "scenarios": [c.name for c in scenarios],
+        "max_steps": max_steps,
+    }
+    store = Store(out, matrix, resume=args.resume)
+    keys = [
+        (s, q, c.name, c.n_steps(H, max_steps)) for s in solvers for q in presets for c in scenarios
+    ]
     t0 = time.perf_counter()
     try:
         from tqdm import tqdm
 
-        bar = tqdm(total=total, unit="run", desc="benchmark", file=sys.stderr)
+        bar = tqdm(total=len(keys), unit="run", desc="benchmark", file=sys.stderr)
     except ImportError:  # the report extra is absent: run without a bar
         bar = None
-    if bar is not None:
-        bar.update(
-            sum(
-                1
-                for s in solvers
-                for q in presets
-                for c in scenarios
-                if (s, q, c.name, c.n_steps(0.01, max_steps)) in store
-            )
-        )
+    if store.resumed:
+        print(f"resuming the interrupted run {store.run_id}", file=sys.stderr)
+        if bar is not None:
+            bar.update(sum(store.finished(k) for k in keys))
     try:
         run_matrix(
             store,
@@ -125,9 +128,17 @@ def main(argv: list[str] | None = None) -> int:
             plugins=args.plugin,
             progress=bar.update if bar is not None else None,
         )
+    except KeyboardInterrupt:
+        print(
+            f"\ninterrupted: finished runs are in {store.csv_path}; run the same command "
+            "again to resume",
+            file=sys.stderr,
+        )
+        return 130
     finally:
         if bar is not None:
             bar.close()
+    store.complete()
     wall = time.perf_counter() - t0
 
     traces = store.traces()
@@ -137,7 +148,9 @@ def main(argv: list[str] | None = None) -> int:
         plot_accuracy(traces, out / "bench_accuracy.png")
         figures = ["bench_time.png", "bench_accuracy.png"]
     rows = list(store.rows.values())
-    write_report(rows, out / "bench.md", wall_time=wall, full=full, figures=figures)
+    write_report(
+        rows, out / "bench.md", wall_time=wall, full=full and not store.resumed, figures=figures
+    )
     failed = sum(str(r["success"]) != "True" for r in rows)
     print(f"{len(rows)} runs ({failed} failed) in {out / 'bench.csv'}; report {out / 'bench.md'}")
     return 0

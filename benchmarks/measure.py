@@ -41,6 +41,7 @@ COLUMNS = [
     "iterations_mean",
     "iterations_max",
     "deadline_misses",
+    "run_id",
 ]
 
 

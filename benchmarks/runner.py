@@ -102,7 +102,7 @@ def run_matrix(
             (p, s)
             for p in presets
             for s in scenarios
-            if (solver, p, s.name, s.n_steps(H, max_steps)) not in store
+            if not store.finished((solver, p, s.name, s.n_steps(H, max_steps)))
         ]
         while jobs:
             out = ctx.Queue()

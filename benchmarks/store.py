@@ -1,13 +1,18 @@
 """Benchmark results on disk: bench.csv rewritten atomically after every finished run.
 
-A run that is interrupted keeps every row already written; the next run reads them back and skips
-their (solver, preset, scenario, n_steps) keys. Traces for the figures live beside, one file per
-(solver, preset).
+Each run has an id, stamped on its rows, and leaves a marker file (``.bench-run.json``, holding the
+id and the run's matrix) until it completes. A new run replaces older rows one by one as its own
+finish, so bench.csv always holds every finished result. When a run is interrupted, the marker
+stays; the next run of the same matrix takes over its id and skips the rows it already finished.
+Traces for the figures live beside, one file per (solver, preset).
 """
 
 from __future__ import annotations
 
 import csv
+import datetime as dt
+import io
+import json
 import os
 import tempfile
 from pathlib import Path
@@ -38,21 +43,44 @@ def _key(row: dict) -> tuple[str, str, str, int]:
 
 
 class Store:
-    """The rows of ``out_dir/bench.csv`` and the traces in ``out_dir/traces/``."""
+    """The rows of ``out_dir/bench.csv`` and the traces in ``out_dir/traces/``.
 
-    def __init__(self, out_dir: str | Path) -> None:
+    Parameters
+    ----------
+    out_dir : path
+        Output folder, created if missing.
+    matrix : dict
+        What the run covers (solvers, presets, scenarios, step cap): a run resumes an interrupted
+        one only if the two matrices are equal.
+    resume : bool
+        Take over an interrupted run of the same matrix (default); False starts afresh.
+    """
+
+    def __init__(self, out_dir: str | Path, matrix: dict | None = None, resume: bool = True):
         self.out_dir = Path(out_dir)
         self.out_dir.mkdir(parents=True, exist_ok=True)
         self.csv_path = self.out_dir / "bench.csv"
         self.trace_dir = self.out_dir / "traces"
+        self.marker = self.out_dir / ".bench-run.json"
         self.rows: dict[tuple, dict] = {}
         if self.csv_path.exists():
             with self.csv_path.open(newline="") as f:
                 for row in csv.DictReader(f):
                     self.rows[_key(row)] = row
+        matrix = matrix or {}
+        previous = json.loads(self.marker.read_text()) if self.marker.exists() else {}
+        self.resumed = resume and previous.get("matrix") == matrix
+        self.run_id = (
+            previous["run_id"]
+            if self.resumed
+            else dt.datetime.now(dt.timezone.utc).strftime("%Y%m%dT%H%M%S.%fZ")
+        )
+        atomic_write_text(self.marker, json.dumps({"run_id": self.run_id, "matrix": matrix}))
 
-    def __contains__(self, key: tuple) -> bool:
-        return key in self.rows
+    def finished(self, key: tuple) -> bool:
+        """True when this run (or the interrupted one it resumes) already has ``key``."""
+        row = self.rows.get(key)
+        return row is not None and row.get("run_id") == self.run_id
 
     def add(self, row: dict, trace: dict | None = None) -> None:
         """Record one finished run and rewrite bench.csv atomically."""
@@ -60,20 +88,21 @@ class Store:
             self.trace_dir.mkdir(exist_ok=True)
             path = self.trace_dir / f"{row['solver']}@{row['preset']}.npz"
             tmp = path.with_suffix(".tmp.npz")
-            np.savez_compressed(
-                tmp, **{k: np.asarray(v, dtype=np.float32) for k, v in trace.items()}
-            )
+            arrays = {k: np.asarray(v, dtype=np.float32) for k, v in trace.items()}
+            np.savez_compressed(tmp, **arrays)
             os.replace(tmp, path)
-        self.rows[_key(row)] = row
+        self.rows[_key(row)] = {**row, "run_id": self.run_id}
         self._write()
 
-    def _write(self) -> None:
-        import io
+    def complete(self) -> None:
+        """Mark the run finished: the next run starts afresh."""
+        self.marker.unlink(missing_ok=True)
 
+    def _write(self) -> None:
         buf = io.StringIO()
         writer = csv.DictWriter(buf, fieldnames=COLUMNS, extrasaction="ignore", lineterminator="\n")
         writer.writeheader()
-        for row in sorted(self.rows.values(), key=lambda r: _key(r)):
+        for row in sorted(self.rows.values(), key=_key):
             writer.writerow(row)
         atomic_write_text(self.csv_path, buf.getvalue())
 

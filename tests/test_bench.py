@@ -1,12 +1,19 @@
 """The benchmark harness: smoke run, crash isolation, timeouts and resume (issue 4)."""
 
 import csv
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
 
 import pytest
 
 from benchmarks.__main__ import main
 from benchmarks.measure import COLUMNS
 
+ROOT = Path(__file__).resolve().parents[1]
 SMOKE = ["--scenarios", "situation-2", "--max-steps", "50", "--presets", "high"]
 
 
@@ -80,18 +87,58 @@ def test_hanging_solver_times_out(tmp_path):
 
 
 def test_interrupted_run_resumes_without_recomputing(tmp_path):
-    assert main(["--solvers", "e47", *SMOKE, "--out", str(tmp_path)]) == 0
+    # A real interruption: the run is killed (with its workers) while `hang` holds it up.
+    args = [
+        sys.executable,
+        "-m",
+        "benchmarks",
+        "--plugin",
+        "tests.bench_plugin",
+        "--solvers",
+        "e47,hang",
+        *SMOKE,
+        "--out",
+        str(tmp_path),
+    ]
+    proc = subprocess.Popen(
+        [*args, "--timeout", "600"],
+        cwd=ROOT,
+        start_new_session=True,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+    )
+    try:
+        deadline = time.monotonic() + 120
+        while not (tmp_path / "bench.csv").exists():
+            assert time.monotonic() < deadline and proc.poll() is None
+            time.sleep(0.1)
+    finally:
+        os.killpg(proc.pid, signal.SIGKILL)
+        proc.wait()
     fields, rows = _rows(tmp_path)
+    assert [r["solver"] for r in rows] == ["e47"]
     rows[0]["step_time_median_us"] = "123456"  # a marker no real run produces
     with (tmp_path / "bench.csv").open("w", newline="") as f:
         writer = csv.DictWriter(f, fieldnames=fields)
         writer.writeheader()
         writer.writerows(rows)
-    assert main(["--solvers", "e47,exact", *SMOKE, "--out", str(tmp_path)]) == 0
+
+    done = subprocess.run([*args, "--timeout", "3"], cwd=ROOT, capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr
+    assert "resuming the interrupted run" in done.stderr
     _, rows = _rows(tmp_path)
     by_solver = {r["solver"]: r for r in rows}
     assert by_solver["e47"]["step_time_median_us"] == "123456"
-    assert by_solver["exact"]["success"] == "True"
+    assert by_solver["hang"]["failure"] == "timed out after 3 s"
+    assert not (tmp_path / ".bench-run.json").exists()
+
+
+def test_completed_run_is_not_resumed(tmp_path):
+    assert main(["--solvers", "e47", *SMOKE, "--out", str(tmp_path)]) == 0
+    (first,) = _rows(tmp_path)[1]
+    assert main(["--solvers", "e47", *SMOKE, "--out", str(tmp_path)]) == 0
+    (second,) = _rows(tmp_path)[1]
+    assert second["run_id"] > first["run_id"]
 
 
 @pytest.mark.parametrize(
