@@ -15,6 +15,7 @@ from statadj.exceptions import (
     UnknownSolverError,
 )
 from statadj.paper import THETA0, THETA_D
+from statadj.pulses import PulseSchedule, pulse_schedule
 from statadj.qp import BoundQP, QPResult, Solver, Status
 from statadj.robot import MDPR, Robot
 from statadj.scheme import Scheme
@@ -28,6 +29,7 @@ __all__ = [
     "BoundQP",
     "InputError",
     "MDPR",
+    "PulseSchedule",
     "QPResult",
     "Robot",
     "Scheme",
@@ -43,6 +45,7 @@ __all__ = [
     "available_solvers",
     "dtheta_min_plus",
     "make_solver",
+    "pulse_schedule",
     "register",
     "simulate",
     "solver_specs",

@@ -9,13 +9,14 @@ import argparse
 import sys
 from collections.abc import Sequence
 
+from statadj.cli import pulses as _pulses
 from statadj.cli import simulate as _simulate
 from statadj.exceptions import StatadjError
 
 __all__ = ["main", "ParseError"]
 
 #: Subcommand modules, in the order ``statadj --help`` lists them.
-COMMANDS = [_simulate]
+COMMANDS = [_simulate, _pulses]
 
 
 class ParseError(StatadjError):
