@@ -7,6 +7,7 @@ True
 """
 
 from statadj.baselines import dtheta_min_plus, trapezoid
+from statadj.batch import BatchResult, BatchSummary, simulate_batch
 from statadj.exceptions import (
     InputError,
     SolverError,
@@ -26,6 +27,8 @@ from statadj.trajectory import Trajectory
 __version__ = "0.1.0"
 
 __all__ = [
+    "BatchResult",
+    "BatchSummary",
     "BoundQP",
     "InputError",
     "MDPR",
@@ -48,6 +51,7 @@ __all__ = [
     "pulse_schedule",
     "register",
     "simulate",
+    "simulate_batch",
     "solver_specs",
     "trapezoid",
 ]

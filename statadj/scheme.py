@@ -15,7 +15,7 @@ from statadj.qp import BoundQP
 from statadj.robot import Robot
 from statadj.validation import positive, vector, within
 
-__all__ = ["Scheme"]
+__all__ = ["Scheme", "ramp_factor"]
 
 
 class Scheme:
@@ -82,9 +82,7 @@ class Scheme:
 
     def ramp_factor(self, t: float) -> float:
         """s(t) = sin(πt / 2τ) of Eq. (14), held at 1 for t ≥ τ; 1 without the ramp."""
-        if not self.ramp or t >= self.tau:
-            return 1.0
-        return math.sin(math.pi * t / (2.0 * self.tau))
+        return ramp_factor(t, self.tau, self.ramp)
 
     def qp(self, t: float, theta: np.ndarray) -> BoundQP:
         """The QP at time t (s) and state θ (rad, shape (n,)): Eqs. (11)–(12), or (13)–(14).
@@ -94,6 +92,17 @@ class Scheme:
         lower, upper = self.robot.velocity_limits(theta)
         self._bounds(theta, self.ramp_factor(t), lower, upper)
         return BoundQP(self.W, self.lam * (theta - self.theta_d), lower, upper)
+
+
+def ramp_factor(t: float, tau: float, ramp: bool = True) -> float:
+    """s(t) = sin(πt / 2τ) of Eq. (14) for time t and duration τ (s), held at 1 for t ≥ τ.
+
+    1 without the ramp. Shared by :meth:`Scheme.ramp_factor` and the batched loop
+    (:func:`statadj.simulate_batch`), so that both ramp with the same arithmetic.
+    """
+    if not ramp or t >= tau:
+        return 1.0
+    return math.sin(math.pi * t / (2.0 * tau))
 
 
 @njit(cache=True)

@@ -1,0 +1,208 @@
+"""The E47 iteration of Eqs. (18)–(21) over a batch of independent bound QPs.
+
+Row p of the batch is the QP ``minimize ½ xᵀWx + z_pᵀx  s.t.  lower_p ≤ x ≤ upper_p``, all rows
+sharing one W (shape (n, n)). The rows are solved in parallel (numba ``prange`` over contiguous
+chunks of rows); each row runs
+its own iteration with its own stopping test ‖E(x_p)‖₂ ≤ tol, so a slow row never makes the others
+iterate, and reports its own iteration count and converged flag.
+
+Two kernels, one per W:
+
+- :func:`e47_batch_kernel` for any symmetric positive-definite W, line for line the single-QP
+  :func:`statadj.solvers.e47.e47_kernel`;
+- :func:`e47_batch_identity_kernel` for W = I (the scheme's Hessian), the same equations with
+  Wᵀ = I written out: r = x + z, E = x − P_Ω[x − r] (Eq. 18), g = E + r (Eq. 19),
+  ρ = ‖E‖² / ‖2E‖² (Eq. 21). Every operation it drops from the general kernel is an exact
+  addition of zero or multiplication by one, so both kernels return bit-identical iterates for
+  W = I; the identity kernel is merely ~6× cheaper per iteration at n = 6.
+
+:func:`e47_batch` validates shapes and picks the kernel.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit, prange
+
+from statadj.exceptions import InputError
+from statadj.solvers.e47 import DEFAULT_MAX_ITER, DEFAULT_TOL
+from statadj.validation import positive
+
+__all__ = ["e47_batch", "e47_batch_kernel", "e47_batch_identity_kernel"]
+
+#: Rows are handed to the threads in (at most) this many contiguous chunks: enough to balance a few
+#: slow rows over the threads, few enough that each chunk allocates its scratch vectors once.
+CHUNKS = 256
+
+
+@njit(parallel=True, cache=True, fastmath=False)
+def e47_batch_kernel(W, z, lower, upper, x, tol, max_iter, iterations, converged):
+    """Eqs. (18)–(21) on every row of ``x`` (shape (m, n), updated in place), W of shape (n, n).
+
+    Row p stops when ‖E(x_p)‖₂ ≤ tol or after ``max_iter`` updates of Eq. (20); its count of
+    updates goes to ``iterations[p]`` and whether it met the tolerance to ``converged[p]``.
+    """
+    m, n = z.shape
+    tol2 = tol * tol
+    chunks = min(m, CHUNKS)
+    for c in prange(chunks):
+        r = np.empty(n)  # W x + z
+        e = np.empty(n)  # E(x), Eq. (18)
+        for p in range(c * m // chunks, (c + 1) * m // chunks):
+            done = False
+            k = 0
+            while True:
+                ee = 0.0
+                for i in range(n):
+                    acc = z[p, i]
+                    for j in range(n):
+                        acc += W[i, j] * x[p, j]
+                    r[i] = acc
+                    u = min(max(x[p, i] - acc, lower[p, i]), upper[p, i])
+                    e[i] = x[p, i] - u
+                    ee += e[i] * e[i]
+                if ee <= tol2:
+                    done = True
+                    break
+                if k == max_iter:
+                    break
+                # (Wᵀ + I)E, whose squared norm is ρ's denominator, Eq. (21); g = WᵀE + r, (19).
+                dd = 0.0
+                for i in range(n):
+                    acc = e[i]
+                    for j in range(n):
+                        acc += W[j, i] * e[j]
+                    dd += acc * acc
+                    r[i] += acc - e[i]  # r becomes g = WᵀE + (Wx + z)
+                rho = ee / dd
+                for i in range(n):
+                    x[p, i] = min(max(x[p, i] - rho * r[i], lower[p, i]), upper[p, i])
+                k += 1
+            iterations[p] = k
+            converged[p] = done
+
+
+@njit(parallel=True, cache=True, fastmath=False)
+def e47_batch_identity_kernel(z, lower, upper, x, tol, max_iter, iterations, converged):
+    """Eqs. (18)–(21) for W = I on every row of ``x`` (shape (m, n), updated in place).
+
+    With W = Wᵀ = I: r = x + z, E = x − P_Ω[x − r] (Eq. 18), g = E + r (Eq. 19),
+    ρ = ‖E‖² / ‖2E‖² (Eq. 21), x ← P_Ω[x − ρg] (Eq. 20). Outputs as :func:`e47_batch_kernel`.
+    """
+    m, n = z.shape
+    tol2 = tol * tol
+    chunks = min(m, CHUNKS)
+    for c in prange(chunks):
+        r = np.empty(n)  # x + z
+        e = np.empty(n)  # E(x), Eq. (18)
+        for p in range(c * m // chunks, (c + 1) * m // chunks):
+            done = False
+            k = 0
+            while True:
+                ee = 0.0
+                for i in range(n):
+                    acc = z[p, i] + x[p, i]
+                    r[i] = acc
+                    u = min(max(x[p, i] - acc, lower[p, i]), upper[p, i])
+                    e[i] = x[p, i] - u
+                    ee += e[i] * e[i]
+                if ee <= tol2:
+                    done = True
+                    break
+                if k == max_iter:
+                    break
+                dd = 0.0
+                for i in range(n):
+                    d = e[i] + e[i]  # (Wᵀ + I)E = 2E
+                    dd += d * d
+                    r[i] += e[i]  # g = E + (x + z)
+                rho = ee / dd
+                for i in range(n):
+                    x[p, i] = min(max(x[p, i] - rho * r[i], lower[p, i]), upper[p, i])
+                k += 1
+            iterations[p] = k
+            converged[p] = done
+
+
+def e47_batch(
+    z: np.ndarray,
+    lower: np.ndarray,
+    upper: np.ndarray,
+    x: np.ndarray | None = None,
+    *,
+    W: np.ndarray | None = None,
+    tol: float = DEFAULT_TOL,
+    max_iter: int = DEFAULT_MAX_ITER,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Solve m bound QPs with E47, Eqs. (18)–(21), one per row, in parallel.
+
+    Parameters
+    ----------
+    z, lower, upper : ndarray, shape (m, n)
+        Linear terms and bounds of the m QPs; ``lower <= upper`` (entries may be ±inf).
+    x : ndarray, shape (m, n), optional
+        Starting points (warm start), float64 C-contiguous; updated in place and returned.
+        Defaults to zeros.
+    W : ndarray, shape (n, n), optional
+        Symmetric positive-definite Hessian shared by every row; None means W = I and selects
+        :func:`e47_batch_identity_kernel`.
+    tol : float
+        Stop a row when ‖E(x)‖₂ ≤ tol (default 1e-10).
+    max_iter : int
+        Iteration cap per row (default 10 000).
+
+    Returns
+    -------
+    x : ndarray, shape (m, n)
+        The iterates (meaningful where ``converged``).
+    iterations : ndarray of int64, shape (m,)
+        Updates of Eq. (20) per row.
+    converged : ndarray of bool, shape (m,)
+        Whether each row met the tolerance within ``max_iter``.
+
+    Raises
+    ------
+    InputError
+        Mismatched shapes, a non-finite z, NaN or crossed bounds (naming the first bad row),
+        or a bad tol / max_iter / x.
+    """
+    z = np.ascontiguousarray(z, dtype=np.float64)
+    lower = np.ascontiguousarray(lower, dtype=np.float64)
+    upper = np.ascontiguousarray(upper, dtype=np.float64)
+    if z.ndim != 2 or lower.shape != z.shape or upper.shape != z.shape:
+        raise InputError(
+            "z, lower and upper must all have one shape (m, n), got "
+            f"{z.shape}, {lower.shape}, {upper.shape}"
+        )
+    m, n = z.shape
+    tol = positive("tol", tol)
+    if not isinstance(max_iter, (int, np.integer)) or max_iter < 1:
+        raise InputError(f"max_iter must be an integer >= 1, got {max_iter!r}")
+    for name, bad in (
+        ("z is not finite", ~np.isfinite(z)),
+        ("a bound is NaN", np.isnan(lower) | np.isnan(upper)),
+        ("lower > upper", lower > upper),
+    ):
+        rows = np.flatnonzero(bad.any(axis=1))
+        if rows.size:
+            raise InputError(f"row {int(rows[0])} of the batch is invalid: {name}")
+    if x is None:
+        x = np.zeros((m, n))
+    elif (
+        not isinstance(x, np.ndarray)
+        or x.shape != (m, n)
+        or x.dtype != np.float64
+        or not x.flags.c_contiguous
+        or not x.flags.writeable
+    ):
+        raise InputError(f"x must be a writeable C-contiguous float64 array of shape {(m, n)}")
+    iterations = np.empty(m, dtype=np.int64)
+    converged = np.empty(m, dtype=np.bool_)
+    if W is None:
+        e47_batch_identity_kernel(z, lower, upper, x, tol, int(max_iter), iterations, converged)
+    else:
+        W = np.ascontiguousarray(W, dtype=np.float64)
+        if W.shape != (n, n) or not np.isfinite(W).all():
+            raise InputError(f"W must be a finite array of shape {(n, n)}, got shape {W.shape}")
+        e47_batch_kernel(W, z, lower, upper, x, tol, int(max_iter), iterations, converged)
+    return x, iterations, converged
