@@ -1,0 +1,72 @@
+"""``statadj verify``: Monte-Carlo check of the scheme's guarantees; writes verify.md and .png."""
+
+from __future__ import annotations
+
+from statadj.verify import verify
+
+
+def add_parser(sub) -> None:
+    p = sub.add_parser(
+        "verify",
+        help="run many random adjustments batched and check every guarantee at every step",
+    )
+    p.add_argument("--n", type=int, default=10_000, help="number of scenarios (10000)")
+    p.add_argument("--seed", type=int, default=0, help="seed of the random draws (0)")
+    p.add_argument(
+        "--lam", type=float, nargs="+", default=[1.0], help="λ values to draw from, 1/s (1)"
+    )
+    p.add_argument(
+        "--tau",
+        type=float,
+        nargs="+",
+        default=[10.0],
+        help="τ values to draw from, s; each run lasts its τ (10)",
+    )
+    p.add_argument("--kappa", type=float, default=4.0, help="κ of Eq. (10), 1/s (4)")
+    p.add_argument("--h", type=float, default=0.01, help="sampling gap, s (0.01)")
+    p.add_argument(
+        "--no-ramp",
+        dest="ramp",
+        action="store_false",
+        help="drop the zero-initial-velocity ramp (Eqs. 11-12)",
+    )
+    p.add_argument("--tol", type=float, default=1e-9, help="E47 tolerance on ||E||_2 (1e-9)")
+    p.add_argument(
+        "--compare",
+        type=int,
+        default=20,
+        help="scenarios re-run in a loop over qpsolvers' daqp for the speed ratio; 0 skips (20)",
+    )
+    p.add_argument("--out", default="results", help="directory for verify.md and verify.png")
+    p.set_defaults(run=run)
+
+
+def run(args) -> int:
+    result = verify(
+        args.n,
+        seed=args.seed,
+        lam=args.lam,
+        tau=args.tau,
+        kappa=args.kappa,
+        h=args.h,
+        ramp=args.ramp,
+        tol=args.tol,
+        compare=args.compare,
+    )
+    for v in result.violations:
+        print(v.describe())
+    b = result.batch
+    print(
+        f"{b.m} scenarios, {b.solves:,} QP solves in {result.wall_time:.2f} s "
+        f"({result.solves_per_second:,.0f} solves/s), peak RSS {result.max_rss / 2**20:.0f} MB"
+    )
+    c = result.comparison
+    if c is not None:
+        print(
+            f"loop over qpsolvers {c.backend}: {c.solves_per_second:,.0f} solves/s "
+            f"({result.solves_per_second / c.solves_per_second:.0f}x slower than the batch)"
+        )
+    md, png = result.write(args.out)
+    verdict = "all guarantees hold" if result.passed else f"{len(result.violations)} violating"
+    print(f"{verdict}; report written to {md} and {png}")
+    return 0 if result.passed else 1

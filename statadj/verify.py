@@ -1,0 +1,597 @@
+"""Monte-Carlo verification of the scheme's guarantees over random adjustments.
+
+:func:`verify` draws m start/goal pairs θ(0), θd uniformly inside the joint limits (and λ, τ from
+given lists), runs them all with :func:`statadj.simulate_batch` (summary mode, so memory stays
+O(m·n)), and checks for every scenario, at every step k, that
+
+- θ_k stays inside [θ−, θ+] (Eq. 2), up to ``h·tol`` rad;
+- θ̇_k stays inside the VJVL θ̇±(θ_k) (Eqs. 15–16), up to ``tol`` rad/s;
+- θ̇_k stays inside that step's ramped bounds s(t_k)·η±(θ_k) (Eqs. 10, 14), up to ``tol`` rad/s;
+- θ̇(0) = 0 exactly when the ramp is imposed (s(0) = 0, Eq. 14);
+- every E47 solve reached ``tol``.
+
+The slack is what E47's stopping test guarantees: ‖E(x)‖₂ ≤ tol puts x within tol of its box
+(Eq. 18), and one Euler step of length h carries that into θ as at most h·tol. It reports the
+distribution of the final errors ‖θ(T) − θd‖∞ and of the convergence times (first t with
+‖θ − θd‖∞ < 1e-4 rad), the run's speed and memory, and the speed of a plain loop over the fastest
+qpsolvers backend on a sample of the same scenarios. :meth:`VerifyResult.write` renders
+``verify.md`` and ``verify.png``.
+"""
+
+from __future__ import annotations
+
+import platform
+import resource
+import time
+import tracemalloc
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from statadj.batch import CONVERGED_BELOW, BatchResult, simulate_batch
+from statadj.exceptions import InputError
+from statadj.robot import MDPR, Robot
+from statadj.scheme import Scheme
+from statadj.simulate import steps_for
+from statadj.validation import positive
+
+__all__ = ["verify", "VerifyResult", "Violation", "Comparison", "find_violations", "replay_command"]
+
+#: qpsolvers backend of the comparison loop: the fastest on these 6-variable box QPs here
+#: (12.5 µs per solve, against 21 µs for piqp and 23 µs for quadprog, the next fastest).
+COMPARE_BACKEND = "daqp"
+
+
+@dataclass(frozen=True)
+class Violation:
+    """One scenario that broke a guarantee, with what it takes to replay it.
+
+    Attributes
+    ----------
+    row : int
+        Index of the scenario in the batch.
+    theta0, theta_d : ndarray, shape (n,)
+        Its initial and desired configurations, rad.
+    lam, tau : float
+        Its λ (1/s) and τ (s).
+    kinds : tuple of str
+        Which checks failed: ``"joint limits"``, ``"VJVL"``, ``"ramped bounds"``,
+        ``"initial velocity"``, ``"solver"``.
+    detail : str
+        The measured excesses.
+    command : str
+        The ``statadj simulate`` command that replays it.
+    """
+
+    row: int
+    theta0: np.ndarray
+    theta_d: np.ndarray
+    lam: float
+    tau: float
+    kinds: tuple[str, ...]
+    detail: str
+    command: str
+
+    def describe(self) -> str:
+        """Several lines: the row, what failed, θ(0), θd, λ, τ and the replay command."""
+        v = ", ".join(repr(float(a)) for a in self.theta0)
+        d = ", ".join(repr(float(a)) for a in self.theta_d)
+        return (
+            f"violation in scenario {self.row}: {', '.join(self.kinds)} ({self.detail})\n"
+            f"  theta0 = [{v}]\n  theta_d = [{d}]\n  lam = {self.lam!r}, tau = {self.tau!r}\n"
+            f"  replay: {self.command}"
+        )
+
+
+@dataclass(frozen=True)
+class Comparison:
+    """A plain per-scenario loop over one qpsolvers backend on a sample of the scenarios.
+
+    Attributes
+    ----------
+    backend : str
+        qpsolvers backend name.
+    scenarios, solves : int
+        Scenarios run and QPs solved.
+    wall_time : float
+        Wall time of the loop (scheme, ``qpsolvers.solve_qp`` and Euler step), s.
+    max_deviation : float
+        Largest |θ(T) − θ_batch(T)| over the sample, rad: both answer the same QPs.
+    failures : int
+        Solves for which the backend returned no solution (that scenario stops there).
+    """
+
+    backend: str
+    scenarios: int
+    solves: int
+    wall_time: float
+    max_deviation: float
+    failures: int
+
+    @property
+    def solves_per_second(self) -> float:
+        """QPs per second of the loop."""
+        return self.solves / self.wall_time
+
+
+@dataclass(frozen=True)
+class VerifyResult:
+    """What :func:`verify` found.
+
+    Attributes
+    ----------
+    batch : BatchResult
+        The summary-mode batched run (``batch.summary`` has every per-scenario number).
+    seed : int
+        Seed of the draws.
+    lam_values, tau_values : tuple of float
+        The λ and τ values scenarios were drawn from.
+    violations : list of Violation
+        Every scenario that broke a guarantee (empty when all hold).
+    wall_time : float
+        Wall time of the batched run, s.
+    peak_traced : int
+        Peak of the memory traced by ``tracemalloc`` (numpy arrays and Python objects) during a
+        second, identical run (tracing slows the loop, so the timed run is not traced), bytes.
+    max_rss : int
+        Peak resident set size of the process up to the end of the timed run (``getrusage``
+        ``ru_maxrss``), bytes: includes the interpreter, numpy, numba and its compiled code.
+    repeatable : bool
+        Whether the second run gave bit-identical final states (the parallel kernel is
+        deterministic: each row is solved by one thread, in a fixed order).
+    comparison : Comparison or None
+        The qpsolvers loop, or None when it was skipped.
+    comparison_note : str
+        Why it was skipped, or "".
+    """
+
+    batch: BatchResult
+    seed: int
+    lam_values: tuple[float, ...]
+    tau_values: tuple[float, ...]
+    violations: list[Violation]
+    wall_time: float
+    peak_traced: int
+    max_rss: int
+    repeatable: bool
+    comparison: Comparison | None
+    comparison_note: str
+
+    @property
+    def passed(self) -> bool:
+        """True when no scenario broke a guarantee."""
+        return not self.violations
+
+    @property
+    def solves_per_second(self) -> float:
+        """QPs solved per second by the batched run (bounds, E47, step and checks included)."""
+        return self.batch.solves / self.wall_time
+
+    def to_markdown(self) -> str:
+        """The report: settings, checks, distributions, speed and memory."""
+        b = self.batch
+        s = b.summary
+        m = b.m
+        conv = s.convergence_time[np.isfinite(s.convergence_time)]
+        lines = [
+            "# Monte-Carlo verification of the state-adjustment scheme",
+            "",
+            f"Generated by `{self.command()}`.",
+            "",
+            f"{m} scenarios: θ(0) and θd drawn uniformly inside the MDPR joint limits (seed "
+            f"{self.seed}), λ from {_values(self.lam_values)} 1/s, τ from "
+            f"{_values(self.tau_values)} s, κ = {b.kappa:g} 1/s, h = {b.h:g} s, ramp "
+            f"{'on' if b.ramp else 'off'}; each run lasts its own τ. Solver: batched E47 "
+            f"(Eqs. 18–21), tol ‖E‖₂ ≤ {b.tol:g}, warm-started per scenario.",
+            "",
+            "## Guarantees, checked at every step of every scenario",
+            "",
+            "| check | allowed | worst | scenarios violating |",
+            "|---|---|---|---|",
+        ]
+        slack_joint, slack_vel = b.h * b.tol, b.tol
+        for name, allowed, worst, count in (
+            (
+                "θ inside [θ−, θ+] (Eq. 2), rad",
+                f"{slack_joint:.0e}",
+                s.joint_violation.max(),
+                int((s.joint_violation > slack_joint).sum()),
+            ),
+            (
+                "θ̇ inside the VJVL (Eqs. 15–16), rad/s",
+                f"{slack_vel:.0e}",
+                s.velocity_violation.max(),
+                int((s.velocity_violation > slack_vel).sum()),
+            ),
+            (
+                "θ̇ inside s(t)·η± (Eqs. 10, 14), rad/s",
+                f"{slack_vel:.0e}",
+                s.bound_violation.max(),
+                int((s.bound_violation > slack_vel).sum()),
+            ),
+            (
+                "θ̇(0) = 0 with the ramp, rad/s",
+                "0" if b.ramp else "(no ramp)",
+                s.initial_speed.max(),
+                int((s.initial_speed > 0).sum()) if b.ramp else 0,
+            ),
+            ("E47 reached tol at every step", "0 misses", s.failures.sum(), _count(s.failures)),
+        ):
+            lines.append(f"| {name} | {allowed} | {worst:.3g} | {count} |")
+        lines += [
+            "",
+            f"Result: **{'all guarantees hold' if self.passed else 'VIOLATIONS FOUND'}** "
+            f"({len(self.violations)} scenario(s) violating).",
+            "",
+            "## Distributions",
+            "",
+            "| quantity | min | median | p95 | p99 | max |",
+            "|---|---|---|---|---|---|",
+            _row("final error ‖θ(T) − θd‖∞, rad", s.final_error, ".3e"),
+            _row(f"convergence time (first ‖θ − θd‖∞ < {CONVERGED_BELOW:g} rad), s", conv, ".2f"),
+            _row("E47 iterations per solve (mean per scenario)", s.iterations / s.n_steps, ".1f"),
+            _row("E47 iterations at one step (max per scenario)", s.max_iterations, ".0f"),
+            "",
+            f"{conv.size} of {m} scenarios ({100 * conv.size / m:.1f}%) converged within their "
+            f"τ; the convergence-time row covers those only. {m - conv.size} did not get below "
+            f"{CONVERGED_BELOW:g} rad by t = τ (their final errors are in the first row).",
+            "",
+            "![histograms](verify.png)",
+            "",
+            "## Speed and memory",
+            "",
+            "| quantity | value |",
+            "|---|---|",
+            f"| QPs solved | {b.solves:,} |",
+            f"| wall time of the batched run | {self.wall_time:.2f} s |",
+            f"| QP solves per second (bounds, E47, step and checks) | "
+            f"{self.solves_per_second:,.0f} |",
+            f"| peak traced memory of the run (tracemalloc) | {self.peak_traced / 2**20:.1f} MB |",
+            f"| peak RSS of the process (getrusage ru_maxrss) | {self.max_rss / 2**20:.1f} MB |",
+            f"| second run bit-identical | {'yes' if self.repeatable else 'NO'} |",
+        ]
+        c = self.comparison
+        if c is None:
+            lines.append(f"| loop over a qpsolvers backend | skipped: {self.comparison_note} |")
+        else:
+            lines += [
+                f"| loop over qpsolvers `{c.backend}` ({c.scenarios} scenarios, {c.solves:,} "
+                f"solves) | {c.wall_time:.2f} s, {c.solves_per_second:,.0f} solves/s |",
+                f"| speed-up of the batch over that loop | "
+                f"{self.solves_per_second / c.solves_per_second:.0f}× |",
+                f"| max \\|θ(T) − θ_batch(T)\\| on the sample | {c.max_deviation:.1e} rad |",
+                f"| `{c.backend}` solves without a solution | {c.failures} |",
+            ]
+        lines += [
+            "",
+            "The wall time is that of the `simulate_batch` call, after a one-step warm-up that "
+            "loads the compiled kernels. Peak traced memory is what a second, identical run "
+            "allocates (numpy buffers and Python objects) under `tracemalloc`, which slows the "
+            "loop and so is kept off the timed run; peak RSS is the whole process up to the end "
+            "of the timed run (before the report and plot), so it includes the interpreter, "
+            "numpy, numba and LLVM, about 160 MB of it before the run starts.",
+            "",
+            f"Machine: {platform.machine()}, {_cpus()} CPU(s), Python "
+            f"{platform.python_version()}, numpy {np.__version__}, numba {_numba_version()}.",
+        ]
+        if self.violations:
+            lines += ["", "## Violations", "", "```"]
+            lines += [v.describe() for v in self.violations]
+            lines += ["```"]
+        return "\n".join(lines) + "\n"
+
+    def command(self) -> str:
+        """The ``statadj verify`` command that reproduces this run."""
+        b = self.batch
+        parts = [f"statadj verify --n {b.m} --seed {self.seed}"]
+        parts.append("--lam " + " ".join(repr(v) for v in self.lam_values))
+        parts.append("--tau " + " ".join(repr(v) for v in self.tau_values))
+        if b.kappa != 4.0:
+            parts.append(f"--kappa {b.kappa!r}")
+        if b.h != 0.01:
+            parts.append(f"--h {b.h!r}")
+        if not b.ramp:
+            parts.append("--no-ramp")
+        if b.tol != 1e-9:
+            parts.append(f"--tol {b.tol!r}")
+        return " ".join(parts)
+
+    def write(self, out: str | Path) -> tuple[Path, Path]:
+        """Write ``verify.md`` and ``verify.png`` into directory ``out``; return both paths."""
+        out = Path(out)
+        out.mkdir(parents=True, exist_ok=True)
+        md = out / "verify.md"
+        md.write_text(self.to_markdown(), encoding="utf-8")
+        png = out / "verify.png"
+        self.plot(png)
+        return md, png
+
+    def plot(self, path: str | Path) -> Path:
+        """Histograms of the final errors and convergence times, saved to ``path`` (Agg)."""
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+
+        s = self.batch.summary
+        fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(10, 3.8), constrained_layout=True)
+        err = np.maximum(s.final_error, 1e-300)
+        lo, hi = np.log10(err.min()), np.log10(err.max())
+        ax1.hist(err, bins=np.logspace(lo, hi if hi > lo else lo + 1, 50), color="C0")
+        ax1.set_xscale("log")
+        ax1.axvline(CONVERGED_BELOW, color="k", ls="--", lw=1, label=f"{CONVERGED_BELOW:g} rad")
+        ax1.set_xlabel("final error ‖θ(T) − θd‖∞ (rad)")
+        ax1.set_ylabel("scenarios")
+        ax1.legend()
+        conv = s.convergence_time[np.isfinite(s.convergence_time)]
+        never = s.convergence_time.size - conv.size
+        ax2.hist(conv, bins=50, color="C1")
+        ax2.set_xlabel(f"convergence time, first ‖θ − θd‖∞ < {CONVERGED_BELOW:g} rad (s)")
+        ax2.set_ylabel("scenarios")
+        ax2.set_title(f"{conv.size} converged within τ, {never} not", fontsize=10)
+        fig.suptitle(f"{self.batch.m} random adjustments of the MDPR arm ({self.command()})")
+        path = Path(path)
+        fig.savefig(path, dpi=110)
+        plt.close(fig)
+        return path
+
+
+def _values(values: Sequence[float]) -> str:
+    return "{" + ", ".join(f"{v:g}" for v in values) + "}"
+
+
+def _count(a: np.ndarray) -> int:
+    return int((a > 0).sum())
+
+
+def _row(name: str, a: np.ndarray, fmt: str) -> str:
+    if a.size == 0:
+        return f"| {name} | – | – | – | – | – |"
+    q = np.percentile(a, [0, 50, 95, 99, 100])
+    return f"| {name} | " + " | ".join(format(v, fmt) for v in q) + " |"
+
+
+def _cpus() -> int:
+    import os
+
+    return os.cpu_count() or 1
+
+
+def _numba_version() -> str:
+    import numba
+
+    return numba.__version__
+
+
+def replay_command(
+    theta0: np.ndarray,
+    theta_d: np.ndarray,
+    lam: float,
+    tau: float,
+    *,
+    kappa: float = 4.0,
+    h: float = 0.01,
+    ramp: bool = True,
+) -> str:
+    """The ``statadj simulate`` command for one scenario, floats at full ``repr`` precision.
+
+    ``float(repr(v)) == v`` for every float, so the command poses exactly the same scenario.
+    """
+
+    def vec(a: np.ndarray) -> str:
+        return ",".join(repr(float(v)) for v in a)
+
+    parts = [
+        "statadj simulate",
+        f"--theta0={vec(theta0)}",
+        f"--theta-d={vec(theta_d)}",
+        f"--lam {float(lam)!r}",
+        f"--tau {float(tau)!r}",
+    ]
+    if kappa != 4.0:
+        parts.append(f"--kappa {float(kappa)!r}")
+    if h != 0.01:
+        parts.append(f"--h {float(h)!r}")
+    if not ramp:
+        parts.append("--no-ramp")
+    return " ".join(parts)
+
+
+def find_violations(batch: BatchResult) -> list[Violation]:
+    """Every scenario of ``batch`` that broke a guarantee (see the module docstring)."""
+    s = batch.summary
+    slack_joint, slack_vel = batch.h * batch.tol, batch.tol
+    tests = [
+        ("joint limits", s.joint_violation > slack_joint, s.joint_violation, "rad"),
+        ("VJVL", s.velocity_violation > slack_vel, s.velocity_violation, "rad/s"),
+        ("ramped bounds", s.bound_violation > slack_vel, s.bound_violation, "rad/s"),
+        (
+            "initial velocity",
+            (s.initial_speed > 0) if batch.ramp else np.zeros(batch.m, dtype=bool),
+            s.initial_speed,
+            "rad/s",
+        ),
+    ]
+    found = []
+    for p in np.flatnonzero(
+        np.logical_or.reduce([t[1] for t in tests]) | (s.failures > 0)
+    ).tolist():
+        kinds = [name for name, bad, _, _ in tests if bad[p]]
+        detail = [f"{name} by {val[p]:.3g} {unit}" for name, bad, val, unit in tests if bad[p]]
+        if s.failures[p] > 0:
+            kinds.append("solver")
+            detail.append(
+                f"E47 missed tol at {s.failures[p]} step(s), first at step {s.first_failure[p]}"
+            )
+        found.append(
+            Violation(
+                row=p,
+                theta0=batch.theta0[p].copy(),
+                theta_d=batch.theta_d[p].copy(),
+                lam=float(batch.lam[p]),
+                tau=float(batch.tau[p]),
+                kinds=tuple(kinds),
+                detail="; ".join(detail),
+                command=replay_command(
+                    batch.theta0[p],
+                    batch.theta_d[p],
+                    batch.lam[p],
+                    batch.tau[p],
+                    kappa=batch.kappa,
+                    h=batch.h,
+                    ramp=batch.ramp,
+                ),
+            )
+        )
+    return found
+
+
+def _compare(batch: BatchResult, rows: np.ndarray, robot: Robot) -> Comparison:
+    """Run ``rows`` of ``batch`` again in a plain loop of ``qpsolvers.solve_qp`` calls."""
+    import qpsolvers
+
+    W = np.eye(robot.n)
+    solves = failures = 0
+    deviation = 0.0
+    start = time.perf_counter()
+    for p in rows:
+        scheme = Scheme(
+            robot,
+            batch.theta_d[p],
+            lam=batch.lam[p],
+            kappa=batch.kappa,
+            tau=batch.tau[p],
+            ramp=batch.ramp,
+        )
+        theta = batch.theta0[p].copy()
+        for k in range(steps_for(float(batch.duration[p]), batch.h)):
+            qp = scheme.qp(k * batch.h, theta)
+            x = qpsolvers.solve_qp(W, qp.z, lb=qp.lower, ub=qp.upper, solver=COMPARE_BACKEND)
+            solves += 1
+            if x is None:
+                failures += 1
+                break
+            theta = theta + batch.h * x
+        else:
+            deviation = max(deviation, float(np.abs(theta - batch.summary.final_theta[p]).max()))
+    wall = time.perf_counter() - start
+    return Comparison(COMPARE_BACKEND, len(rows), solves, wall, deviation, failures)
+
+
+def _choices(name: str, values: Sequence[float]) -> tuple[float, ...]:
+    values = tuple(float(v) for v in np.atleast_1d(np.asarray(values, dtype=np.float64)))
+    if not values:
+        raise InputError(f"{name} needs at least one value")
+    return tuple(positive(name, v) for v in values)
+
+
+def verify(
+    n: int = 10_000,
+    *,
+    seed: int = 0,
+    lam: Sequence[float] = (1.0,),
+    tau: Sequence[float] = (10.0,),
+    kappa: float = 4.0,
+    h: float = 0.01,
+    ramp: bool = True,
+    tol: float = 1e-9,
+    compare: int = 20,
+    robot: Robot | None = None,
+) -> VerifyResult:
+    """Draw ``n`` random adjustments, run them batched, and check every guarantee at every step.
+
+    Parameters
+    ----------
+    n : int
+        Number of scenarios m.
+    seed : int
+        Seed of ``numpy.random.default_rng``; θ(0), θd ~ U[θ−, θ+] per joint, then λ and τ
+        uniformly from ``lam`` and ``tau``.
+    lam, tau : sequence of float
+        Values λ (1/s) and τ (s) are drawn from; each τ must be a whole multiple of h.
+    kappa, h, ramp
+        As in :func:`statadj.simulate`.
+    tol : float
+        E47 tolerance on ‖E‖₂ (default 1e-9); also the slack of the checks.
+    compare : int
+        Scenarios to re-run in a loop over qpsolvers' ``daqp`` for the speed ratio; 0 skips it
+        (it is skipped with a note when qpsolvers or daqp is not installed).
+    robot : Robot, optional
+        Defaults to :class:`MDPR`.
+
+    Returns
+    -------
+    VerifyResult
+    """
+    robot = MDPR() if robot is None else robot
+    if not isinstance(n, (int, np.integer)) or n < 1:
+        raise InputError(f"n must be an integer >= 1, got {n!r}")
+    if not isinstance(compare, (int, np.integer)) or compare < 0:
+        raise InputError(f"compare must be an integer >= 0, got {compare!r}")
+    lam_values = _choices("lam", lam)
+    tau_values = _choices("tau", tau)
+    rng = np.random.default_rng(seed)
+    theta0 = rng.uniform(robot.theta_lo, robot.theta_hi, size=(n, robot.n))
+    theta_d = rng.uniform(robot.theta_lo, robot.theta_hi, size=(n, robot.n))
+    lam_rows = rng.choice(np.array(lam_values), size=n)
+    tau_rows = rng.choice(np.array(tau_values), size=n)
+
+    # Warm-up: load (or compile) the numba kernels, so that neither time nor memory counts it.
+    simulate_batch(theta0[:1], theta_d[:1], kappa=kappa, h=h, robot=robot, duration=h, tol=tol)
+
+    def run() -> BatchResult:
+        return simulate_batch(
+            theta0,
+            theta_d,
+            lam=lam_rows,
+            tau=tau_rows,
+            kappa=kappa,
+            h=h,
+            ramp=ramp,
+            robot=robot,
+            tol=tol,
+            keep="summary",
+            on_failure="mark",
+        )
+
+    start = time.perf_counter()
+    batch = run()
+    wall = time.perf_counter() - start
+    max_rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
+    # tracemalloc slows the loop down, so the traced peak comes from a second, untimed run.
+    tracemalloc.start()
+    again = run()
+    _, peak = tracemalloc.get_traced_memory()
+    tracemalloc.stop()
+    repeatable = bool(np.array_equal(again.summary.final_theta, batch.summary.final_theta))
+
+    comparison, note = None, ""
+    if compare == 0:
+        note = "not requested (compare = 0)"
+    else:
+        try:
+            import qpsolvers
+        except ImportError:
+            qpsolvers = None
+        if qpsolvers is None:
+            note = "qpsolvers is not installed (pip install 'statadj[backends]')"
+        elif COMPARE_BACKEND not in qpsolvers.available_solvers:
+            note = f"qpsolvers backend {COMPARE_BACKEND!r} is not installed"
+        else:
+            rows = np.arange(min(int(compare), n))
+            comparison = _compare(batch, rows, robot)
+    return VerifyResult(
+        batch=batch,
+        seed=int(seed),
+        lam_values=lam_values,
+        tau_values=tau_values,
+        violations=find_violations(batch),
+        wall_time=wall,
+        peak_traced=peak,
+        max_rss=max_rss,
+        repeatable=repeatable,
+        comparison=comparison,
+        comparison_note=note,
+    )
