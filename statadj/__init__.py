@@ -8,6 +8,7 @@ True
 
 from statadj.baselines import dtheta_min_plus, trapezoid
 from statadj.batch import BatchResult, BatchSummary, simulate_batch
+from statadj.check import solve_checked
 from statadj.exceptions import (
     InputError,
     SolverError,
@@ -16,6 +17,7 @@ from statadj.exceptions import (
     UnknownSolverError,
 )
 from statadj.paper import THETA0, THETA_D
+from statadj.presets import PRESETS
 from statadj.pulses import PulseSchedule, pulse_schedule
 from statadj.qp import BoundQP, QPResult, Solver, Status
 from statadj.robot import MDPR, Robot
@@ -32,6 +34,7 @@ __all__ = [
     "BoundQP",
     "InputError",
     "MDPR",
+    "PRESETS",
     "PulseSchedule",
     "QPResult",
     "Robot",
@@ -52,6 +55,7 @@ __all__ = [
     "register",
     "simulate",
     "simulate_batch",
+    "solve_checked",
     "solver_specs",
     "trapezoid",
 ]

@@ -135,10 +135,13 @@ class Solver(ABC):
 
     Subclasses set ``name`` (the registry name) and ``warm_starts`` (whether a solve uses what the
     previous one left), and implement :meth:`solve`; those that keep state override :meth:`reset`.
+    ``preset`` names the accuracy preset (:mod:`statadj.presets`) the instance was built for;
+    :func:`statadj.solvers.make_solver` sets it, and answers are validated against it.
     """
 
     name: ClassVar[str]
     warm_starts: ClassVar[bool] = False
+    preset: str = "default"
 
     def reset(self) -> None:  # noqa: B027 - a hook: stateless solvers have nothing to forget
         """Forget every state kept from earlier solves; the next :meth:`solve` starts cold."""

@@ -4,7 +4,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from statadj.exceptions import InputError, SolverError
+from statadj.check import solve_checked
+from statadj.exceptions import InputError
+from statadj.presets import acceptance, check_preset
 from statadj.qp import Solver
 from statadj.robot import MDPR, Robot
 from statadj.scheme import Scheme
@@ -33,6 +35,7 @@ def simulate(
     h: float = 0.01,
     ramp: bool = True,
     solver: str | Solver = "e47",
+    preset: str = "default",
     robot: Robot | None = None,
     duration: float | None = None,
 ) -> Trajectory:
@@ -54,6 +57,12 @@ def simulate(
         Impose the zero-initial-velocity ramp (Eqs. 13–14); else Eqs. (11)–(12).
     solver : str or Solver
         A registry name (see ``statadj.available_solvers()``) or a solver instance.
+    preset : str
+        Accuracy preset (``statadj.presets.PRESETS``): ``default``, ``high``, ``mid``, ``low``. A
+        name is built with it, ``make_solver(solver, preset=preset)``. An instance keeps the
+        settings it was built with: ``preset`` must then be ``"default"`` or the instance's own
+        ``preset``. Every step's answer is validated against the instance's preset
+        (``statadj.check``).
     robot : Robot, optional
         Defaults to :class:`MDPR`.
     duration : float, optional
@@ -68,7 +77,8 @@ def simulate(
     InputError
         A bad argument; the message says which and what is allowed.
     SolverError
-        The solver failed at a step (non-converged, or no usable answer).
+        The solver failed at a step: it raised, did not converge, or returned an answer that fails
+        the independent validation of ``statadj.check``.
     """
     robot = MDPR() if robot is None else robot
     theta0 = vector("theta0", theta0, robot.n)
@@ -82,12 +92,19 @@ def simulate(
         )
     duration = scheme.tau if duration is None else positive("duration", duration)
     n_steps = steps_for(duration, h)
+    preset = check_preset(preset)
     if isinstance(solver, Solver):
+        if preset not in ("default", solver.preset):
+            raise InputError(
+                f"solver {solver.name!r} was built with preset {solver.preset!r}, not {preset!r}: "
+                f"build it with make_solver({solver.name!r}, preset={preset!r}), or pass its name"
+            )
         qp_solver = solver
     elif isinstance(solver, str):
-        qp_solver = make_solver(solver)
+        qp_solver = make_solver(solver, preset=preset)
     else:
         raise InputError(f"solver must be a registry name or a Solver, got {solver!r}")
+    eps = acceptance(qp_solver.preset)
     qp_solver.reset()
 
     n = robot.n
@@ -101,15 +118,7 @@ def simulate(
     theta[0] = theta0
     for k in range(n_steps):
         qp = scheme.qp(t[k], theta[k])
-        result = qp_solver.solve(qp)
-        if not result.success:
-            raise SolverError(
-                f"returned status {result.status.value!r} at t = {t[k]:.4g} s",
-                solver=qp_solver.name,
-                step=k,
-                qp=qp,
-                status=result.status.value,
-            )
+        result = solve_checked(qp_solver, qp, eps=eps, step=k)
         theta_dot[k] = result.x
         lower[k] = qp.lower
         upper[k] = qp.upper
@@ -123,6 +132,7 @@ def simulate(
         "h": h,
         "ramp": scheme.ramp,
         "solver": qp_solver.name,
+        "preset": qp_solver.preset,
         "duration": duration,
     }
     return Trajectory(

@@ -11,12 +11,13 @@ from collections.abc import Sequence
 
 from statadj.cli import pulses as _pulses
 from statadj.cli import simulate as _simulate
+from statadj.cli import solvers as _solvers
 from statadj.exceptions import StatadjError
 
 __all__ = ["main", "ParseError"]
 
 #: Subcommand modules, in the order ``statadj --help`` lists them.
-COMMANDS = [_simulate, _pulses]
+COMMANDS = [_simulate, _pulses, _solvers]
 
 
 class ParseError(StatadjError):

@@ -9,7 +9,14 @@ from statadj.simulate import simulate
 
 def add_parser(sub) -> None:
     p = sub.add_parser("simulate", help="run one state adjustment and print the final error")
-    p.add_argument("--solver", default="e47", help="solver name (default e47)")
+    p.add_argument(
+        "--solver", default="e47", help="solver name (default e47; see: statadj solvers)"
+    )
+    p.add_argument(
+        "--preset",
+        default="default",
+        help="accuracy preset: default, high (1e-9), mid (1e-6), low (1e-3) (default: default)",
+    )
     add_scheme_options(p)
     p.add_argument(
         "--theta0",
@@ -38,9 +45,13 @@ def run(args) -> int:
         h=args.h,
         ramp=args.ramp,
         solver=args.solver,
+        preset=args.preset,
         duration=args.duration,
     )
-    print(f"solver {traj.params['solver']}, T = {traj.t[-1]:g} s, {len(traj.theta_dot)} steps")
+    print(
+        f"solver {traj.params['solver']} (preset {traj.params['preset']}), T = {traj.t[-1]:g} s, "
+        f"{len(traj.theta_dot)} steps"
+    )
     print("joint  final error |theta_i(T) - theta_d,i| (rad)")
     for i, e in enumerate(traj.final_error, start=1):
         print(f"{i:>5}  {e:.6e}")

@@ -1,17 +1,28 @@
 """The solver registry: names → factories, and which of them are installed.
 
-Each solver family lives in a module of its own (``e47``, ``exact``, …) and is registered here
-under its public name. :func:`make_solver` builds a fresh instance by name.
+Each solver family lives in a module of its own and is registered here under its public name:
+
+- ``e47`` (native E47, Eqs. 18–21) and ``exact`` (the projection oracle), always installed;
+- every qpsolvers backend under its qpsolvers name (``clarabel``, ``cvxopt``, ``daqp``, ``ecos``,
+  ``highs``, ``osqp``, ``piqp``, ``proxqp``, ``qpalm``, ``quadprog``, ``scs``): module
+  ``qpsolvers_``, the problem rebuilt on every call;
+- the native persistent adapters as ``<backend>.native`` (``osqp.native``, ``proxqp.native``,
+  ``piqp.native``, ``clarabel.native``): subpackage ``native``, set up once and updated per step.
+
+:func:`make_solver` builds a fresh instance by name at an accuracy preset. Backends are imported
+only when a solver is built, so ``import statadj`` works without the ``backends`` extra.
 """
 
 from __future__ import annotations
 
+import functools
 import importlib.metadata
 import importlib.util
 from collections.abc import Callable
 from dataclasses import dataclass
 
 from statadj.exceptions import SolverNotInstalledError, UnknownSolverError
+from statadj.presets import PRESETS, check_preset
 from statadj.qp import Solver
 
 __all__ = ["SolverSpec", "register", "make_solver", "available_solvers", "solver_specs"]
@@ -26,7 +37,7 @@ class SolverSpec:
     name : str
         Registry name, as passed to ``simulate(..., solver=name)``.
     factory : callable
-        ``factory(**options) -> Solver``.
+        ``factory(preset=..., **options) -> Solver``.
     package : str
         Distribution that provides it (for its version and the install hint).
     module : str
@@ -37,6 +48,8 @@ class SolverSpec:
         Whether it uses the previous step's solution.
     description : str
         One line for ``statadj solvers``.
+    requires : tuple of str
+        Further modules it needs (``("qpsolvers",)`` for the qpsolvers backends).
     """
 
     name: str
@@ -46,14 +59,17 @@ class SolverSpec:
     extra: str = ""
     warm_starts: bool = False
     description: str = ""
+    requires: tuple[str, ...] = ()
+
+    @property
+    def missing(self) -> list[str]:
+        """The modules among ``module`` and ``requires`` that cannot be imported."""
+        return [m for m in (self.module, *self.requires) if not _importable(m)]
 
     @property
     def installed(self) -> bool:
-        """True when the backing module can be imported."""
-        try:
-            return importlib.util.find_spec(self.module) is not None
-        except (ImportError, ValueError):
-            return False
+        """True when every module it needs can be imported."""
+        return not self.missing
 
     @property
     def version(self) -> str | None:
@@ -62,6 +78,13 @@ class SolverSpec:
             return importlib.metadata.version(self.package)
         except importlib.metadata.PackageNotFoundError:
             return None
+
+
+def _importable(module: str) -> bool:
+    try:
+        return importlib.util.find_spec(module) is not None
+    except (ImportError, ValueError):
+        return False
 
 
 _REGISTRY: dict[str, SolverSpec] = {}
@@ -83,16 +106,31 @@ def available_solvers() -> list[str]:
     return [s.name for s in _REGISTRY.values() if s.installed]
 
 
-def make_solver(name: str, **options) -> Solver:
-    """A fresh solver instance by registry name.
+def make_solver(name: str, preset: str = "default", **options) -> Solver:
+    """A fresh solver instance by registry name, at an accuracy preset.
+
+    Parameters
+    ----------
+    name : str
+        Registry name (:func:`available_solvers`).
+    preset : str
+        ``default`` (the solver's own defaults), ``high`` (1e-9), ``mid`` (1e-6) or ``low`` (1e-3),
+        mapped to the solver's own tolerance options (:mod:`statadj.presets`); the instance's
+        ``preset`` attribute records it, and its answers are validated against it.
+    **options
+        Solver options (E47's ``tol``, ``max_iter``; a backend's own settings); they override
+        the preset's.
 
     Raises
     ------
+    InputError
+        ``preset`` is not a preset name; the message lists them.
     UnknownSolverError
         ``name`` is not registered; the message lists the available names.
     SolverNotInstalledError
         ``name`` is registered but its package is absent; the message names the extra.
     """
+    check_preset(preset)
     spec = _REGISTRY.get(name)
     if spec is None:
         raise UnknownSolverError(
@@ -103,20 +141,56 @@ def make_solver(name: str, **options) -> Solver:
             f"pip install 'statadj[{spec.extra}]'" if spec.extra else f"pip install {spec.package}"
         )
         raise SolverNotInstalledError(
-            f"solver {name!r} needs the package {spec.package!r}, which is not installed "
-            f"(install it with: {hint}); available: {', '.join(available_solvers())}"
+            f"solver {name!r} needs the module(s) {', '.join(map(repr, spec.missing))}, not "
+            f"installed (install with: {hint}); available: {', '.join(available_solvers())}"
         )
-    return spec.factory(**options)
+    solver = spec.factory(preset=preset, **options)
+    solver.preset = preset
+    return solver
 
 
-def _register_core() -> None:
-    from statadj.solvers.e47 import E47Solver
+def _e47(preset: str = "default", **options) -> Solver:
+    from statadj.solvers.e47 import DEFAULT_TOL, E47Solver
+
+    eps = PRESETS[preset]
+    options.setdefault("tol", DEFAULT_TOL if eps is None else eps)
+    return E47Solver(**options)
+
+
+def _exact(preset: str = "default") -> Solver:
     from statadj.solvers.exact import ExactSolver
 
+    return ExactSolver()  # exact at every preset
+
+
+def _natives() -> dict[str, tuple[type[Solver], str, str]]:
+    """Native adapters: name → (class, distribution and module, what it does)."""
+    from statadj.solvers.native.clarabel_ import ClarabelNative
+    from statadj.solvers.native.osqp_ import OSQPNative
+    from statadj.solvers.native.piqp_ import PIQPNative
+    from statadj.solvers.native.proxqp_ import ProxQPNative
+
+    return {
+        "osqp.native": (OSQPNative, "osqp", "osqp.OSQP set up once, update(q, l, u), warm"),
+        "proxqp.native": (
+            ProxQPNative,
+            "proxsuite",
+            "proxqp.dense.QP, native box, init once, update, warm from previous x",
+        ),
+        "piqp.native": (PIQPNative, "piqp", "piqp.DenseSolver set up once, update"),
+        "clarabel.native": (
+            ClarabelNative,
+            "clarabel",
+            "clarabel.DefaultSolver built once, update(q, b), presolve off",
+        ),
+    }
+
+
+def _register_all() -> None:
     register(
         SolverSpec(
             "e47",
-            E47Solver,
+            _e47,
             "statadj",
             "numba",
             warm_starts=True,
@@ -126,12 +200,41 @@ def _register_core() -> None:
     register(
         SolverSpec(
             "exact",
-            ExactSolver,
+            _exact,
             "statadj",
             "numpy",
             description="closed-form projection oracle (diagonal W only)",
         )
     )
+    from statadj.solvers.qpsolvers_ import BACKENDS, WARM_STARTED, QpsolversSolver
+
+    for backend, (package, module) in BACKENDS.items():
+        warm = backend in WARM_STARTED
+        register(
+            SolverSpec(
+                backend,
+                functools.partial(QpsolversSolver, backend),
+                package,
+                module,
+                extra="backends",
+                warm_starts=warm,
+                description="qpsolvers.solve_problem, rebuilt every step"
+                + (", initvals = previous x" if warm else ""),
+                requires=("qpsolvers",),
+            )
+        )
+    for name, (cls, package, what) in _natives().items():
+        register(
+            SolverSpec(
+                name,
+                cls,
+                package,
+                package,
+                extra="backends",
+                warm_starts=cls.warm_starts,
+                description=f"native: {what}",
+            )
+        )
 
 
-_register_core()
+_register_all()

@@ -1,0 +1,32 @@
+"""``statadj solvers``: every registered solver, its package version, and what it can do."""
+
+from __future__ import annotations
+
+from statadj.solvers import solver_specs
+
+
+def add_parser(sub) -> None:
+    p = sub.add_parser(
+        "solvers", help="list every solver: installed or not, version, warm start, extra"
+    )
+    p.set_defaults(run=run)
+
+
+def run(args) -> int:
+    rows = [("name", "installed", "version", "warm", "extra", "what")]
+    for spec in solver_specs():
+        installed = spec.installed
+        rows.append(
+            (
+                spec.name,
+                "yes" if installed else "no",
+                (spec.version or "-") if installed else "-",
+                "yes" if spec.warm_starts else "no",
+                spec.extra or "-",
+                spec.description,
+            )
+        )
+    widths = [max(len(r[i]) for r in rows) for i in range(5)]
+    for r in rows:
+        print("  ".join(c.ljust(w) for c, w in zip(r[:5], widths, strict=True)) + "  " + r[5])
+    return 0

@@ -1,0 +1,228 @@
+"""Every solver behind the common interface, validated independently (issue 3 acceptance)."""
+
+from __future__ import annotations
+
+import functools
+
+import numpy as np
+import pytest
+
+import statadj
+from statadj import BoundQP, QPResult, Solver, SolverError, Status
+from statadj.check import OPTIMALITY_SLACK, residuals, solve_checked
+from statadj.paper import THETA0, THETA_D
+from statadj.presets import PRESETS, acceptance
+from statadj.robot import MDPR
+from statadj.scheme import Scheme
+from statadj.solvers.exact import exact_solution
+
+from .conftest import paper_run
+from .test_simulate import TABLE_III
+
+SOLVERS = statadj.available_solvers()
+
+#: Solvers that must pass every random QP at a preset (the others must pass or raise SolverError).
+#: Measured, not hoped for: the interior-point backends (clarabel, cvxopt, ecos, piqp) stop on a
+#: duality gap, which leaves x up to √ε from x* at the degenerate optima; ecos refuses infinite
+#: bounds; quadprog fails on some lower == upper boxes; highs regularizes its Hessian by 1e-7; the
+#: first-order ones (osqp, proxqp, qpalm, scs) miss 1e-6 at their own defaults.
+_ALWAYS = {"e47", "exact", "daqp"}
+_FIRST_ORDER = {"osqp", "proxqp", "scs", "osqp.native", "proxqp.native"}
+MUST_PASS_RANDOM = {
+    "default": _ALWAYS | {"highs"},
+    "high": _ALWAYS | _FIRST_ORDER,
+    "mid": _ALWAYS | _FIRST_ORDER | {"highs", "qpalm"},
+    "low": _ALWAYS | _FIRST_ORDER | {"highs", "qpalm", "cvxopt"},
+}
+#: Solvers that must run Situation 2 at ``high`` (the others must run it or raise SolverError).
+MUST_PASS_SITUATION_2 = {
+    "e47",
+    "exact",
+    "daqp",
+    "osqp",
+    "proxqp",
+    "qpalm",
+    "quadprog",
+    "scs",
+    "osqp.native",
+    "proxqp.native",
+}
+NATIVE_PAIRS = [
+    ("osqp", "osqp.native"),
+    ("proxqp", "proxqp.native"),
+    ("piqp", "piqp.native"),
+    ("clarabel", "clarabel.native"),
+]
+
+
+def random_bound_qp(rng: np.random.Generator, n: int) -> BoundQP:
+    """Diagonal W; boxes mixing lower == upper, one-sided and two-sided infinite bounds, optima on
+    the bounds and inside, and |z| up to 1e3."""
+    w = np.where(rng.random() < 0.5, 1.0, rng.uniform(0.5, 2.0, size=n))
+    z = rng.normal(scale=3.0, size=n) * np.where(rng.random(n) < 0.2, 300.0, 1.0)
+    lower = rng.uniform(-2.0, 0.5, size=n)
+    upper = lower + rng.uniform(0.0, 2.0, size=n)
+    kind = rng.integers(0, 6, size=n)
+    upper = np.where(kind == 1, lower, upper)
+    lower = np.where((kind == 2) | (kind == 4), -np.inf, lower)
+    upper = np.where((kind == 3) | (kind == 4), np.inf, upper)
+    # kind 5: the unconstrained optimum exactly on a bound (a degenerate vertex).
+    z = np.where(kind == 5, -w * lower, z)
+    return BoundQP(np.diag(w * np.ones(n)), z, lower, upper).check()
+
+
+@functools.cache
+def random_qps() -> tuple[BoundQP, ...]:
+    rng = np.random.default_rng(3)
+    return tuple(random_bound_qp(rng, n) for n in [1, 2, 3, 6, 6, 6, 10, 17, 30, 50] * 3)
+
+
+@pytest.mark.parametrize("preset", list(PRESETS))
+@pytest.mark.parametrize("name", SOLVERS)
+def test_random_qps_solved_within_tolerance_or_reported(name, preset):
+    solver = statadj.make_solver(name, preset=preset)
+    eps = acceptance(preset)
+    failures = []
+    for i, qp in enumerate(random_qps()):
+        solver.reset()  # independent problems: each one a new sequence
+        try:
+            result = solve_checked(solver, qp, step=i)
+        except SolverError as err:
+            assert err.solver == name and err.step == i and err.qp is qp
+            failures.append(str(err))
+            continue
+        # Checked again here, independently of statadj.check.
+        x_star = exact_solution(qp)
+        scale = max(1.0, np.abs(qp.z).max())
+        assert result.success
+        assert np.abs(result.x - x_star).max() <= OPTIMALITY_SLACK * eps * scale
+        assert (result.x >= qp.lower - eps).all() and (result.x <= qp.upper + eps).all()
+    if name in MUST_PASS_RANDOM[preset]:
+        assert not failures, failures[:3]
+
+
+@functools.cache
+def situation_2(name: str) -> statadj.Trajectory:
+    return statadj.simulate(THETA0, THETA_D, lam=1.0, tau=10.0, solver=name, preset="high")
+
+
+@pytest.mark.parametrize("name", SOLVERS)
+def test_situation_2_at_high_matches_exact_or_reports(name):
+    try:
+        traj = situation_2(name)
+    except SolverError as err:
+        assert name not in MUST_PASS_SITUATION_2, str(err)
+        assert err.solver == name and err.step is not None and err.qp is not None
+        return
+    assert traj.params["preset"] == "high"
+    joints = [0, 2, 3, 4, 5]
+    np.testing.assert_allclose(traj.final_error[joints], TABLE_III[(1.0, 10.0)][joints], rtol=0.03)
+    exact = paper_run(1.0, 10.0, True, "exact")
+    np.testing.assert_allclose(traj.theta, exact.theta, atol=1e-6, rtol=0)
+
+
+@functools.cache
+def situation_2_qps() -> list[BoundQP]:
+    exact = paper_run(1.0, 10.0, True, "exact")
+    scheme = Scheme(MDPR(), THETA_D, lam=1.0, tau=10.0)
+    return [scheme.qp(t, theta) for t, theta in zip(exact.t[:-1], exact.theta[:-1], strict=True)]
+
+
+@pytest.mark.parametrize("base,native", NATIVE_PAIRS)
+def test_native_and_qpsolvers_counterpart_agree_at_high(base, native):
+    if base not in SOLVERS or native not in SOLVERS:
+        pytest.skip(f"{base} is not installed")
+    # Same trajectories: where both pass validation, compare the runs ...
+    runs = {}
+    for name in (base, native):
+        try:
+            runs[name] = situation_2(name).theta
+        except SolverError as err:
+            runs[name] = err.step
+    if isinstance(runs[base], np.ndarray) and isinstance(runs[native], np.ndarray):
+        np.testing.assert_allclose(runs[native], runs[base], atol=1e-6, rtol=0)
+    else:
+        assert runs[base] == runs[native], runs  # both fail, at the same step
+    # ... and compare their raw answers on every QP of the exact run, validated or not.
+    a, b = (statadj.make_solver(name, preset="high") for name in (base, native))
+    for qp in situation_2_qps():
+        xa, xb = a.solve(qp), b.solve(qp)
+        assert xa.success and xb.success
+        np.testing.assert_allclose(xb.x, xa.x, atol=1e-6, rtol=0)
+
+
+def test_proxqp_native_is_not_stale_after_bound_changes():
+    """proxsuite's warm start from its previous result can return a stale x: ours may not."""
+    if "proxqp.native" not in SOLVERS:
+        pytest.skip("proxsuite is not installed")
+    solver = statadj.make_solver("proxqp.native", preset="high")
+    rng = np.random.default_rng(7)
+    W = np.eye(6)
+    for step in range(200):
+        lower = rng.uniform(-1.0, 0.0, size=6) * (step % 3 != 0)
+        upper = lower + rng.uniform(0.0, 1.0, size=6)
+        qp = BoundQP(W, rng.normal(size=6), lower, upper)
+        x = solve_checked(solver, qp, step=step).x
+        np.testing.assert_allclose(x, exact_solution(qp), atol=1e-8, rtol=0)
+
+
+class _Fixed(Solver):
+    """Returns a fixed answer, or raises, whatever the QP."""
+
+    name = "fixed"
+
+    def __init__(self, answer):
+        self.answer = answer
+
+    def solve(self, qp):
+        if isinstance(self.answer, Exception):
+            raise self.answer
+        x = self.answer(qp) if callable(self.answer) else self.answer
+        return QPResult(x, 1, Status.SOLVED, 0.0)
+
+
+BAD_ANSWERS = {
+    "None": (None, "no answer"),
+    "NaN": (lambda qp: np.full(qp.n, np.nan), "invalid"),
+    "wrong shape": (np.zeros(3), "no answer"),
+    "outside the bounds": (lambda qp: qp.upper + 1e-3, "invalid"),
+    "wrong optimum": (lambda qp: np.clip(-qp.z, qp.lower, qp.upper) * 0.99, "invalid"),
+    "raises": (RuntimeError("backend exploded"), "raised"),
+}
+
+
+@pytest.mark.parametrize("case", sorted(BAD_ANSWERS))
+def test_every_bad_answer_is_a_solver_error(case):
+    answer, status = BAD_ANSWERS[case]
+    with pytest.raises(SolverError) as info:
+        # No ramp, so that the bounds and the optimum are nonzero at step 0.
+        statadj.simulate(THETA0, THETA_D, solver=_Fixed(answer), ramp=False, duration=0.1)
+    err = info.value
+    assert err.solver == "fixed" and err.step == 0 and err.qp is not None and err.qp.n == 6
+    assert err.status == status
+
+
+def test_a_wrong_answer_within_high_tolerance_is_accepted_only_there():
+    qp = BoundQP(np.eye(3), np.array([0.5, -3.0, 0.1]), -np.ones(3), np.ones(3))
+    close = _Fixed(lambda qp: exact_solution(qp) + np.array([5e-9, 0.0, 0.0]))
+    assert solve_checked(close, qp, eps=1e-9).success
+    close.answer = lambda qp: exact_solution(qp) + np.array([5e-7, 0.0, 0.0])
+    with pytest.raises(SolverError, match="distance to the exact optimum"):
+        solve_checked(close, qp, eps=1e-9)
+
+
+def test_residuals_kernel_matches_numpy(rng):
+    for n in [2, 6, 20]:
+        for diagonal in (True, False):
+            a = rng.normal(size=(n, n))
+            W = np.diag(rng.uniform(0.5, 2.0, n)) if diagonal else a @ a.T + np.eye(n)
+            qp = BoundQP(W, rng.normal(size=n), -rng.uniform(0, 1, n), rng.uniform(0, 1, n))
+            x = rng.normal(size=n)
+            violation, kkt, distance, scale = residuals(qp.W, qp.z, qp.lower, qp.upper, x)
+            assert violation == pytest.approx(max(0.0, qp.bound_violation(x)))
+            assert kkt == pytest.approx(np.abs(qp.natural_residual(x)).max())
+            assert scale == max(1.0, np.abs(qp.z).max())
+            if diagonal:
+                assert distance == pytest.approx(np.abs(x - exact_solution(qp)).max())
+            else:
+                assert distance == -1.0

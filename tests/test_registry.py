@@ -1,0 +1,86 @@
+"""The registry: one naming scheme, installed or not, and the errors for a missing solver."""
+
+import pytest
+
+import statadj
+from statadj import SolverNotInstalledError, UnknownSolverError
+from statadj.cli import main
+from statadj.paper import THETA0, THETA_D
+from statadj.solvers import SolverSpec, register, solver_specs
+
+QPSOLVERS_NAMES = [
+    "clarabel",
+    "cvxopt",
+    "daqp",
+    "ecos",
+    "highs",
+    "osqp",
+    "piqp",
+    "proxqp",
+    "qpalm",
+    "quadprog",
+    "scs",
+]
+NATIVE_NAMES = ["osqp.native", "proxqp.native", "piqp.native", "clarabel.native"]
+ALL_NAMES = ["e47", "exact", *QPSOLVERS_NAMES, *NATIVE_NAMES]
+
+
+def test_every_solver_is_registered_under_its_name():
+    specs = {s.name: s for s in solver_specs()}
+    assert list(specs)[: len(ALL_NAMES)] == ALL_NAMES
+    for name in QPSOLVERS_NAMES + NATIVE_NAMES:
+        assert specs[name].extra == "backends"
+    assert specs["e47"].installed and specs["exact"].installed
+
+
+@pytest.mark.parametrize("name", statadj.available_solvers())
+def test_built_solver_reports_its_name_preset_and_warm_start(name):
+    spec = {s.name: s for s in solver_specs()}[name]
+    solver = statadj.make_solver(name, preset="mid")
+    assert solver.name == name and solver.preset == "mid"
+    assert solver.warm_starts == spec.warm_starts
+    assert spec.version is not None
+
+
+@pytest.fixture
+def absent_solver(monkeypatch):
+    from statadj import solvers
+
+    spec = SolverSpec(
+        "absent", lambda **o: None, "absent-pkg", "statadj_no_such_module", extra="backends"
+    )
+    monkeypatch.setitem(solvers._REGISTRY, "absent", spec)
+    return spec
+
+
+def test_not_installed_solver_names_the_extra_and_what_is_available(absent_solver):
+    assert "absent" not in statadj.available_solvers()
+    with pytest.raises(SolverNotInstalledError) as info:
+        statadj.simulate(THETA0, THETA_D, solver="absent")
+    msg = str(info.value)
+    assert "'statadj_no_such_module'" in msg and "pip install 'statadj[backends]'" in msg
+    assert "available: e47, exact" in msg
+
+
+def test_unknown_name_lists_what_is_available():
+    with pytest.raises(UnknownSolverError, match="available: e47, exact, "):
+        statadj.make_solver("gurobi.native")
+
+
+def test_register_replaces_by_name(absent_solver, monkeypatch):
+    from statadj import solvers
+
+    replacement = SolverSpec("absent", lambda **o: None, "statadj", "numpy")
+    monkeypatch.setitem(solvers._REGISTRY, "absent", solvers._REGISTRY["absent"])
+    assert register(replacement) is replacement and replacement.installed
+
+
+def test_cli_lists_every_solver(capsys, absent_solver):
+    assert main(["solvers"]) == 0
+    out = capsys.readouterr().out
+    rows = {line.split()[0]: line.split() for line in out.splitlines()[1:]}
+    for name in ALL_NAMES:
+        assert name in rows
+    assert rows["absent"][1:3] == ["no", "-"]
+    assert rows["e47"][1] == "yes" and rows["e47"][3] == "yes"
+    assert rows["exact"][3] == "no"
