@@ -1,0 +1,225 @@
+"""The batch engine: batched E47 kernels, simulate_batch against simulate, guarantees, bad input."""
+
+import dataclasses
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from statadj import MDPR, InputError, SolverError, simulate, simulate_batch
+from statadj.solvers.e47 import E47Solver, e47_kernel
+from statadj.solvers.e47_batch import e47_batch
+
+from .reference import enumerate_active_sets, random_box_qp
+
+ROBOT = MDPR()
+
+
+def random_states(rng, m):
+    return rng.uniform(ROBOT.theta_lo, ROBOT.theta_hi, size=(m, ROBOT.n))
+
+
+# --- the batched kernels ---------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("general_w", [False, True])
+def test_batched_kernel_is_the_single_kernel_row_by_row(general_w):
+    rng = np.random.default_rng(11)
+    m, n = 300, 6
+    z = rng.normal(scale=3.0, size=(m, n))
+    lower = rng.uniform(-2, 0.5, size=(m, n))
+    upper = lower + rng.uniform(0, 2, size=(m, n))
+    x, its, conv = e47_batch(z, lower, upper, W=np.eye(n) if general_w else None, tol=1e-10)
+    assert conv.all()
+    for p in range(m):
+        xp = np.zeros(n)
+        k, ok = e47_kernel(np.eye(n), z[p], lower[p], upper[p], xp, 1e-10, 10_000)
+        assert ok and its[p] == k  # each row stops on its own test, not when the slowest does
+        np.testing.assert_array_equal(x[p], xp)  # W = I path: bit-identical to the printed one
+    assert its.min() < its.max()
+
+
+def test_batched_kernel_general_w_matches_reference():
+    rng = np.random.default_rng(5)
+    n = 4
+    qps = [random_box_qp(rng, n, spd=True) for _ in range(6)]
+    W = qps[0].W  # one W shared by the batch
+    z = np.array([q.z for q in qps])
+    lower = np.array([q.lower for q in qps])
+    upper = np.array([q.upper for q in qps])
+    x, _, conv = e47_batch(z, lower, upper, W=W, tol=1e-12, max_iter=200_000)
+    assert conv.all()
+    for p, q in enumerate(qps):
+        ref = enumerate_active_sets(dataclasses.replace(q, W=W))
+        np.testing.assert_allclose(x[p], ref, atol=1e-8, rtol=0)
+
+
+def test_batched_kernel_reports_each_row_that_hits_the_cap():
+    z = np.array([[0.0, 0.0], [0.3, -0.2], [0.0, 0.0]])  # row 1: interior optimum, slow
+    box = np.ones((3, 2))
+    _, its, conv = e47_batch(z, -box, box, max_iter=2)
+    assert conv.tolist() == [True, False, True]
+    assert its.tolist() == [0, 2, 0]
+
+
+def test_batched_kernel_names_the_bad_row():
+    z = np.zeros((4, 3))
+    lo, hi = -np.ones((4, 3)), np.ones((4, 3))
+    z[2, 1] = np.nan
+    with pytest.raises(InputError, match="row 2"):
+        e47_batch(z, lo, hi)
+    lo[3, 0] = 2.0
+    with pytest.raises(InputError, match="row 3.*lower > upper"):
+        e47_batch(np.zeros((4, 3)), lo, hi)
+    with pytest.raises(InputError, match="shape"):
+        e47_batch(np.zeros((4, 3)), lo[:3], hi)
+
+
+# --- simulate_batch against simulate ---------------------------------------------------------
+
+
+@pytest.mark.parametrize("ramp", [True, False])
+def test_simulate_batch_equals_simulate(ramp):
+    rng = np.random.default_rng(2026 + ramp)
+    m = 20
+    theta0, theta_d = random_states(rng, m), random_states(rng, m)
+    lam = rng.uniform(0.1, 10.0, size=m)
+    tau = rng.choice([0.5, 1.0, 1.5, 2.0, 3.0], size=m)
+    res = simulate_batch(theta0, theta_d, lam=lam, tau=tau, ramp=ramp, tol=1e-9)
+    assert len(set(res.summary.n_steps.tolist())) > 1  # rows of different length
+    for p in range(m):
+        ref = simulate(
+            theta0[p], theta_d[p], lam=lam[p], tau=tau[p], ramp=ramp, solver=E47Solver(tol=1e-9)
+        )
+        got = res.trajectory(p)
+        assert got.t.shape == ref.t.shape
+        np.testing.assert_allclose(got.theta, ref.theta, atol=1e-12, rtol=0)
+        np.testing.assert_allclose(got.theta_dot, ref.theta_dot, atol=1e-12, rtol=0)
+        np.testing.assert_allclose(got.lower, ref.lower, atol=1e-12, rtol=0)
+        np.testing.assert_array_equal(got.iterations, ref.iterations)
+        assert res.summary.final_error[p] == np.abs(ref.theta[-1] - theta_d[p]).max()
+
+
+def test_summary_mode_agrees_with_trajectory_mode():
+    rng = np.random.default_rng(8)
+    m = 12
+    theta0, theta_d = random_states(rng, m), random_states(rng, m)
+    theta_d[3] = theta0[3]  # converged at t = 0
+    theta_d[:3] = np.clip(theta0[:3] + 0.01, ROBOT.theta_lo, ROBOT.theta_hi)  # converge within τ
+    lam = rng.choice([1.0, 3.0, 8.0], size=m)
+    tau = rng.choice([1.0, 2.0], size=m)
+    full = simulate_batch(theta0, theta_d, lam=lam, tau=tau)
+    summ = simulate_batch(theta0, theta_d, lam=lam, tau=tau, keep="summary")
+    assert summ.theta is None and summ.theta_dot is None
+    for f in dataclasses.fields(summ.summary):
+        np.testing.assert_array_equal(getattr(summ.summary, f.name), getattr(full.summary, f.name))
+    s = full.summary
+    for p in range(m):
+        traj = full.trajectory(p)
+        np.testing.assert_array_equal(s.final_theta[p], traj.theta[-1])
+        err = np.abs(traj.theta - theta_d[p]).max(axis=1)
+        hit = np.flatnonzero(err < 1e-4)
+        expect = traj.t[hit[0]] if hit.size else np.nan
+        np.testing.assert_equal(s.convergence_time[p], expect)
+        assert s.iterations[p] == traj.iterations.sum()
+    assert s.convergence_time[3] == 0.0
+    assert np.isfinite(s.convergence_time[:3]).all() and (s.convergence_time[:3] > 0).all()
+
+
+def test_common_duration_and_padding():
+    rng = np.random.default_rng(3)
+    theta0, theta_d = random_states(rng, 3), random_states(rng, 3)
+    res = simulate_batch(theta0, theta_d, tau=[0.2, 5.0, 0.5], duration=0.3)
+    assert res.summary.n_steps.tolist() == [30, 30, 30]
+    res = simulate_batch(theta0, theta_d, tau=[0.2, 0.4, 0.3])
+    assert res.summary.n_steps.tolist() == [20, 40, 30]
+    assert res.theta.shape == (3, 41, 6)
+    assert np.isnan(res.theta[0, 21:]).all() and not np.isnan(res.theta[0, :21]).any()
+    assert (res.iterations[2, 30:] == -1).all()
+    assert res.solves == 90
+
+
+# --- the guarantees, as a property -----------------------------------------------------------
+
+#: One configuration inside the MDPR joint limits, rad.
+joint_state = st.tuples(
+    *[st.floats(lo, hi) for lo, hi in zip(ROBOT.theta_lo, ROBOT.theta_hi, strict=True)]
+)
+
+
+@settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(data=st.data(), theta0=st.lists(joint_state, min_size=1, max_size=6))
+def test_batched_run_never_leaves_the_limits(data, theta0):
+    m = len(theta0)
+    theta_d = data.draw(st.lists(joint_state, min_size=m, max_size=m))
+    lam = data.draw(st.lists(st.floats(0.1, 10.0), min_size=m, max_size=m))
+    tau = data.draw(st.lists(st.floats(0.5, 60.0), min_size=m, max_size=m))
+    tol = 1e-9
+    res = simulate_batch(theta0, theta_d, lam=lam, tau=tau, duration=0.8, tol=tol)
+    # Checked independently of the batch's own monitors: θ in [θ−, θ+] at every sample, x_k
+    # within the VJVL at θ_k and within the step's bounds, up to what E47's tol allows (Eq. 18).
+    slack = res.h * tol
+    theta = res.theta
+    assert (theta >= ROBOT.theta_lo - slack).all() and (theta <= ROBOT.theta_hi + slack).all()
+    lo_v, hi_v = ROBOT.velocity_limits(theta[:, :-1])
+    x = res.theta_dot
+    assert (x >= lo_v - tol).all() and (x <= hi_v + tol).all()
+    assert (x >= res.lower - tol).all() and (x <= res.upper + tol).all()
+    assert (x[:, 0] == 0.0).all()  # θ̇(0) = 0 with the ramp
+    s = res.summary
+    assert s.joint_violation.max() <= slack and s.velocity_violation.max() <= tol
+    assert s.bound_violation.max() <= tol
+
+
+# --- bad input and solver failures -----------------------------------------------------------
+
+
+def test_bad_rows_are_named():
+    rng = np.random.default_rng(4)
+    theta0, theta_d = random_states(rng, 5), random_states(rng, 5)
+    outside = theta0.copy()
+    outside[3, 2] = ROBOT.theta_hi[2] + 0.01
+    with pytest.raises(InputError, match=r"theta0: row 3 .*theta0\[3, 2\].*outside its limits"):
+        simulate_batch(outside, theta_d)
+    nan = theta_d.copy()
+    nan[1, 4] = np.nan
+    with pytest.raises(InputError, match=r"theta_d: row 1 .*not finite"):
+        simulate_batch(theta0, nan)
+    with pytest.raises(InputError, match=r"one shape.*\(5, 6\) and \(4, 6\)"):
+        simulate_batch(theta0, theta_d[:4])
+    with pytest.raises(InputError, match=r"shape \(m, 6\)"):
+        simulate_batch(theta0[:, :5], theta_d[:, :5])
+    with pytest.raises(InputError, match=r"shape \(m, 6\)"):
+        simulate_batch(theta0[0], theta_d[0])
+    with pytest.raises(InputError, match=r"lam: row 2 .*> 0"):
+        simulate_batch(theta0, theta_d, lam=[1.0, 1.0, -1.0, 1.0, 1.0])
+    with pytest.raises(InputError, match=r"tau must be a number or have shape \(5,\)"):
+        simulate_batch(theta0, theta_d, tau=[1.0, 2.0])
+    with pytest.raises(InputError, match=r"row 4: duration = 1.005 s must be a positive whole"):
+        simulate_batch(theta0, theta_d, tau=[1.0, 1.0, 1.0, 1.0, 1.005])
+    with pytest.raises(InputError, match="kappa \\* h"):
+        simulate_batch(theta0, theta_d, kappa=200.0)
+    with pytest.raises(InputError, match="keep"):
+        simulate_batch(theta0, theta_d, keep="all")
+
+
+def failing_batch():
+    """Rows 0 and 1 sit at θd (0 iterations); row 2 needs more than 3 iterations at step 1."""
+    theta_d = np.tile(ROBOT.theta_lo + 0.3 * (ROBOT.theta_hi - ROBOT.theta_lo), (3, 1))
+    theta0 = theta_d.copy()
+    theta0[2] = ROBOT.theta_lo + 0.9 * (ROBOT.theta_hi - ROBOT.theta_lo)
+    return theta0, theta_d
+
+
+def test_non_converging_row_is_reported():
+    theta0, theta_d = failing_batch()
+    with pytest.raises(SolverError, match=r"row\(s\) \[2\]") as info:
+        simulate_batch(theta0, theta_d, tau=1.0, max_iter=3)
+    step = info.value.step
+    assert step >= 1 and info.value.details["rows"] == [2]
+    assert info.value.qp is not None and info.value.qp.n == 6
+    s = simulate_batch(theta0, theta_d, tau=1.0, max_iter=3, on_failure="mark").summary
+    assert s.failures[:2].tolist() == [0, 0] and s.failures[2] > 0
+    assert s.first_failure.tolist() == [-1, -1, step]
+    assert s.bound_violation.max() == 0.0  # a capped iterate is still a projection (Eq. 20)
