@@ -12,12 +12,13 @@ from collections.abc import Sequence
 from statadj.cli import pulses as _pulses
 from statadj.cli import simulate as _simulate
 from statadj.cli import solvers as _solvers
+from statadj.cli import verify as _verify
 from statadj.exceptions import StatadjError
 
 __all__ = ["main", "ParseError"]
 
 #: Subcommand modules, in the order ``statadj --help`` lists them.
-COMMANDS = [_simulate, _pulses, _solvers]
+COMMANDS = [_simulate, _pulses, _solvers, _verify]
 
 
 class ParseError(StatadjError):
