@@ -4,12 +4,13 @@ VENV := .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 
-.PHONY: help setup test lint format bench clean
+.PHONY: help setup test lint format bench paper clean
 
 help:
 	@echo "make bench   set up .venv and run the benchmark"
 	@echo "make test    set up .venv and run the tests"
 	@echo "make lint    ruff check and format check"
+	@echo "make paper   regenerate results/paper.md and results/figures/ (the paper's tables and figures)"
 
 $(STAMP): pyproject.toml
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
@@ -32,6 +33,9 @@ format: $(STAMP)
 
 bench: $(STAMP)
 	$(PY) -m benchmarks --out results
+
+paper: $(STAMP)
+	$(PY) -m reproduce --out results
 
 clean:
 	rm -rf $(VENV) build *.egg-info .pytest_cache

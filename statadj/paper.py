@@ -9,6 +9,7 @@ import numpy as np
 __all__ = [
     "THETA0",
     "THETA_D",
+    "THETA0_EXPERIMENT",
     "THETA_D_EXPERIMENT",
     "TABLE_II",
     "DELTA_PERCENT",
@@ -29,6 +30,9 @@ __all__ = [
 THETA0 = np.array([1.2219, 0.3491, 0.5062, 0.0611, 0.0349, 0.0349])
 #: θd of Section 4, rad.
 THETA_D = np.array([0.3491, 0.3491, np.pi / 12, np.pi / 12, np.pi / 12, np.pi / 12])
+#: θ(0) of the experiment of Section 5, rad, as printed there (3 decimals; "set the same as
+#: before"): with it joint 2 starts at θd2 and "remains still", as the paper reports.
+THETA0_EXPERIMENT = np.array([1.222, 0.349, 0.506, 0.061, 0.035, 0.035])
 #: θd of the experiment of Section 5, rad.
 THETA_D_EXPERIMENT = np.array([1.135, 0.349, np.pi / 12, np.pi / 12, np.pi / 12, np.pi / 12])
 
@@ -64,8 +68,8 @@ TABLE_III = {
 CONVERGENCE_TIME = {(1.0, 10.0): 6.5, (2.0, 10.0): 5.0}
 #: Section 4.2: the maximal |θ̇| of Situation 2 (λ = 1, τ = 10 s), "about" this, rad/s.
 MAX_SPEED_SITUATION_2 = 0.58
-#: Section 5: |e_i(τ)| of the experiment (θd = THETA_D_EXPERIMENT, λ = 1, τ = 10 s), rad. Its θ(0)
-#: is "set the same as before", printed to 3 decimals as [1.222, 0.349, 0.506, 0.061, 0.035, 0.035].
+#: Section 5: |e_i(τ)| of the experiment (THETA0_EXPERIMENT → THETA_D_EXPERIMENT, λ = 1, τ = 10 s),
+#: rad.
 ERRORS_EXPERIMENT = 1e-5 * np.array([0.46534, 0.01664, 3.82939, 2.94700, 3.77802, 3.73372])
 #: Appendix A: θ̇min+, the minimum of the upper VJVL (Eq. 16 at θ = 0; joint 1 is 25π/24 rounded
 #: to 3.27), rad/s. The trapezoid of Eq. (25) moves θ(0) = THETA0 to THETA_D with τ = 10 s.

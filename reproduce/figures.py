@@ -1,0 +1,193 @@
+"""The report's figures: Figs. 2–8, 10 and 11 of the paper, regenerated from statadj's runs.
+
+Each function takes the :class:`~reproduce.runs.Runs` and the output folder, writes one PNG and
+returns its path. matplotlib runs on the Agg backend (no display needed).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from reproduce.runs import Runs  # noqa: E402
+from statadj import MDPR, Trajectory  # noqa: E402
+
+COLORS = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+DPI = 110
+
+
+def _save(fig, path: Path) -> Path:
+    fig.savefig(path, dpi=DPI, bbox_inches="tight")
+    plt.close(fig)
+    return path
+
+
+def binding(traj: Trajectory, tol: float = 1e-12) -> tuple[np.ndarray, np.ndarray]:
+    """Which joints' lower and upper bounds are active at some step k ≥ 1, shape (n,) each.
+
+    Step 0 is left out: with the ramp both bounds are 0 there and bind trivially.
+    """
+    x = traj.theta_dot[1:]
+    lo = (np.abs(x - traj.lower[1:]) <= tol) & (traj.lower[1:] != traj.upper[1:])
+    hi = (np.abs(x - traj.upper[1:]) <= tol) & (traj.lower[1:] != traj.upper[1:])
+    return lo.any(axis=0), hi.any(axis=0)
+
+
+def profiles(traj: Trajectory, title: str, path: Path, *, bounds: bool = True) -> Path:
+    """θ(t) (left) and θ̇(t) (right) of every joint, with the bounds drawn where they bind."""
+    fig, (ax_th, ax_v) = plt.subplots(1, 2, figsize=(12, 4.4))
+    t = traj.t
+    for i in range(traj.n):
+        c = COLORS[i % len(COLORS)]
+        ax_th.plot(t, traj.theta[:, i], color=c, label=f"θ{i + 1}")
+        ax_th.axhline(traj.theta_d[i], color=c, lw=0.6, ls=":")
+        ax_v.step(t[:-1], traj.theta_dot[:, i], where="post", color=c, label=f"θ̇{i + 1}")
+    span = [traj.theta_dot.min(), traj.theta_dot.max()]
+    if bounds:
+        lo, hi = binding(traj)
+        for i in range(traj.n):
+            c = COLORS[i % len(COLORS)]
+            for active, bound, sign in ((lo[i], traj.lower, "−"), (hi[i], traj.upper, "+")):
+                if active:
+                    ax_v.step(t[:-1], bound[:, i], where="post", color=c, lw=1.0, ls="--",
+                              label=f"bound x{i + 1}{sign}(t) (binds)")  # fmt: skip
+    pad = 0.08 * (span[1] - span[0]) or 0.1
+    ax_v.set_ylim(span[0] - pad, span[1] + pad)
+    ax_th.set(xlabel="t (s)", ylabel="θ (rad)", title="joint angles (dotted: θd)")
+    ax_v.set(xlabel="t (s)", ylabel="θ̇ (rad/s)", title="joint velocities")
+    ax_th.legend(ncol=2, fontsize=8)
+    ax_v.legend(ncol=2, fontsize=8, loc="best")
+    for ax in (ax_th, ax_v):
+        ax.grid(alpha=0.3)
+    fig.suptitle(title)
+    return _save(fig, path)
+
+
+def fig02(runs: Runs, out: Path) -> Path:
+    traj = runs.no_ramp[(1.0, 30.0)]
+    return profiles(traj, "Fig. 2: no ramp (Eqs. 11–12), λ = 1, τ = 30 s", out / "fig02.png")
+
+
+def fig03(runs: Runs, out: Path) -> Path:
+    traj = runs.no_ramp[(2.0, 10.0)]
+    return profiles(
+        traj, "Fig. 3: no ramp, λ = 2, τ = 10 s (θ̇3–6 start clamped at the VJVL)", out / "fig03.png"
+    )
+
+
+def fig04(runs: Runs, out: Path) -> Path:
+    """The planar arm at sampled instants (left) and the paths of its joints (right)."""
+    traj = runs.ramp[(1.0, 10.0)]
+    robot = MDPR()
+    xy = robot.forward_kinematics(traj.theta)  # (N+1, 7, 2)
+    fig, (ax_arm, ax_path) = plt.subplots(1, 2, figsize=(12, 5.2))
+    step = round(0.25 / traj.params["h"])
+    frames = list(range(0, traj.t.size, step))
+    cmap = plt.get_cmap("viridis")
+    for k in frames:
+        color = cmap(traj.t[k] / traj.t[-1])
+        ax_arm.plot(xy[k, :, 0], xy[k, :, 1], "-o", color=color, lw=0.9, ms=2)
+    ax_arm.plot(xy[:, -1, 0], xy[:, -1, 1], color="k", lw=1.2, label="end-effector path")
+    mid = traj.t.size // 8
+    ax_arm.annotate("", xy=xy[mid + 5, -1], xytext=xy[mid, -1],
+                    arrowprops={"arrowstyle": "->", "color": "k", "lw": 1.5})  # fmt: skip
+    sm = plt.cm.ScalarMappable(cmap=cmap, norm=plt.Normalize(0, traj.t[-1]))
+    fig.colorbar(sm, ax=ax_arm, label="t (s)")
+    ax_arm.set(xlabel="x (m)", ylabel="y (m)", aspect="equal",
+               title=f"the arm every {step * traj.params['h']:g} s")  # fmt: skip
+    ax_arm.legend(loc="lower left", fontsize=8)
+    for j in range(1, xy.shape[1]):
+        label = "end effector" if j == xy.shape[1] - 1 else f"joint {j + 1}"
+        ax_path.plot(xy[:, j, 0], xy[:, j, 1], color=COLORS[j % len(COLORS)], label=label)
+        ax_path.plot(*xy[0, j], "o", color=COLORS[j % len(COLORS)], ms=4)
+    ax_path.plot(xy[0, :, 0], xy[0, :, 1], "k--", lw=0.7, label="θ(0)")
+    ax_path.plot(xy[-1, :, 0], xy[-1, :, 1], "k-", lw=0.9, label="θ(τ)")
+    ax_path.set(xlabel="x (m)", ylabel="y (m)", aspect="equal", title="paths of the joints")
+    ax_path.legend(fontsize=8)
+    for ax in (ax_arm, ax_path):
+        ax.grid(alpha=0.3)
+    fig.suptitle("Fig. 4: motion of the MDPR arm, with the ramp, λ = 1, τ = 10 s")
+    return _save(fig, out / "fig04.png")
+
+
+def fig05(runs: Runs, out: Path) -> Path:
+    traj = runs.ramp[(1.0, 30.0)]
+    return profiles(traj, "Fig. 5: Situation 1, with the ramp, λ = 1, τ = 30 s", out / "fig05.png")
+
+
+def fig06(runs: Runs, out: Path) -> Path:
+    traj = runs.ramp[(1.0, 10.0)]
+    return profiles(traj, "Fig. 6: Situation 2, with the ramp, λ = 1, τ = 10 s", out / "fig06.png")
+
+
+def fig07(runs: Runs, out: Path) -> Path:
+    traj = runs.ramp[(2.0, 10.0)]
+    return profiles(traj, "Fig. 7: Situation 3, with the ramp, λ = 2, τ = 10 s", out / "fig07.png")
+
+
+def fig08(runs: Runs, out: Path) -> Path:
+    """Pulses per second of each motor, Eqs. (23)–(24), during the experiment of Section 5."""
+    traj = runs.experiment
+    pps = MDPR().pulse_rates(traj.theta[:-1], traj.theta_dot)
+    fig, axes = plt.subplots(2, 3, figsize=(12, 5.6), sharex=True)
+    for i, ax in enumerate(axes.flat):
+        ax.step(traj.t[:-1], pps[:, i], where="post", color=COLORS[i])
+        kind = "servo, Eq. (23)" if i == 0 else "stepping motor, Eq. (24)"
+        ax.set_title(f"joint {i + 1} ({kind})", fontsize=9)
+        ax.grid(alpha=0.3)
+        if i % 3 == 0:
+            ax.set_ylabel("PPS (pulses/s)")
+        if i >= 3:
+            ax.set_xlabel("t (s)")
+    fig.suptitle("Fig. 8: pulses per second sent to each motor, experiment (λ = 1, τ = 10 s)")
+    fig.tight_layout()
+    return _save(fig, out / "fig08.png")
+
+
+def fig10(runs: Runs, out: Path) -> Path:
+    """The VJVL θ̇±(θ) of Eqs. (15)–(16) for joints 2–6 over their joint ranges."""
+    robot = MDPR()
+    fig, ax = plt.subplots(figsize=(8, 5))
+    for i in range(1, robot.n):
+        theta = np.zeros((200, robot.n))
+        grid = np.linspace(robot.theta_lo[i], robot.theta_hi[i], 200)
+        theta[:, i] = grid
+        lo, hi = robot.velocity_limits(theta)
+        ax.plot(grid, hi[:, i], color=COLORS[i], label=f"θ̇{i + 1}+")
+        ax.plot(grid, lo[:, i], color=COLORS[i], ls="--", label=f"θ̇{i + 1}−")
+    ax.axhline(0, color="k", lw=0.5)
+    ax.set(xlabel="θ_i (rad), over [θi−, θi+] of Table I", ylabel="θ̇± (rad/s)",
+           title="Fig. 10: joint-velocity limits θ̇±(θ) of joints 2–6, Eqs. (15)–(16)")  # fmt: skip
+    ax.legend(ncol=5, fontsize=8, loc="center")
+    ax.grid(alpha=0.3)
+    return _save(fig, out / "fig10.png")
+
+
+def fig11(runs: Runs, out: Path) -> Path:
+    """The trapezoid of Appendix A: θ̇ (left) and θ (right)."""
+    traj = runs.trapezoid
+    fig, (ax_v, ax_th) = plt.subplots(1, 2, figsize=(12, 4.4))
+    for i in range(traj.n):
+        c = COLORS[i]
+        ax_v.step(traj.t[:-1], traj.theta_dot[:, i], where="post", color=c, label=f"θ̇{i + 1}")
+        ax_th.plot(traj.t, traj.theta[:, i], color=c, label=f"θ{i + 1}")
+        ax_th.axhline(traj.theta_d[i], color=c, lw=0.6, ls=":")
+    end = 4 * max(traj.params["t_inc"]) + 0.5
+    for ax in (ax_v, ax_th):
+        ax.set_xlim(0, end)
+        ax.grid(alpha=0.3)
+        ax.legend(ncol=2, fontsize=8)
+    ax_v.set(xlabel="t (s)", ylabel="θ̇ (rad/s)", title="joint velocities (cruise ≤ θ̇min+)")
+    rest = f"joint angles (dotted: θd; at rest from here to τ = {traj.t[-1]:g} s)"
+    ax_th.set(xlabel="t (s)", ylabel="θ (rad)", title=rest)
+    fig.suptitle("Fig. 11: displacement-related trapezoid-velocity method, Eq. (25), τ = 10 s")
+    return _save(fig, out / "fig11.png")
+
+
+#: The report's figures, in order.
+FIGURES = [fig02, fig03, fig04, fig05, fig06, fig07, fig08, fig10, fig11]

@@ -1,0 +1,60 @@
+"""Every run the paper reports, computed once with statadj's defaults (E47, h = 0.01 s, Euler)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import statadj
+from statadj import paper
+from statadj.baselines import trapezoid
+
+
+@dataclass(frozen=True)
+class Runs:
+    """The paper's runs, as :class:`statadj.Trajectory` objects.
+
+    Attributes
+    ----------
+    no_ramp : dict
+        Eqs. (11)–(12), keyed by (λ, τ): (1, 30) is Table II and Fig. 2, (2, 10) is Fig. 3.
+    ramp : dict
+        Eqs. (13)–(14), keyed by (λ, τ): Situations 1–3 of Table III, Figs. 5–7 (and Fig. 4).
+    experiment : Trajectory
+        Section 5: ``paper.THETA0_EXPERIMENT`` → ``paper.THETA_D_EXPERIMENT``, λ = 1, τ = 10 s
+        (Fig. 8).
+    experiment_theta0 : Trajectory
+        The same from Section 4's 4-decimal θ(0), ``paper.THETA0``.
+    trapezoid : Trajectory
+        Appendix A with the paper's printed θ̇min+ (Fig. 11).
+    trapezoid_eq16 : Trajectory
+        Appendix A with statadj's θ̇min+ (Eq. 16 at θ = 0, joint 1 unrounded 25π/24).
+    """
+
+    no_ramp: dict
+    ramp: dict
+    experiment: statadj.Trajectory
+    experiment_theta0: statadj.Trajectory
+    trapezoid: statadj.Trajectory
+    trapezoid_eq16: statadj.Trajectory
+
+
+#: (λ, τ) of the runs without and with the ramp.
+NO_RAMP = [(1.0, 30.0), (2.0, 10.0)]
+SITUATIONS = [(1.0, 30.0), (1.0, 10.0), (2.0, 10.0)]
+
+
+def compute_runs() -> Runs:
+    """Run every simulation and planner the report needs (about a second)."""
+    theta0, theta_d = paper.THETA0, paper.THETA_D
+
+    def run(lam: float, tau: float, ramp: bool, start=theta0, target=theta_d):
+        return statadj.simulate(start, target, lam=lam, tau=tau, ramp=ramp, solver="e47")
+
+    return Runs(
+        no_ramp={key: run(*key, ramp=False) for key in NO_RAMP},
+        ramp={key: run(*key, ramp=True) for key in SITUATIONS},
+        experiment=run(1.0, 10.0, True, paper.THETA0_EXPERIMENT, paper.THETA_D_EXPERIMENT),
+        experiment_theta0=run(1.0, 10.0, True, theta0, paper.THETA_D_EXPERIMENT),
+        trapezoid=trapezoid(theta0, theta_d, tau=10.0, dtheta_min=paper.DTHETA_MIN_PLUS),
+        trapezoid_eq16=trapezoid(theta0, theta_d, tau=10.0),
+    )
