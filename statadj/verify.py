@@ -32,12 +32,22 @@ import numpy as np
 
 from statadj.batch import CONVERGED_BELOW, BatchResult, simulate_batch
 from statadj.exceptions import InputError
+from statadj.presets import PRESETS
 from statadj.robot import MDPR, Robot
 from statadj.scheme import Scheme
 from statadj.simulate import steps_for
+from statadj.solvers.e47 import DEFAULT_TOL
 from statadj.validation import positive
 
-__all__ = ["verify", "VerifyResult", "Violation", "Comparison", "find_violations", "replay_command"]
+__all__ = [
+    "verify",
+    "VerifyResult",
+    "Violation",
+    "Comparison",
+    "find_violations",
+    "replay_command",
+    "tol_flag",
+]
 
 #: qpsolvers backend of the comparison loop: the fastest on these 6-variable box QPs here
 #: (12.5 µs per solve, against 21 µs for piqp and 23 µs for quadprog, the next fastest).
@@ -63,6 +73,8 @@ class Violation:
         The measured excesses.
     command : str
         The ``statadj simulate`` command that replays it.
+    note : str
+        "" when the command replays the run bit for bit; else what it cannot reproduce.
     """
 
     row: int
@@ -73,6 +85,7 @@ class Violation:
     kinds: tuple[str, ...]
     detail: str
     command: str
+    note: str = ""
 
     def describe(self) -> str:
         """Several lines: the row, what failed, θ(0), θd, λ, τ and the replay command."""
@@ -81,7 +94,7 @@ class Violation:
         return (
             f"violation in scenario {self.row}: {', '.join(self.kinds)} ({self.detail})\n"
             f"  theta0 = [{v}]\n  theta_d = [{d}]\n  lam = {self.lam!r}, tau = {self.tau!r}\n"
-            f"  replay: {self.command}"
+            f"  replay: {self.command}" + (f"\n  note: {self.note}" if self.note else "")
         )
 
 
@@ -374,10 +387,14 @@ def replay_command(
     kappa: float = 4.0,
     h: float = 0.01,
     ramp: bool = True,
+    tol: float = DEFAULT_TOL,
 ) -> str:
     """The ``statadj simulate`` command for one scenario, floats at full ``repr`` precision.
 
-    ``float(repr(v)) == v`` for every float, so the command poses exactly the same scenario.
+    ``float(repr(v)) == v`` for every float, so the command poses exactly the same scenario; E47's
+    ``tol`` is passed as the accuracy preset that sets it (``--preset high`` for 1e-9), so the
+    replay is the batch's row bit for bit. A tol no preset gives is left out (see
+    :func:`tol_flag`).
     """
 
     def vec(a: np.ndarray) -> str:
@@ -396,7 +413,24 @@ def replay_command(
         parts.append(f"--h {float(h)!r}")
     if not ramp:
         parts.append("--no-ramp")
+    flag = tol_flag(tol)
+    if flag:
+        parts.append(flag)
     return " ".join(parts)
+
+
+def tol_flag(tol: float) -> str | None:
+    """The ``statadj simulate`` option that runs E47 at ``tol``, or None when none does.
+
+    "" for E47's default tol (1e-10), ``--preset NAME`` for a preset's tolerance (1e-9 is
+    ``high``), as :mod:`statadj.presets` defines them.
+    """
+    if tol == DEFAULT_TOL:
+        return ""
+    for name, eps in PRESETS.items():
+        if eps == tol:
+            return f"--preset {name}"
+    return None
 
 
 def find_violations(batch: BatchResult) -> list[Violation]:
@@ -442,6 +476,14 @@ def find_violations(batch: BatchResult) -> list[Violation]:
                     kappa=batch.kappa,
                     h=batch.h,
                     ramp=batch.ramp,
+                    tol=batch.tol,
+                ),
+                note=""
+                if tol_flag(batch.tol) is not None
+                else (
+                    f"statadj simulate has no option for E47 tol = {batch.tol!r}; it runs at "
+                    f"{DEFAULT_TOL!r}. simulate(..., solver=E47Solver(tol={batch.tol!r})) "
+                    "replays the row exactly"
                 ),
             )
         )

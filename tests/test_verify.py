@@ -6,10 +6,10 @@ import importlib.util
 import numpy as np
 import pytest
 
-from statadj import MDPR, simulate_batch
+from statadj import MDPR, simulate, simulate_batch
 from statadj.batch import step_checks
 from statadj.cli import build_parser, main
-from statadj.verify import find_violations, replay_command, verify
+from statadj.verify import find_violations, replay_command, tol_flag, verify
 
 ROBOT = MDPR()
 
@@ -108,6 +108,11 @@ def test_violations_are_reported_with_an_exact_replay():
     np.testing.assert_array_equal(args.theta0, theta0[2])
     np.testing.assert_array_equal(args.theta_d, theta_d[2])
     assert (args.lam, args.tau, args.kappa, args.h, args.ramp) == (2.0, 0.3, 4.0, 0.01, True)
+    assert args.preset == "high" and found[1].note == ""  # E47 at tol 1e-9, as the batch
+    # Replaying it runs that row again, bit for bit.
+    assert main(found[1].command.split()[1:]) == 0
+    ref = simulate(theta0[2], theta_d[2], lam=2.0, tau=0.3, preset=args.preset)
+    np.testing.assert_array_equal(ref.theta[-1], s.final_theta[2])
 
 
 def test_replay_command_flags():
@@ -117,3 +122,5 @@ def test_replay_command_flags():
         "--tau 2.0 --kappa 2.0"
     )
     assert replay_command(np.zeros(1), np.zeros(1), 1.0, 1.0, ramp=False).endswith("--no-ramp")
+    assert replay_command(np.zeros(1), np.zeros(1), 1.0, 1.0, tol=1e-6).endswith("--preset mid")
+    assert tol_flag(1e-10) == "" and tol_flag(3e-9) is None
