@@ -28,6 +28,7 @@ __all__ = ["residuals", "solve_checked", "validate", "OPTIMALITY_SLACK"]
 
 #: Optimality measures may exceed ε by this factor (bound violation may not).
 OPTIMALITY_SLACK = 10.0
+_FLOAT64 = np.dtype(np.float64)
 
 
 @njit(cache=True)
@@ -77,15 +78,19 @@ def validate(
     """
     violation, kkt, distance, scale = residuals(qp.W, qp.z, qp.lower, qp.upper, x)
     limit = OPTIMALITY_SLACK * eps * scale
-    if violation <= eps and kkt <= limit and distance <= limit:
-        return
+    if not (violation <= eps and kkt <= limit and distance <= limit):
+        _invalid(qp, eps, limit, violation, kkt, distance, solver, step)
+
+
+def _invalid(qp, eps, limit, violation, kkt, distance, solver, step) -> None:
     if not np.isfinite(violation):
         problem = "returned a non-finite x"
     elif violation > eps:
         problem = f"x violates its bounds by {violation:.3g} > {eps:.3g}"
+    elif distance > limit:
+        problem = f"distance to the exact optimum {distance:.3g} > {limit:.3g}"
     else:
-        what = "distance to the exact optimum" if distance > limit else "KKT residual ‖E(x)‖∞"
-        problem = f"{what} {max(kkt, distance):.3g} > {limit:.3g}"
+        problem = f"KKT residual ‖E(x)‖∞ {kkt:.3g} > {limit:.3g}"
     raise SolverError(
         f"invalid answer: {problem}",
         solver=solver,
@@ -143,7 +148,7 @@ def solve_checked(
             status=result.status.value,
         )
     x = result.x
-    if type(x) is not np.ndarray or x.dtype != np.float64 or x.shape != qp.z.shape:
+    if type(x) is not np.ndarray or x.dtype != _FLOAT64 or x.shape != qp.z.shape:
         raise SolverError(
             f"returned x = {x!r}, not a float64 array of shape {qp.z.shape}",
             solver=name,
@@ -151,5 +156,9 @@ def solve_checked(
             qp=qp,
             status="no answer",
         )
-    validate(qp, x, eps, solver=name, step=step)
+    # validate(), inlined: this runs once per control step.
+    violation, kkt, distance, scale = residuals(qp.W, qp.z, qp.lower, qp.upper, x)
+    limit = OPTIMALITY_SLACK * eps * scale
+    if not (violation <= eps and kkt <= limit and distance <= limit):
+        _invalid(qp, eps, limit, violation, kkt, distance, name, step)
     return result

@@ -226,3 +226,12 @@ def test_residuals_kernel_matches_numpy(rng):
                 assert distance == pytest.approx(np.abs(x - exact_solution(qp)).max())
             else:
                 assert distance == -1.0
+
+
+def test_a_wrong_answer_for_a_general_spd_w_is_caught_by_the_kkt_residual():
+    W = np.array([[2.0, 1.0], [1.0, 2.0]])
+    qp = BoundQP(W, np.array([0.3, -0.3]), -np.ones(2), np.ones(2))
+    x_star = np.linalg.solve(W, -qp.z)  # inside the box
+    assert solve_checked(_Fixed(lambda qp: x_star), qp, eps=1e-9).success
+    with pytest.raises(SolverError, match="KKT residual"):
+        solve_checked(_Fixed(lambda qp: x_star + 1e-6), qp, eps=1e-9)
