@@ -10,7 +10,7 @@ import numpy as np
 
 from reproduce.runs import Runs
 from statadj import MDPR, Trajectory, paper, pulse_schedule
-from statadj.baselines import dtheta_min_plus
+from statadj.baselines import dtheta_min_plus, trapezoid
 from statadj.solvers.e47 import DEFAULT_TOL as E47_TOL
 
 JOINTS = range(1, 7)
@@ -29,9 +29,11 @@ def section(heading: str, table: str, *notes: str) -> str:
 
 
 def settle_time(traj: Trajectory, tol: float) -> float:
-    """First t_k after which every |θ_i − θd_i| ≤ tol (rad) up to the end of the run, s."""
+    """First t_k from which every |θ_i − θd_i| ≤ tol (rad) to the end of the run, s; inf if none."""
     outside = np.flatnonzero((traj.error > tol).any(axis=1))
-    return 0.0 if outside.size == 0 else float(traj.t[min(outside[-1] + 1, traj.t.size - 1)])
+    if outside.size == 0:
+        return 0.0
+    return float(traj.t[outside[-1] + 1]) if outside[-1] + 1 < traj.t.size else float("inf")
 
 
 def table_ii(runs: Runs) -> str:
@@ -281,8 +283,6 @@ def dtheta_min(runs: Runs) -> str:
          f"{ours[i - 1] - printed[i - 1]:+.1e}"]
         for i in JOINTS
     ]  # fmt: skip
-    from statadj.baselines import trapezoid
-
     exact = trapezoid(paper.THETA0, paper.THETA_D, dtheta_min=printed, round_t_inc=False).params[
         "t_inc"
     ][0]
