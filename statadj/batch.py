@@ -428,6 +428,7 @@ def simulate_batch(
     s_unique = np.empty(tau_unique.size)
     worst = np.zeros((m, 3))  # joint, velocity, bound violations
     final_error = np.empty(m)
+    final_theta = np.empty((m, n))
     err0 = np.abs(th - th_d).max(axis=1)
     conv_time = np.where(err0 < CONVERGED_BELOW, 0.0, np.nan)
     total_its = np.zeros(m, dtype=np.int64)
@@ -510,12 +511,13 @@ def simulate_batch(
         # Rows ending at this step keep their final state and error.
         end = int(active[k + 1]) if k + 1 < n_max else 0
         final_error[end:a] = err[end:a]
+        final_theta[end:a] = nxt[end:a]
     wall = time.perf_counter() - start
 
     inv = np.empty(m, dtype=np.int64)
     inv[order] = np.arange(m)
     summary = BatchSummary(
-        final_theta=th[inv],
+        final_theta=final_theta[inv],
         final_error=final_error[inv],
         convergence_time=conv_time[inv],
         joint_violation=worst[inv, 0],

@@ -132,12 +132,14 @@ def test_common_duration_and_padding():
     theta0, theta_d = random_states(rng, 3), random_states(rng, 3)
     res = simulate_batch(theta0, theta_d, tau=[0.2, 5.0, 0.5], duration=0.3)
     assert res.summary.n_steps.tolist() == [30, 30, 30]
-    res = simulate_batch(theta0, theta_d, tau=[0.2, 0.4, 0.3])
-    assert res.summary.n_steps.tolist() == [20, 40, 30]
-    assert res.theta.shape == (3, 41, 6)
+    res = simulate_batch(theta0, theta_d, tau=[0.2, 0.41, 0.37])
+    assert res.summary.n_steps.tolist() == [20, 41, 37]
+    assert res.theta.shape == (3, 42, 6)
     assert np.isnan(res.theta[0, 21:]).all() and not np.isnan(res.theta[0, :21]).any()
-    assert (res.iterations[2, 30:] == -1).all()
-    assert res.solves == 90
+    assert (res.iterations[2, 37:] == -1).all()
+    assert res.solves == 98
+    for p in range(3):  # each row's final state is taken at its own end (odd and even lengths)
+        np.testing.assert_array_equal(res.summary.final_theta[p], res.trajectory(p).theta[-1])
 
 
 # --- the guarantees, as a property -----------------------------------------------------------
