@@ -84,3 +84,18 @@ def test_cli_lists_every_solver(capsys, absent_solver):
     assert rows["absent"][1:3] == ["no", "-"]
     assert rows["e47"][1] == "yes" and rows["e47"][3] == "yes"
     assert rows["exact"][3] == "no"
+
+
+def test_a_backend_qpsolvers_reports_beyond_the_known_ones_is_registered(monkeypatch):
+    qpsolvers = pytest.importorskip("qpsolvers")
+    if "quadprog" not in qpsolvers.available_solvers:
+        pytest.skip("quadprog is not installed")
+    from statadj import solvers
+
+    monkeypatch.setattr(solvers, "_REGISTRY", dict(solvers._REGISTRY))
+    monkeypatch.setattr(qpsolvers, "available_solvers", [*qpsolvers.available_solvers, "fakeqp"])
+    functions = qpsolvers.solvers.solve_function
+    monkeypatch.setitem(functions, "fakeqp", functions["quadprog"])
+    traj = statadj.simulate(THETA0, THETA_D, solver="fakeqp", preset="high", duration=1.0)
+    assert traj.params["solver"] == "fakeqp"
+    assert "fakeqp" in statadj.available_solvers()

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from statadj.solvers import solver_specs
+from statadj.solvers import discover_qpsolvers_backends, solver_specs
 
 
 def add_parser(sub) -> None:
@@ -13,6 +13,7 @@ def add_parser(sub) -> None:
 
 
 def run(args) -> int:
+    discover_qpsolvers_backends()
     rows = [("name", "installed", "version", "warm", "extra", "what")]
     for spec in solver_specs():
         installed = spec.installed

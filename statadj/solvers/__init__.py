@@ -25,7 +25,14 @@ from statadj.exceptions import SolverNotInstalledError, UnknownSolverError
 from statadj.presets import PRESETS, check_preset
 from statadj.qp import Solver
 
-__all__ = ["SolverSpec", "register", "make_solver", "available_solvers", "solver_specs"]
+__all__ = [
+    "SolverSpec",
+    "register",
+    "make_solver",
+    "available_solvers",
+    "solver_specs",
+    "discover_qpsolvers_backends",
+]
 
 
 @dataclass(frozen=True)
@@ -132,6 +139,8 @@ def make_solver(name: str, preset: str = "default", **options) -> Solver:
     """
     check_preset(preset)
     spec = _REGISTRY.get(name)
+    if spec is None and discover_qpsolvers_backends():
+        spec = _REGISTRY.get(name)
     if spec is None:
         raise UnknownSolverError(
             f"unknown solver {name!r}; available: {', '.join(available_solvers())}"
@@ -147,6 +156,36 @@ def make_solver(name: str, preset: str = "default", **options) -> Solver:
     solver = spec.factory(preset=preset, **options)
     solver.preset = preset
     return solver
+
+
+def discover_qpsolvers_backends() -> list[str]:
+    """Register every backend ``qpsolvers.available_solvers`` reports that has no entry yet.
+
+    The backends statadj knows are registered at import; this adds any other one qpsolvers finds on
+    the machine (say ``gurobi``), under its qpsolvers name, with no preset options of its own (its
+    answers are still validated at the preset's tolerance). It imports qpsolvers and through it
+    every backend, so it runs only when asked: by ``statadj solvers`` and by :func:`make_solver`
+    for a name it does not know. Returns the names added.
+    """
+    if not _importable("qpsolvers"):
+        return []
+    import qpsolvers
+
+    from statadj.solvers.qpsolvers_ import QpsolversSolver
+
+    added = [b for b in qpsolvers.available_solvers if b not in _REGISTRY]
+    for backend in added:
+        register(
+            SolverSpec(
+                backend,
+                functools.partial(QpsolversSolver, backend),
+                backend,
+                "qpsolvers",
+                extra="backends",
+                description="qpsolvers.solve_problem, rebuilt every step (no preset table)",
+            )
+        )
+    return added
 
 
 def _e47(preset: str = "default", **options) -> Solver:
