@@ -4,7 +4,7 @@ Scenario p (row p of the (m, n) arrays) is exactly the run ``simulate(theta0[p],
 lam=lam[p], tau=tau[p], ...)``: the same bounds (the scheme's Eq. 10 and ramp of Eq. 14), the same
 E47 iteration (Eqs. 18–21, warm-started from the previous step, stopped at ‖E‖₂ ≤ tol) and the same
 Euler step θ_{k+1} = θ_k + h x_k, with the same floating-point operations in the same order, so
-the two agree to round-off-free equality. Each step is vectorised over the scenarios: one call of
+the two agree bit for bit. Each step is vectorised over the scenarios: one call of
 ``robot.velocity_limits`` on (m, n), one of the scheme's Eq. (10), one of the parallel batched E47
 kernel, and one compiled pass that checks the step (:func:`step_checks`).
 
@@ -23,7 +23,7 @@ the summary counts the row's failed steps and its first one.
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 from numba import njit, prange
@@ -182,6 +182,12 @@ class BatchResult:
         Per-scenario results.
     t : ndarray, shape (N+1,)
         Sample times of the longest row, s.
+    wall_time : float
+        Wall time of the time loop, s.
+    solves : int
+        QPs solved (Σ N_p).
+    rows_active : ndarray of int, shape (N,)
+        Rows still running (and solved) at each step k.
     theta : ndarray, shape (m, N+1, n), or None
         θ(t_k), rad; NaN after a row's end. None with ``keep="summary"``, as are the next four.
     theta_dot, lower, upper : ndarray, shape (m, N, n), or None
@@ -190,12 +196,6 @@ class BatchResult:
         E47 iterations per row and step; −1 after a row's end.
     step_time : ndarray, shape (N,), or None
         Wall time of the batched E47 call at each step, s.
-    wall_time : float
-        Wall time of the whole run, s.
-    solves : int
-        QPs solved (Σ N_p).
-    rows_active : ndarray of int, shape (N,)
-        Rows still running (and solved) at each step k.
     """
 
     theta0: np.ndarray
@@ -209,15 +209,15 @@ class BatchResult:
     ramp: bool
     summary: BatchSummary
     t: np.ndarray
+    wall_time: float
+    solves: int
+    rows_active: np.ndarray
     theta: np.ndarray | None = None
     theta_dot: np.ndarray | None = None
     lower: np.ndarray | None = None
     upper: np.ndarray | None = None
     iterations: np.ndarray | None = None
     step_time: np.ndarray | None = None
-    wall_time: float = 0.0
-    solves: int = 0
-    rows_active: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=np.int64))
 
     @property
     def m(self) -> int:
