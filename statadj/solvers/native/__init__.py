@@ -2,5 +2,7 @@
 
 One module per backend (``osqp``, ``proxqp``, ``piqp``, ``clarabel``), each importing its backend
 on first use. They are registered as ``<backend>.native``; their qpsolvers counterparts, which
-rebuild the problem on every call, are registered under the bare backend name.
+rebuild the problem on every call, are registered under the bare backend name. A backend is set up
+again when the QP's W is another array than the one it was set up with (the scheme passes the same
+one every step), so W must not be modified in place between steps.
 """

@@ -47,12 +47,13 @@ class ClarabelNative(Solver):
 
     def reset(self) -> None:
         self._solver = None
-        self._key: tuple | None = None
+        self._W: np.ndarray | None = None
+        self._masks: tuple[bytes, bytes] | None = None
 
     def _b(self, qp: BoundQP) -> np.ndarray:
         return np.concatenate((qp.upper[self._hi], -qp.lower[self._lo]))
 
-    def _setup(self, qp: BoundQP, key: tuple) -> None:
+    def _setup(self, qp: BoundQP, masks: tuple[bytes, bytes]) -> None:
         import scipy.sparse as spa
 
         clarabel = self._clarabel
@@ -66,14 +67,14 @@ class ClarabelNative(Solver):
         self._solver = clarabel.DefaultSolver(
             spa.triu(qp.W, format="csc"), qp.z, A, self._b(qp), cones, settings
         )
-        self._key = key
+        self._W, self._masks = qp.W, masks
 
     def solve(self, qp: BoundQP) -> QPResult:
         clarabel = self._clarabel
         t0 = time.perf_counter()
-        key = (id(qp.W), np.isfinite(qp.upper).tobytes(), np.isfinite(qp.lower).tobytes())
-        if self._solver is None or key != self._key:
-            self._setup(qp, key)
+        masks = (np.isfinite(qp.upper).tobytes(), np.isfinite(qp.lower).tobytes())
+        if self._solver is None or qp.W is not self._W or masks != self._masks:
+            self._setup(qp, masks)
         else:
             self._solver.update(q=qp.z, b=self._b(qp))
         sol = self._solver.solve()

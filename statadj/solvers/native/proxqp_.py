@@ -11,8 +11,8 @@ The model is built once (``QP(n, 0, 0, box_constraints=True)``, ``init``) and ea
 - instead, from the second step on, the previous step's x is passed explicitly, with
   ``InitialGuess.WARM_START`` and ``solve(x, None, None)``. That too can stop at a wrong x with
   status "solved" after a large change of the bounds (5e-5 off in the tests), so a warm-started
-  answer that fails the checks of :mod:`statadj.check` at the preset's tolerance is solved again
-  from a cold start, which is what is returned (and validated again by the caller).
+  answer that fails the checks of :mod:`statadj.check` at ProxQP's own ``eps_abs`` is solved
+  again from a cold start, which is what is returned (and validated again by the caller).
 """
 
 from __future__ import annotations
@@ -22,7 +22,7 @@ import time
 import numpy as np
 
 from statadj.check import OPTIMALITY_SLACK, residuals
-from statadj.presets import acceptance, backend_options
+from statadj.presets import backend_options
 from statadj.qp import BoundQP, QPResult, Solver, Status
 
 __all__ = ["ProxQPNative"]
@@ -76,7 +76,7 @@ class ProxQPNative(Solver):
         self._qp, self._W, self._x = model, qp.W, None
 
     def _plausible(self, qp: BoundQP, x: np.ndarray) -> bool:
-        eps = acceptance(self.preset)
+        eps = self._qp.settings.eps_abs
         violation, kkt, _, scale = residuals(qp.W, qp.z, qp.lower, qp.upper, x)
         return violation <= eps and kkt <= OPTIMALITY_SLACK * eps * scale
 
