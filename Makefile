@@ -25,12 +25,12 @@ test: $(STAMP)
 	$(PY) -m pytest -q
 
 lint: $(STAMP)
-	$(VENV)/bin/ruff check statadj tests benchmarks
-	$(VENV)/bin/ruff format --check statadj tests benchmarks
+	$(VENV)/bin/ruff check statadj tests benchmarks reproduce
+	$(VENV)/bin/ruff format --check statadj tests benchmarks reproduce
 
 format: $(STAMP)
-	$(VENV)/bin/ruff format statadj tests benchmarks
-	$(VENV)/bin/ruff check --fix statadj tests benchmarks
+	$(VENV)/bin/ruff format statadj tests benchmarks reproduce
+	$(VENV)/bin/ruff check --fix statadj tests benchmarks reproduce
 
 bench: $(STAMP)
 	$(PY) -m benchmarks --out results
