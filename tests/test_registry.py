@@ -99,3 +99,29 @@ def test_a_backend_qpsolvers_reports_beyond_the_known_ones_is_registered(monkeyp
     traj = statadj.simulate(THETA0, THETA_D, solver="fakeqp", preset="high", duration=1.0)
     assert traj.params["solver"] == "fakeqp"
     assert "fakeqp" in statadj.available_solvers()
+
+
+def test_statadj_works_without_the_backends_extra():
+    """With every backend unimportable, the core still runs and the backends say how to install."""
+    import subprocess
+    import sys
+
+    blocked = ["qpsolvers", "osqp", "proxsuite", "piqp", "clarabel", "daqp", "scipy.sparse"]
+    code = f"""
+import sys
+for m in {blocked!r}:
+    sys.modules[m] = None
+import statadj
+from statadj.paper import THETA0, THETA_D
+assert statadj.available_solvers() == ["e47", "exact"], statadj.available_solvers()
+statadj.simulate(THETA0, THETA_D, duration=0.5, preset="high")
+for name in ["daqp", "osqp.native"]:
+    try:
+        statadj.make_solver(name)
+    except statadj.SolverNotInstalledError as err:
+        assert "statadj[backends]" in str(err), err
+    else:
+        raise AssertionError(name)
+"""
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr
