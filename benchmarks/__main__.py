@@ -56,6 +56,12 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--timeout", type=float, default=300.0, help="seconds per run (300)")
     p.add_argument("--out", default="results", help="output folder (results)")
     p.add_argument(
+        "--no-resume",
+        dest="resume",
+        action="store_false",
+        help="start afresh even if an interrupted run of the same matrix is on disk",
+    )
+    p.add_argument(
         "--plugin",
         action="append",
         default=[],
