@@ -7,7 +7,7 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from statadj import MDPR, InputError, SolverError, simulate, simulate_batch
+from statadj import MDPR, InputError, Robot, SolverError, simulate, simulate_batch
 from statadj.solvers.e47 import E47Solver, e47_kernel
 from statadj.solvers.e47_batch import e47_batch
 
@@ -99,6 +99,19 @@ def test_simulate_batch_equals_simulate(ramp):
         np.testing.assert_allclose(got.lower, ref.lower, atol=1e-12, rtol=0)
         np.testing.assert_array_equal(got.iterations, ref.iterations)
         assert res.summary.final_error[p] == np.abs(ref.theta[-1] - theta_d[p]).max()
+
+
+def test_simulate_batch_equals_simulate_for_another_robot():
+    robot = Robot([-1.0, 0.0, 0.5], [1.0, 2.0, 0.9], [0.5, 1.0, 0.2])
+    rng = np.random.default_rng(6)
+    theta0 = rng.uniform(robot.theta_lo, robot.theta_hi, size=(5, 3))
+    theta_d = rng.uniform(robot.theta_lo, robot.theta_hi, size=(5, 3))
+    res = simulate_batch(theta0, theta_d, lam=3.0, tau=1.0, robot=robot, kappa=10.0)
+    for p in range(5):
+        ref = simulate(
+            theta0[p], theta_d[p], lam=3.0, tau=1.0, robot=robot, kappa=10.0, solver=E47Solver(1e-9)
+        )
+        np.testing.assert_allclose(res.trajectory(p).theta, ref.theta, atol=1e-12, rtol=0)
 
 
 def test_summary_mode_agrees_with_trajectory_mode():
