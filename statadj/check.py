@@ -1,18 +1,26 @@
 """Independent validation of every answer, whatever the solver says of itself.
 
-For an answer x to min ½ xᵀWx + zᵀx s.t. lower ≤ x ≤ upper, one compiled pass computes
+For an answer x to min ½ xᵀWx + zᵀx s.t. lower ≤ x ≤ upper, with g = Wx + z, one compiled pass
+computes
 
 - the bound violation max(0, lower − x, x − upper): the primal residual;
-- the natural (KKT) residual ‖E(x)‖∞, E(x) = x − P_Ω[x − (Wx + z)] of Eq. (18), which is zero
-  exactly at the optimum (Eq. 17);
-- for diagonal W, the distance ‖x − x*‖∞ to the exact optimum x* = P_Ω[−W⁻¹z] (for W = I it
-  equals ‖E(x)‖∞).
+- the KKT residuals of the best multipliers x admits, as qpbenchmark measures a solution at a
+  tolerance: a coordinate whose |g_i| is within the limit needs no multiplier; any other needs the
+  multiplier −g_i of the bound g pushes it towards (g_i > 0: the lower bound), which must exist, and
+  which adds |g_i| · (distance of x_i to that bound) to the complementarity gap. The *dual
+  residual* is the largest |g_i| left without a multiplier (inf where the bound is missing), the
+  *gap* the sum of those products;
+- the natural residual ‖E(x)‖∞, E(x) = x − P_Ω[x − (Wx + z)] of Eq. (18), zero exactly at the
+  optimum (Eq. 17), and, for diagonal W, the distance ‖x − x*‖∞ to the exact optimum
+  x* = P_Ω[−W⁻¹z]: both reported (the benchmark tabulates the distance), neither a pass mark.
 
 An answer solved at a preset of tolerance ε (:func:`statadj.presets.acceptance`) passes when the
-violation is at most ε and both optimality measures are at most :data:`OPTIMALITY_SLACK` · ε ·
-max(1, ‖z‖∞). The slack is there because every backend stops on its own (scaled) residuals, not on
-the distance to x*; an interior-point answer whose duality gap is ε can still be √ε away from x*
-at a degenerate vertex, and that is reported, not accepted.
+violation is at most ε and the dual residual and the gap are at most :data:`OPTIMALITY_SLACK` · ε ·
+max(1, ‖z‖∞): it is then an ε-KKT point, and its objective is within about that of the optimum.
+Why not the distance to x*: at a degenerate optimum (x*_i on a bound with a zero multiplier, which
+the ramp produces whenever a velocity bound stops binding) an interior-point answer with duality
+gap ε sits up to √ε from x*, yet it is as good an ε-solution as any; a wrong answer on a free
+coordinate, or one off a bound that binds, still fails at ε.
 """
 
 from __future__ import annotations
@@ -32,23 +40,24 @@ _FLOAT64 = np.dtype(np.float64)
 
 
 @njit(cache=True)
-def residuals(W, z, lower, upper, x):
-    """Bound violation, natural residual ‖E(x)‖∞ (Eq. 18), distance to x* and scale, in one pass.
+def residuals(W, z, lower, upper, x, tol):
+    """The measures of the module doc, in one pass, for the optimality tolerance ``tol``.
 
-    Returns ``(violation, kkt, distance, scale)``: ``distance`` is −1 when W is not diagonal (or
-    has a non-positive diagonal entry); ``scale`` is max(1, ‖z‖∞). A non-finite entry of x gives
-    inf for the three measures.
+    Returns ``(violation, dual, gap, kkt, distance, limit)`` with ``limit`` = tol · max(1, ‖z‖∞),
+    the bound that ``dual`` and ``gap`` are judged by; ``distance`` is −1 when W is not diagonal
+    (or has a non-positive diagonal entry). A non-finite entry of x gives inf for all measures.
     """
     n = z.shape[0]
-    violation = 0.0
-    kkt = 0.0
-    distance = 0.0
+    violation = dual = gap = kkt = distance = 0.0
     scale = 1.0
+    for i in range(n):
+        scale = max(scale, abs(z[i]))
+    limit = tol * scale
     diagonal = True
     for i in range(n):
         xi = x[i]
         if xi - xi != 0.0:  # NaN or ±inf
-            return np.inf, np.inf, np.inf, scale
+            return np.inf, np.inf, np.inf, np.inf, np.inf, limit
         zi = z[i]
         g = zi
         for j in range(n):
@@ -59,14 +68,19 @@ def residuals(W, z, lower, upper, x):
         lo = lower[i]
         up = upper[i]
         violation = max(violation, lo - xi, xi - up)
+        if abs(g) > limit:
+            slack = xi - lo if g > 0.0 else up - xi  # inf when that bound is missing
+            if slack == np.inf:
+                dual = max(dual, abs(g))
+            else:
+                gap += abs(g) * max(slack, 0.0)
         kkt = max(kkt, abs(xi - min(max(xi - g, lo), up)))
-        scale = max(scale, abs(zi))
         wii = W[i, i]
         if wii > 0.0:
             distance = max(distance, abs(xi - min(max(-zi / wii, lo), up)))
         else:
             diagonal = False
-    return violation, kkt, distance if diagonal else -1.0, scale
+    return violation, dual, gap, kkt, distance if diagonal else -1.0, limit
 
 
 def validate(
@@ -76,21 +90,24 @@ def validate(
 
     ``x`` must be a float64 array of shape (n,).
     """
-    violation, kkt, distance, scale = residuals(qp.W, qp.z, qp.lower, qp.upper, x)
-    limit = OPTIMALITY_SLACK * eps * scale
-    if not (violation <= eps and kkt <= limit and distance <= limit):
-        _invalid(qp, eps, limit, violation, kkt, distance, solver, step)
+    measures = residuals(qp.W, qp.z, qp.lower, qp.upper, x, OPTIMALITY_SLACK * eps)
+    violation, dual, gap, _, _, limit = measures
+    if not (violation <= eps and dual <= limit and gap <= limit):
+        _invalid(qp, eps, measures, solver, step)
 
 
-def _invalid(qp, eps, limit, violation, kkt, distance, solver, step) -> None:
+def _invalid(qp, eps, measures, solver, step) -> None:
+    violation, dual, gap, kkt, distance, limit = measures
     if not np.isfinite(violation):
         problem = "returned a non-finite x"
     elif violation > eps:
         problem = f"x violates its bounds by {violation:.3g} > {eps:.3g}"
-    elif distance > limit:
-        problem = f"distance to the exact optimum {distance:.3g} > {limit:.3g}"
+    elif dual > limit:
+        problem = f"dual residual {dual:.3g} > {limit:.3g} (a gradient no bound can balance)"
     else:
-        problem = f"KKT residual ‖E(x)‖∞ {kkt:.3g} > {limit:.3g}"
+        problem = f"complementarity gap {gap:.3g} > {limit:.3g}"
+    if distance >= 0.0:
+        problem += f"; distance to the exact optimum {distance:.3g}"
     raise SolverError(
         f"invalid answer: {problem}",
         solver=solver,
@@ -98,6 +115,8 @@ def _invalid(qp, eps, limit, violation, kkt, distance, solver, step) -> None:
         qp=qp,
         status="invalid",
         violation=violation,
+        dual=dual,
+        gap=gap,
         kkt=kkt,
         distance=distance,
         tolerance=eps,
@@ -156,9 +175,5 @@ def solve_checked(
             qp=qp,
             status="no answer",
         )
-    # validate(), inlined: this runs once per control step.
-    violation, kkt, distance, scale = residuals(qp.W, qp.z, qp.lower, qp.upper, x)
-    limit = OPTIMALITY_SLACK * eps * scale
-    if not (violation <= eps and kkt <= limit and distance <= limit):
-        _invalid(qp, eps, limit, violation, kkt, distance, name, step)
+    validate(qp, x, eps, solver=name, step=step)
     return result

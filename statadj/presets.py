@@ -47,9 +47,11 @@ def _with_gap(eps: float) -> dict[str, float]:
 #: no tolerance to set. The native adapters use the same names: they are the backends' own.
 _TOLERANCE_OPTIONS = {
     "clarabel": lambda eps: {"tol_feas": eps, "tol_gap_abs": eps, "tol_gap_rel": 0.0},
-    "cvxopt": lambda eps: {"feastol": eps},
+    # cvxopt and ecos stop on an absolute *or* a relative gap: both must be asked for ε (ecos
+    # refuses a zero reltol, so it gets ε there too).
+    "cvxopt": lambda eps: {"feastol": eps, "abstol": eps, "reltol": 0.0},
     "daqp": lambda eps: {"primal_tol": eps, "dual_tol": eps},
-    "ecos": lambda eps: {"feastol": eps},
+    "ecos": lambda eps: {"feastol": eps, "abstol": eps, "reltol": eps},
     "highs": lambda eps: {"primal_feasibility_tolerance": eps, "dual_feasibility_tolerance": eps},
     "osqp": _eps_abs_rel,
     "piqp": _with_gap,

@@ -22,31 +22,24 @@ from .test_simulate import TABLE_III
 SOLVERS = statadj.available_solvers()
 
 #: Solvers that must pass every random QP at a preset (the others must pass or raise SolverError).
-#: Measured, not hoped for: the interior-point backends (clarabel, cvxopt, ecos, piqp) stop on a
-#: duality gap, which leaves x up to √ε from x* at the degenerate optima; ecos refuses infinite
-#: bounds; quadprog fails on some lower == upper boxes; highs regularizes its Hessian by 1e-7; the
-#: first-order ones (osqp, proxqp, qpalm, scs) miss 1e-6 at their own defaults.
-_ALWAYS = {"e47", "exact", "daqp"}
-_FIRST_ORDER = {"osqp", "proxqp", "scs", "osqp.native", "proxqp.native"}
+#: Measured, not hoped for: ecos refuses infinite bounds; quadprog fails on some lower == upper
+#: boxes; the first-order solvers (osqp, proxqp, qpalm, scs) miss 1e-6 at their own defaults, as
+#: cvxopt does once; qpalm hits its iteration cap on 3 QPs at `high`; highs regularizes its Hessian
+#: by 1e-7, which `high` sees.
+_ALWAYS = {"e47", "exact", "daqp", "clarabel", "piqp", "piqp.native", "clarabel.native"}
+_ACCURATE = _ALWAYS | {"cvxopt", "osqp", "proxqp", "scs", "osqp.native", "proxqp.native"}
 MUST_PASS_RANDOM = {
     "default": _ALWAYS | {"highs"},
-    "high": _ALWAYS | _FIRST_ORDER,
-    "mid": _ALWAYS | _FIRST_ORDER | {"highs", "qpalm"},
-    "low": _ALWAYS | _FIRST_ORDER | {"highs", "qpalm", "cvxopt"},
+    "high": _ACCURATE,
+    "mid": _ACCURATE | {"highs", "qpalm"},
+    "low": _ACCURATE | {"highs", "qpalm"},
 }
-#: Solvers that must run Situation 2 at ``high`` (the others must run it or raise SolverError).
-MUST_PASS_SITUATION_2 = {
-    "e47",
-    "exact",
-    "daqp",
-    "osqp",
-    "proxqp",
-    "qpalm",
-    "quadprog",
-    "scs",
-    "osqp.native",
-    "proxqp.native",
-}
+#: Solvers that must run Situation 2 at ``high`` (the others must run it or raise SolverError):
+#: every installed one but ecos (it solves the QP as an SOCP through qpsolvers and stalls at a gap
+#: of about 1e-6 near the degenerate steps) and highs (its QP solver leaves coordinates whose
+#: gradient is below about 1e-4 at zero once its 1e-7 Hessian regularization is lifted, and misses
+#: 1e-9 with it).
+MUST_PASS_SITUATION_2 = set(SOLVERS) - {"ecos", "highs"}
 NATIVE_PAIRS = [
     ("osqp", "osqp.native"),
     ("proxqp", "proxqp.native"),
@@ -91,12 +84,15 @@ def test_random_qps_solved_within_tolerance_or_reported(name, preset):
             assert err.solver == name and err.step == i and err.qp is qp
             failures.append(str(err))
             continue
-        # Checked again here, independently of statadj.check.
-        x_star = exact_solution(qp)
-        scale = max(1.0, np.abs(qp.z).max())
+        # Checked again here, independently of statadj.check: inside the box to ε, and, by
+        # convexity, f(x) − f(x*) ≤ gᵀ(x − x*) ≤ limit · (1 + ‖x − x*‖₁) for an ε-KKT point.
+        x, x_star = result.x, exact_solution(qp)
+        limit = OPTIMALITY_SLACK * eps * max(1.0, np.abs(qp.z).max())
         assert result.success
-        assert np.abs(result.x - x_star).max() <= OPTIMALITY_SLACK * eps * scale
-        assert (result.x >= qp.lower - eps).all() and (result.x <= qp.upper + eps).all()
+        assert (x >= qp.lower - eps).all() and (x <= qp.upper + eps).all()
+        excess = qp.objective(x) - qp.objective(x_star)
+        roundoff = 1e-13 * max(1.0, abs(qp.objective(x_star)))
+        assert excess <= limit * (1.0 + np.abs(x - x_star).sum()) + roundoff
     if name in MUST_PASS_RANDOM[preset]:
         assert not failures, failures[:3]
 
@@ -207,7 +203,7 @@ def test_a_wrong_answer_within_high_tolerance_is_accepted_only_there():
     close = _Fixed(lambda qp: exact_solution(qp) + np.array([5e-9, 0.0, 0.0]))
     assert solve_checked(close, qp, eps=1e-9).success
     close.answer = lambda qp: exact_solution(qp) + np.array([5e-7, 0.0, 0.0])
-    with pytest.raises(SolverError, match="distance to the exact optimum"):
+    with pytest.raises(SolverError, match="complementarity gap .* distance to the exact optimum"):
         solve_checked(close, qp, eps=1e-9)
 
 
@@ -217,15 +213,36 @@ def test_residuals_kernel_matches_numpy(rng):
             a = rng.normal(size=(n, n))
             W = np.diag(rng.uniform(0.5, 2.0, n)) if diagonal else a @ a.T + np.eye(n)
             qp = BoundQP(W, rng.normal(size=n), -rng.uniform(0, 1, n), rng.uniform(0, 1, n))
+            qp = BoundQP(qp.W, qp.z, np.where(rng.random(n) < 0.2, -np.inf, qp.lower), qp.upper)
             x = rng.normal(size=n)
-            violation, kkt, distance, scale = residuals(qp.W, qp.z, qp.lower, qp.upper, x)
+            tol = 0.3
+            violation, dual, gap, kkt, distance, limit = residuals(
+                qp.W, qp.z, qp.lower, qp.upper, x, tol
+            )
+            assert limit == tol * max(1.0, np.abs(qp.z).max())
             assert violation == pytest.approx(max(0.0, qp.bound_violation(x)))
             assert kkt == pytest.approx(np.abs(qp.natural_residual(x)).max())
-            assert scale == max(1.0, np.abs(qp.z).max())
+            g = qp.W @ x + qp.z
+            needs = np.abs(g) > limit  # these need the multiplier of the bound g points to
+            slack = np.where(g > 0, x - qp.lower, qp.upper - x)
+            unbalanced = needs & np.isinf(slack)
+            assert dual == (np.abs(g[unbalanced]).max() if unbalanced.any() else 0.0)
+            balanced = needs & ~np.isinf(slack)
+            assert gap == pytest.approx((np.abs(g) * np.maximum(slack, 0))[balanced].sum())
             if diagonal:
                 assert distance == pytest.approx(np.abs(x - exact_solution(qp)).max())
             else:
                 assert distance == -1.0
+
+
+def test_a_degenerate_interior_point_answer_is_accepted():
+    # x*_1 on its lower bound with a zero multiplier: an answer √ε inside is an ε-solution.
+    qp = BoundQP(np.eye(2), np.array([0.0, -0.5]), np.zeros(2), np.ones(2))
+    near = _Fixed(lambda qp: np.array([3e-5, 0.5]))
+    assert solve_checked(near, qp, eps=1e-9).success
+    near.answer = lambda qp: np.array([3e-4, 0.5])  # its gap 9e-8 is beyond 10ε
+    with pytest.raises(SolverError, match="complementarity gap"):
+        solve_checked(near, qp, eps=1e-9)
 
 
 def test_a_wrong_answer_for_a_general_spd_w_is_caught_by_the_kkt_residual():
@@ -233,5 +250,5 @@ def test_a_wrong_answer_for_a_general_spd_w_is_caught_by_the_kkt_residual():
     qp = BoundQP(W, np.array([0.3, -0.3]), -np.ones(2), np.ones(2))
     x_star = np.linalg.solve(W, -qp.z)  # inside the box
     assert solve_checked(_Fixed(lambda qp: x_star), qp, eps=1e-9).success
-    with pytest.raises(SolverError, match="KKT residual"):
+    with pytest.raises(SolverError, match="complementarity gap"):
         solve_checked(_Fixed(lambda qp: x_star + 1e-6), qp, eps=1e-9)

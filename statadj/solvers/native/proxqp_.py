@@ -77,8 +77,10 @@ class ProxQPNative(Solver):
 
     def _plausible(self, qp: BoundQP, x: np.ndarray) -> bool:
         eps = self._qp.settings.eps_abs
-        violation, kkt, _, scale = residuals(qp.W, qp.z, qp.lower, qp.upper, x)
-        return violation <= eps and kkt <= OPTIMALITY_SLACK * eps * scale
+        violation, _, _, kkt, _, limit = residuals(
+            qp.W, qp.z, qp.lower, qp.upper, x, OPTIMALITY_SLACK * eps
+        )
+        return violation <= eps and kkt <= limit
 
     def solve(self, qp: BoundQP) -> QPResult:
         proxqp = self._proxqp
