@@ -100,3 +100,12 @@ def test_exact_with_diagonal_w():
 def test_boundqp_check_rejects_malformed(qp):
     with pytest.raises(InputError):
         qp.check()
+
+
+def test_warm_start_ignores_a_previous_solution_of_another_size():
+    s = E47Solver()
+    s.solve(BoundQP(np.eye(2), np.array([0.3, -0.2]), -np.ones(2), np.ones(2)))
+    qp = BoundQP(np.eye(4), np.array([0.3, -0.2, 0.1, 0.4]), -np.ones(4), np.ones(4))
+    res = s.solve(qp)
+    assert res.success
+    np.testing.assert_allclose(res.x, exact_solution(qp), atol=1e-9)

@@ -94,7 +94,10 @@ class E47Solver(Solver):
         self._x = None
 
     def solve(self, qp: BoundQP) -> QPResult:
-        x = self._x.copy() if self.warm_start and self._x is not None else np.zeros(qp.n)
+        # A previous x of another size (a new problem) must not reach the kernel: it would index
+        # past its end.
+        warm = self.warm_start and self._x is not None and self._x.shape == qp.z.shape
+        x = self._x.copy() if warm else np.zeros(qp.n)
         t0 = time.perf_counter()
         iterations, converged = e47_kernel(
             qp.W, qp.z, qp.lower, qp.upper, x, self.tol, self.max_iter
