@@ -109,3 +109,8 @@ def test_warm_start_ignores_a_previous_solution_of_another_size():
     res = s.solve(qp)
     assert res.success
     np.testing.assert_allclose(res.x, exact_solution(qp), atol=1e-9)
+
+
+def test_malformed_qp_never_reaches_the_kernel():
+    with pytest.raises(InputError, match="malformed"):
+        E47Solver().solve(BoundQP(np.eye(3), np.zeros(3), np.zeros(2), np.ones(3)))

@@ -94,6 +94,9 @@ class E47Solver(Solver):
         self._x = None
 
     def solve(self, qp: BoundQP) -> QPResult:
+        n = qp.z.shape[0]
+        if qp.W.shape != (n, n) or qp.lower.shape != (n,) or qp.upper.shape != (n,):
+            raise InputError("malformed BoundQP: call qp.check() to see what is wrong")
         # A previous x of another size (a new problem) must not reach the kernel: it would index
         # past its end.
         warm = self.warm_start and self._x is not None and self._x.shape == qp.z.shape
