@@ -20,6 +20,7 @@ qpsolvers backend on a sample of the same scenarios. :meth:`VerifyResult.write` 
 
 from __future__ import annotations
 
+import os
 import platform
 import resource
 import time
@@ -28,6 +29,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
+import numba
 import numpy as np
 
 from statadj.batch import CONVERGED_BELOW, BatchResult, simulate_batch
@@ -47,6 +49,8 @@ __all__ = [
     "find_violations",
     "replay_command",
     "tol_flag",
+    "checks",
+    "Check",
 ]
 
 #: qpsolvers backend of the comparison loop: the fastest on these 6-variable box QPs here
@@ -204,35 +208,10 @@ class VerifyResult:
             "| check | allowed | worst | scenarios violating |",
             "|---|---|---|---|",
         ]
-        slack_joint, slack_vel = b.h * b.tol, b.tol
-        for name, allowed, worst, count in (
-            (
-                "θ inside [θ−, θ+] (Eq. 2), rad",
-                f"{slack_joint:.0e}",
-                s.joint_violation.max(),
-                int((s.joint_violation > slack_joint).sum()),
-            ),
-            (
-                "θ̇ inside the VJVL (Eqs. 15–16), rad/s",
-                f"{slack_vel:.0e}",
-                s.velocity_violation.max(),
-                int((s.velocity_violation > slack_vel).sum()),
-            ),
-            (
-                "θ̇ inside s(t)·η± (Eqs. 10, 14), rad/s",
-                f"{slack_vel:.0e}",
-                s.bound_violation.max(),
-                int((s.bound_violation > slack_vel).sum()),
-            ),
-            (
-                "θ̇(0) = 0 with the ramp, rad/s",
-                "0" if b.ramp else "(no ramp)",
-                s.initial_speed.max(),
-                int((s.initial_speed > 0).sum()) if b.ramp else 0,
-            ),
-            ("E47 reached tol at every step", "0 misses", s.failures.sum(), _count(s.failures)),
-        ):
-            lines.append(f"| {name} | {allowed} | {worst:.3g} | {count} |")
+        for c in checks(b):
+            lines.append(
+                f"| {c.label} | {c.allowed} | {c.value.max():.3g} | {int(c.failed.sum())} |"
+            )
         lines += [
             "",
             f"Result: **{'all guarantees hold' if self.passed else 'VIOLATIONS FOUND'}** "
@@ -286,8 +265,8 @@ class VerifyResult:
             "of the timed run (before the report and plot), so it includes the interpreter, "
             "numpy, numba and LLVM, about 160 MB of it before the run starts.",
             "",
-            f"Machine: {platform.machine()}, {_cpus()} CPU(s), Python "
-            f"{platform.python_version()}, numpy {np.__version__}, numba {_numba_version()}.",
+            f"Machine: {platform.machine()}, {os.cpu_count()} CPU(s), Python "
+            f"{platform.python_version()}, numpy {np.__version__}, numba {numba.__version__}.",
         ]
         if self.violations:
             lines += ["", "## Violations", "", "```"]
@@ -355,27 +334,11 @@ def _values(values: Sequence[float]) -> str:
     return "{" + ", ".join(f"{v:g}" for v in values) + "}"
 
 
-def _count(a: np.ndarray) -> int:
-    return int((a > 0).sum())
-
-
 def _row(name: str, a: np.ndarray, fmt: str) -> str:
     if a.size == 0:
         return f"| {name} | – | – | – | – | – |"
     q = np.percentile(a, [0, 50, 95, 99, 100])
     return f"| {name} | " + " | ".join(format(v, fmt) for v in q) + " |"
-
-
-def _cpus() -> int:
-    import os
-
-    return os.cpu_count() or 1
-
-
-def _numba_version() -> str:
-    import numba
-
-    return numba.__version__
 
 
 def replay_command(
@@ -433,32 +396,99 @@ def tol_flag(tol: float) -> str | None:
     return None
 
 
-def find_violations(batch: BatchResult) -> list[Violation]:
-    """Every scenario of ``batch`` that broke a guarantee (see the module docstring)."""
+@dataclass(frozen=True)
+class Check:
+    """One guarantee, evaluated on every scenario of a batch.
+
+    Attributes
+    ----------
+    kind : str
+        Short name, as in :attr:`Violation.kinds`.
+    label : str
+        What it checks, for the report.
+    allowed : str
+        The slack it allows, for the report.
+    value : ndarray, shape (m,)
+        The per-scenario measure (worst excursion, speed, or count of failed solves).
+    failed : ndarray of bool, shape (m,)
+        Scenarios that broke it.
+    unit : str
+        Unit of ``value``.
+    """
+
+    kind: str
+    label: str
+    allowed: str
+    value: np.ndarray
+    failed: np.ndarray
+    unit: str
+
+    def detail(self, p: int) -> str:
+        """What scenario p measured."""
+        return f"{self.kind}: {self.value[p]:.3g} {self.unit}"
+
+
+def checks(batch: BatchResult) -> list[Check]:
+    """The guarantees of the module docstring, evaluated on ``batch.summary``.
+
+    Slack: h·tol rad for θ, tol rad/s for θ̇ (E47's ‖E‖₂ ≤ tol puts x within tol of its box);
+    θ̇(0) must be exactly 0 with the ramp; no E47 solve may miss tol.
+    """
     s = batch.summary
     slack_joint, slack_vel = batch.h * batch.tol, batch.tol
-    tests = [
-        ("joint limits", s.joint_violation > slack_joint, s.joint_violation, "rad"),
-        ("VJVL", s.velocity_violation > slack_vel, s.velocity_violation, "rad/s"),
-        ("ramped bounds", s.bound_violation > slack_vel, s.bound_violation, "rad/s"),
-        (
+    ramp = batch.ramp
+    return [
+        Check(
+            "joint limits",
+            "θ inside [θ−, θ+] (Eq. 2), rad",
+            f"{slack_joint:.0e}",
+            s.joint_violation,
+            s.joint_violation > slack_joint,
+            "rad outside",
+        ),
+        Check(
+            "VJVL",
+            "θ̇ inside the VJVL (Eqs. 15–16), rad/s",
+            f"{slack_vel:.0e}",
+            s.velocity_violation,
+            s.velocity_violation > slack_vel,
+            "rad/s outside",
+        ),
+        Check(
+            "ramped bounds",
+            "θ̇ inside s(t)·η± (Eqs. 10, 14), rad/s",
+            f"{slack_vel:.0e}",
+            s.bound_violation,
+            s.bound_violation > slack_vel,
+            "rad/s outside",
+        ),
+        Check(
             "initial velocity",
-            (s.initial_speed > 0) if batch.ramp else np.zeros(batch.m, dtype=bool),
+            "θ̇(0) = 0 with the ramp, rad/s",
+            "0" if ramp else "(no ramp)",
             s.initial_speed,
-            "rad/s",
+            (s.initial_speed > 0) if ramp else np.zeros(batch.m, dtype=bool),
+            "rad/s at t = 0",
+        ),
+        Check(
+            "solver",
+            "E47 reached tol at every step, failed steps",
+            "0",
+            s.failures,
+            s.failures > 0,
+            "step(s) missed tol",
         ),
     ]
+
+
+def find_violations(batch: BatchResult) -> list[Violation]:
+    """Every scenario of ``batch`` that broke a guarantee (see the module docstring)."""
+    tests = checks(batch)
     found = []
-    for p in np.flatnonzero(
-        np.logical_or.reduce([t[1] for t in tests]) | (s.failures > 0)
-    ).tolist():
-        kinds = [name for name, bad, _, _ in tests if bad[p]]
-        detail = [f"{name} by {val[p]:.3g} {unit}" for name, bad, val, unit in tests if bad[p]]
-        if s.failures[p] > 0:
-            kinds.append("solver")
-            detail.append(
-                f"E47 missed tol at {s.failures[p]} step(s), first at step {s.first_failure[p]}"
-            )
+    for p in np.flatnonzero(np.logical_or.reduce([c.failed for c in tests])).tolist():
+        failed = [c for c in tests if c.failed[p]]
+        kinds = [c.kind for c in failed]
+        detail = [c.detail(p) for c in failed]
         found.append(
             Violation(
                 row=p,
@@ -540,9 +570,8 @@ def verify(
     ramp: bool = True,
     tol: float = 1e-9,
     compare: int = 20,
-    robot: Robot | None = None,
 ) -> VerifyResult:
-    """Draw ``n`` random adjustments, run them batched, and check every guarantee at every step.
+    """Draw ``n`` random adjustments of the MDPR arm, run them batched, check every guarantee.
 
     Parameters
     ----------
@@ -560,14 +589,12 @@ def verify(
     compare : int
         Scenarios to re-run in a loop over qpsolvers' ``daqp`` for the speed ratio; 0 skips it
         (it is skipped with a note when qpsolvers or daqp is not installed).
-    robot : Robot, optional
-        Defaults to :class:`MDPR`.
 
     Returns
     -------
     VerifyResult
     """
-    robot = MDPR() if robot is None else robot
+    robot = MDPR()
     if not isinstance(n, (int, np.integer)) or n < 1:
         raise InputError(f"n must be an integer >= 1, got {n!r}")
     if not isinstance(compare, (int, np.integer)) or compare < 0:

@@ -94,14 +94,20 @@ def test_violations_are_reported_with_an_exact_replay():
     joint[2] = 1e-6  # as if row 2 had left its limits by 1 µrad
     initial = s.initial_speed.copy()
     initial[1] = 1e-3  # as if row 1 had started moving
+    failures = s.failures.copy()
+    failures[3] = 2  # as if E47 had missed tol twice on row 3
     tampered = dataclasses.replace(
-        batch, summary=dataclasses.replace(s, joint_violation=joint, initial_speed=initial)
+        batch,
+        summary=dataclasses.replace(
+            s, joint_violation=joint, initial_speed=initial, failures=failures
+        ),
     )
     found = find_violations(tampered)
-    assert [v.row for v in found] == [1, 2]
-    assert found[0].kinds == ("initial velocity",) and found[1].kinds == ("joint limits",)
+    assert [v.row for v in found] == [1, 2, 3]
+    assert [v.kinds for v in found] == [("initial velocity",), ("joint limits",), ("solver",)]
     text = found[1].describe()
     assert "violation in scenario 2" in text and "lam = 2.0, tau = 0.3" in text
+    assert "joint limits: 1e-06 rad outside" in text
     # The replay command parses back to exactly the scenario's floats.
     args = build_parser().parse_args(found[1].command.split()[1:])
     assert args.command == "simulate"
@@ -113,6 +119,19 @@ def test_violations_are_reported_with_an_exact_replay():
     assert main(found[1].command.split()[1:]) == 0
     ref = simulate(theta0[2], theta_d[2], lam=2.0, tau=0.3, preset=args.preset)
     np.testing.assert_array_equal(ref.theta[-1], s.final_theta[2])
+
+
+def test_report_lists_violations(tmp_path):
+    res = verify(3, seed=2, tau=[0.2], compare=0)
+    s = res.batch.summary
+    bad = s.velocity_violation.copy()
+    bad[0] = 0.5
+    batch = dataclasses.replace(res.batch, summary=dataclasses.replace(s, velocity_violation=bad))
+    res = dataclasses.replace(res, batch=batch, violations=find_violations(batch))
+    assert not res.passed
+    text = res.to_markdown()
+    assert "VIOLATIONS FOUND" in text and "| 0.5 | 1 |" in text
+    assert "violation in scenario 0: VJVL" in text and res.violations[0].command in text
 
 
 def test_replay_command_flags():
