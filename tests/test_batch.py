@@ -23,21 +23,23 @@ def random_states(rng, m):
 # --- the batched kernels ---------------------------------------------------------------------
 
 
+@pytest.mark.parametrize("max_iter", [10_000, 12])
 @pytest.mark.parametrize("general_w", [False, True])
-def test_batched_kernel_is_the_single_kernel_row_by_row(general_w):
+def test_batched_kernel_is_the_single_kernel_row_by_row(general_w, max_iter):
     rng = np.random.default_rng(11)
-    m, n = 300, 6
+    m, n = 700, 6  # > 256 chunks, so that chunks hold two or three rows (iterated in pairs)
     z = rng.normal(scale=3.0, size=(m, n))
     lower = rng.uniform(-2, 0.5, size=(m, n))
     upper = lower + rng.uniform(0, 2, size=(m, n))
-    x, its, conv = e47_batch(z, lower, upper, W=np.eye(n) if general_w else None, tol=1e-10)
-    assert conv.all()
+    W = np.eye(n) if general_w else None
+    x, its, conv = e47_batch(z, lower, upper, W=W, tol=1e-10, max_iter=max_iter)
     for p in range(m):
         xp = np.zeros(n)
-        k, ok = e47_kernel(np.eye(n), z[p], lower[p], upper[p], xp, 1e-10, 10_000)
-        assert ok and its[p] == k  # each row stops on its own test, not when the slowest does
+        k, ok = e47_kernel(np.eye(n), z[p], lower[p], upper[p], xp, 1e-10, max_iter)
+        assert conv[p] == ok and its[p] == k  # each row stops on its own test and count
         np.testing.assert_array_equal(x[p], xp)  # W = I path: bit-identical to the printed one
     assert its.min() < its.max()
+    assert conv.all() if max_iter == 10_000 else 0 < conv.sum() < m
 
 
 def test_batched_kernel_general_w_matches_reference():
