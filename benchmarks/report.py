@@ -5,6 +5,7 @@ from __future__ import annotations
 import datetime as dt
 import os
 import platform
+import re
 from collections import defaultdict
 
 import numpy as np
@@ -17,6 +18,18 @@ from benchmarks.summary import SHIFT_US, e47_bars, rank
 __all__ = ["machine", "write_report"]
 
 PRESET_ORDER = ["default", "high", "mid", "low"]
+
+#: Why a backend fails at `high`, as measured while building the adapters (tests/test_backends.py
+#: asserts the outcomes); the report quotes these next to the failures it finds.
+KNOWN_CAUSES = {
+    "ecos": "qpsolvers hands ECOS the QP as a second-order cone program, and ECOS stops at a gap of"
+    " 1e-8 to 1e-6 near the degenerate steps, whatever its abstol/reltol/feastol;",
+    "highs": "its QP solver regularizes the Hessian by qp_regularization_value = 1e-7 (about 5e-8"
+    " off at `high`); without it, it leaves coordinates whose gradient is below about 1e-4 at zero;",
+    "piqp": "at the first step the ramp makes every box [0, 0], and PIQP answers 1.5e-9 outside it"
+    " at eps_abs = 1e-9 (its own residuals are scaled);",
+}
+KNOWN_CAUSES["piqp.native"] = KNOWN_CAUSES["piqp"]
 
 
 def _cpu() -> str:
@@ -109,35 +122,55 @@ def _bars(rows: list[dict], wall_time: float | None, full: bool) -> list[str]:
             + (
                 f"all {len(solvers)} solvers."
                 if not failed
-                else f"{len(solvers) - len(failed)} of {len(solvers)}; not "
-                + ", ".join(f"`{s}`" for s in failed)
-                + " (see Failures for why)."
+                else f"{len(solvers) - len(failed)} of {len(solvers)}; not these, for the"
+                " first reason each met (all of them under Failures):"
             )
         )
+        for solver in failed:
+            first = next(r for r in high if r["solver"] == solver and str(r["success"]) != "True")
+            cause = KNOWN_CAUSES.get(solver, "")
+            lines.append(
+                f"  - `{solver}`: {cause + ' ' if cause else ''}"
+                f"first failure here: {first['scenario']}: {first['failure']}"
+            )
     return lines + [""]
 
 
+def _cell(text: str) -> str:
+    """A failure message fit for one Markdown table cell."""
+    return text.replace("|", "/").replace("\n", " ")
+
+
+def failure_kind(message: str) -> str:
+    """The message without the solver, step and numbers: what kind of failure it was."""
+    body = re.sub(r"^solver '[^']*'( at step \d+)?: ", "", message)
+    return re.sub(r"-?\d+(\.\d+)?(e[-+]?\d+)?", "#", body)
+
+
 def _failures(rows: list[dict]) -> list[str]:
-    groups: dict[tuple[str, str], list[str]] = defaultdict(list)
+    groups: dict[tuple[str, str], list[dict]] = defaultdict(list)
     for r in rows:
         if str(r["success"]) != "True":
-            why = r["failure"].replace("|", "/").replace("\n", " ")
-            if len(why) > 240:
-                why = why[:237] + "..."
-            groups[(r["solver"], why)].append(f"{r['preset']}:{r['scenario']}")
+            groups[(r["solver"], failure_kind(r["failure"]))].append(r)
     if not groups:
         return ["## Failures", "", "None: every run solved and validated every step.", ""]
     lines = [
         "## Failures",
         "",
-        "Each distinct failure once, with the (preset:scenario) runs it ended.",
+        "Failed runs grouped by solver and kind of failure (numbers elided as #), with how many"
+        " runs each preset lost that way and one example; bench.csv has every message.",
         "",
-        "| solver | runs | what happened |",
-        "|---|---|---|",
+        "| solver | failure | runs lost | example |",
+        "|---|---|---|---|",
     ]
-    for (solver, why), runs in sorted(groups.items()):
-        shown = ", ".join(runs[:6]) + (f", … ({len(runs)} in all)" if len(runs) > 6 else "")
-        lines.append(f"| `{solver}` | {shown} | {why} |")
+    for (solver, kind), rs in sorted(groups.items()):
+        counts = defaultdict(int)
+        for r in rs:
+            counts[r["preset"]] += 1
+        lost = ", ".join(f"{p} {counts[p]}" for p in PRESET_ORDER if counts[p])
+        ex = rs[0]
+        example = f"{ex['preset']}:{ex['scenario']}: {ex['failure']}"
+        lines.append(f"| `{solver}` | {_cell(kind)} | {lost} | {_cell(example)} |")
     return lines + [""]
 
 
