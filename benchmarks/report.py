@@ -25,7 +25,8 @@ KNOWN_CAUSES = {
     "ecos": "qpsolvers hands ECOS the QP as a second-order cone program, and ECOS stops at a gap of"
     " 1e-8 to 1e-6 near the degenerate steps, whatever its abstol/reltol/feastol;",
     "highs": "its QP solver regularizes the Hessian by qp_regularization_value = 1e-7 (about 5e-8"
-    " off at `high`); without it, it leaves coordinates whose gradient is below about 1e-4 at zero;",
+    " off at `high`); without it, it leaves coordinates whose gradient is below about 1e-4 at"
+    " zero;",
     "piqp": "at the first step the ramp makes every box [0, 0], and PIQP answers 1.5e-9 outside it"
     " at eps_abs = 1e-9 (its own residuals are scaled);",
 }
