@@ -8,8 +8,8 @@ iterate, and reports its own iteration count and converged flag.
 
 Two kernels, one per W:
 
-- :func:`e47_batch_kernel` for any symmetric positive-definite W, line for line the single-QP
-  :func:`statadj.solvers.e47.e47_kernel`;
+- :func:`e47_batch_kernel` for any symmetric positive-definite W: the single-QP
+  :func:`statadj.solvers.e47.e47_kernel` on each row;
 - :func:`e47_batch_identity_kernel` for W = I (the scheme's Hessian), the same equations with
   Wᵀ = I written out: r = x + z, E = x − P_Ω[x − r] (Eq. 18), g = E + r (Eq. 19),
   ρ = ‖E‖² / ‖2E‖² (Eq. 21). Every operation it drops from the general kernel is an exact
@@ -25,7 +25,7 @@ import numpy as np
 from numba import njit, prange
 
 from statadj.exceptions import InputError
-from statadj.solvers.e47 import DEFAULT_MAX_ITER, DEFAULT_TOL
+from statadj.solvers.e47 import DEFAULT_MAX_ITER, DEFAULT_TOL, e47_kernel
 from statadj.validation import positive
 
 __all__ = ["e47_batch", "e47_batch_kernel", "e47_batch_identity_kernel"]
@@ -39,47 +39,14 @@ CHUNKS = 256
 def e47_batch_kernel(W, z, lower, upper, x, tol, max_iter, iterations, converged):
     """Eqs. (18)–(21) on every row of ``x`` (shape (m, n), updated in place), W of shape (n, n).
 
-    Row p stops when ‖E(x_p)‖₂ ≤ tol or after ``max_iter`` updates of Eq. (20); its count of
-    updates goes to ``iterations[p]`` and whether it met the tolerance to ``converged[p]``.
+    Row p is the single-QP :func:`~statadj.solvers.e47.e47_kernel` on its own: it stops when
+    ‖E(x_p)‖₂ ≤ tol or after ``max_iter`` updates of Eq. (20); its count of updates goes to
+    ``iterations[p]`` and whether it met the tolerance to ``converged[p]``.
     """
-    m, n = z.shape
-    tol2 = tol * tol
-    chunks = min(m, CHUNKS)
-    for c in prange(chunks):
-        r = np.empty(n)  # W x + z
-        e = np.empty(n)  # E(x), Eq. (18)
-        for p in range(c * m // chunks, (c + 1) * m // chunks):
-            done = False
-            k = 0
-            while True:
-                ee = 0.0
-                for i in range(n):
-                    acc = z[p, i]
-                    for j in range(n):
-                        acc += W[i, j] * x[p, j]
-                    r[i] = acc
-                    u = min(max(x[p, i] - acc, lower[p, i]), upper[p, i])
-                    e[i] = x[p, i] - u
-                    ee += e[i] * e[i]
-                if ee <= tol2:
-                    done = True
-                    break
-                if k == max_iter:
-                    break
-                # (Wᵀ + I)E, whose squared norm is ρ's denominator, Eq. (21); g = WᵀE + r, (19).
-                dd = 0.0
-                for i in range(n):
-                    acc = e[i]
-                    for j in range(n):
-                        acc += W[j, i] * e[j]
-                    dd += acc * acc
-                    r[i] += acc - e[i]  # r becomes g = WᵀE + (Wx + z)
-                rho = ee / dd
-                for i in range(n):
-                    x[p, i] = min(max(x[p, i] - rho * r[i], lower[p, i]), upper[p, i])
-                k += 1
-            iterations[p] = k
-            converged[p] = done
+    for p in prange(z.shape[0]):
+        iterations[p], converged[p] = e47_kernel(
+            W, z[p], lower[p], upper[p], x[p], tol, max_iter
+        )
 
 
 #: States of one row in :func:`e47_batch_identity_kernel`.
