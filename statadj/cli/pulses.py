@@ -2,30 +2,15 @@
 
 from __future__ import annotations
 
-from statadj.cli.args import add_scheme_options, joint_vector
-from statadj.paper import THETA0, THETA_D
+from statadj.cli.args import add_run_options, run_simulation
 from statadj.pulses import pulse_schedule
-from statadj.simulate import simulate
 
 
 def add_parser(sub) -> None:
     p = sub.add_parser(
         "pulses", help="run one state adjustment and write the motor pulses per sample (CSV)"
     )
-    p.add_argument("--solver", default="e47", help="solver name (default e47)")
-    add_scheme_options(p)
-    p.add_argument(
-        "--theta0",
-        type=joint_vector,
-        default=THETA0,
-        help="initial angles v1,...,v6, rad (default: the paper's θ(0))",
-    )
-    p.add_argument(
-        "--theta-d",
-        type=joint_vector,
-        default=THETA_D,
-        help="desired angles v1,...,v6, rad (default: the paper's θd)",
-    )
+    add_run_options(p)
     p.add_argument(
         "--out", required=True, help="CSV path: t, pulses_1, ..., pulses_6, one row per sample"
     )
@@ -33,16 +18,7 @@ def add_parser(sub) -> None:
 
 
 def run(args) -> int:
-    traj = simulate(
-        args.theta0,
-        args.theta_d,
-        lam=args.lam,
-        tau=args.tau,
-        kappa=args.kappa,
-        h=args.h,
-        ramp=args.ramp,
-        solver=args.solver,
-    )
+    traj = run_simulation(args)
     schedule = pulse_schedule(traj)
     print(f"solver {traj.params['solver']}, {len(schedule.t)} samples of {args.h:g} s")
     print("joint  net pulses")

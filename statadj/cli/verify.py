@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from statadj.cli.args import add_step_options
 from statadj.verify import verify
 
 
@@ -22,14 +23,7 @@ def add_parser(sub) -> None:
         default=[10.0],
         help="τ values to draw from, s; each run lasts its τ (10)",
     )
-    p.add_argument("--kappa", type=float, default=4.0, help="κ of Eq. (10), 1/s (4)")
-    p.add_argument("--h", type=float, default=0.01, help="sampling gap, s (0.01)")
-    p.add_argument(
-        "--no-ramp",
-        dest="ramp",
-        action="store_false",
-        help="drop the zero-initial-velocity ramp (Eqs. 11-12)",
-    )
+    add_step_options(p)
     p.add_argument("--tol", type=float, default=1e-9, help="E47 tolerance on ||E||_2 (1e-9)")
     p.add_argument(
         "--compare",
