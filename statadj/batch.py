@@ -456,7 +456,7 @@ def simulate_batch(
         hi = hi_buf[:a]
         np.copyto(lo, dlo)
         np.copyto(hi, dhi)
-        bounds._bounds(tha, 1.0, lo, hi)  # η± of Eq. (10), simulate's own compiled pass
+        bounds.ramped_bounds(tha, 1.0, lo, hi)  # η± of Eq. (10), simulate's own compiled pass
         for u, tu in enumerate(tau_unique):
             s_unique[u] = ramp_factor(t, tu, ramp)  # s(t) of Eq. (14)
         s = s_unique[tau_index[:a], None]

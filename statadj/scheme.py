@@ -64,11 +64,14 @@ class Scheme:
         """
         theta = np.asarray(theta, dtype=np.float64)
         eta_lo, eta_hi = self.robot.velocity_limits(theta)
-        self._bounds(theta, 1.0, eta_lo, eta_hi)
+        self.ramped_bounds(theta, 1.0, eta_lo, eta_hi)
         return eta_lo, eta_hi
 
-    def _bounds(self, theta: np.ndarray, s: float, lo: np.ndarray, hi: np.ndarray) -> None:
-        """Overwrite θ̇± in (lo, hi) with s·η± (Eqs. 10, 14), in one compiled pass."""
+    def ramped_bounds(self, theta: np.ndarray, s: float, lo: np.ndarray, hi: np.ndarray) -> None:
+        """Overwrite the velocity limits θ̇± in (lo, hi), shape of θ, with s·η± (Eqs. 10, 14).
+
+        One compiled pass, shared by :meth:`qp`, :meth:`eta` and the batched loop.
+        """
         r = self.robot
         _ramped_eta(
             theta.reshape(-1, r.n),
@@ -90,7 +93,7 @@ class Scheme:
         W = I, z = λ(θ − θd), bounds s(t)·η±.
         """
         lower, upper = self.robot.velocity_limits(theta)
-        self._bounds(theta, self.ramp_factor(t), lower, upper)
+        self.ramped_bounds(theta, self.ramp_factor(t), lower, upper)
         return BoundQP(self.W, self.lam * (theta - self.theta_d), lower, upper)
 
 
