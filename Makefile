@@ -25,12 +25,12 @@ test: $(STAMP)
 	$(PY) -m pytest -q
 
 lint: $(STAMP)
-	$(VENV)/bin/ruff check statadj tests benchmarks reproduce
-	$(VENV)/bin/ruff format --check statadj tests benchmarks reproduce
+	$(VENV)/bin/ruff check statadj tests benchmarks reproduce examples
+	$(VENV)/bin/ruff format --check statadj tests benchmarks reproduce examples
 
 format: $(STAMP)
-	$(VENV)/bin/ruff format statadj tests benchmarks reproduce
-	$(VENV)/bin/ruff check --fix statadj tests benchmarks reproduce
+	$(VENV)/bin/ruff format statadj tests benchmarks reproduce examples
+	$(VENV)/bin/ruff check --fix statadj tests benchmarks reproduce examples
 
 bench: $(STAMP)
 	$(PY) -m benchmarks --out results

@@ -44,9 +44,7 @@ def e47_batch_kernel(W, z, lower, upper, x, tol, max_iter, iterations, converged
     ``iterations[p]`` and whether it met the tolerance to ``converged[p]``.
     """
     for p in prange(z.shape[0]):
-        iterations[p], converged[p] = e47_kernel(
-            W, z[p], lower[p], upper[p], x[p], tol, max_iter
-        )
+        iterations[p], converged[p] = e47_kernel(W, z[p], lower[p], upper[p], x[p], tol, max_iter)
 
 
 #: States of one row in :func:`e47_batch_identity_kernel`.

@@ -1,0 +1,12 @@
+"""Move the MDPR arm from the paper's θ(0) to θd (Situation 2 of Table III) with E47."""
+
+import numpy as np
+
+import statadj
+
+traj = statadj.simulate(statadj.THETA0, statadj.THETA_D, lam=1.0, tau=10.0, solver="e47")
+
+print(f"{len(traj.theta_dot)} steps of {traj.params['h']} s")
+print("final error |θ(T) − θd| per joint (rad):", traj.final_error)
+print(f"largest joint speed: {abs(traj.theta_dot).max():.4f} rad/s")
+print(f"median E47 solve: {1e6 * np.median(traj.solve_time):.1f} µs")

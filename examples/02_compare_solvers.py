@@ -1,0 +1,17 @@
+"""The same run with several backends at the `high` preset, against the exact trajectory."""
+
+import numpy as np
+
+import statadj
+
+exact = statadj.simulate(statadj.THETA0, statadj.THETA_D, solver="exact")
+for name in ["e47", "daqp", "osqp.native", "proxqp.native"]:
+    if name not in statadj.available_solvers():
+        print(f"{name:>14}: not installed (pip install 'statadj[backends]')")
+        continue
+    traj = statadj.simulate(statadj.THETA0, statadj.THETA_D, solver=name, preset="high")
+    deviation = np.abs(traj.theta - exact.theta).max()
+    print(
+        f"{name:>14}: median solve {1e6 * np.median(traj.solve_time):6.1f} µs, "
+        f"max |θ − θ_exact| = {deviation:.1e} rad"
+    )
