@@ -66,7 +66,8 @@ def run_one(
 ) -> tuple[dict, dict]:
     """Run ``scenario`` with a fresh ``solver`` at ``preset``; never raises.
 
-    Returns the bench.csv row and a trace (t, per-step times, max-joint error) for the figures.
+    Returns the bench.csv row and a trace for the figures: t, per-step solve times,
+    max_i |θi − θdi| and max_i |θi − θi of the exact oracle's run|.
     """
     spec = {s.name: s for s in statadj.solver_specs()}[solver]
     n_steps = scenario.n_steps(H, max_steps)
@@ -121,5 +122,21 @@ def run_one(
         iterations_max=int(traj.iterations.max()),
         deadline_misses=int((st > H).sum()),
     )
-    trace = {"t": traj.t, "solve_time": st, "error": traj.error.max(axis=1)}
+    # The exact oracle's run of the same scenario, for the deviation curve of bench_accuracy.png.
+    exact = statadj.simulate(
+        scenario.theta0,
+        scenario.theta_d,
+        lam=scenario.lam,
+        tau=scenario.tau,
+        ramp=scenario.ramp,
+        solver="exact",
+        duration=n_steps * H,
+        h=H,
+    )
+    trace = {
+        "t": traj.t,
+        "solve_time": st,
+        "error": traj.error.max(axis=1),
+        "deviation": np.abs(traj.theta - exact.theta).max(axis=1),
+    }
     return row, trace

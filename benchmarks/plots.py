@@ -40,22 +40,25 @@ def plot_times(traces: dict, path: Path, presets: list[str]) -> None:
 
 
 def plot_accuracy(traces: dict, path: Path, preset: str = "high") -> None:
-    """max_i |θi(t) − θdi| vs t for Situation 2, one curve per solver (log scale)."""
+    """Situation 2 per solver: max_i |θi(t) − θdi| (top) and the deviation from the exact run."""
     plt = _plt()
-    fig, ax = plt.subplots(figsize=(9, 5.5))
+    fig, (top, bottom) = plt.subplots(2, 1, figsize=(9, 8), sharex=True)
+    for ax in (top, bottom):
+        ax.set_prop_cycle(color=plt.cm.tab20.colors)  # one colour per solver: there are > 10
     for (solver, p), tr in sorted(traces.items()):
-        if p == preset:
-            ax.semilogy(
-                tr["t"],
-                np.maximum(tr["error"], 1e-16),
-                label=solver,
-                lw=2.5 if solver == "e47" else 1.0,
-            )
-    ax.set_xlabel("t (s)")
-    ax.set_ylabel("max_i |θ_i(t) − θd_i| (rad)")
-    ax.set_title(f"Situation 2 (λ = 1, τ = 10 s, ramp), preset {preset}")
-    ax.grid(True, which="both", alpha=0.3)
-    ax.legend(ncol=3, fontsize=8)
+        if p != preset:
+            continue
+        style = {"label": solver, "lw": 2.5 if solver == "e47" else 1.0}
+        top.semilogy(tr["t"], np.maximum(tr["error"], 1e-16), **style)
+        if "deviation" in tr:
+            bottom.semilogy(tr["t"], np.maximum(tr["deviation"], 1e-17), **style)
+    top.set_ylabel("max_i |θ_i(t) − θd_i| (rad)")
+    top.set_title(f"Situation 2 (λ = 1, τ = 10 s, ramp), preset {preset}")
+    bottom.set_ylabel("max_i |θ_i(t) − θ_i of exact run| (rad)\n(floored at 1e-17)")
+    bottom.set_xlabel("t (s)")
+    for ax in (top, bottom):
+        ax.grid(True, which="both", alpha=0.3)
+    bottom.legend(ncol=3, fontsize=8, loc="lower right")
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
