@@ -62,12 +62,12 @@ def _deviations(traj: statadj.Trajectory, lam: float) -> tuple[float, float, flo
 
 
 def run_one(
-    solver: str, preset: str, scenario: Scenario, max_steps: int | None
-) -> tuple[dict, dict]:
+    solver: str, preset: str, scenario: Scenario, max_steps: int | None, trace: bool = False
+) -> tuple[dict, dict | None]:
     """Run ``scenario`` with a fresh ``solver`` at ``preset``; never raises.
 
-    Returns the bench.csv row and a trace for the figures: t, per-step solve times,
-    max_i |θi − θdi| and max_i |θi − θi of the exact oracle's run|.
+    Returns the bench.csv row and, if ``trace`` and the run succeeded, a trace for the figures:
+    t, per-step solve times, max_i |θi − θdi| and max_i |θi − θi of the exact oracle's run|.
     """
     spec = {s.name: s for s in statadj.solver_specs()}[solver]
     n_steps = scenario.n_steps(H, max_steps)
@@ -86,25 +86,16 @@ def run_one(
     try:
         qp_solver = make_solver(solver, preset=preset)
         t0 = time.perf_counter()
-        traj = statadj.simulate(
-            scenario.theta0,
-            scenario.theta_d,
-            lam=scenario.lam,
-            tau=scenario.tau,
-            ramp=scenario.ramp,
-            solver=qp_solver,
-            duration=n_steps * H,
-            h=H,
-        )
+        traj = scenario.simulate(qp_solver, n_steps, H)
         run_time = time.perf_counter() - t0
     except SolverError as exc:
         row["failure"] = str(exc)
         row["failed_step"] = "" if exc.step is None else exc.step
-        return row, {}
+        return row, None
     except Exception as exc:  # a backend raising anything else is a failure of that backend
         last = traceback.format_exception_only(type(exc), exc)[-1].strip()
         row["failure"] = f"{solver} raised {last}"
-        return row, {}
+        return row, None
     dev, bound, joint = _deviations(traj, scenario.lam)
     st = traj.solve_time
     row.update(
@@ -122,21 +113,12 @@ def run_one(
         iterations_max=int(traj.iterations.max()),
         deadline_misses=int((st > H).sum()),
     )
-    # The exact oracle's run of the same scenario, for the deviation curve of bench_accuracy.png.
-    exact = statadj.simulate(
-        scenario.theta0,
-        scenario.theta_d,
-        lam=scenario.lam,
-        tau=scenario.tau,
-        ramp=scenario.ramp,
-        solver="exact",
-        duration=n_steps * H,
-        h=H,
-    )
-    trace = {
+    if not trace:
+        return row, None
+    exact = scenario.simulate("exact", n_steps, H)
+    return row, {
         "t": traj.t,
         "solve_time": st,
         "error": traj.error.max(axis=1),
         "deviation": np.abs(traj.theta - exact.theta).max(axis=1),
     }
-    return row, trace

@@ -35,8 +35,7 @@ def _worker(
         if preset not in warmed:  # JIT, caches and first-call set-up stay out of the timings
             run_one(solver, preset, scenario, WARMUP_STEPS)
             warmed.add(preset)
-        row, trace = run_one(solver, preset, scenario, max_steps)
-        out.put((row, trace if scenario.name == ACCURACY_SCENARIO else None))
+        out.put(run_one(solver, preset, scenario, max_steps, scenario.name == ACCURACY_SCENARIO))
 
 
 def _failure_row(

@@ -6,6 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+import statadj
 from statadj import MDPR
 from statadj.paper import THETA0, THETA_D, THETA_D_EXPERIMENT
 
@@ -25,6 +26,19 @@ class Scenario:
     lam: float
     tau: float
     ramp: bool
+
+    def simulate(self, solver, n_steps: int, h: float) -> statadj.Trajectory:
+        """Run this task for ``n_steps`` steps of ``h`` s with ``solver`` (a name or a Solver)."""
+        return statadj.simulate(
+            self.theta0,
+            self.theta_d,
+            lam=self.lam,
+            tau=self.tau,
+            ramp=self.ramp,
+            solver=solver,
+            duration=n_steps * h,
+            h=h,
+        )
 
     def n_steps(self, h: float, max_steps: int | None) -> int:
         """Steps of the run: τ/h, capped at ``max_steps``."""
