@@ -108,7 +108,19 @@ def step_checks(
     arrays = [np.ascontiguousarray(a, dtype=np.float64) for a in (theta, x, lower, upper)]
     theta, x, lower, upper = arrays
     theta_next = np.ascontiguousarray(theta_next, dtype=np.float64)
-    theta_d = np.ascontiguousarray(np.broadcast_to(theta_d, theta.shape), dtype=np.float64)
+    shapes = {a.shape for a in (theta, x, lower, upper, theta_next)}
+    if len(shapes) != 1 or theta.ndim != 2 or theta.shape[1] != robot.n:
+        raise InputError(
+            f"theta, x, lower, upper and theta_next must share one shape (m, {robot.n}), got "
+            f"{sorted(shapes)}"
+        )
+    try:
+        theta_d = np.broadcast_to(theta_d, theta.shape)
+    except ValueError:
+        raise InputError(
+            f"theta_d must have shape ({robot.n},) or {theta.shape}, got {np.shape(theta_d)}"
+        ) from None
+    theta_d = np.ascontiguousarray(theta_d, dtype=np.float64)
     dlo, dhi = robot.velocity_limits(theta)
     worst = np.zeros((theta.shape[0], 3))
     error = np.empty(theta.shape[0])

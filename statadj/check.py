@@ -5,9 +5,10 @@ computes
 
 - the bound violation max(0, lower − x, x − upper): the primal residual;
 - the KKT residuals of the best multipliers x admits, as qpbenchmark measures a solution at a
-  tolerance: a coordinate whose |g_i| is within the limit needs no multiplier; any other needs the
-  multiplier −g_i of the bound g pushes it towards (g_i > 0: the lower bound), which must exist, and
-  which adds |g_i| · (distance of x_i to that bound) to the complementarity gap. The *dual
+  tolerance: a coordinate whose |g_i| is within the limit needs no multiplier; any other needs a
+  multiplier |g_i| on the bound g pushes it towards (g_i > 0: the lower bound, v⁻ of Eqs. 28–33),
+  which must exist, and which adds |g_i| · (distance of x_i to that bound) to the complementarity
+  gap. The *dual
   residual* is the largest |g_i| left without a multiplier (inf where the bound is missing), the
   *gap* the sum of those products;
 - the natural residual ‖E(x)‖∞, E(x) = x − P_Ω[x − (Wx + z)] of Eq. (18), zero exactly at the
@@ -28,7 +29,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from statadj.exceptions import SolverError, StatadjError
+from statadj.exceptions import InputError, SolverError, StatadjError
 from statadj.presets import acceptance
 from statadj.qp import BoundQP, QPResult, Solver
 
@@ -45,7 +46,8 @@ def residuals(W, z, lower, upper, x, tol):
 
     Returns ``(violation, dual, gap, kkt, distance, limit)`` with ``limit`` = tol · max(1, ‖z‖∞),
     the bound that ``dual`` and ``gap`` are judged by; ``distance`` is −1 when W is not diagonal
-    (or has a non-positive diagonal entry). A non-finite entry of x gives inf for all measures.
+    (or has a non-positive diagonal entry). A non-finite entry of x or of the gradient, or a NaN
+    bound, gives inf for all measures. Unchecked shapes: :func:`validate` checks them first.
     """
     n = z.shape[0]
     violation = dual = gap = kkt = distance = 0.0
@@ -67,6 +69,8 @@ def residuals(W, z, lower, upper, x, tol):
                 diagonal = False
         lo = lower[i]
         up = upper[i]
+        if g - g != 0.0 or lo != lo or up != up:  # a NaN bound or a non-finite gradient
+            return np.inf, np.inf, np.inf, np.inf, np.inf, limit
         violation = max(violation, lo - xi, xi - up)
         if abs(g) > limit:
             slack = xi - lo if g > 0.0 else up - xi  # inf when that bound is missing
@@ -88,8 +92,11 @@ def validate(
 ) -> None:
     """Raise :class:`SolverError` unless ``x`` solves ``qp`` to tolerance ``eps`` (module doc).
 
-    ``x`` must be a float64 array of shape (n,).
+    ``x`` must be a float64 array of shape (n,); a malformed ``qp`` raises :class:`InputError`.
     """
+    n = qp.z.shape[0]
+    if qp.W.shape != (n, n) or qp.lower.shape != (n,) or qp.upper.shape != (n,):
+        raise InputError("malformed BoundQP: call qp.check() to see what is wrong")
     measures = residuals(qp.W, qp.z, qp.lower, qp.upper, x, OPTIMALITY_SLACK * eps)
     violation, dual, gap, _, _, limit = measures
     if not (violation <= eps and dual <= limit and gap <= limit):

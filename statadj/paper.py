@@ -80,3 +80,16 @@ T1_INC = 0.471620711823168
 TRAPEZOID_FINAL_STATE = np.array([0.36124, 0.34910, 0.26151, 0.25952, 0.26370, 0.25990])
 #: ... and its final errors |e_i(τ)|, rad.
 TRAPEZOID_ERRORS = 1e-2 * np.array([1.21400, 0.00000, 0.02894, 0.22794, 0.19006, 0.18994])
+
+
+def _freeze(value: object) -> None:
+    """Make the published numbers read-only: they are shared, by the CLI defaults among others."""
+    if isinstance(value, np.ndarray):
+        value.setflags(write=False)
+    elif isinstance(value, dict):
+        for item in value.values():
+            _freeze(item)
+
+
+for _name in __all__:
+    _freeze(globals()[_name])

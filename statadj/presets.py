@@ -9,12 +9,18 @@ solver at its own defaults. The same ε is what every answer is then validated a
 
 from __future__ import annotations
 
+from collections.abc import Mapping
+from types import MappingProxyType
+
 from statadj.exceptions import InputError
 
 __all__ = ["PRESETS", "DEFAULT_ACCEPTANCE", "check_preset", "acceptance", "backend_options"]
 
-#: Preset name → absolute tolerance ε it asks of the solver (None: the solver's own defaults).
-PRESETS: dict[str, float | None] = {"default": None, "high": 1e-9, "mid": 1e-6, "low": 1e-3}
+#: Preset name → absolute tolerance ε it asks of the solver (None: the solver's own defaults);
+#: read-only, as every solver shares it.
+PRESETS: Mapping[str, float | None] = MappingProxyType(
+    {"default": None, "high": 1e-9, "mid": 1e-6, "low": 1e-3}
+)
 
 #: The ε that answers at ``default`` are validated against: what the paper's runs need (a step
 #: error of 1e-6 rad/s moves θ by 1e-8 rad per step), not what each solver's defaults promise.

@@ -11,6 +11,7 @@ import math
 import numpy as np
 from numba import njit
 
+from statadj.exceptions import InputError
 from statadj.qp import BoundQP
 from statadj.robot import Robot
 from statadj.validation import positive, vector, within
@@ -62,26 +63,50 @@ class Scheme:
         η+ = min(θ̇+(θ), κ(θ+ − θ)) and η− = max(θ̇−(θ), κ(θ− − θ)): a joint slows down as it nears a
         limit, so that with κh ≤ 1 an Euler step θ + hθ̇ never crosses it.
         """
-        theta = np.asarray(theta, dtype=np.float64)
-        eta_lo, eta_hi = self.robot.velocity_limits(theta)
-        self.ramped_bounds(theta, 1.0, eta_lo, eta_hi)
-        return eta_lo, eta_hi
+        return self._bounds(np.ascontiguousarray(theta, dtype=np.float64), 1.0)
 
-    def ramped_bounds(self, theta: np.ndarray, s: float, lo: np.ndarray, hi: np.ndarray) -> None:
-        """Overwrite the velocity limits θ̇± in (lo, hi), shape of θ, with s·η± (Eqs. 10, 14).
+    def _bounds(self, theta: np.ndarray, s: float) -> tuple[np.ndarray, np.ndarray]:
+        """New arrays s·η± for a C-contiguous float64 θ: the per-step path of :meth:`qp`.
 
-        One compiled pass, shared by :meth:`qp`, :meth:`eta` and the batched loop.
+        The robot's θ̇± are only read, so a robot may return cached, read-only or integer arrays.
         """
         r = self.robot
-        _ramped_eta(
-            theta.reshape(-1, r.n),
-            r.theta_lo,
-            r.theta_hi,
-            self.kappa,
-            s,
-            lo.reshape(-1, r.n),
-            hi.reshape(-1, r.n),
-        )
+        dlo, dhi = r.velocity_limits(theta)
+        dlo = np.ascontiguousarray(dlo, dtype=np.float64)
+        dhi = np.ascontiguousarray(dhi, dtype=np.float64)
+        if dlo.shape != theta.shape or dhi.shape != theta.shape:
+            raise InputError(
+                f"{type(r).__name__}.velocity_limits returned shapes {dlo.shape} and "
+                f"{dhi.shape} for theta of shape {theta.shape}; both must be {theta.shape}"
+            )
+        lo = np.empty_like(theta)
+        hi = np.empty_like(theta)
+        _ramped_eta(theta, dlo, dhi, r.theta_lo, r.theta_hi, self.kappa, s, lo, hi)
+        return lo, hi
+
+    def ramped_bounds(
+        self, theta: np.ndarray, s: float, eta_lo: np.ndarray, eta_hi: np.ndarray
+    ) -> None:
+        """Overwrite the velocity limits θ̇± in (eta_lo, eta_hi) with s·η± (Eqs. 10, 14).
+
+        ``theta``, ``eta_lo`` and ``eta_hi`` are C-contiguous float64 arrays of one shape, (n,) or
+        (m, n); the caller owns the two limit arrays, which this overwrites in the compiled pass
+        that :meth:`qp` uses too (the batched loop calls it).
+        """
+        n = self.robot.n
+        for name, a in (("theta", theta), ("eta_lo", eta_lo), ("eta_hi", eta_hi)):
+            if (
+                a.shape[-1:] != (n,)
+                or a.shape != theta.shape
+                or a.dtype != np.float64
+                or not a.flags.c_contiguous
+            ):
+                raise InputError(
+                    f"{name} must be a C-contiguous float64 array of theta's shape (…, {n}), "
+                    f"got {a.dtype} {a.shape}"
+                )
+        r = self.robot
+        _ramped_eta(theta, eta_lo, eta_hi, r.theta_lo, r.theta_hi, self.kappa, s, eta_lo, eta_hi)
 
     def ramp_factor(self, t: float) -> float:
         """s(t) = sin(πt / 2τ) of Eq. (14), held at 1 for t ≥ τ; 1 without the ramp."""
@@ -92,8 +117,7 @@ class Scheme:
 
         W = I, z = λ(θ − θd), bounds s(t)·η±.
         """
-        lower, upper = self.robot.velocity_limits(theta)
-        self.ramped_bounds(theta, self.ramp_factor(t), lower, upper)
+        lower, upper = self._bounds(theta, self.ramp_factor(t))
         return BoundQP(self.W, self.lam * (theta - self.theta_d), lower, upper)
 
 
@@ -109,9 +133,23 @@ def ramp_factor(t: float, tau: float, ramp: bool = True) -> float:
 
 
 @njit(cache=True)
-def _ramped_eta(theta, theta_lo, theta_hi, kappa, s, lo, hi):
-    """lo ← s·max(lo, κ(θ− − θ)), hi ← s·min(hi, κ(θ+ − θ)) per row of θ (m, n), Eqs. 10, 14."""
-    for r in range(theta.shape[0]):
-        for i in range(theta.shape[1]):
-            lo[r, i] = s * max(lo[r, i], kappa * (theta_lo[i] - theta[r, i]))
-            hi[r, i] = s * min(hi[r, i], kappa * (theta_hi[i] - theta[r, i]))
+def _ramped_eta(theta, dlo, dhi, theta_lo, theta_hi, kappa, s, lo, hi):
+    """lo ← s·max(θ̇−, κ(θ− − θ)), hi ← s·min(θ̇+, κ(θ+ − θ)), Eqs. (10), (14).
+
+    All arrays but θ± (n,) are C-contiguous of θ's shape, (n,) or (m, n); (lo, hi) may be
+    (dlo, dhi). At s = 0 both are 0 exactly, even where a limit is infinite (0 · inf is NaN).
+    """
+    n = theta_lo.shape[0]
+    th = theta.reshape(-1)
+    a = dlo.reshape(-1)
+    b = dhi.reshape(-1)
+    low = lo.reshape(-1)
+    up = hi.reshape(-1)
+    for k in range(th.shape[0]):
+        i = k % n
+        if s == 0.0:
+            low[k] = 0.0
+            up[k] = 0.0
+        else:
+            low[k] = s * max(a[k], kappa * (theta_lo[i] - th[k]))
+            up[k] = s * min(b[k], kappa * (theta_hi[i] - th[k]))

@@ -31,6 +31,8 @@ def e47_kernel(W, z, lower, upper, x, tol, max_iter):
     """Run Eqs. (18)–(21) from ``x`` (updated in place) until ‖E(x)‖₂ ≤ tol.
 
     Returns ``(iterations, converged)``; ``iterations`` counts the updates of Eq. (20).
+    Unchecked, as compiled code is: W (n, n) and z, lower, upper, x (n,) must agree, which
+    :class:`E47Solver` checks before calling it.
     """
     n = z.shape[0]
     r = np.empty(n)  # W x + z
@@ -107,5 +109,5 @@ class E47Solver(Solver):
         )
         elapsed = time.perf_counter() - t0
         if converged:
-            self._x = x
+            self._x = x.copy()  # the caller may write into the x it is given
         return QPResult(x, iterations, Status.SOLVED if converged else Status.MAX_ITER, elapsed)

@@ -104,5 +104,5 @@ class QpsolversSolver(Solver):
             self._x = None
             return QPResult(np.full(qp.n, np.nan), 0, Status.FAILED, elapsed)
         x = np.asarray(x, dtype=np.float64).reshape(qp.n)
-        self._x = x
+        self._x = x.copy()  # the caller may write into the x it is given
         return QPResult(x, 0, Status.SOLVED, elapsed)

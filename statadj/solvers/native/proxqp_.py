@@ -106,5 +106,5 @@ class ProxQPNative(Solver):
             self._x = None
             return QPResult(np.full(qp.n, np.nan), info.iter, Status.FAILED, elapsed)
         x = np.array(model.results.x, dtype=np.float64)
-        self._x = x
+        self._x = x.copy()  # the caller may write into the x it is given
         return QPResult(x, info.iter, Status.SOLVED, elapsed)
