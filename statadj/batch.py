@@ -30,13 +30,12 @@ from numba import njit, prange
 
 from statadj.exceptions import InputError, SolverError
 from statadj.qp import BoundQP
-from statadj.robot import MDPR, Robot
+from statadj.robot import Robot
 from statadj.scheme import Scheme, ramp_factor
-from statadj.simulate import steps_for
 from statadj.solvers.e47 import DEFAULT_MAX_ITER
 from statadj.solvers.e47_batch import e47_batch_identity_kernel
 from statadj.trajectory import Trajectory
-from statadj.validation import positive
+from statadj.validation import count, kappa_h, positive, robot_or_mdpr, steps_for
 
 __all__ = ["simulate_batch", "BatchResult", "BatchSummary", "step_checks", "CONVERGED_BELOW"]
 
@@ -380,7 +379,7 @@ def simulate_batch(
         With ``on_failure="raise"``, a row's E47 solve did not converge; ``details["rows"]`` lists
         the rows and ``step`` the step; ``qp`` is the first such row's QP.
     """
-    robot = MDPR() if robot is None else robot
+    robot = robot_or_mdpr(robot)
     n = robot.n
     theta0 = _batch_states("theta0", theta0, n, robot)
     theta_d = _batch_states("theta_d", theta_d, n, robot)
@@ -394,14 +393,9 @@ def simulate_batch(
     tau = _per_row("tau", tau, m)
     h = positive("h", h)
     kappa = positive("kappa", kappa)
-    if kappa * h > 1.0:
-        raise InputError(
-            f"kappa * h = {kappa * h:.6g} must be <= 1: otherwise one step may cross a "
-            "joint limit (Eq. 10)"
-        )
+    kappa_h(kappa, h)
     tol = positive("tol", tol)
-    if not isinstance(max_iter, (int, np.integer)) or max_iter < 1:
-        raise InputError(f"max_iter must be an integer >= 1, got {max_iter!r}")
+    max_iter = count("max_iter", max_iter)
     if keep not in ("trajectory", "summary"):
         raise InputError(f'keep must be "trajectory" or "summary", got {keep!r}')
     if on_failure not in ("raise", "mark"):

@@ -14,6 +14,7 @@ if TYPE_CHECKING:
 __all__ = [
     "StatadjError",
     "InputError",
+    "ParseError",
     "UnknownSolverError",
     "SolverNotInstalledError",
     "SolverError",
@@ -26,6 +27,10 @@ class StatadjError(Exception):
 
 class InputError(StatadjError, ValueError):
     """An argument is out of its allowed range, of the wrong shape, or not finite."""
+
+
+class ParseError(InputError):
+    """A command-line argument that could not be parsed (the CLI prints it in one line)."""
 
 
 class UnknownSolverError(InputError):

@@ -34,7 +34,12 @@ class Robot:
         self.theta_lo = np.array(theta_lo, dtype=np.float64)
         self.theta_hi = np.array(theta_hi, dtype=np.float64)
         n = self.theta_lo.size
-        self._dtheta_hi = np.broadcast_to(np.array(dtheta_hi, dtype=np.float64), (n,)).copy()
+        try:
+            self._dtheta_hi = np.broadcast_to(np.array(dtheta_hi, dtype=np.float64), (n,)).copy()
+        except ValueError:
+            raise InputError(
+                f"dtheta_hi must be a number or have shape ({n},), got {np.shape(dtheta_hi)}"
+            ) from None
         lengths = np.ones(n) if link_lengths is None else link_lengths
         self.link_lengths = np.array(lengths, dtype=np.float64)
         shapes = {a.shape for a in (self.theta_lo, self.theta_hi, self.link_lengths)}

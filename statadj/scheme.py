@@ -14,7 +14,7 @@ from numba import njit
 from statadj.exceptions import InputError
 from statadj.qp import BoundQP
 from statadj.robot import Robot
-from statadj.validation import positive, vector, within
+from statadj.validation import flag, positive, vector, within
 
 __all__ = ["Scheme", "ramp_factor"]
 
@@ -54,7 +54,7 @@ class Scheme:
         self.lam = positive("lam", lam)
         self.kappa = positive("kappa", kappa)
         self.tau = positive("tau", tau)
-        self.ramp = bool(ramp)
+        self.ramp = flag("ramp", ramp)
         self.W = np.eye(robot.n)
 
     def eta(self, theta: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

@@ -8,21 +8,13 @@ from statadj.check import solve_checked
 from statadj.exceptions import InputError
 from statadj.presets import acceptance, check_preset
 from statadj.qp import Solver
-from statadj.robot import MDPR, Robot
+from statadj.robot import Robot
 from statadj.scheme import Scheme
 from statadj.solvers import make_solver
 from statadj.trajectory import Trajectory
-from statadj.validation import positive, vector, within
+from statadj.validation import kappa_h, positive, robot_or_mdpr, steps_for, vector, within
 
-__all__ = ["simulate", "steps_for"]
-
-
-def steps_for(duration: float, h: float) -> int:
-    """Number of steps N with N h = duration; raises unless duration is a multiple of h."""
-    n_steps = round(duration / h)
-    if n_steps < 1 or abs(n_steps * h - duration) > 1e-9 * max(1.0, duration):
-        raise InputError(f"duration = {duration} s must be a positive whole multiple of h = {h} s")
-    return n_steps
+__all__ = ["simulate"]
 
 
 def simulate(
@@ -80,18 +72,18 @@ def simulate(
         The solver failed at a step: it raised, did not converge, or returned an answer that fails
         the independent validation of ``statadj.check``.
     """
-    robot = MDPR() if robot is None else robot
+    robot = robot_or_mdpr(robot)
     theta0 = vector("theta0", theta0, robot.n)
     within("theta0", theta0, robot.theta_lo, robot.theta_hi, " rad")
     scheme = Scheme(robot, theta_d, lam=lam, kappa=kappa, tau=tau, ramp=ramp)
     h = positive("h", h)
-    if scheme.kappa * h > 1.0:
-        raise InputError(
-            f"kappa * h = {scheme.kappa * h:.6g} must be <= 1: otherwise one step may cross a "
-            "joint limit (Eq. 10)"
-        )
-    duration = scheme.tau if duration is None else positive("duration", duration)
-    n_steps = steps_for(duration, h)
+    kappa_h(scheme.kappa, h)
+    if duration is None:
+        duration = scheme.tau
+        n_steps = steps_for(duration, h, "tau (the duration by default)")
+    else:
+        duration = positive("duration", duration)
+        n_steps = steps_for(duration, h)
     preset = check_preset(preset)
     if isinstance(solver, Solver):
         if preset not in ("default", solver.preset):

@@ -7,6 +7,8 @@ from pathlib import Path
 
 import numpy as np
 
+from statadj.exceptions import InputError
+
 __all__ = ["Trajectory"]
 
 
@@ -69,11 +71,11 @@ class Trajectory:
         return dist / dist[0] if dist[0] > 0 else np.zeros_like(dist)
 
     def index(self, t: float) -> int:
-        """Index k of the sample nearest to time t (s); raises ValueError outside [0, T]."""
+        """Index k of the sample nearest to time t (s); raises InputError outside [0, T]."""
         h = self.t[1] - self.t[0] if self.t.size > 1 else 1.0
         k = int(round(t / h))
         if not 0 <= k < self.t.size or abs(self.t[k] - t) > 0.5 * h:
-            raise ValueError(f"t = {t} s is outside the run [0, {self.t[-1]}] s")
+            raise InputError(f"t = {t} s is outside the run [0, {self.t[-1]}] s")
         return k
 
     def at(self, t: float) -> np.ndarray:

@@ -10,7 +10,9 @@ from statadj.exceptions import InputError
 
 
 def positive(name: str, value: object) -> float:
-    """Return ``value`` as a float, or raise unless it is finite and > 0."""
+    """Return ``value`` as a float, or raise unless it is finite and > 0 (and not a bool)."""
+    if isinstance(value, (bool, np.bool_)):
+        raise InputError(f"{name} must be a positive number, got {value!r}")
     try:
         v = float(value)  # type: ignore[arg-type]
     except (TypeError, ValueError):
@@ -44,3 +46,47 @@ def within(name: str, value: np.ndarray, lo: np.ndarray, hi: np.ndarray, unit: s
             f"{name}[{i}] = {value[i]:.6g}{unit} is outside its limits "
             f"[{lo[i]:.6g}, {hi[i]:.6g}]{unit}"
         )
+
+
+def flag(name: str, value: object) -> bool:
+    """Return ``value`` if it is a bool; else raise (``"no"`` is not False)."""
+    if not isinstance(value, (bool, np.bool_)):
+        raise InputError(f"{name} must be True or False, got {value!r}")
+    return bool(value)
+
+
+def count(name: str, value: object, minimum: int = 1) -> int:
+    """Return ``value`` as an int, or raise unless it is an integer >= ``minimum`` (not a bool)."""
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)):
+        raise InputError(f"{name} must be an integer >= {minimum}, got {value!r}")
+    if value < minimum:
+        raise InputError(f"{name} must be an integer >= {minimum}, got {value!r}")
+    return int(value)
+
+
+def kappa_h(kappa: float, h: float) -> None:
+    """Raise unless κh ≤ 1, which keeps an Euler step θ + h·η± inside the joint limits (Eq. 10)."""
+    if kappa * h > 1.0:
+        raise InputError(
+            f"kappa * h = {kappa * h:.6g} must be <= 1: otherwise one step may cross a "
+            "joint limit (Eq. 10)"
+        )
+
+
+def steps_for(duration: float, h: float, name: str = "duration") -> int:
+    """Number of steps N with N h = duration; raises unless duration is a multiple of h."""
+    n_steps = round(duration / h)
+    if n_steps < 1 or abs(n_steps * h - duration) > 1e-9 * max(1.0, duration):
+        raise InputError(f"{name} = {duration} s must be a positive whole multiple of h = {h} s")
+    return n_steps
+
+
+def robot_or_mdpr(robot: object):
+    """``robot``, or a new MDPR when it is None; raise unless it is a :class:`Robot`."""
+    from statadj.robot import MDPR, Robot
+
+    if robot is None:
+        return MDPR()
+    if not isinstance(robot, Robot):
+        raise InputError(f"robot must be a statadj.Robot (or None for the MDPR), got {robot!r}")
+    return robot

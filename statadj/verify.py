@@ -37,9 +37,8 @@ from statadj.exceptions import InputError
 from statadj.presets import PRESETS
 from statadj.robot import MDPR, Robot
 from statadj.scheme import Scheme
-from statadj.simulate import steps_for
 from statadj.solvers.e47 import DEFAULT_TOL
-from statadj.validation import positive
+from statadj.validation import positive, steps_for
 
 __all__ = [
     "verify",
@@ -599,6 +598,8 @@ def verify(
         raise InputError(f"n must be an integer >= 1, got {n!r}")
     if not isinstance(compare, (int, np.integer)) or compare < 0:
         raise InputError(f"compare must be an integer >= 0, got {compare!r}")
+    if not isinstance(seed, (int, np.integer)) or isinstance(seed, bool) or seed < 0:
+        raise InputError(f"seed must be an integer >= 0, got {seed!r}")
     lam_values = _choices("lam", lam)
     tau_values = _choices("tau", tau)
     rng = np.random.default_rng(seed)

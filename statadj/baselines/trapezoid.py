@@ -17,10 +17,9 @@ from __future__ import annotations
 import numpy as np
 
 from statadj.exceptions import InputError
-from statadj.robot import MDPR, Robot
-from statadj.simulate import steps_for
+from statadj.robot import Robot
 from statadj.trajectory import Trajectory
-from statadj.validation import positive, vector, within
+from statadj.validation import positive, robot_or_mdpr, steps_for, vector, within
 
 __all__ = ["dtheta_min_plus", "trapezoid"]
 
@@ -88,7 +87,7 @@ def trapezoid(
         A bad argument, or a τ too short for some joint (t_inc > τ/4); the message names the joint
         and the smallest τ it needs.
     """
-    robot = MDPR() if robot is None else robot
+    robot = robot_or_mdpr(robot)
     theta0 = vector("theta0", theta0, robot.n)
     within("theta0", theta0, robot.theta_lo, robot.theta_hi, " rad")
     theta_d = vector("theta_d", theta_d, robot.n)

@@ -13,16 +13,12 @@ from statadj.cli import pulses as _pulses
 from statadj.cli import simulate as _simulate
 from statadj.cli import solvers as _solvers
 from statadj.cli import verify as _verify
-from statadj.exceptions import StatadjError
+from statadj.exceptions import ParseError, StatadjError
 
-__all__ = ["main", "ParseError"]
+__all__ = ["main"]
 
 #: Subcommand modules, in the order ``statadj --help`` lists them.
 COMMANDS = [_simulate, _pulses, _solvers, _verify]
-
-
-class ParseError(StatadjError):
-    """A command-line argument that could not be parsed."""
 
 
 class _Parser(argparse.ArgumentParser):
@@ -44,7 +40,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         args = build_parser().parse_args(argv)
         return int(args.run(args) or 0)
-    except StatadjError as exc:
+    except (StatadjError, OSError) as exc:  # OSError: an --out path that cannot be written
         print(f"statadj: error: {exc}", file=sys.stderr)
         return 2
 

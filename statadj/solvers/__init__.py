@@ -21,7 +21,7 @@ import importlib.util
 from collections.abc import Callable
 from dataclasses import dataclass
 
-from statadj.exceptions import SolverNotInstalledError, UnknownSolverError
+from statadj.exceptions import InputError, SolverNotInstalledError, UnknownSolverError
 from statadj.presets import PRESETS, check_preset
 from statadj.qp import Solver
 
@@ -153,7 +153,12 @@ def make_solver(name: str, preset: str = "default", **options) -> Solver:
             f"solver {name!r} needs the module(s) {', '.join(map(repr, spec.missing))}, not "
             f"installed (install with: {hint}); available: {', '.join(available_solvers())}"
         )
-    solver = spec.factory(preset=preset, **options)
+    try:
+        solver = spec.factory(preset=preset, **options)
+    except TypeError as exc:  # an option the solver's constructor does not take
+        raise InputError(
+            f"solver {name!r} does not take the options {sorted(options)}: {exc}"
+        ) from None
     solver.preset = preset
     return solver
 

@@ -15,7 +15,7 @@ from numba import njit
 
 from statadj.exceptions import InputError
 from statadj.qp import BoundQP, QPResult, Solver, Status
-from statadj.validation import positive
+from statadj.validation import count, positive
 
 __all__ = ["E47Solver", "e47_kernel", "DEFAULT_TOL", "DEFAULT_MAX_ITER"]
 
@@ -86,9 +86,7 @@ class E47Solver(Solver):
         self, tol: float = DEFAULT_TOL, max_iter: int = DEFAULT_MAX_ITER, warm_start: bool = True
     ) -> None:
         self.tol = positive("tol", tol)
-        if not isinstance(max_iter, (int, np.integer)) or max_iter < 1:
-            raise InputError(f"max_iter must be an integer >= 1, got {max_iter!r}")
-        self.max_iter = int(max_iter)
+        self.max_iter = count("max_iter", max_iter)
         self.warm_start = bool(warm_start)
         self._x: np.ndarray | None = None
 

@@ -26,7 +26,7 @@ from numba import njit, prange
 
 from statadj.exceptions import InputError
 from statadj.solvers.e47 import DEFAULT_MAX_ITER, DEFAULT_TOL, e47_kernel
-from statadj.validation import positive
+from statadj.validation import count, positive
 
 __all__ = ["e47_batch", "e47_batch_kernel", "e47_batch_identity_kernel"]
 
@@ -178,8 +178,7 @@ def e47_batch(
         )
     m, n = z.shape
     tol = positive("tol", tol)
-    if not isinstance(max_iter, (int, np.integer)) or max_iter < 1:
-        raise InputError(f"max_iter must be an integer >= 1, got {max_iter!r}")
+    max_iter = count("max_iter", max_iter)
     for name, bad in (
         ("z is not finite", ~np.isfinite(z)),
         ("a bound is NaN", np.isnan(lower) | np.isnan(upper)),
