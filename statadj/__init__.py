@@ -23,7 +23,8 @@ from statadj.qp import BoundQP, QPResult, Solver, Status
 from statadj.robot import MDPR, Robot
 from statadj.scheme import Scheme
 from statadj.simulate import simulate
-from statadj.solvers import available_solvers, make_solver, register, solver_specs
+from statadj.solvers import SolverSpec, available_solvers, make_solver, register, solver_specs
+from statadj.solvers.e47 import E47Solver
 from statadj.trajectory import Trajectory
 
 __version__ = "0.1.0"
@@ -32,6 +33,7 @@ __all__ = [
     "BatchResult",
     "BatchSummary",
     "BoundQP",
+    "E47Solver",
     "InputError",
     "MDPR",
     "PRESETS",
@@ -42,6 +44,7 @@ __all__ = [
     "Solver",
     "SolverError",
     "SolverNotInstalledError",
+    "SolverSpec",
     "StatadjError",
     "Status",
     "THETA0",

@@ -14,7 +14,6 @@ from __future__ import annotations
 import enum
 from abc import ABC, abstractmethod
 from dataclasses import dataclass
-from typing import ClassVar
 
 import numpy as np
 
@@ -139,8 +138,8 @@ class Solver(ABC):
     :func:`statadj.solvers.make_solver` sets it, and answers are validated against it.
     """
 
-    name: ClassVar[str]
-    warm_starts: ClassVar[bool] = False
+    name: str
+    warm_starts: bool = False
     preset: str = "default"
 
     def reset(self) -> None:  # noqa: B027 - a hook: stateless solvers have nothing to forget

@@ -9,6 +9,7 @@ from statadj.check import solve_checked, validate
 from statadj.cli import main
 from statadj.paper import THETA0, THETA_D
 from statadj.solvers.e47 import E47Solver
+from statadj.verify import verify
 
 
 class CachedLimits(Robot):
@@ -116,4 +117,4 @@ def test_cli_unwritable_output_is_one_line(tmp_path, capsys):
 
 def test_verify_rejects_a_negative_seed():
     with pytest.raises(InputError, match="seed"):
-        statadj.verify.verify(1, seed=-1)
+        verify(1, seed=-1)
