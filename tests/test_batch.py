@@ -165,24 +165,30 @@ joint_state = st.tuples(
 )
 
 
-@settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(data=st.data(), theta0=st.lists(joint_state, min_size=1, max_size=6))
 def test_batched_run_never_leaves_the_limits(data, theta0):
     m = len(theta0)
     theta_d = data.draw(st.lists(joint_state, min_size=m, max_size=m))
     lam = data.draw(st.lists(st.floats(0.1, 10.0), min_size=m, max_size=m))
-    tau = data.draw(st.lists(st.floats(0.5, 60.0), min_size=m, max_size=m))
+    # τ in [0.5, 60] s, on the sampling grid (a τ that is no multiple of h is refused).
+    tau = [k / 100 for k in data.draw(st.lists(st.integers(50, 6000), min_size=m, max_size=m))]
     tol = 1e-9
-    res = simulate_batch(theta0, theta_d, lam=lam, tau=tau, duration=0.8, tol=tol)
+    # Each row runs its whole τ (up to 6,000 steps), through the ramp and past it.
+    res = simulate_batch(theta0, theta_d, lam=lam, tau=tau, tol=tol)
     # Checked independently of the batch's own monitors: θ in [θ−, θ+] at every sample, x_k
     # within the VJVL at θ_k and within the step's bounds, up to what E47's tol allows (Eq. 18).
+    # Rows shorter than the longest are NaN-padded after their end: those samples are skipped.
     slack = res.h * tol
     theta = res.theta
-    assert (theta >= ROBOT.theta_lo - slack).all() and (theta <= ROBOT.theta_hi + slack).all()
-    lo_v, hi_v = ROBOT.velocity_limits(theta[:, :-1])
+    ran = ~np.isnan(theta)
+    assert ((theta >= ROBOT.theta_lo - slack) & (theta <= ROBOT.theta_hi + slack))[ran].all()
     x = res.theta_dot
-    assert (x >= lo_v - tol).all() and (x <= hi_v + tol).all()
-    assert (x >= res.lower - tol).all() and (x <= res.upper + tol).all()
+    stepped = ~np.isnan(x)
+    assert stepped[:, 0].all() and ran[:, 0].all()
+    lo_v, hi_v = ROBOT.velocity_limits(np.where(stepped, theta[:, :-1], 0.1))
+    assert ((x >= lo_v - tol) & (x <= hi_v + tol))[stepped].all()
+    assert ((x >= res.lower - tol) & (x <= res.upper + tol))[stepped].all()
     assert (x[:, 0] == 0.0).all()  # θ̇(0) = 0 with the ramp
     s = res.summary
     assert s.joint_violation.max() <= slack and s.velocity_violation.max() <= tol

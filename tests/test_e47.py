@@ -114,3 +114,13 @@ def test_warm_start_ignores_a_previous_solution_of_another_size():
 def test_malformed_qp_never_reaches_the_kernel():
     with pytest.raises(InputError, match="malformed"):
         E47Solver().solve(BoundQP(np.eye(3), np.zeros(3), np.zeros(2), np.ones(3)))
+
+
+def test_a_warm_start_outside_the_new_box_is_projected_first():
+    # The previous answer sits 5e-10 below the new lower bound, within tol of optimal: without
+    # the projection it would be returned as it is, outside the box.
+    s = E47Solver(tol=1e-9)
+    s.solve(BoundQP(np.eye(1), np.array([5e-10]), np.array([-1.0]), np.array([1.0])))
+    qp = BoundQP(np.eye(1), np.array([5e-10]), np.array([0.0]), np.array([1.0]))
+    res = s.solve(qp)
+    assert res.success and res.x[0] >= 0.0

@@ -30,7 +30,8 @@ DEFAULT_MAX_ITER = 10_000
 def e47_kernel(W, z, lower, upper, x, tol, max_iter):
     """Run Eqs. (18)–(21) from ``x`` (updated in place) until ‖E(x)‖₂ ≤ tol.
 
-    Returns ``(iterations, converged)``; ``iterations`` counts the updates of Eq. (20).
+    Returns ``(iterations, converged)``; ``iterations`` counts the updates of Eq. (20). ``x`` is
+    first projected onto Ω, so the answer lies inside its bounds exactly.
     Unchecked, as compiled code is: W (n, n) and z, lower, upper, x (n,) must agree, which
     :class:`E47Solver` checks before calling it.
     """
@@ -38,6 +39,10 @@ def e47_kernel(W, z, lower, upper, x, tol, max_iter):
     r = np.empty(n)  # W x + z
     e = np.empty(n)  # E(x), Eq. (18)
     tol2 = tol * tol
+    # Start inside Ω: a warm start from the previous box may lie outside this one, and would be
+    # returned as it is if already within tol; every later iterate is in Ω by Eq. (20).
+    for i in range(n):
+        x[i] = min(max(x[i], lower[i]), upper[i])
     for k in range(max_iter + 1):
         ee = 0.0
         for i in range(n):

@@ -106,6 +106,9 @@ def e47_batch_identity_kernel(z, lower, upper, x, tol, max_iter, iterations, con
         end = (c + 1) * m // chunks
         for p in range(c * m // chunks, end, 2):
             q = p + 1
+            for row in range(p, min(q + 1, end)):  # start inside Ω, as e47_kernel does
+                for i in range(n):
+                    x[row, i] = min(max(x[row, i], lower[row, i]), upper[row, i])
             k1 = 0
             k2 = 0
             s1 = _RUNNING
