@@ -98,6 +98,7 @@ def main(argv: list[str] | None = None) -> int:
         and not args.scenarios
         and not args.quick
         and args.random == DEFAULT_RANDOM
+        and args.seed == 0
         and max_steps is None
     )
 
@@ -153,7 +154,7 @@ def main(argv: list[str] | None = None) -> int:
         plot_times(traces, out / "bench_time.png", presets)
         plot_accuracy(traces, out / "bench_accuracy.png")
         figures = ["bench_time.png", "bench_accuracy.png"]
-    rows = list(store.rows.values())
+    rows = store.run_rows()
     write_report(
         rows, out / "bench.md", wall_time=wall, full=full and not store.resumed, figures=figures
     )

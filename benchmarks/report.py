@@ -82,7 +82,9 @@ def _bars(rows: list[dict], wall_time: float | None, full: bool) -> list[str]:
     lines = [
         "## Bars",
         "",
-        "Measured in this run, at the `high` preset, on the scenarios both solvers solved.",
+        "Measured in this run, at the `high` preset: the fastest solver of a kind is the one with"
+        " the lowest shifted geometric mean (see the rankings), and the ratios are taken on the"
+        " scenarios it and E47 both solved.",
         "",
     ]
     names = {"qpsolvers": "fastest qpsolvers backend", "native": "fastest native adapter"}

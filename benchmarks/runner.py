@@ -1,8 +1,10 @@
 """Drives the matrix: one worker process per solver, with a timeout, so a crash costs one row.
 
 Runs go one at a time (the machine has 2 cores and timings must not compete). A worker that dies
-or stays silent longer than the timeout is killed, its current run is recorded as a failure, and a
-fresh worker takes the solver's remaining runs.
+is replaced and its current run recorded as a failure; the fresh worker takes the solver's
+remaining runs. A worker silent for longer than the timeout is killed, its run recorded as timed
+out and the solver's remaining runs as skipped, so a hanging backend costs one timeout, not one
+per run.
 """
 
 from __future__ import annotations
@@ -112,7 +114,17 @@ def run_matrix(
             for row, trace in _results(proc, out, len(jobs), timeout):
                 preset, scenario = jobs.pop(0)
                 if isinstance(row, str):  # the worker crashed or hung on this run
-                    row, trace = _failure_row(solver, preset, scenario, max_steps, row), None
+                    why = row
+                    row, trace = _failure_row(solver, preset, scenario, max_steps, why), None
+                    if why.startswith("timed out"):
+                        # A backend that hangs once would cost the timeout on each of its runs.
+                        skipped = f"skipped: {solver} hung on {preset}:{scenario.name} ({why})"
+                        for p, s in jobs:
+                            store.add(_failure_row(solver, p, s, max_steps, skipped))
+                        done += len(jobs)
+                        if progress is not None:
+                            progress(len(jobs))
+                        jobs.clear()
                 store.add(row, trace)
                 done += 1
                 if progress is not None:

@@ -1,10 +1,11 @@
 """Benchmark results on disk: bench.csv rewritten atomically after every finished run.
 
-Each run has an id, stamped on its rows, and leaves a marker file (``.bench-run.json``, holding the
-id and the run's matrix) until it completes. A new run replaces older rows one by one as its own
-finish, so bench.csv always holds every finished result. When a run is interrupted, the marker
-stays; the next run of the same matrix takes over its id and skips the rows it already finished.
-Traces for the figures live beside, one file per (solver, preset).
+Each run has an id, stamped on its rows and traces, and leaves a marker file (``.bench-run.json``,
+holding the id and the run's matrix) until it completes. A new run replaces older rows one by one
+as its own finish, so bench.csv always holds every finished result, and the report and figures are
+made from the current run's rows and traces alone. When a run is interrupted, the marker stays;
+the next run of the same matrix takes over its id and skips the rows it already finished. Traces
+for the figures live beside, one file per (solver, preset).
 """
 
 from __future__ import annotations
@@ -32,6 +33,7 @@ def atomic_write_text(path: Path, text: str) -> None:
             f.write(text)
             f.flush()
             os.fsync(f.fileno())
+        os.chmod(tmp, 0o644)  # mkstemp's 0600 would hide the results from other users
         os.replace(tmp, path)
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
@@ -87,12 +89,17 @@ class Store:
         if trace:
             self.trace_dir.mkdir(exist_ok=True)
             path = self.trace_dir / f"{row['solver']}@{row['preset']}.npz"
-            tmp = path.with_suffix(".tmp.npz")
+            tmp = self.trace_dir / f".{path.name}.tmp"  # outside traces()'s glob until renamed
             arrays = {k: np.asarray(v, dtype=np.float32) for k, v in trace.items()}
-            np.savez_compressed(tmp, **arrays)
+            with tmp.open("wb") as f:
+                np.savez_compressed(f, run_id=np.array(self.run_id), **arrays)
             os.replace(tmp, path)
         self.rows[_key(row)] = {**row, "run_id": self.run_id}
         self._write()
+
+    def run_rows(self) -> list[dict]:
+        """The rows of this run (with those of the interrupted run it resumes): the report's."""
+        return [r for r in self.rows.values() if r.get("run_id") == self.run_id]
 
     def complete(self) -> None:
         """Mark the run finished: the next run starts afresh."""
@@ -107,10 +114,11 @@ class Store:
         atomic_write_text(self.csv_path, buf.getvalue())
 
     def traces(self) -> dict[tuple[str, str], dict[str, np.ndarray]]:
-        """Every stored trace, by (solver, preset)."""
+        """This run's traces, by (solver, preset); those of earlier runs are left out."""
         out = {}
         for path in sorted(self.trace_dir.glob("*@*.npz")) if self.trace_dir.exists() else []:
             solver, preset = path.stem.split("@")
             with np.load(path) as data:
-                out[(solver, preset)] = {k: data[k] for k in data.files}
+                if "run_id" in data.files and str(data["run_id"]) == self.run_id:
+                    out[(solver, preset)] = {k: data[k] for k in data.files if k != "run_id"}
         return out

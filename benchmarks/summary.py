@@ -105,17 +105,16 @@ def e47_bars(rows: list[dict], preset: str = "high") -> dict[str, Bar | None]:
     for r in at:
         runs.setdefault(r["solver"], {})[r["scenario"]] = r
     e47 = runs.get("e47", {})
+    # "Fastest" as the ranking has it: the lowest shifted geometric mean, failures counted at h,
+    # so that a backend that solved only a few easy scenarios is not picked.
+    sgm_of = {r.solver: r.sgm_us for r in rank(rows, preset)}
     out: dict[str, Bar | None] = {}
     for family in ("qpsolvers", "native"):
         rivals = {s: v for s, v in runs.items() if kind(s) == family}
         if not e47 or not rivals:
             out[family] = None
             continue
-        # "Fastest" by median per-step time over the scenarios it solved.
-        rival = min(
-            rivals,
-            key=lambda s: np.median([float(r["step_time_median_us"]) for r in rivals[s].values()]),
-        )
+        rival = min(rivals, key=sgm_of.__getitem__)
         common = sorted(set(e47) & set(rivals[rival]))
         if not common:
             out[family] = None

@@ -64,14 +64,14 @@ def test_crashing_solver_is_a_failure_and_others_are_kept(tmp_path):
     assert "worker process died" in (tmp_path / "bench.md").read_text()
 
 
-def test_hanging_solver_times_out(tmp_path):
+def test_hanging_solver_times_out_once_and_its_other_runs_are_skipped(tmp_path):
     args = [
         "--plugin",
         "tests.bench_plugin",
         "--solvers",
-        "hang",
+        "hang,e47",
         "--scenarios",
-        "situation-2",
+        "situation-2,situation-3",
         "--max-steps",
         "5",
         "--presets",
@@ -81,9 +81,25 @@ def test_hanging_solver_times_out(tmp_path):
         "--out",
         str(tmp_path),
     ]
+    t0 = time.monotonic()
     assert main(args) == 0
+    assert time.monotonic() - t0 < 60  # one timeout of 3 s, not one per run
     _, rows = _rows(tmp_path)
-    assert len(rows) == 1 and rows[0]["failure"] == "timed out after 3 s"
+    hang = {r["scenario"]: r["failure"] for r in rows if r["solver"] == "hang"}
+    assert hang == {
+        "situation-2": "timed out after 3 s",
+        "situation-3": "skipped: hang hung on high:situation-2 (timed out after 3 s)",
+    }
+    assert all(r["success"] == "True" for r in rows if r["solver"] == "e47")
+
+
+def test_report_and_figures_cover_this_run_only(tmp_path):
+    assert main(["--solvers", "e47,daqp", *SMOKE, "--out", str(tmp_path)]) == 0
+    assert main(["--solvers", "exact", *SMOKE, "--out", str(tmp_path)]) == 0
+    _, rows = _rows(tmp_path)
+    assert sorted(r["solver"] for r in rows) == ["daqp", "e47", "exact"]  # nothing is lost
+    report = (tmp_path / "bench.md").read_text()
+    assert "`exact`" in report and "`e47`" not in report and "`daqp`" not in report
 
 
 def test_interrupted_run_resumes_without_recomputing(tmp_path):
