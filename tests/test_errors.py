@@ -46,32 +46,41 @@ def test_unknown_solver_is_its_own_type():
         simulate(THETA0, THETA_D, solver="nosuch")
 
 
+#: Each bad command line, with what its one-line message must say.
 CLI_BAD = {
-    "theta0 outside limits": ["--theta0", "1.2219,0.3491,0.5062,0.0611,0.0349,2.0"],
-    "theta_d outside limits": ["--theta-d", "9,0.3491,0.26,0.26,0.26,0.26"],
-    "wrong length": ["--theta0", "1,2,3"],
-    "NaN": ["--theta0", "nan,0.3491,0.5062,0.0611,0.0349,0.0349"],
-    "inf": ["--theta-d", "0.3491,0.3491,0.26,0.26,0.26,inf"],
-    "not numbers": ["--theta0", "a,b,c,d,e,f"],
-    "lam": ["--lam", "0"],
-    "tau": ["--tau", "-1"],
-    "h": ["--h", "0"],
-    "kappa": ["--kappa", "-4"],
-    "kappa h": ["--kappa", "150"],
-    "lam not a number": ["--lam", "fast"],
-    "unknown solver": ["--solver", "nosuch"],
-    "duration": ["--duration", "0"],
+    "theta0 outside limits": (
+        ["--theta0", "1.2219,0.3491,0.5062,0.0611,0.0349,2.0"],
+        "theta0[5] = 2 rad is outside its limits",
+    ),
+    "theta_d outside limits": (
+        ["--theta-d", "9,0.3491,0.26,0.26,0.26,0.26"],
+        "theta_d[0] = 9 rad is outside",
+    ),
+    "wrong length": (["--theta0", "1,2,3"], "theta0 must have shape (6,)"),
+    "NaN": (["--theta0", "nan,0.3491,0.5062,0.0611,0.0349,0.0349"], "theta0[0] must be finite"),
+    "inf": (["--theta-d", "0.3491,0.3491,0.26,0.26,0.26,inf"], "theta_d[5] must be finite"),
+    "not numbers": (["--theta0", "a,b,c,d,e,f"], "expected comma-separated numbers"),
+    "lam": (["--lam", "0"], "lam must be a finite number > 0"),
+    "tau": (["--tau", "-1"], "tau must be a finite number > 0"),
+    "h": (["--h", "0"], "h must be a finite number > 0"),
+    "kappa": (["--kappa", "-4"], "kappa must be a finite number > 0"),
+    "kappa h": (["--kappa", "150"], "kappa * h = 1.5 must be <= 1"),
+    "lam not a number": (["--lam", "fast"], "argument --lam: invalid float value"),
+    "unknown solver": (["--solver", "nosuch"], "unknown solver 'nosuch'; available: e47"),
+    "duration": (["--duration", "0"], "duration must be a finite number > 0"),
+    "preset": (["--preset", "ultra"], "unknown preset 'ultra'; allowed: default, high"),
 }
 
 
 @pytest.mark.parametrize("case", sorted(CLI_BAD))
 def test_cli_rejects_in_one_line(case, capsys):
-    assert main(["simulate", *CLI_BAD[case]]) == 2
+    args, says = CLI_BAD[case]
+    assert main(["simulate", *args]) == 2
     out, err = capsys.readouterr()
     assert out == ""
     lines = err.strip().splitlines()
     assert len(lines) == 1 and lines[0].startswith("statadj: error: "), err
-    assert "Traceback" not in err
+    assert says in lines[0], err
 
 
 def test_cli_unknown_command(capsys):
