@@ -93,10 +93,12 @@ class QpsolversSolver(Solver):
 
     def solve(self, qp: BoundQP) -> QPResult:
         qps = self._qpsolvers
-        problem = qps.Problem(self._matrix(qp.W), qp.z, lb=qp.lower, ub=qp.upper)
         x0 = self._x
         initvals = x0 if self.warm_starts and x0 is not None and x0.shape == qp.z.shape else None
+        # Timed from the Problem on, as the native adapters time their update(): the per-step
+        # rebuild is part of what going through qpsolvers costs.
         t0 = time.perf_counter()
+        problem = qps.Problem(self._matrix(qp.W), qp.z, lb=qp.lower, ub=qp.upper)
         solution = qps.solve_problem(problem, self.name, initvals=initvals, **self.options)
         elapsed = time.perf_counter() - t0
         x = solution.x
