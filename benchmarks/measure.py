@@ -109,8 +109,9 @@ def run_one(
         step_time_max_us=float(st.max() * 1e6),
         solve_time_total_s=float(st.sum()),
         run_time_s=run_time,
-        iterations_mean=float(traj.iterations.mean()),
-        iterations_max=int(traj.iterations.max()),
+        # Blank when the solver reports no count (the qpsolvers adapter, the exact oracle).
+        iterations_mean=float(traj.iterations.mean()) if traj.iterations.any() else "",
+        iterations_max=int(traj.iterations.max()) if traj.iterations.any() else "",
         deadline_misses=int((st > H).sum()),
     )
     if not trace:

@@ -65,14 +65,14 @@ def _fmt(x: float, spec: str = ".3g") -> str:
 def _ranking_table(rows: list[dict], preset: str) -> list[str]:
     lines = [
         "| # | solver | success | sgm ratio | median step (µs) | p99 step (µs) | "
-        "max ‖x − x*‖∞ | max final error (rad) | deadline misses |",
+        "max ‖x − x*‖∞ | final error, Situation 2 (rad) | deadline misses |",
         "|---:|---|---:|---:|---:|---:|---:|---:|---:|",
     ]
     for i, r in enumerate(rank(rows, preset), start=1):
         lines.append(
             f"| {i} | `{r.solver}` | {r.successes}/{r.runs} | {_fmt(r.ratio, '.2f')} | "
             f"{_fmt(r.median_us, '.1f')} | {_fmt(r.p99_us, '.1f')} | {_fmt(r.max_dev, '.1e')} | "
-            f"{_fmt(r.max_final_error, '.2e')} | {r.deadline_misses} |"
+            f"{_fmt(r.final_error_sit2, '.2e')} | {r.deadline_misses} |"
         )
     return lines
 
@@ -212,9 +212,12 @@ def write_report(
         lines += [
             f"## Ranking at `{preset}`",
             "",
-            f"sgm ratio: shifted geometric mean (shift {SHIFT_US:g} µs) of each run's median"
-            f" per-step time, failures counted at h = {H * 1e3:g} ms, relative to the best"
-            " solver at this preset.",
+            "Solvers by success rate, then by sgm ratio: the shifted geometric mean (shift"
+            f" {SHIFT_US:g} µs) of each run's median per-step time, failures counted at"
+            f" h = {H * 1e3:g} ms, relative to the best solver at this preset. Median and p99"
+            " step: medians over the solved runs of each run's median and p99; max ‖x − x*‖∞:"
+            " the largest per-step distance to the exact optimum over the solved runs; deadline"
+            f" misses: steps whose solve took longer than h.",
             "",
         ]
         lines += _ranking_table(rows, preset) + [""]

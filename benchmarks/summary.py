@@ -8,6 +8,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from benchmarks.measure import H
+from benchmarks.scenarios import ACCURACY_SCENARIO
 
 __all__ = ["SHIFT_US", "Ranking", "rank", "kind", "sgm", "e47_bars"]
 
@@ -45,7 +46,7 @@ class Ranking:
     median_us: float
     p99_us: float
     max_dev: float
-    max_final_error: float
+    final_error_sit2: float  # max_i |θi(T) − θdi| of Situation 2, the paper's Table III run
     deadline_misses: int
     ratio: float = math.nan
 
@@ -77,7 +78,10 @@ def rank(rows: list[dict], preset: str) -> list[Ranking]:
                 float(np.median(col("step_time_median_us"))) if ok else math.nan,
                 float(np.median(col("step_time_p99_us"))) if ok else math.nan,
                 max(col("max_dev_exact"), default=math.nan),
-                max(col("final_error"), default=math.nan),
+                next(
+                    (float(r["final_error"]) for r in ok if r["scenario"] == ACCURACY_SCENARIO),
+                    math.nan,
+                ),
                 int(sum(col("deadline_misses"))),
             )
         )

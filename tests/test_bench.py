@@ -172,3 +172,15 @@ def test_bad_options_exit_2(bad, tmp_path, capsys):
     assert info.value.code == 2
     err = capsys.readouterr().err.strip()
     assert err.startswith("benchmarks: error: ") and len(err.splitlines()) == 1
+
+
+def test_random_scenarios_and_quick(tmp_path):
+    common = ["--solvers", "e47", "--presets", "high", "--max-steps", "10"]
+    assert main([*common, "--random", "2", "--seed", "5", "--out", str(tmp_path / "r")]) == 0
+    _, rows = _rows(tmp_path / "r")
+    names = sorted(r["scenario"] for r in rows)
+    assert len(names) == 8 and names.count("random-5-000") == 1 and "random-5-001" in names
+    assert main(["--quick", "--solvers", "e47", "--presets", "high", "--out", str(tmp_path)]) == 0
+    _, rows = _rows(tmp_path)
+    assert sorted(r["scenario"] for r in rows) == ["random-0-000", "random-0-001", "situation-2"]
+    assert {r["n_steps"] for r in rows} == {"100"}
