@@ -10,8 +10,9 @@ O(m·n)), and checks for every scenario, at every step k, that
 - θ̇(0) = 0 exactly when the ramp is imposed (s(0) = 0, Eq. 14);
 - every E47 solve reached ``tol``.
 
-The slack is what E47's stopping test guarantees: ‖E(x)‖₂ ≤ tol puts x within tol of its box
-(Eq. 18), and one Euler step of length h carries that into θ as at most h·tol. It reports the
+The slack is the accuracy E47 is asked for, tol, and h·tol once an Euler step of length h carries
+it into θ; E47 starts inside each step's box and Eq. (20) keeps it there, so any excursion at all
+would be rounding. It reports the
 distribution of the final errors ‖θ(T) − θd‖∞ and of the convergence times (first t with
 ‖θ − θd‖∞ < 1e-4 rad), the run's speed and memory, and the speed of a plain loop over the fastest
 qpsolvers backend on a sample of the same scenarios. :meth:`VerifyResult.write` renders
