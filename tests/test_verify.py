@@ -10,6 +10,7 @@ from statadj import MDPR, simulate, simulate_batch
 from statadj.batch import step_checks
 from statadj.cli import build_parser, main
 from statadj.verify import find_violations, replay_command, tol_flag, verify
+from statadj.verify_report import to_markdown, write
 
 ROBOT = MDPR()
 
@@ -20,7 +21,7 @@ def test_verify_writes_the_report(tmp_path):
     assert res.batch.m == 40 and res.batch.solves == int(res.batch.summary.n_steps.sum())
     assert set(np.unique(res.batch.tau)) == {0.5, 1.0}
     assert res.repeatable
-    md, png = res.write(tmp_path)
+    md, png = write(res, tmp_path)
     text = md.read_text(encoding="utf-8")
     for needle in (
         "| final error",
@@ -129,7 +130,7 @@ def test_report_lists_violations(tmp_path):
     batch = dataclasses.replace(res.batch, summary=dataclasses.replace(s, velocity_violation=bad))
     res = dataclasses.replace(res, batch=batch, violations=find_violations(batch))
     assert not res.passed
-    text = res.to_markdown()
+    text = to_markdown(res)
     assert "VIOLATIONS FOUND" in text and "| 0.5 | 1 |" in text
     assert "violation in scenario 0: VJVL" in text and res.violations[0].command in text
 

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from statadj.cli.args import add_step_options
 from statadj.verify import verify
+from statadj.verify_report import write
 
 
 def add_parser(sub) -> None:
@@ -60,7 +61,7 @@ def run(args) -> int:
             f"loop over qpsolvers {c.backend}: {c.solves_per_second:,.0f} solves/s "
             f"({result.solves_per_second / c.solves_per_second:.0f}x slower than the batch)"
         )
-    md, png = result.write(args.out)
+    md, png = write(result, args.out)
     verdict = "all guarantees hold" if result.passed else f"{len(result.violations)} violating"
     print(f"{verdict}; report written to {md} and {png}")
     return 0 if result.passed else 1
