@@ -28,7 +28,10 @@ class _Parser(argparse.ArgumentParser):
 
 def build_parser() -> argparse.ArgumentParser:
     """The top-level parser with every subcommand attached."""
-    parser = _Parser(prog="statadj", description=__doc__.splitlines()[0])
+    parser = _Parser(
+        prog="statadj",
+        description="QP-based state adjustment of the MDPR arm: runs, pulses, solvers, checks.",
+    )
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
     for command in COMMANDS:
         command.add_parser(sub)
