@@ -457,12 +457,10 @@ def simulate_batch(
         a = int(active[k])
         t = k * h
         tha = th[:a]
-        dlo, dhi = robot.velocity_limits(tha)  # the VJVL, Eqs. (15)-(16)
+        dlo, dhi = bounds.velocity_limits(tha)  # the VJVL, Eqs. (15)-(16)
         lo = lo_buf[:a]
         hi = hi_buf[:a]
-        np.copyto(lo, dlo)
-        np.copyto(hi, dhi)
-        bounds.ramped_bounds(tha, 1.0, lo, hi)  # η± of Eq. (10), simulate's own compiled pass
+        bounds.ramped_bounds(tha, 1.0, dlo, dhi, lo, hi)  # η± of Eq. (10), simulate's own pass
         for u, tu in enumerate(tau_unique):
             s_unique[u] = ramp_factor(t, tu, ramp)  # s(t) of Eq. (14)
         s = s_unique[tau_index[:a], None]

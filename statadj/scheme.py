@@ -65,10 +65,11 @@ class Scheme:
         """
         return self._bounds(np.ascontiguousarray(theta, dtype=np.float64), 1.0)
 
-    def _bounds(self, theta: np.ndarray, s: float) -> tuple[np.ndarray, np.ndarray]:
-        """New arrays s·η± for a C-contiguous float64 θ: the per-step path of :meth:`qp`.
+    def velocity_limits(self, theta: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The robot's θ̇±(θ) as C-contiguous float64 arrays of θ's shape, rad/s.
 
-        The robot's θ̇± are only read, so a robot may return cached, read-only or integer arrays.
+        Only ever read, so a robot may return cached, read-only or integer arrays; a robot that
+        returns the wrong shape gets an :class:`InputError`.
         """
         r = self.robot
         dlo, dhi = r.velocity_limits(theta)
@@ -79,22 +80,41 @@ class Scheme:
                 f"{type(r).__name__}.velocity_limits returned shapes {dlo.shape} and "
                 f"{dhi.shape} for theta of shape {theta.shape}; both must be {theta.shape}"
             )
+        return dlo, dhi
+
+    def _bounds(self, theta: np.ndarray, s: float) -> tuple[np.ndarray, np.ndarray]:
+        """New arrays s·η± for a C-contiguous float64 θ: the per-step path of :meth:`qp`."""
+        dlo, dhi = self.velocity_limits(theta)
         lo = np.empty_like(theta)
         hi = np.empty_like(theta)
+        r = self.robot
         _ramped_eta(theta, dlo, dhi, r.theta_lo, r.theta_hi, self.kappa, s, lo, hi)
         return lo, hi
 
     def ramped_bounds(
-        self, theta: np.ndarray, s: float, eta_lo: np.ndarray, eta_hi: np.ndarray
+        self,
+        theta: np.ndarray,
+        s: float,
+        dtheta_lo: np.ndarray,
+        dtheta_hi: np.ndarray,
+        eta_lo: np.ndarray,
+        eta_hi: np.ndarray,
     ) -> None:
-        """Overwrite the velocity limits θ̇± in (eta_lo, eta_hi) with s·η± (Eqs. 10, 14).
+        """Write s·η± (Eqs. 10, 14) into the caller's (eta_lo, eta_hi), from θ̇± at θ.
 
-        ``theta``, ``eta_lo`` and ``eta_hi`` are C-contiguous float64 arrays of one shape, (n,) or
-        (m, n); the caller owns the two limit arrays, which this overwrites in the compiled pass
-        that :meth:`qp` uses too (the batched loop calls it).
+        All five arrays are C-contiguous float64 of one shape, (n,) or (m, n), as
+        :meth:`velocity_limits` returns them; the compiled pass is the one :meth:`qp` uses (the
+        batched loop calls this with its own buffers).
         """
         n = self.robot.n
-        for name, a in (("theta", theta), ("eta_lo", eta_lo), ("eta_hi", eta_hi)):
+        arrays = {
+            "theta": theta,
+            "dtheta_lo": dtheta_lo,
+            "dtheta_hi": dtheta_hi,
+            "eta_lo": eta_lo,
+            "eta_hi": eta_hi,
+        }
+        for name, a in arrays.items():
             if (
                 a.shape[-1:] != (n,)
                 or a.shape != theta.shape
@@ -106,7 +126,9 @@ class Scheme:
                     f"got {a.dtype} {a.shape}"
                 )
         r = self.robot
-        _ramped_eta(theta, eta_lo, eta_hi, r.theta_lo, r.theta_hi, self.kappa, s, eta_lo, eta_hi)
+        _ramped_eta(
+            theta, dtheta_lo, dtheta_hi, r.theta_lo, r.theta_hi, self.kappa, s, eta_lo, eta_hi
+        )
 
     def ramp_factor(self, t: float) -> float:
         """s(t) = sin(πt / 2τ) of Eq. (14), held at 1 for t ≥ τ; 1 without the ramp."""
