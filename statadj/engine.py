@@ -382,32 +382,76 @@ def run(
     progress : bool
         A progress bar with an ETA on stderr.
     """
-    robot = scheme.robot
     m, n = theta0.shape
     guard(m, n, n_steps, h, record)
-    limits = robot.compiled_limits()
-    weight = scheme.weight
-    w_kind, inertia = _weight_kind(scheme)
-    can_compile = limits is not None and w_kind is not None
-    if compiled and not can_compile:
-        what = "velocity limits" if limits is None else f"weight ({weight.kind})"
-        raise InputError(
-            f"compiled=True needs compiled {what}, which {robot.name} does not supply; "
-            "see Robot.compiled_limits, or pass compiled=None"
-        )
-    use_compiled = can_compile and compiled is not False
-
+    path = _compiled_path(scheme, compiled)
     # Rows by decreasing step count: the rows still running at a step are then a prefix.
     order = np.argsort(-n_steps, kind="stable")
-    theta = theta0[order].copy()
-    theta_d = np.ascontiguousarray(scheme.rows_theta_d[order])
-    lam = np.ascontiguousarray(scheme.rows_lam[order])
-    tau = np.ascontiguousarray(scheme.rows_tau[order])
-    steps = np.ascontiguousarray(n_steps[order])
-    longest = int(steps[0])
-    x = np.zeros((m, n))
+    rows = _Rows(
+        theta=theta0[order].copy(),
+        theta_d=np.ascontiguousarray(scheme.rows_theta_d[order]),
+        lam=np.ascontiguousarray(scheme.rows_lam[order]),
+        tau=np.ascontiguousarray(scheme.rows_tau[order]),
+        steps=np.ascontiguousarray(n_steps[order]),
+        x=np.zeros((m, n)),
+        fail=np.zeros((m, 3), dtype=np.int64),
+        fail_values=np.zeros((m, 2)),
+    )
+    out, rec = _summary(rows.theta, rows.theta_d), _record(rows.theta, int(rows.steps[0]), record)
+    bar = Progress(
+        m if path else int(rows.steps.sum()), "rows" if path else "row-steps", enabled=progress
+    )
+    start = time.perf_counter()
+    if path:
+        _compiled(scheme, path, rows, h, warm, (tol, max_iter, eps, mark), out, rec, bar)
+    else:
+        _stepwise(scheme, rows, h, warm, (tol, max_iter, eps, mark), out, rec, bar)
+    wall = time.perf_counter() - start
+    bar.close()
+    inv = np.empty(m, dtype=np.int64)
+    inv[order] = np.arange(m)
+    per_row = dict(zip(_SUMMARY, out, strict=True))
+    per_row.update(final_theta=rows.theta, fail=rows.fail, fail_values=rows.fail_values, x=rows.x)
+    if record:
+        per_row.update(zip(_RECORD, rec[1:], strict=True))
+    return Run(
+        **{name: values[inv] for name, values in per_row.items()},
+        wall_time=wall,
+        compiled=path is not None,
+        h=h,
+        tol=tol,
+        max_iter=max_iter,
+    )
+
+
+#: The summary tuple's fields, in the kernels' order, by their names in :class:`Run`.
+_SUMMARY = (
+    "worst", "iterations", "max_iterations", "failures", "first_failure", "convergence_time",
+    "initial_speed", "final_error",
+)  # fmt: skip
+#: The record tuple's arrays after its flag, by their names in :class:`Run`.
+_RECORD = ("theta", "theta_dot", "lower", "upper", "iteration_record")
+
+
+@dataclass
+class _Rows:
+    """The rows' state in run order: θ, θd, λ, τ and steps; E47's x; why a row stopped."""
+
+    theta: np.ndarray
+    theta_d: np.ndarray
+    lam: np.ndarray
+    tau: np.ndarray
+    steps: np.ndarray
+    x: np.ndarray
+    fail: np.ndarray
+    fail_values: np.ndarray
+
+
+def _summary(theta: np.ndarray, theta_d: np.ndarray) -> tuple:
+    """The kernels' summary tuple (fields :data:`_SUMMARY`), before the first step."""
+    m = theta.shape[0]
     err0 = np.abs(theta - theta_d).max(axis=1)
-    out = (
+    return (
         np.zeros((m, 3)),  # worst joint, velocity and bound violations
         np.zeros(m, dtype=np.int64),
         np.zeros(m, dtype=np.int64),
@@ -415,80 +459,56 @@ def run(
         np.full(m, -1, dtype=np.int64),
         np.where(err0 < CONVERGED_BELOW, 0.0, np.nan),
         np.zeros(m),
-        err0.copy(),
+        err0,
     )
-    if record:
-        rec = (
-            True,
-            np.full((m, longest + 1, n), np.nan),
-            np.full((m, longest, n), np.nan),
-            np.full((m, longest, n), np.nan),
-            np.full((m, longest, n), np.nan),
-            np.full((m, longest), -1, dtype=np.int64),
-        )
-        rec[1][:, 0] = theta
-    else:
-        empty = np.empty((0, 0, n))
-        rec = (False, empty, empty, empty, empty, np.empty((0, 0), dtype=np.int64))
-    fail = np.zeros((m, 3), dtype=np.int64)
-    fail_values = np.zeros((m, 2))
-    bar = Progress(
-        m if use_compiled else int(steps.sum()),
-        "rows" if use_compiled else "row-steps",
-        enabled=progress,
-    )
-    start = time.perf_counter()
-    if use_compiled:
-        parallel, serial = _kernels_for(limits[0], inertia[0])
-        kernel = serial if m < SERIAL_BELOW else parallel
-        W0 = np.ascontiguousarray(weight.matrix if weight.matrix is not None else np.eye(n))
-        blocks = np.linspace(0, m, min(m, 50) + 1 if progress else 2).astype(np.int64)
-        # Rows differ in cost: small dynamic chunks keep both threads busy when a core is shared.
-        with numba.parallel_chunksize(max(1, m // (64 * numba.get_num_threads()))):
-            for a, b in zip(blocks[:-1], blocks[1:], strict=True):
-                state = (
-                    limits[1], inertia[1], w_kind, W0, robot.theta_lo, robot.theta_hi,
-                    scheme.kappa, h, scheme.ramp, theta, theta_d, lam, tau, steps, x, warm, tol,
-                    max_iter, eps, mark, fail, fail_values,
-                )  # fmt: skip
-                if kernel is serial:
-                    kernel(a, b, *state, out, rec)
-                else:
-                    kernel(a, b, *state, *out, *rec)
-                bar.update(int(b - a))
-    else:
-        solve = (tol, max_iter, eps, mark)
-        _stepwise(scheme, theta, theta_d, lam, tau, steps, x, h, warm, solve, fail, out, rec, bar)
-    wall = time.perf_counter() - start
-    bar.close()
 
-    inv = np.empty(m, dtype=np.int64)
-    inv[order] = np.arange(m)
-    worst, total_its, max_its, failures, first_failure, conv_time, initial_speed, final = out
-    result = Run(
-        final_theta=theta[inv],
-        final_error=final[inv],
-        convergence_time=conv_time[inv],
-        worst=worst[inv],
-        initial_speed=initial_speed[inv],
-        iterations=total_its[inv],
-        max_iterations=max_its[inv],
-        failures=failures[inv],
-        first_failure=first_failure[inv],
-        fail=fail[inv],
-        fail_values=fail_values[inv],
-        x=x[inv],
-        wall_time=wall,
-        compiled=use_compiled,
-        h=h,
-        tol=tol,
-        max_iter=max_iter,
-    )
-    if record:
-        _, rec_theta, rec_dot, rec_lo, rec_hi, rec_its = rec
-        result.theta, result.theta_dot = rec_theta[inv], rec_dot[inv]
-        result.lower, result.upper, result.iteration_record = rec_lo[inv], rec_hi[inv], rec_its[inv]
-    return result
+
+def _record(theta: np.ndarray, longest: int, record: bool) -> tuple:
+    """The kernels' record tuple: (flag, then :data:`_RECORD`); empty arrays if not ``record``."""
+    m, n = theta.shape
+    if not record:
+        empty = np.empty((0, 0, n))
+        return False, empty, empty, empty, empty, np.empty((0, 0), dtype=np.int64)
+    samples = [np.full((m, longest + k, n), np.nan) for k in (1, 0, 0, 0)]
+    samples[0][:, 0] = theta
+    return True, *samples, np.full((m, longest), -1, dtype=np.int64)
+
+
+def _compiled_path(scheme: Scheme, compiled: bool | None) -> tuple | None:
+    """The robot's compiled (limits, inertia, W kind), or None for the per-step path."""
+    limits = scheme.robot.compiled_limits()
+    w_kind, inertia = _weight_kind(scheme)
+    can_compile = limits is not None and w_kind is not None
+    if compiled and not can_compile:
+        what = "velocity limits" if limits is None else f"weight ({scheme.weight.kind})"
+        raise InputError(
+            f"compiled=True needs compiled {what}, which {scheme.robot.name} does not supply; "
+            "see Robot.compiled_limits, or pass compiled=None"
+        )
+    return (limits, inertia, w_kind) if can_compile and compiled is not False else None
+
+
+def _compiled(scheme, path, rows, h, warm, solve, out, rec, bar):
+    """The compiled path: every row's whole time loop in one kernel call per progress block."""
+    (limits_fn, limits), (inertia_fn, inertia), w_kind = path
+    robot, weight, r = scheme.robot, scheme.weight, rows
+    m, n = r.theta.shape
+    parallel, serial = _kernels_for(limits_fn, inertia_fn)
+    kernel = serial if m < SERIAL_BELOW else parallel
+    W0 = np.ascontiguousarray(weight.matrix if weight.matrix is not None else np.eye(n))
+    blocks = np.linspace(0, m, min(m, 50) + 1 if bar.enabled else 2).astype(np.int64)
+    state = (
+        limits, inertia, w_kind, W0, robot.theta_lo, robot.theta_hi, scheme.kappa, h, scheme.ramp,
+        r.theta, r.theta_d, r.lam, r.tau, r.steps, r.x, warm, *solve, r.fail, r.fail_values,
+    )  # fmt: skip
+    # Rows differ in cost: small dynamic chunks keep both threads busy when a core is shared.
+    with numba.parallel_chunksize(max(1, m // (64 * numba.get_num_threads()))):
+        for a, b in zip(blocks[:-1], blocks[1:], strict=True):
+            if kernel is serial:
+                kernel(a, b, *state, out, rec)
+            else:
+                kernel(a, b, *state, *out, *rec)
+            bar.update(int(b - a))
 
 
 def _weight_kind(scheme: Scheme) -> tuple[int | None, tuple]:
@@ -502,33 +522,32 @@ def _weight_kind(scheme: Scheme) -> tuple[int | None, tuple]:
     return W_COMPILED, found
 
 
-def _stepwise(scheme, theta, theta_d, lam, tau, steps, x, h, warm, solve, fail, out, rec, bar):
+def _stepwise(scheme, rows, h, warm, solve, out, rec, bar):
     """The per-step path: the robot's limits (and W) in Python for all running rows each step.
 
     One row passes its state as (n,), so that a robot written for one state works too.
     """
-    robot, weight = scheme.robot, scheme.weight
-    tol, max_iter, eps, mark = solve
+    robot, weight, r = scheme.robot, scheme.weight, rows
+    theta = r.theta
     m, n = theta.shape
-    active = np.searchsorted(-steps, -np.arange(int(steps[0])), side="left")
+    active = np.searchsorted(-r.steps, -np.arange(int(r.steps[0])), side="left")
     s = np.empty(m)
     W = np.ascontiguousarray(weight.matrix[None]) if weight.matrix is not None else None
-    for k in range(int(steps[0])):
+    for k in range(int(r.steps[0])):
         a = int(active[k])
         if m == 1:
             dlo, dhi = (v[None] for v in scheme.velocity_limits(theta[0].copy()))
         else:
             dlo, dhi = scheme.velocity_limits(np.ascontiguousarray(theta[:a]))
         for p in range(a):
-            s[p] = ramp_factor(k * h, tau[p], scheme.ramp)
+            s[p] = ramp_factor(k * h, r.tau[p], scheme.ramp)
         Wk = W if W is not None else np.ascontiguousarray(weight.rows(theta[:a]))
         _step_rows(
             k, a, s, dlo, dhi, Wk, weight.identity, robot.theta_lo, robot.theta_hi,
-            scheme.kappa, h, theta, theta_d, lam, x, warm, tol, max_iter, eps, mark, fail,
-            *out, *rec,
+            scheme.kappa, h, theta, r.theta_d, r.lam, r.x, warm, *solve, r.fail, *out, *rec,
         )  # fmt: skip
         bar.update(a)
-        if fail[:a, 0].any():
+        if r.fail[:a, 0].any():
             return
 
 
