@@ -20,7 +20,15 @@ from statadj.robot import Robot
 from statadj.scheme import Scheme
 from statadj.solvers.e47 import DEFAULT_MAX_ITER, DEFAULT_TOL
 from statadj.trajectory import Trajectory
-from statadj.validation import count, kappa_h, positive, robot_or_mdpr, states, steps_for
+from statadj.validation import (
+    count,
+    kappa_h,
+    one_of,
+    positive,
+    robot_or_mdpr,
+    states,
+    steps_for,
+)
 
 __all__ = ["simulate_batch", "BatchResult", "BatchSummary", "step_checks", "CONVERGED_BELOW"]
 
@@ -321,6 +329,34 @@ def simulate_batch(
         such row's QP.
     """
     robot = robot_or_mdpr(robot)
+    theta0, theta_d = _row_states(theta0, theta_d, robot)
+    scheme = Scheme(robot, theta_d, lam=lam, kappa=kappa, tau=tau, ramp=ramp, weight=weight)
+    h = positive("h", h)
+    kappa_h(scheme.kappa, h)
+    tol = positive("tol", tol)
+    eps = max(tol, DEFAULT_ACCEPTANCE) if eps is None else positive("eps", eps)
+    e47 = dict(tol=tol, max_iter=count("max_iter", max_iter), eps=eps)
+    keep = one_of("keep", keep, ("trajectory", "summary"))
+    on_failure = one_of("on_failure", on_failure, ("raise", "mark"))
+    compiled = one_of("compiled", compiled, (None, True, False))
+    durations, n_steps = _row_steps(scheme, duration, h)
+    run = engine.run(
+        scheme,
+        theta0,
+        n_steps,
+        h=h,
+        **e47,
+        record=keep == "trajectory",
+        mark=on_failure == "mark",
+        compiled=compiled,
+        progress=progress,
+    )
+    engine.raise_failure(run, scheme, SOLVER_NAME, eps, batch=True)
+    return _result(run, scheme, theta0, durations, n_steps)
+
+
+def _row_states(theta0, theta_d, robot: Robot) -> tuple[np.ndarray, np.ndarray]:
+    """theta0 and theta_d as checked (m, n) arrays of one shape."""
     n = robot.n
     for name, value in (("theta0", theta0), ("theta_d", theta_d)):
         if np.ndim(value) != 2:
@@ -332,19 +368,12 @@ def simulate_batch(
             f"theta0 and theta_d must have one shape (m, {n}), got {theta0.shape} and "
             f"{theta_d.shape}"
         )
-    m = theta0.shape[0]
-    scheme = Scheme(robot, theta_d, lam=lam, kappa=kappa, tau=tau, ramp=ramp, weight=weight)
-    h = positive("h", h)
-    kappa_h(scheme.kappa, h)
-    tol = positive("tol", tol)
-    eps = max(tol, DEFAULT_ACCEPTANCE) if eps is None else positive("eps", eps)
-    max_iter = count("max_iter", max_iter)
-    if keep not in ("trajectory", "summary"):
-        raise InputError(f'keep must be "trajectory" or "summary", got {keep!r}')
-    if on_failure not in ("raise", "mark"):
-        raise InputError(f'on_failure must be "raise" or "mark", got {on_failure!r}')
-    if compiled not in (None, True, False):
-        raise InputError(f"compiled must be None, True or False, got {compiled!r}")
+    return theta0, theta_d
+
+
+def _row_steps(scheme: Scheme, duration, h: float) -> tuple[np.ndarray, np.ndarray]:
+    """Each row's duration (its τ when ``duration`` is None) and its number of steps."""
+    m = scheme.rows_tau.shape[0]
     if duration is None:
         durations = scheme.rows_tau.copy()
     else:
@@ -355,21 +384,11 @@ def simulate_batch(
             n_steps[p] = steps_for(float(d), h)
         except InputError as exc:
             raise InputError(f"row {p}: {exc} (duration defaults to the row's tau)") from None
-    trajectory = keep == "trajectory"
-    run = engine.run(
-        scheme,
-        theta0,
-        n_steps,
-        h=h,
-        tol=tol,
-        max_iter=max_iter,
-        eps=eps,
-        record=trajectory,
-        mark=on_failure == "mark",
-        compiled=compiled,
-        progress=progress,
-    )
-    engine.raise_failure(run, scheme, SOLVER_NAME, eps, batch=True)
+    return durations, n_steps
+
+
+def _result(run, scheme: Scheme, theta0, durations, n_steps) -> BatchResult:
+    """The engine's :class:`~statadj.engine.Run` as a :class:`BatchResult`."""
     n_max = int(n_steps.max())
     active = (n_steps[None, :] > np.arange(n_max)[:, None]).sum(axis=1)
     solves = int(n_steps.sum())
@@ -389,23 +408,23 @@ def simulate_batch(
     )
     result = dict(
         theta0=theta0,
-        theta_d=theta_d,
+        theta_d=scheme.rows_theta_d,
         lam=scheme.rows_lam,
         tau=scheme.rows_tau,
         duration=durations,
         kappa=scheme.kappa,
-        h=h,
-        tol=tol,
+        h=run.h,
+        tol=run.tol,
         ramp=scheme.ramp,
         summary=summary,
-        t=np.arange(n_max + 1) * h,
+        t=np.arange(n_max + 1) * run.h,
         wall_time=run.wall_time,
         solves=solves,
         rows_active=active,
         weight=scheme.weight.kind,
         compiled=run.compiled,
     )
-    if trajectory:
+    if run.theta is not None:
         result.update(
             theta=run.theta,
             theta_dot=run.theta_dot,

@@ -15,7 +15,15 @@ from statadj.scheme import Scheme
 from statadj.solvers import make_solver
 from statadj.solvers.e47 import E47Solver
 from statadj.trajectory import Trajectory
-from statadj.validation import kappa_h, positive, robot_or_mdpr, steps_for, vector, within
+from statadj.validation import (
+    kappa_h,
+    one_of,
+    positive,
+    robot_or_mdpr,
+    steps_for,
+    vector,
+    within,
+)
 
 __all__ = ["simulate"]
 
@@ -114,8 +122,7 @@ def simulate(
     else:
         raise InputError(f"solver must be a registry name or a Solver, got {solver!r}")
     eps = acceptance(qp_solver.preset)
-    if compiled not in (None, True, False):
-        raise InputError(f"compiled must be None, True or False, got {compiled!r}")
+    compiled = one_of("compiled", compiled, (None, True, False))
     params = {
         "lam": scheme.lam,
         "tau": scheme.tau,

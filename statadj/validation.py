@@ -55,6 +55,15 @@ def flag(name: str, value: object) -> bool:
     return bool(value)
 
 
+def one_of(name: str, value: object, allowed: tuple) -> object:
+    """``value`` if it is one of ``allowed`` and of the same type (1 is not True); else raise."""
+    if not any(type(value) is type(a) and value == a for a in allowed):
+        names = [repr(a) for a in allowed]
+        choices = ", ".join(names[:-1]) + " or " + names[-1] if len(names) > 1 else names[0]
+        raise InputError(f"{name} must be {choices}, got {value!r}")
+    return value
+
+
 def count(name: str, value: object, minimum: int = 1) -> int:
     """Return ``value`` as an int, or raise unless it is an integer >= ``minimum`` (not a bool)."""
     if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)):
