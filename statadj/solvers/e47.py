@@ -74,15 +74,12 @@ def _e47_loop(W, z, lower, upper, x, tol, max_iter):
     e = np.empty(n)  # E(x), Eq. (18)
     tol2 = tol * tol
     for k in range(max_iter + 1):
-        ee = 0.0
         for i in range(n):
             acc = z[i]
             for j in range(n):
                 acc += W[i, j] * x[j]
             r[i] = acc
-            u = min(max(x[i] - acc, lower[i]), upper[i])
-            e[i] = x[i] - u
-            ee += e[i] * e[i]
+        ee = _residual(x, r, lower, upper, e)
         if ee <= tol2:
             return k, True
         if k == max_iter:
@@ -95,9 +92,7 @@ def _e47_loop(W, z, lower, upper, x, tol, max_iter):
                 acc += W[j, i] * e[j]
             dd += acc * acc
             r[i] += acc - e[i]  # r becomes g = WᵀE + (Wx + z)
-        rho = ee / dd
-        for i in range(n):
-            x[i] = min(max(x[i] - rho * r[i], lower[i]), upper[i])
+        _project(x, ee / dd, r, lower, upper)
     return max_iter, False
 
 
@@ -115,15 +110,10 @@ def e47_identity(z, lower, upper, x, tol, max_iter, r, e):
     for i in range(n):
         x[i] = min(max(x[i], lower[i]), upper[i])
     tol2 = tol * tol
-    k = 0
-    while True:
-        ee = 0.0
+    for k in range(max_iter + 1):
         for i in range(n):
-            acc = z[i] + x[i]
-            r[i] = acc
-            u = min(max(x[i] - acc, lower[i]), upper[i])
-            e[i] = x[i] - u
-            ee += e[i] * e[i]
+            r[i] = z[i] + x[i]
+        ee = _residual(x, r, lower, upper, e)
         if ee <= tol2:
             return k, True
         if k == max_iter:
@@ -133,10 +123,25 @@ def e47_identity(z, lower, upper, x, tol, max_iter, r, e):
             d = e[i] + e[i]  # (Wᵀ + I)E = 2E
             dd += d * d
             r[i] += e[i]  # g = E + (x + z)
-        rho = ee / dd
-        for i in range(n):
-            x[i] = min(max(x[i] - rho * r[i], lower[i]), upper[i])
-        k += 1
+        _project(x, ee / dd, r, lower, upper)
+    return max_iter, False
+
+
+@njit(inline="always", fastmath=False)
+def _residual(x, r, lower, upper, e):
+    """E(x) = x − P_Ω[x − r] of Eq. (18) into ``e``, with r = Wx + z; returns ‖E‖₂²."""
+    ee = 0.0
+    for i in range(x.shape[0]):
+        e[i] = x[i] - min(max(x[i] - r[i], lower[i]), upper[i])
+        ee += e[i] * e[i]
+    return ee
+
+
+@njit(inline="always", fastmath=False)
+def _project(x, rho, g, lower, upper):
+    """x ← P_Ω[x − ρg], Eq. (20), in place."""
+    for i in range(x.shape[0]):
+        x[i] = min(max(x[i] - rho * g[i], lower[i]), upper[i])
 
 
 class E47Solver(Solver):
