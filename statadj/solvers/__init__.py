@@ -241,34 +241,32 @@ def _register_all() -> None:
     from statadj.solvers.backends import BACKENDS
     from statadj.solvers.qpsolvers_ import QpsolversSolver
 
+    # Every qpsolvers adapter first, then the natives: the order of `statadj solvers`.
     for row in BACKENDS.values():
-        register(
-            SolverSpec(
-                row.name,
-                functools.partial(QpsolversSolver, row.name),
-                row.package,
-                row.module,
-                extra=row.name,  # the per-solver extra, named as qpsolvers names it
-                warm_starts=row.qpsolvers_warm,
-                description="qpsolvers.solve_problem, rebuilt every step"
-                + (", initvals = previous x" if row.qpsolvers_warm else ""),
-                requires=("qpsolvers",),
-            )
+        warm = ", initvals = previous x" if row.qpsolvers_warm else ""
+        description = f"qpsolvers.solve_problem, rebuilt every step{warm}"
+        factory = functools.partial(QpsolversSolver, row.name)
+        _register_backend(row, row.name, factory, row.qpsolvers_warm, description, ("qpsolvers",))
+    for row in (row for row in BACKENDS.values() if row.native):
+        factory = functools.partial(_native, row.name)
+        description = f"native: {row.native_what}"
+        _register_backend(row, row.native_name, factory, row.native_warm, description)
+
+
+def _register_backend(row, name, factory, warm_starts, description, requires=()) -> None:
+    """Register one adapter of a backend-table row, installed by the extra named after it."""
+    register(
+        SolverSpec(
+            name,
+            factory,
+            row.package,
+            row.module,
+            extra=row.name,  # the per-solver extra, named as qpsolvers names it
+            warm_starts=warm_starts,
+            description=description,
+            requires=requires,
         )
-    for row in BACKENDS.values():
-        if not row.native:
-            continue
-        register(
-            SolverSpec(
-                row.native_name,
-                functools.partial(_native, row.name),
-                row.package,
-                row.module,
-                extra=row.name,  # the per-solver extra, named as qpsolvers names it
-                warm_starts=row.native_warm,
-                description=f"native: {row.native_what}",
-            )
-        )
+    )
 
 
 def _native(backend: str, preset: str = "default", **settings) -> Solver:
