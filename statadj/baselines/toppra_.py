@@ -58,7 +58,7 @@ def toppra_profile(
     Parameters
     ----------
     theta0, theta_d : array_like, shape (n,)
-        Initial and desired configurations, rad; both inside the joint limits.
+        The path's two ends, θ(0) and θd, rad, inside the joint limits; it starts and ends at rest.
     a_max : float or array_like, shape (n,)
         Acceleration limit |θ̈_i| ≤ a_max_i, rad/s² (default
         :data:`~statadj.baselines.sampled.A_MAX`, 0.6).
@@ -95,28 +95,9 @@ def toppra_profile(
     gridpoints = count("gridpoints", gridpoints, 10)
     toppra, AbstractGeometricPath = _toppra()
     delta_theta = theta_d - theta0
-
-    class StraightPath(AbstractGeometricPath):
-        """θ(s) = θ(0) + s (θd − θ(0)), s ∈ [0, 1]."""
-
-        def __call__(self, s, order: int = 0):
-            s = np.asarray(s, dtype=np.float64)
-            if order == 0:
-                return theta0 + np.multiply.outer(s, delta_theta)
-            d = delta_theta if order == 1 else np.zeros(n)
-            return np.broadcast_to(d, s.shape + (n,)).copy()
-
-        @property
-        def dof(self) -> int:
-            return n
-
-        @property
-        def path_interval(self):
-            return np.array([0.0, 1.0])
-
-    path = StraightPath()
     if not delta_theta.any():
         return _at_rest(theta0, theta_d, h, duration, robot, a_max, gridpoints)
+    path = _straight_path(AbstractGeometricPath, theta0, delta_theta)
     grid = np.linspace(0.0, 1.0, gridpoints)
     # Largest path speed any joint allows, so the advance of one sample is at most h·sd_max.
     moving = delta_theta != 0
@@ -143,21 +124,43 @@ def toppra_profile(
             f"(return code {instance.problem_data.return_code})"
         )
 
-    params = {
-        "planner": "toppra",
-        "a_max": tuple(float(v) for v in a_max),
-        "gridpoints": gridpoints,
-    }
     return sampled_trajectory(
         plan, plan.duration, theta_d, h=h, duration=duration, bounds=robot.velocity_limits,
-        params=params,
+        params=_params(a_max, gridpoints),
     )  # fmt: skip
+
+
+def _params(a_max: np.ndarray, gridpoints: int) -> dict:
+    """The trajectory's ``params``: the planner and its settings."""
+    return {"planner": "toppra", "a_max": tuple(float(v) for v in a_max), "gridpoints": gridpoints}
+
+
+def _straight_path(AbstractGeometricPath: type, theta0: np.ndarray, delta_theta: np.ndarray):
+    """The toppra path θ(s) = θ(0) + s (θd − θ(0)), s ∈ [0, 1]."""
+    n = theta0.shape[0]
+
+    class StraightPath(AbstractGeometricPath):
+        def __call__(self, s, order: int = 0):
+            s = np.asarray(s, dtype=np.float64)
+            if order == 0:
+                return theta0 + np.multiply.outer(s, delta_theta)
+            d = delta_theta if order == 1 else np.zeros(n)
+            return np.broadcast_to(d, s.shape + (n,)).copy()
+
+        @property
+        def dof(self) -> int:
+            return n
+
+        @property
+        def path_interval(self):
+            return np.array([0.0, 1.0])
+
+    return StraightPath()
 
 
 def _at_rest(theta0, theta_d, h, duration, robot, a_max, gridpoints) -> Trajectory:
     """θ(0) = θd: nothing to parametrize (a zero-length path); the joints stay at rest."""
-    params = {"planner": "toppra", "a_max": tuple(float(v) for v in a_max),
-              "gridpoints": gridpoints}  # fmt: skip
+    params = _params(a_max, gridpoints)
     return sampled_trajectory(
         lambda t: np.broadcast_to(theta0, (t.size, robot.n)).copy(), 0.0, theta_d, h=h,
         duration=duration, bounds=robot.velocity_limits, params=params,
