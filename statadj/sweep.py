@@ -80,19 +80,11 @@ def run_chunk(
     """
     s = SweepSpec.from_dict(spec)
     robot = MDPR()
-    start, stop = s.chunk_range(c)
-    rows = np.arange(start, stop, dtype=np.int64)
-    points = s.points
-    g = rows // s.n
-    j = rows % s.n
-    pairs = [pair(s.seed, int(jj), robot) for jj in j]
-    theta0 = np.array([p[0] for p in pairs])
-    theta_d = np.array([p[1] for p in pairs])
-    values = {name: np.array([points[gg][name] for gg in g]) for name, _ in s.grid}
+    rows = np.arange(*s.chunk_range(c), dtype=np.int64)
+    theta0, theta_d, values = _chunk_inputs(s, rows, robot)
     axes = {a.name: a for a in GRID_AXES}
     per_call = [name for name, _ in s.grid if not axes[name].per_row]
     per_row = [name for name, _ in s.grid if axes[name].per_row]
-
     m = rows.size
     out: dict[str, np.ndarray] = {}
     solves = 0
@@ -101,8 +93,7 @@ def run_chunk(
         threads = threads.get(os.uname().nodename)
     with _ENGINE_LOCK, _numba_threads(threads):
         combos = np.column_stack([values[name] for name in per_call]) if per_call else None
-        groups = [np.arange(m)] if combos is None else _groups(combos)
-        for idx in groups:
+        for idx in [np.arange(m)] if combos is None else _groups(combos):
             kwargs: dict[str, Any] = {name: values[name][idx] for name in per_row}
             kwargs.update({name: float(values[name][idx[0]]) for name in per_call})
             batch = simulate_batch(
@@ -124,28 +115,40 @@ def run_chunk(
                     out[f.name] = np.empty((m, *part.shape[1:]), dtype=part.dtype)
                 out[f.name][idx] = part
     compute = time.perf_counter() - t0
-
-    cols: dict[str, np.ndarray] = {
-        "row": rows,
-        "chunk": np.full(m, c, dtype=np.int64),
-        "grid_point": g,
-        "pair": j,
-        "seed": np.full(m, s.seed, dtype=np.int64),
-    }
-    cols.update(values)
-    for name, arr in (("theta0", theta0), ("theta_d", theta_d)):
-        cols.update(zip(vector_columns(name, robot.n), arr.T, strict=True))
-    for name, arr in out.items():
-        if arr.ndim == 2:
-            cols.update(zip(vector_columns(name, robot.n), arr.T, strict=True))
-        else:
-            cols[name] = arr
+    cols = _chunk_columns(s, c, rows, {**values, "theta0": theta0, "theta_d": theta_d, **out})
     return {
-        "columns": {k: np.ascontiguousarray(v) for k, v in cols.items()},
+        "columns": cols,
         "solves": int(solves),
         "compute_time": compute,
         "worker": f"{os.uname().nodename}:{os.getpid()}",
     }
+
+
+def _chunk_inputs(s: SweepSpec, rows: np.ndarray, robot) -> tuple[np.ndarray, np.ndarray, dict]:
+    """θ(0), θd (m, n) and the grid values (name → (m,)) of the sweep's ``rows``."""
+    pairs = [pair(s.seed, int(j), robot) for j in rows % s.n]
+    theta0 = np.array([p[0] for p in pairs])
+    theta_d = np.array([p[1] for p in pairs])
+    points = [s.points[g] for g in rows // s.n]
+    return theta0, theta_d, {name: np.array([p[name] for p in points]) for name, _ in s.grid}
+
+
+def _chunk_columns(s: SweepSpec, c: int, rows: np.ndarray, data: dict) -> dict[str, np.ndarray]:
+    """The chunk's Parquet columns: row ids, then ``data`` with (m, n) arrays one column a joint."""
+    m = rows.size
+    cols: dict[str, np.ndarray] = {
+        "row": rows,
+        "chunk": np.full(m, c, dtype=np.int64),
+        "grid_point": rows // s.n,
+        "pair": rows % s.n,
+        "seed": np.full(m, s.seed, dtype=np.int64),
+    }
+    for name, arr in data.items():
+        if arr.ndim == 2:
+            cols.update(zip(vector_columns(name, arr.shape[1]), arr.T, strict=True))
+        else:
+            cols[name] = arr
+    return {k: np.ascontiguousarray(v) for k, v in cols.items()}
 
 
 @contextlib.contextmanager
@@ -340,86 +343,85 @@ def sweep(
     DependencyError
         pyarrow (or Dask, for a cluster) is not installed.
     """
-    spec = make_spec(
-        n=n,
-        lam=lam,
-        tau=tau,
-        kappa=kappa,
-        seed=seed,
-        chunk=chunk,
-        h=h,
-        ramp=ramp,
-        tol=tol,
-        max_iter=max_iter,
-    )
+    grid = {"lam": lam, "tau": tau, "kappa": kappa}
+    run = {"seed": seed, "chunk": chunk, "h": h, "ramp": ramp, "tol": tol, "max_iter": max_iter}
+    spec = make_spec(n=n, **grid, **run)
     kind, k = _where(cluster)
     if threads is not None:
         threads = count("threads", threads)
     distributed = _distributed() if kind != "in-process" else None  # before touching the folder
     folder = SweepFolder(Path(out), spec)
     todo = [c for c in range(spec.chunks) if c not in folder.done]
-    skipped = spec.chunks - len(todo)
+    writer = _Writer(folder, spec.chunks, progress)
     payload = spec.to_dict()
-    chunk_times: list[float] = []
-    write_times: list[float] = []
-    solves = 0
-
-    def store(c: int, result: dict[str, Any]) -> None:
-        nonlocal solves
-        t0 = time.perf_counter()
-        folder.write(c, result["columns"])
-        write_times.append(time.perf_counter() - t0)
-        chunk_times.append(result["compute_time"])
-        solves += result["solves"]
-        if progress is not None:
-            progress(len(folder.done), spec.chunks)
-
-    startup = 0.0
     if kind == "in-process":
-        where, workers = "in-process", 1
+        where, workers, startup = "in-process", 1, 0.0
         t_start = time.perf_counter()
         for c in todo:
-            store(c, run_chunk(payload, c, threads))
+            writer(c, run_chunk(payload, c, threads))
     else:
-        t0 = time.perf_counter()
-        own = None
-        if kind == "local":
-            own = local_cluster(k)
-            client = distributed.Client(own)
-            where = f"local:{k}"
-        elif kind == "address":
-            client = distributed.Client(cluster, timeout="20s")
-            where = str(cluster)
-        else:
-            client = cluster
-            where = str(client.scheduler.address)
-        try:
+        with _connect(kind, k, cluster, distributed) as (client, where, startup):
             if threads is None:
                 threads = _threads_by_host(client)
             workers = len(client.scheduler_info()["workers"])
-            startup = time.perf_counter() - t0 if own is not None else 0.0
             t_start = time.perf_counter()
-            _run_on(client, distributed, spec, payload, todo, threads, store)
-        finally:
-            if kind != "client":
-                client.close()
-            if own is not None:
-                own.close()
-    wall = time.perf_counter() - t_start
+            _run_on(client, distributed, spec, payload, todo, threads, writer)
     return SweepResult(
         out=Path(out),
         spec=spec,
-        skipped=skipped,
+        skipped=spec.chunks - len(todo),
         written=len(todo),
         rows_computed=sum(b - a for a, b in map(spec.chunk_range, todo)),
-        solves=solves,
-        wall_time=wall,
+        solves=writer.solves,
+        wall_time=time.perf_counter() - t_start,
         startup_time=startup,
         where=where,
         workers=workers,
-        chunk_times=tuple(chunk_times),
-        write_times=tuple(write_times),
+        chunk_times=tuple(writer.chunk_times),
+        write_times=tuple(writer.write_times),
     )
+
+
+@dataclass
+class _Writer:
+    """Writes each chunk to the folder as it arrives, and counts what the run did."""
+
+    folder: SweepFolder
+    chunks: int
+    progress: Callable[[int, int], None] | None
+    solves: int = 0
+    chunk_times: list[float] = dataclasses.field(default_factory=list)
+    write_times: list[float] = dataclasses.field(default_factory=list)
+
+    def __call__(self, c: int, result: dict[str, Any]) -> None:
+        t0 = time.perf_counter()
+        self.folder.write(c, result["columns"])
+        self.write_times.append(time.perf_counter() - t0)
+        self.chunk_times.append(result["compute_time"])
+        self.solves += result["solves"]
+        if self.progress is not None:
+            self.progress(len(self.folder.done), self.chunks)
+
+
+@contextlib.contextmanager
+def _connect(kind: str, k: int | None, cluster, distributed):
+    """Yield (client, where it runs, LocalCluster start-up time, s); close what it opened."""
+    t0 = time.perf_counter()
+    own = local_cluster(k) if kind == "local" else None
+    if own is not None:
+        client, where = distributed.Client(own), f"local:{k}"
+    elif kind == "address":
+        client, where = distributed.Client(cluster, timeout="20s"), str(cluster)
+    else:  # the caller's Client, left open
+        client, where = cluster, str(cluster.scheduler.address)
+    startup = time.perf_counter() - t0 if own is not None else 0.0
+    try:
+        yield client, where, startup
+    finally:
+        if kind != "client":
+            client.close()
+        if own is not None:
+            own.close()
 
 
 def _host_cores() -> tuple[str, int]:

@@ -171,18 +171,21 @@ class SweepSpec:
 
 def make_spec(
     *,
-    n: int,
+    n,
     lam=None,
     tau=None,
     kappa=None,
-    seed: int = 0,
-    chunk: int = 1000,
-    h: float = H,
-    ramp: bool = True,
-    tol: float = DEFAULT_TOL,
-    max_iter: int = DEFAULT_MAX_ITER,
+    seed=0,
+    chunk=1000,
+    h=H,
+    ramp=True,
+    tol=DEFAULT_TOL,
+    max_iter=DEFAULT_MAX_ITER,
 ) -> SweepSpec:
-    """Validate the arguments of :func:`sweep` into a :class:`SweepSpec`; raises InputError."""
+    """Validate the arguments of :func:`sweep` into a :class:`SweepSpec`; raises InputError.
+
+    The arguments are untyped: anything may come in, and what is not valid is refused here.
+    """
     n = count("n", n)
     chunk = count("chunk", chunk)
     if isinstance(seed, (bool, np.bool_)) or not isinstance(seed, (int, np.integer)) or seed < 0:

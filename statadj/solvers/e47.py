@@ -80,10 +80,8 @@ def _e47_loop(W, z, lower, upper, x, tol, max_iter):
                 acc += W[i, j] * x[j]
             r[i] = acc
         ee = _residual(x, r, lower, upper, e)
-        if ee <= tol2:
-            return k, True
-        if k == max_iter:
-            return k, False
+        if ee <= tol2 or k == max_iter:
+            return k, ee <= tol2
         # (Wᵀ + I)E, whose squared norm is the denominator of ρ, Eq. (21); WᵀE + r is g, Eq. (19).
         dd = 0.0
         for i in range(n):
@@ -114,10 +112,8 @@ def e47_identity(z, lower, upper, x, tol, max_iter, r, e):
         for i in range(n):
             r[i] = z[i] + x[i]
         ee = _residual(x, r, lower, upper, e)
-        if ee <= tol2:
-            return k, True
-        if k == max_iter:
-            return k, False
+        if ee <= tol2 or k == max_iter:
+            return k, ee <= tol2
         dd = 0.0
         for i in range(n):
             d = e[i] + e[i]  # (Wᵀ + I)E = 2E
