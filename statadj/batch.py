@@ -14,7 +14,7 @@ import numpy as np
 from statadj import engine
 from statadj.engine import CONVERGED_BELOW
 from statadj.exceptions import InputError
-from statadj.paper import KAPPA, H
+from statadj.paper import KAPPA, LAM, TAU, H
 from statadj.presets import DEFAULT_ACCEPTANCE
 from statadj.robot import Robot
 from statadj.scheme import Scheme
@@ -253,8 +253,8 @@ def simulate_batch(
     theta0,
     theta_d,
     *,
-    lam=1.0,
-    tau=10.0,
+    lam=LAM,
+    tau=TAU,
     kappa: float = KAPPA,
     h: float = H,
     ramp: bool = True,

@@ -24,6 +24,7 @@ import numpy as np
 
 from statadj.exceptions import InputError
 from statadj.optional import require
+from statadj.paper import KAPPA, LAM, TAU, H
 from statadj.qp import BoundQP
 from statadj.robot import Robot
 from statadj.scheme import Scheme
@@ -63,10 +64,10 @@ def qp_sequence(
     theta0,
     theta_d,
     *,
-    lam: float = 1.0,
-    tau: float = 10.0,
-    kappa: float = 4.0,
-    h: float = 0.01,
+    lam: float = LAM,
+    tau: float = TAU,
+    kappa: float = KAPPA,
+    h: float = H,
     ramp: bool = True,
     robot: Robot | None = None,
     weight=None,

@@ -11,6 +11,8 @@ import numpy as np
 __all__ = [
     "KAPPA",
     "H",
+    "LAM",
+    "TAU",
     "RUNS",
     "PaperRun",
     "THETA0",
@@ -36,6 +38,9 @@ __all__ = [
 KAPPA = 4.0
 #: The sampling gap h, s (Section 3): the default of every run.
 H = 0.01
+#: λ of Eq. (11), 1/s, and τ of Eq. (14), s, of Situation 2 (Table III): the default of every run.
+LAM = 1.0
+TAU = 10.0
 
 #: θ(0) of Section 4, rad, as printed (4 decimals).
 THETA0 = np.array([1.2219, 0.3491, 0.5062, 0.0611, 0.0349, 0.0349])

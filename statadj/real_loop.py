@@ -20,7 +20,7 @@ import numpy as np
 
 from statadj.check import solve_checked
 from statadj.motor import MotorModel, Motors, PulseRounder, as_mdpr, motor_position, motor_schedule
-from statadj.paper import KAPPA, H
+from statadj.paper import KAPPA, LAM, TAU, H
 from statadj.presets import acceptance, check_preset
 from statadj.robot import Robot
 from statadj.scheme import Scheme
@@ -80,8 +80,8 @@ def closed_loop(
     theta_d,
     motor: MotorModel | None = None,
     *,
-    lam: float = 1.0,
-    tau: float = 10.0,
+    lam: float = LAM,
+    tau: float = TAU,
     kappa: float = KAPPA,
     h: float = H,
     solver: str = "e47",

@@ -13,7 +13,7 @@ import numpy as np
 from numba import njit
 
 from statadj.exceptions import InputError
-from statadj.paper import KAPPA
+from statadj.paper import KAPPA, LAM, TAU
 from statadj.qp import BoundQP
 from statadj.robot import Robot, limit_fault
 from statadj.validation import flag, per_row, positive, states
@@ -111,9 +111,9 @@ class Scheme:
         robot: Robot,
         theta_d,
         *,
-        lam=1.0,
+        lam=LAM,
         kappa: float = KAPPA,
-        tau=10.0,
+        tau=TAU,
         ramp: bool = True,
         weight=None,
     ) -> None:

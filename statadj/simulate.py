@@ -7,7 +7,7 @@ import numpy as np
 from statadj import engine
 from statadj.check import solve_checked
 from statadj.exceptions import InputError
-from statadj.paper import KAPPA, H
+from statadj.paper import KAPPA, LAM, TAU, H
 from statadj.presets import acceptance, check_preset
 from statadj.qp import Solver
 from statadj.robot import Robot
@@ -32,8 +32,8 @@ def simulate(
     theta0,
     theta_d,
     *,
-    lam: float = 1.0,
-    tau: float = 10.0,
+    lam: float = LAM,
+    tau: float = TAU,
     kappa: float = KAPPA,
     h: float = H,
     ramp: bool = True,

@@ -20,7 +20,7 @@ import numpy as np
 
 from statadj.batch import BatchSummary
 from statadj.exceptions import InputError
-from statadj.paper import KAPPA, H
+from statadj.paper import KAPPA, LAM, TAU, H
 from statadj.robot import MDPR
 from statadj.solvers.e47 import DEFAULT_MAX_ITER, DEFAULT_TOL
 from statadj.validation import count, kappa_h, positive, steps_for
@@ -69,8 +69,8 @@ class Axis:
 #: The swept axes, in grid order (the last varies fastest). Adding an axis is one line here, once
 #: ``simulate_batch`` takes it.
 GRID_AXES: tuple[Axis, ...] = (
-    Axis("lam", "1/s", True, (1.0,), _check_lam),
-    Axis("tau", "s", True, (10.0,), _check_tau),
+    Axis("lam", "1/s", True, (LAM,), _check_lam),
+    Axis("tau", "s", True, (TAU,), _check_tau),
     Axis("kappa", "1/s", False, (KAPPA,), _check_kappa),
 )
 

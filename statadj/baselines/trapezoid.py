@@ -17,7 +17,7 @@ from __future__ import annotations
 import numpy as np
 
 from statadj.exceptions import InputError
-from statadj.paper import H
+from statadj.paper import TAU, H
 from statadj.robot import Robot
 from statadj.trajectory import Trajectory
 from statadj.validation import positive, robot_or_mdpr, steps_for, vector, within
@@ -39,7 +39,7 @@ def trapezoid(
     theta0,
     theta_d,
     *,
-    tau: float = 10.0,
+    tau: float = TAU,
     h: float = H,
     dtheta_min=None,
     round_t_inc: bool = True,
