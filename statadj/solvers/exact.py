@@ -214,6 +214,27 @@ def _most_violated(x, lo, hi, side):
 
 
 @njit(cache=True)
+def _partial_step(W, side, nf, idx, dx, u, du):
+    """du_j = ν_j (W dx)_j on the active set, into ``du``; returns (the longest step t that keeps
+    every active multiplier u_j + t du_j ≥ 0, the bound that reaches 0 there) or (inf, −1)."""
+    t_part = np.inf
+    drop = -1
+    for j in range(side.shape[0]):
+        if side[j] == 0:
+            du[j] = 0.0
+            continue
+        g = 0.0
+        for a in range(nf):
+            g += W[j, idx[a]] * dx[idx[a]]
+        du[j] = -side[j] * g
+        if du[j] < 0.0:
+            t = u[j] / -du[j]
+            if t < t_part:
+                t_part, drop = t, j
+    return t_part, drop
+
+
+@njit(cache=True)
 def box_qp_active_set(W, z, lo, hi, x):
     """Minimize ½ xᵀWx + zᵀx on lo ≤ x ≤ hi for SPD W (n, n): Goldfarb–Idnani on bounds.
 
@@ -263,20 +284,7 @@ def box_qp_active_set(W, z, lo, hi, x):
             curv = -sp * dx[p]  # = (W_FF⁻¹)_pp > 0
             viol = (lo[p] - x[p]) if sp < 0 else (x[p] - hi[p])
             t_full = viol / curv if curv > 0.0 else np.inf
-            t_part = np.inf
-            drop = -1
-            for j in range(n):
-                if side[j] == 0:
-                    du[j] = 0.0
-                    continue
-                g = 0.0
-                for a in range(nf):
-                    g += W[j, idx[a]] * dx[idx[a]]
-                du[j] = -side[j] * g  # du_j = ν_j (W dx)_j
-                if du[j] < 0.0:
-                    t = u[j] / -du[j]
-                    if t < t_part:
-                        t_part, drop = t, j
+            t_part, drop = _partial_step(W, side, nf, idx, dx, u, du)
             t = min(t_full, t_part)
             if not np.isfinite(t):
                 return EXACT_NOT_SPD, it
