@@ -277,7 +277,7 @@ def test_backend_table_drives_both_adapters(row):
     from statadj.presets import backend_options
     from statadj.solvers.backends import STEP_TIME_LIMIT
 
-    limit = row.time_limit(STEP_TIME_LIMIT) if row.time_limit else {}
+    limit = row.time_limit_options(STEP_TIME_LIMIT)
     tolerances = backend_options(row.name, "high")
     wanted = {
         row.name: ({**row.qpsolvers_options, **limit, **tolerances}, row.qpsolvers_warm),

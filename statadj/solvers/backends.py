@@ -80,9 +80,9 @@ class Backend:
     ----------
     name : str
         Its qpsolvers name; also the registry name of its qpsolvers adapter.
-    package, module : str
-        Distribution that provides it (for the version and install hint) and the module it
-        imports.
+    package : str
+        Distribution that provides it (for the version and install hint), and the module it
+        imports (:attr:`module`); default: ``name``.
     qpsolvers_warm : bool
         Whether qpsolvers (>= 4.12) forwards ``initvals`` to it as a primal warm start.
     sparse : bool
@@ -90,8 +90,8 @@ class Backend:
     tolerance : callable
         ε → its own option names for absolute tolerance ε and zero relative tolerance
         (qpbenchmark's table); ``{}`` when it has none.
-    time_limit : callable or None
-        seconds → its own per-solve time-limit option; None when it offers none.
+    time_limit : str
+        Its own option for a per-solve time limit in seconds; "" when it offers none.
     native : str
         ``"module:Class"`` of its native adapter under :mod:`statadj.solvers.native`, or "".
     native_what : str
@@ -107,12 +107,11 @@ class Backend:
     """
 
     name: str
-    package: str
-    module: str
     qpsolvers_warm: bool
     sparse: bool
     tolerance: Callable[[float], dict]
-    time_limit: Callable[[float], dict] | None = None
+    package: str = ""
+    time_limit: str = ""
     native: str = ""
     native_what: str = ""
     native_warm: bool = False
@@ -121,6 +120,19 @@ class Backend:
     qpsolvers_clock: Callable[[dict], float] | None = None
     #: Options the qpsolvers adapter always passes (to switch on the clock, to stop warnings).
     qpsolvers_options: Mapping[str, object] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        if not self.package:
+            object.__setattr__(self, "package", self.name)
+
+    @property
+    def module(self) -> str:
+        """The module it imports: its distribution's name, for every backend so far."""
+        return self.package
+
+    def time_limit_options(self, seconds: float) -> dict:
+        """Its own options for a per-solve time limit of ``seconds`` ({} when it has none)."""
+        return {self.time_limit: seconds} if self.time_limit else {}
 
     @property
     def native_own_clock(self) -> str:
@@ -141,12 +153,10 @@ def _table(*rows: Backend) -> Mapping[str, Backend]:
 BACKENDS: Mapping[str, Backend] = _table(
     Backend(
         "clarabel",
-        "clarabel",
-        "clarabel",
         qpsolvers_warm=False,
         sparse=True,
         tolerance=lambda eps: {"tol_feas": eps, "tol_gap_abs": eps, "tol_gap_rel": 0.0},
-        time_limit=lambda s: {"time_limit": s},
+        time_limit="time_limit",
         native="clarabel_:ClarabelNative",
         native_what="clarabel.DefaultSolver built once, update(q, b), presolve off",
         clock="DefaultSolution.solve_time (setup and solve of a fresh solver)",
@@ -158,8 +168,6 @@ BACKENDS: Mapping[str, Backend] = _table(
     ),
     Backend(
         "cvxopt",
-        "cvxopt",
-        "cvxopt",
         qpsolvers_warm=True,
         sparse=False,
         # cvxopt stops on an absolute *or* a relative gap: both must be asked for ε.
@@ -167,12 +175,10 @@ BACKENDS: Mapping[str, Backend] = _table(
     ),
     Backend(
         "daqp",
-        "daqp",
-        "daqp",
         qpsolvers_warm=True,
         sparse=False,
         tolerance=lambda eps: {"primal_tol": eps, "dual_tol": eps},
-        time_limit=lambda s: {"time_limit": s},
+        time_limit="time_limit",
         native="daqp_:DAQPNative",
         native_what="daqp.Model set up once, update(f, bupper, blower), hot-started from the"
         " previous active set",
@@ -180,8 +186,6 @@ BACKENDS: Mapping[str, Backend] = _table(
         clock="info setup_time + solve_time",
     ),
     Backend(
-        "ecos",
-        "ecos",
         "ecos",
         qpsolvers_warm=False,
         sparse=False,
@@ -191,15 +195,14 @@ BACKENDS: Mapping[str, Backend] = _table(
     ),
     Backend(
         "highs",
-        "highspy",
-        "highspy",
+        package="highspy",
         qpsolvers_warm=False,
         sparse=True,
         tolerance=lambda eps: {
             "primal_feasibility_tolerance": eps,
             "dual_feasibility_tolerance": eps,
         },
-        time_limit=lambda s: {"time_limit": s},
+        time_limit="time_limit",
         native="highs_:HiGHSNative",
         native_what="highspy.Highs model kept, changeColsCost/changeColsBounds, run() again",
         # Not warm: HiGHS's QP solver takes as many iterations on the kept model as on a fresh
@@ -208,12 +211,10 @@ BACKENDS: Mapping[str, Backend] = _table(
     ),
     Backend(
         "osqp",
-        "osqp",
-        "osqp",
         qpsolvers_warm=True,
         sparse=True,
         tolerance=_eps_abs_rel,
-        time_limit=lambda s: {"time_limit": s},
+        time_limit="time_limit",
         native="osqp_:OSQPNative",
         native_what="osqp.OSQP set up once, update(q, l, u), warm",
         native_warm=True,
@@ -223,8 +224,6 @@ BACKENDS: Mapping[str, Backend] = _table(
         qpsolvers_options={"raise_error": False},
     ),
     Backend(
-        "piqp",
-        "piqp",
         "piqp",
         qpsolvers_warm=False,
         sparse=False,
@@ -237,8 +236,7 @@ BACKENDS: Mapping[str, Backend] = _table(
     ),
     Backend(
         "proxqp",
-        "proxsuite",
-        "proxsuite",
+        package="proxsuite",
         qpsolvers_warm=True,
         sparse=False,
         tolerance=_with_gap,
@@ -251,14 +249,12 @@ BACKENDS: Mapping[str, Backend] = _table(
     ),
     Backend(
         "qpalm",
-        "qpalm",
-        "qpalm",
         # qpsolvers 4.13 turns initvals into a setting "x", which qpalm.Settings does not have
         # and which it drops silently: no warm start reaches QPALM that way.
         qpsolvers_warm=False,
         sparse=True,
         tolerance=_eps_abs_rel,
-        time_limit=lambda s: {"time_limit": s},
+        time_limit="time_limit",
         native="qpalm_:QPALMNative",
         native_what="qpalm.Solver set up once, update_q/update_bounds, warm from previous x, y",
         native_warm=True,
@@ -266,8 +262,6 @@ BACKENDS: Mapping[str, Backend] = _table(
         qpsolvers_clock=_info_attr("run_time"),
     ),
     Backend(
-        "quadprog",
-        "quadprog",
         "quadprog",
         qpsolvers_warm=False,
         sparse=False,
@@ -277,12 +271,10 @@ BACKENDS: Mapping[str, Backend] = _table(
     ),
     Backend(
         "scs",
-        "scs",
-        "scs",
         qpsolvers_warm=True,
         sparse=True,
         tolerance=_eps_abs_rel,
-        time_limit=lambda s: {"time_limit_secs": s},
+        time_limit="time_limit_secs",
         native="scs_:SCSNative",
         native_what="scs.SCS set up once, update(b, c), warm from previous x, y, s",
         native_warm=True,

@@ -62,7 +62,7 @@ class QpsolversSolver(Solver):
         self.preset = preset
         self.options = {
             **(row.qpsolvers_options if row else {}),
-            **(row.time_limit(STEP_TIME_LIMIT) if row and row.time_limit else {}),
+            **(row.time_limit_options(STEP_TIME_LIMIT) if row else {}),
             **backend_options(backend, preset),
             **options,
         }

@@ -69,7 +69,7 @@ class NativeSolver(Solver):
     def __init__(self, preset: str = "default", **settings) -> None:
         row = BACKENDS[self.backend]
         self.warm_starts = row.native_warm
-        limit = row.time_limit(STEP_TIME_LIMIT) if row.time_limit else {}
+        limit = row.time_limit_options(STEP_TIME_LIMIT)
         self.preset = preset
         self.settings = {
             **self.defaults,
