@@ -7,7 +7,7 @@ from pathlib import Path
 import statadj
 from reproduce.figures import FIGURES
 from reproduce.runs import compute_runs
-from reproduce.tables import SECTIONS
+from reproduce.sections import SECTIONS
 
 INTRO = """\
 # statadj against the paper
@@ -32,7 +32,7 @@ def write_report(out: Path) -> list[Path]:
     pngs = [make(runs, figures) for make in FIGURES]
     gallery = "\n\n".join(f"![{p.stem}](figures/{p.name})" for p in pngs)
     parts = [INTRO.format(version=statadj.__version__)]
-    parts += [make(runs) for make in SECTIONS]
+    parts += [markdown(compute(runs)) for compute, markdown in SECTIONS]
     parts.append("## Figures\n\n" + gallery)
     md = out / "paper.md"
     md.write_text("\n\n".join(parts) + "\n", encoding="utf-8")

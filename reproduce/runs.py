@@ -38,9 +38,18 @@ class Runs:
     trapezoid_eq16: statadj.Trajectory
 
 
-#: (λ, τ) of the paper's Section 4 runs without and with the ramp (:data:`statadj.paper.RUNS`).
+#: (λ, τ) of the paper's Section 4 runs without and with the ramp (:data:`statadj.paper.RUNS`):
+#: the keys of :attr:`Runs.no_ramp` and :attr:`Runs.ramp` (and of ``paper.TABLE_III``).
 NO_RAMP = [(r.lam, r.tau) for n, r in paper.RUNS.items() if n.startswith("no-ramp")]
 SITUATIONS = [(r.lam, r.tau) for n, r in paper.RUNS.items() if n.startswith("situation")]
+#: Fig. 2 (Table II; λ = 1, τ = 30 s) and Fig. 3 (λ = 2, τ = 10 s), no ramp.
+FIG_2, FIG_3 = NO_RAMP
+#: Situations 1–3 of Table III, with the ramp: (1, 30 s), (1, 10 s), (2, 10 s).
+SITUATION_1, SITUATION_2, SITUATION_3 = SITUATIONS
+#: Section 5's experiment (λ = 1, τ = 10 s, with the ramp).
+EXPERIMENT = paper.RUNS["experiment"]
+#: τ of Appendix A's trapezoid (Eq. 25), s: the paper's, which :mod:`statadj.paper` does not hold.
+TAU_TRAPEZOID = 10.0
 
 
 def compute_runs() -> Runs:
@@ -50,11 +59,12 @@ def compute_runs() -> Runs:
     def run(lam: float, tau: float, ramp: bool, start=theta0, target=theta_d):
         return statadj.simulate(start, target, lam=lam, tau=tau, ramp=ramp, solver="e47")
 
+    experiment = EXPERIMENT.lam, EXPERIMENT.tau, EXPERIMENT.ramp
     return Runs(
         no_ramp={key: run(*key, ramp=False) for key in NO_RAMP},
         ramp={key: run(*key, ramp=True) for key in SITUATIONS},
-        experiment=run(1.0, 10.0, True, paper.THETA0_EXPERIMENT, paper.THETA_D_EXPERIMENT),
-        experiment_theta0=run(1.0, 10.0, True, theta0, paper.THETA_D_EXPERIMENT),
-        trapezoid=trapezoid(theta0, theta_d, tau=10.0, dtheta_min=paper.DTHETA_MIN_PLUS),
-        trapezoid_eq16=trapezoid(theta0, theta_d, tau=10.0),
+        experiment=run(*experiment, EXPERIMENT.theta0, EXPERIMENT.theta_d),
+        experiment_theta0=run(*experiment, theta0, EXPERIMENT.theta_d),
+        trapezoid=trapezoid(theta0, theta_d, tau=TAU_TRAPEZOID, dtheta_min=paper.DTHETA_MIN_PLUS),
+        trapezoid_eq16=trapezoid(theta0, theta_d, tau=TAU_TRAPEZOID),
     )

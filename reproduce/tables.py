@@ -1,420 +1,639 @@
-"""The report's tables: each the paper's value, statadj's and the difference, with the reason.
+"""The report's tables as numbers: the paper's printed values, statadj's, and what explains the gap.
 
-Every function takes the :class:`~reproduce.runs.Runs` and returns one Markdown section (a
-``## `` heading, a table and the sentences that explain the differences).
+Each function takes the :class:`~reproduce.runs.Runs` and returns one record: its rows (the paper's
+value, statadj's and their difference) and the numbers the report's sentences quote.
+:mod:`reproduce.sections` writes them as Markdown.
 """
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+from typing import NamedTuple
+
 import numpy as np
 
-from reproduce.floor import TOLERANCES, match_joint_2
-from reproduce.runs import Runs
+from reproduce.floor import TOLERANCES, FloorMatch, match_joint_2
+from reproduce.runs import (
+    FIG_2,
+    FIG_3,
+    SITUATION_1,
+    SITUATION_2,
+    SITUATION_3,
+    TAU_TRAPEZOID,
+    Runs,
+)
 from statadj import MDPR, paper, pulse_schedule
 from statadj.baselines import dtheta_min_plus, trapezoid
 from statadj.metrics import settle_time
 from statadj.solvers.e47 import DEFAULT_TOL as E47_TOL
 
-JOINTS = range(1, 7)
+#: The joints of Section 4's examples that Table II's late rows are checked on: (joint, t in s).
+LATE_EXAMPLES = ((3, 6), (4, 10))
+#: Tolerances of the settle times (rad); the paper's "converge ... within" is set against the last.
+SETTLE_TOLERANCES = (1e-2, 1e-3, 1e-4)
+#: Joints 4–6, whose θ̇(0) at λ = 2 the paper gives by Eq. (6) and clamped by Eq. (16).
+CLAMPED_JOINTS = (4, 5, 6)
 
 
-def md_table(header: list[str], rows: list[list[str]]) -> str:
-    """A Markdown table; the first column left-aligned, the others right-aligned."""
-    align = [":--"] + ["--:"] * (len(header) - 1)
-    lines = [header, align] + rows
-    return "\n".join("| " + " | ".join(cells) + " |" for cells in lines)
+class Entry(NamedTuple):
+    """One quantity: the paper's printed value (None where it prints none) and statadj's."""
+
+    label: str
+    paper: float | None
+    statadj: float
+
+    @property
+    def difference(self) -> float | None:
+        """statadj − paper, or None without a printed value."""
+        return None if self.paper is None else self.statadj - self.paper
 
 
-def section(heading: str, table: str, *notes: str) -> str:
-    """``## heading``, the table, then one paragraph per note."""
-    return "\n\n".join([f"## {heading}", table, *notes])
+class JointEntry(NamedTuple):
+    """Joint ``joint``'s value at ``key`` (a time in s, or a situation's number), paper and ours."""
+
+    key: float
+    joint: int
+    paper: float
+    statadj: float
+
+    @property
+    def difference(self) -> float:
+        """statadj − paper."""
+        return self.statadj - self.paper
 
 
-def table_ii(runs: Runs) -> str:
+class Decay(NamedTuple):
+    """θ_i(t) by the exact exponential of Eq. (7), by forward Euler, and as the paper prints it."""
+
+    joint: int
+    t: float
+    exact: float
+    euler: float
+    paper: float
+
+
+@dataclass(frozen=True)
+class TableII:
+    """Table II (λ = 1, τ = 30 s, no ramp, Eqs. 11–12): θ_i(t) and why they differ.
+
+    ``joint_1_fit`` is the θ1(0) − θd1 that the paper's joint-1 values at ``early_times`` fit
+    under Euler's (1 − λh)^(t/h) decay; ``joint_1_printed`` is the one the printed inputs give.
+    ``others_max`` is the largest difference of joints 2–6, at ``others_worst`` (joint, t).
+    """
+
+    rows: list[JointEntry]
+    max_difference: float
+    early_times: list[float]
+    joint_1_differences: np.ndarray
+    joint_1_fit: float
+    joint_1_printed: float
+    others_max: float
+    others_worst: tuple[int, float]
+    late: list[Decay]
+
+
+def table_ii(runs: Runs) -> TableII:
     """Table II: θ(t) at the listed instants, λ = 1, τ = 30 s, no ramp."""
-    traj = runs.no_ramp[(1.0, 30.0)]
-    rows, diffs = [], {}
-    for t, printed in paper.TABLE_II.items():
-        ours = traj.at(t)
-        diffs[t] = ours - printed
-        for i in JOINTS:
-            rows.append(
-                [f"{t:g}", f"θ{i}", f"{printed[i - 1]:.5f}", f"{ours[i - 1]:.6f}",
-                 f"{diffs[t][i - 1]:+.1e}"]
-            )  # fmt: skip
-    d = np.array(list(diffs.values()))
-    # Joint 1: θ1(t) − θd1 = (1 − λh)^(t/h) (θ1(0) − θd1) under Euler; fit the paper's displacement.
-    h = traj.params["h"]
-    early = [t for t in paper.TABLE_II if t <= 3]
-    fit = np.mean(
-        [(paper.TABLE_II[t][0] - paper.THETA_D[0]) / (1 - h) ** round(t / h) for t in early]
-    )
-    others = np.abs(d[:, 1:]).max()
-    gap = paper.THETA0 - paper.THETA_D
-
-    def exp_value(i: int, t: float) -> float:
-        return paper.THETA_D[i] + gap[i] * np.exp(-t)
-
-    def euler_value(i: int, t: float) -> float:
-        return paper.THETA_D[i] + gap[i] * (1 - h) ** round(t / h)
-
-    worst_t, worst_j = np.unravel_index(np.abs(d[:, 1:]).argmax(), d[:, 1:].shape)
-    return section(
-        "Table II: θ(t) for λ = 1, τ = 30 s, no ramp (Eqs. 11–12)",
-        md_table(["t (s)", "joint", "paper (rad)", "statadj (rad)", "difference (rad)"], rows),
-        f"All 42 entries agree within {np.abs(d).max():.1e} rad; the paper prints 5 decimals "
-        "(±5e-6 rad).",
-        "Joint 1's differences shrink like δ(t) "
-        f"({', '.join(f'{v:+.1e}' for v in d[:4, 0])} rad at t = 0.5, 1, 2, 3 s): they are a "
-        f"shift of its displacement, for the paper's values fit θ1(0) − θd1 = {fit:.5f} rad, "
-        f"which the 4-decimal printing of θ(0) and θd turns into {gap[0]:.4f} (rounding of the "
-        "printed inputs).",
-        f"The other joints differ by at most {others:.1e} rad (θ{worst_j + 2} at t = "
-        f"{list(paper.TABLE_II)[worst_t]:g} s), one or two units of the last printed digit, "
-        "late in the run where the input rounding has decayed away, and they follow no single "
-        f"discretisation: the exact exponential of Eq. (7) gives θ3(6) = {exp_value(2, 6):.5f} "
-        f"and θ4(10) = {exp_value(3, 10):.5f}, Euler {euler_value(2, 6):.5f} and "
-        f"{euler_value(3, 10):.5f}, the paper {paper.TABLE_II[6][2]:.5f} and "
-        f"{paper.TABLE_II[10][3]:.5f}. We put them down to the paper's iterative solver stopping "
-        "short of the exact optimum.",
-    )  # fmt: skip
-
-
-def delta(runs: Runs) -> str:
-    """δ(t) of Eq. (8) at the instants of Section 4.1 against exp(−λt)."""
-    traj = runs.no_ramp[(1.0, 30.0)]
-    rows = []
-    for t, printed in paper.DELTA_PERCENT.items():
-        ours = 100 * traj.delta[traj.index(t)]
-        rows.append(
-            [f"{t:g}", f"{printed:.2f}", f"{ours:.4f}", f"{ours - printed:+.4f}",
-             f"{100 * np.exp(-t):.4f}"]
-        )  # fmt: skip
-    h = traj.params["h"]
-    return section(
-        "δ(t): the θd-difference ratio of Eq. (8), λ = 1, τ = 30 s, no ramp",
-        md_table(
-            ["t (s)", "paper (%)", "statadj (%)", "difference (points)", "exp(−λt) (%)"], rows
-        ),
-        "statadj's δ rounds to every printed value. Both are the forward-Euler decay "
-        f"(1 − λh)^(t/h) with h = {h:g} s, slightly below the exp(−λt) of Eq. (8) that the paper "
-        f"says they approximate (δ(0.5) = {100 * (1 - h) ** 50:.2f}% against "
-        f"{100 * np.exp(-0.5):.2f}%): the time discretisation.",
-    )
-
-
-def initial_velocity(runs: Runs) -> str:
-    """θ̇(0) for λ = 1 without the ramp, and the VJVL clamping at λ = 2."""
-    x1 = runs.no_ramp[(1.0, 30.0)].theta_dot[0]
-    fig3 = runs.no_ramp[(2.0, 10.0)]
-    eq6 = -2.0 * (paper.THETA0 - paper.THETA_D)
-    vjvl = MDPR().velocity_limits(paper.THETA0)[1]
+    traj = runs.no_ramp[FIG_2]
+    lam, h = FIG_2[0], traj.params["h"]
+    d = np.array([traj.at(t) - printed for t, printed in paper.TABLE_II.items()])
     rows = [
-        [f"θ̇{i}(0), λ = 1", f"{paper.THETA_DOT0_LAM1[i - 1]:.4f}", f"{x1[i - 1]:.6f}",
-         f"{x1[i - 1] - paper.THETA_DOT0_LAM1[i - 1]:+.1e}"]
-        for i in JOINTS
-    ]  # fmt: skip
-    for j, i in enumerate((4, 5, 6)):
-        rows.append(
-            [f"−2(θ{i}(0) − θd{i}), Eq. (6), λ = 2", f"{paper.THETA_DOT0_LAM2_EQ6[j]:.4f}",
-             f"{eq6[i - 1]:.6f}", f"{eq6[i - 1] - paper.THETA_DOT0_LAM2_EQ6[j]:+.1e}"]
-        )  # fmt: skip
-    for j, i in enumerate((4, 5, 6)):
-        rows.append(
-            [f"θ̇{i}+(θ(0)), Eq. (16)", f"{paper.DTHETA_HI_THETA0[j]:.4f}", f"{vjvl[i - 1]:.6f}",
-             f"{vjvl[i - 1] - paper.DTHETA_HI_THETA0[j]:+.1e}"]
-        )  # fmt: skip
-    for j, i in enumerate((4, 5, 6)):
-        x = fig3.theta_dot[0, i - 1]
-        rows.append(
-            [f"θ̇{i}(0) of the λ = 2 run (clamped)", f"{paper.DTHETA_HI_THETA0[j]:.4f}",
-             f"{x:.6f}", f"{x - paper.DTHETA_HI_THETA0[j]:+.1e}"]
-        )  # fmt: skip
-    clamped = bool(np.array_equal(fig3.theta_dot[0, 3:], fig3.upper[0, 3:]))
-    vjvl_lo = MDPR().velocity_limits(paper.THETA0)[0][2]
-    x3 = fig3.theta_dot[0, 2]
-    rows.append(["θ̇3(0) of the λ = 2 run (clamped)", "—", f"{x3:.6f}", "—"])
-    return section(
-        "θ̇(0): the initial joint velocity without the ramp, and the clamping at λ = 2",
-        md_table(["quantity (rad/s)", "paper", "statadj", "difference"], rows),
-        "Every value agrees to the 4 printed decimals. At λ = 2 the QP's optimum for joints 4–6 "
-        f"is {'exactly' if clamped else 'not'} the VJVL θ̇+(θ(0)) of Eq. (16), below the "
-        "unconstrained −λ(θ(0) − θd) of Eq. (6), as the paper describes for Fig. 3. So is "
-        f"joint 3's, at its lower VJVL θ̇3−(θ(0)) = {vjvl_lo:.4f} rad/s against "
-        f'−λ(θ3(0) − θd3) = {eq6[2]:.4f} rad/s: the paper\'s list ("for example") is not '
-        "exhaustive.",
+        JointEntry(t, i + 1, printed[i], traj.at(t)[i])
+        for t, printed in paper.TABLE_II.items()
+        for i in range(traj.n)
+    ]
+    early = [t for t in paper.TABLE_II if t <= 3]
+    # θ1(t) − θd1 = (1 − λh)^(t/h) (θ1(0) − θd1) under Euler: fit the paper's displacement.
+    fit = np.mean(
+        [(paper.TABLE_II[t][0] - paper.THETA_D[0]) / (1 - lam * h) ** round(t / h) for t in early]
+    )
+    gap = paper.THETA0 - paper.THETA_D
+    late = [
+        Decay(
+            joint,
+            t,
+            exact=paper.THETA_D[joint - 1] + gap[joint - 1] * np.exp(-lam * t),
+            euler=paper.THETA_D[joint - 1] + gap[joint - 1] * (1 - lam * h) ** round(t / h),
+            paper=paper.TABLE_II[t][joint - 1],
+        )
+        for joint, t in LATE_EXAMPLES
+    ]
+    others = np.abs(d[:, 1:])
+    worst_t, worst_j = np.unravel_index(others.argmax(), others.shape)
+    return TableII(
+        rows=rows,
+        max_difference=np.abs(d).max(),
+        early_times=early,
+        joint_1_differences=d[: len(early), 0],
+        joint_1_fit=fit,
+        joint_1_printed=gap[0],
+        others_max=others.max(),
+        others_worst=(int(worst_j) + 2, list(paper.TABLE_II)[worst_t]),
+        late=late,
     )
 
 
-def table_iii(runs: Runs) -> str:
+class DeltaEntry(NamedTuple):
+    """δ(t) of Eq. (8) in percent: the paper's, statadj's, and exp(−λt) it approximates."""
+
+    t: float
+    paper: float
+    statadj: float
+    exponential: float
+
+    @property
+    def difference(self) -> float:
+        """statadj − paper, percentage points."""
+        return self.statadj - self.paper
+
+
+@dataclass(frozen=True)
+class Delta:
+    """δ(t) at Section 4.1's instants; at the first, ``euler_first`` = 100 (1 − λh)^(t/h) % and
+    ``exponential_first`` = 100 exp(−λt) %."""
+
+    rows: list[DeltaEntry]
+    h: float
+    first_t: float
+    euler_first: float
+    exponential_first: float
+
+
+def delta(runs: Runs) -> Delta:
+    """δ(t) of Eq. (8) at the instants of Section 4.1 against exp(−λt)."""
+    traj = runs.no_ramp[FIG_2]
+    lam, h = FIG_2[0], traj.params["h"]
+    rows = [
+        DeltaEntry(t, printed, 100 * traj.delta[traj.index(t)], 100 * np.exp(-lam * t))
+        for t, printed in paper.DELTA_PERCENT.items()
+    ]
+    first = next(iter(paper.DELTA_PERCENT))
+    return Delta(
+        rows=rows,
+        h=h,
+        first_t=first,
+        euler_first=100 * (1 - lam * h) ** round(first / h),
+        exponential_first=100 * np.exp(-lam * first),
+    )
+
+
+@dataclass(frozen=True)
+class InitialVelocity:
+    """θ̇(0) without the ramp: λ = 1 (Eq. 6), and at λ = 2 clamped at the VJVL of Eq. (16).
+
+    ``clamped``: the λ = 2 run's θ̇4..6(0) equal its upper bounds exactly. Joint 3 is clamped too,
+    at ``joint_3_lower`` = θ̇3−(θ(0)), against ``joint_3_eq6`` = −λ(θ3(0) − θd3).
+    """
+
+    rows: list[Entry]
+    clamped: bool
+    joint_3_lower: float
+    joint_3_eq6: float
+
+
+def initial_velocity(runs: Runs) -> InitialVelocity:
+    """θ̇(0) for λ = 1 without the ramp, and the VJVL clamping at λ = 2."""
+    x1 = runs.no_ramp[FIG_2].theta_dot[0]
+    fig3 = runs.no_ramp[FIG_3]
+    lam1, lam2 = FIG_2[0], FIG_3[0]
+    eq6 = -lam2 * (paper.THETA0 - paper.THETA_D)
+    lower, upper = MDPR().velocity_limits(paper.THETA0)
+    rows = [
+        Entry(f"θ̇{i}(0), λ = {lam1:g}", paper.THETA_DOT0_LAM1[i - 1], x1[i - 1])
+        for i in range(1, fig3.n + 1)
+    ]
+    for j, i in enumerate(CLAMPED_JOINTS):
+        rows.append(
+            Entry(
+                f"−{lam2:g}(θ{i}(0) − θd{i}), Eq. (6), λ = {lam2:g}",
+                paper.THETA_DOT0_LAM2_EQ6[j],
+                eq6[i - 1],
+            )
+        )
+    for j, i in enumerate(CLAMPED_JOINTS):
+        rows.append(Entry(f"θ̇{i}+(θ(0)), Eq. (16)", paper.DTHETA_HI_THETA0[j], upper[i - 1]))
+    for j, i in enumerate(CLAMPED_JOINTS):
+        rows.append(
+            Entry(
+                f"θ̇{i}(0) of the λ = {lam2:g} run (clamped)",
+                paper.DTHETA_HI_THETA0[j],
+                fig3.theta_dot[0, i - 1],
+            )
+        )
+    rows.append(Entry(f"θ̇3(0) of the λ = {lam2:g} run (clamped)", None, fig3.theta_dot[0, 2]))
+    return InitialVelocity(
+        rows=rows,
+        clamped=bool(np.array_equal(fig3.theta_dot[0, 3:], fig3.upper[0, 3:])),
+        joint_3_lower=lower[2],
+        joint_3_eq6=eq6[2],
+    )
+
+
+@dataclass(frozen=True)
+class TableIII:
+    """Table III (with the ramp, Eqs. 13–14): |e_i(τ)| of Situations 1–3, keyed by their number.
+
+    ``floor_paper`` is the paper's Situation 1, its E47's stopping floor: statadj's Situation 2
+    plus or minus it gives the paper's within ``floor_fit``. ``situation_3_ratio`` is the paper's
+    joint-2 floor in Situation 1 over that in Situation 3 (λ = 2), about 2 since λ|e| ≈ ε.
+    """
+
+    rows: list[JointEntry]
+    situation_2_agreement: float
+    floor_paper: np.ndarray
+    floor_fit: float
+    e47_tol: float
+    situation_1_max: float
+    situation_3_joint_2_paper: float
+    situation_3_ratio: float
+    situation_3_max: float
+
+
+def table_iii(runs: Runs) -> TableIII:
     """Table III: the final errors of Situations 1–3 (with the ramp)."""
-    rows = []
-    for n, key in enumerate(paper.TABLE_III, start=1):
-        ours = runs.ramp[key].final_error
-        for i in JOINTS:
-            p, s = paper.TABLE_III[key][i - 1], ours[i - 1]
-            rows.append(
-                [f"{n} (λ = {key[0]:g}, τ = {key[1]:g} s)", str(i), f"{p:.5e}", f"{s:.5e}",
-                 f"{s - p:+.2e}"]
-            )  # fmt: skip
-    s1 = paper.TABLE_III[(1.0, 30.0)]
-    s2p, s2 = paper.TABLE_III[(1.0, 10.0)], runs.ramp[(1.0, 10.0)].final_error
-    s3p, s3 = paper.TABLE_III[(2.0, 10.0)], runs.ramp[(2.0, 10.0)].final_error
-    moving = [0, 2, 3, 4, 5]
-    rel = np.abs(s2[moving] / s2p[moving] - 1).max()
-    floor_fit = np.min(np.abs(np.abs(s2[moving, None] + [[-1, 1]] * s1[moving, None]) -
-                              s2p[moving, None]), axis=1).max()  # fmt: skip
-    return section(
-        "Table III: final errors |e_i(τ)| with the ramp (Eqs. 13–14)",
-        md_table(["situation", "joint", "paper (rad)", "statadj (rad)", "difference (rad)"], rows),
-        f"Situation 2 agrees within {100 * rel:.1f}% on the joints that move. The paper's "
-        f"differences from statadj are ±({s1[0]:.1e}, {s1[2]:.1e}) rad, the very values it "
-        "prints for Situation 1: statadj's errors plus or minus the paper's Situation-1 errors "
-        f"give its Situation 2 within {floor_fit:.0e} rad. The paper's E47 must stop at a finite "
-        "residual, which leaves an error floor of that size; statadj's E47 iterates to "
-        f"‖E(x)‖₂ ≤ {E47_TOL:g}.",
-        "Situation 1 is that floor alone: statadj ends at "
-        f"{runs.ramp[(1.0, 30.0)].final_error.max():.1e} rad, while the paper's joints 1 and 2 "
-        f"share the same {s1[0]:.4e} rad although joint 2 starts at its target and never moves "
-        "(the stopping floor of the paper's iterative solver).",
-        f"Situation 3 is the floor at λ = 2, halved: the paper's joint 2 (never moving) has "
-        f"{s3p[1]:.5e} rad, {s1[1] / s3p[1]:.3f} times less than in Situation 1, as a solver "
-        "stopped at a residual ε in θ̇ leaves the state where λ|e| ≈ ε; statadj reaches "
-        f"{s3.max():.1e} rad, and its joint 2 stays at 0 throughout.",
-    )  # fmt: skip
-
-
-def convergence(runs: Runs) -> str:
-    """The settling times of Situations 2–3 and the peak joint speed of Situation 2."""
-    rows = []
-    for n, key in ((2, (1.0, 10.0)), (3, (2.0, 10.0))):
-        traj = runs.ramp[key]
-        for tol in (1e-2, 1e-3, 1e-4):
-            ours = settle_time(traj, tol)
-            printed = paper.CONVERGENCE_TIME[key] if tol == 1e-4 else None
-            rows.append(
-                [f"{n}: all joints within {tol:.0e} rad of θd (s)",
-                 "—" if printed is None else f"≈ {printed:g}", f"{ours:.2f}",
-                 "—" if printed is None else f"{ours - printed:+.2f}"]
-            )  # fmt: skip
-    s2 = runs.ramp[(1.0, 10.0)]
-    peak = np.abs(s2.theta_dot).max()
-    k, j = np.unravel_index(np.abs(s2.theta_dot).argmax(), s2.theta_dot.shape)
-    rows.append(
-        ["2: max \\|θ̇\\| (rad/s)", f"≈ {paper.MAX_SPEED_SITUATION_2:g}", f"{peak:.4f}",
-         f"{peak - paper.MAX_SPEED_SITUATION_2:+.4f}"]
-    )  # fmt: skip
-    s3 = runs.ramp[(2.0, 10.0)]
-    at2 = s2.error[s2.index(paper.CONVERGENCE_TIME[(1.0, 10.0)])].max()
-    at3 = s3.error[s3.index(paper.CONVERGENCE_TIME[(2.0, 10.0)])].max()
-    return section(
-        "Convergence time and peak joint speed (Section 4.2, Figs. 6–7)",
-        md_table(["situation: quantity", "paper", "statadj", "difference"], rows),
-        'The paper reads "converge to the desired values within 6.5 s" (Situation 2) and '
-        '"within 5.0 s" (Situation 3) off its figures, where 1e-4 rad is invisible. statadj\'s '
-        f"Situation 2 comes within 1e-4 rad only at {settle_time(s2, 1e-4):.2f} s, since its "
-        f"final error is {s2.final_error.max():.1e} rad (the paper's own Table III has 7.4e-5 "
-        "rad at τ = 10 s, so its joints cannot have been within 1e-4 rad at 6.5 s either). At "
-        f"the paper's 6.5 s statadj's joints are within {at2:.1e} rad of θd, and at 5.0 s of "
-        f"Situation 3 within {at3:.1e} rad: both invisible on a plot of a 0.9 rad motion.",
-        f"The peak speed is joint {j + 1}'s at t = {s2.t[k]:.2f} s, where it leaves the ramped "
-        f'bound s(t)η−; the paper\'s "about 0.58 rad/s" is read off Fig. 6 '
-        f"({100 * abs(peak / paper.MAX_SPEED_SITUATION_2 - 1):.0f}% from statadj's).",
+    rows = [
+        JointEntry(n, i + 1, paper.TABLE_III[key][i], runs.ramp[key].final_error[i])
+        for n, key in enumerate(paper.TABLE_III, start=1)
+        for i in range(len(paper.TABLE_III[key]))
+    ]
+    s1 = paper.TABLE_III[SITUATION_1]
+    s2p, s2 = paper.TABLE_III[SITUATION_2], runs.ramp[SITUATION_2].final_error
+    s3p = paper.TABLE_III[SITUATION_3]
+    moving = np.flatnonzero(paper.THETA0 != paper.THETA_D)
+    floor_fit = np.min(
+        np.abs(np.abs(s2[moving, None] + [[-1, 1]] * s1[moving, None]) - s2p[moving, None]),
+        axis=1,
+    ).max()
+    return TableIII(
+        rows=rows,
+        situation_2_agreement=np.abs(s2[moving] / s2p[moving] - 1).max(),
+        floor_paper=s1,
+        floor_fit=floor_fit,
+        e47_tol=E47_TOL,
+        situation_1_max=runs.ramp[SITUATION_1].final_error.max(),
+        situation_3_joint_2_paper=s3p[1],
+        situation_3_ratio=s1[1] / s3p[1],
+        situation_3_max=runs.ramp[SITUATION_3].final_error.max(),
     )
 
 
-def experiment(runs: Runs) -> str:
+class SettleEntry(NamedTuple):
+    """A situation's settle time at ``tol`` (s), and the paper's "converge ... within" or None."""
+
+    situation: int
+    tol: float
+    paper: float | None
+    statadj: float
+
+    @property
+    def difference(self) -> float | None:
+        """statadj − paper, s, or None without a printed value."""
+        return None if self.paper is None else self.statadj - self.paper
+
+
+@dataclass(frozen=True)
+class Settling:
+    """Settle times of Situations 2–3 (:func:`statadj.metrics.settle_time`) and Situation 2's peak.
+
+    ``at_paper_time``: situation → max_i |θ_i − θd_i| at the paper's time, rad. ``peak`` is
+    max |θ̇| of Situation 2 (joint ``peak_joint`` at ``peak_t``, s) against the paper's "about".
+    """
+
+    rows: list[SettleEntry]
+    peak: Entry
+    peak_joint: int
+    peak_t: float
+    situation_2_final: float
+    at_paper_time: dict[int, float]
+
+    @property
+    def peak_relative(self) -> float:
+        """|statadj / paper − 1| of the peak speed."""
+        return abs(self.peak.statadj / self.peak.paper - 1)
+
+    def settle(self, situation: int, tol: float) -> float:
+        """statadj's settle time of Situation ``situation`` at ``tol``, s."""
+        return next(r.statadj for r in self.rows if (r.situation, r.tol) == (situation, tol))
+
+
+def settling(runs: Runs) -> Settling:
+    """The settle times of Situations 2–3 and the peak joint speed of Situation 2 (Section 4.2)."""
+    situations = {2: SITUATION_2, 3: SITUATION_3}
+    rows = [
+        SettleEntry(
+            n,
+            tol,
+            paper.CONVERGENCE_TIME[key] if tol == SETTLE_TOLERANCES[-1] else None,
+            settle_time(runs.ramp[key], tol),
+        )
+        for n, key in situations.items()
+        for tol in SETTLE_TOLERANCES
+    ]
+    s2 = runs.ramp[SITUATION_2]
+    speed = np.abs(s2.theta_dot)
+    k, j = np.unravel_index(speed.argmax(), speed.shape)
+    at_paper_time = {
+        n: runs.ramp[key].error[runs.ramp[key].index(paper.CONVERGENCE_TIME[key])].max()
+        for n, key in situations.items()
+    }
+    return Settling(
+        rows=rows,
+        peak=Entry("2: max |θ̇| (rad/s)", paper.MAX_SPEED_SITUATION_2, speed.max()),
+        peak_joint=int(j) + 1,
+        peak_t=s2.t[k],
+        situation_2_final=s2.final_error.max(),
+        at_paper_time=at_paper_time,
+    )
+
+
+class ExperimentEntry(NamedTuple):
+    """Joint ``joint``'s |e(τ)| in Section 5: the paper's, statadj's, and from Section 4's θ(0)."""
+
+    joint: int
+    paper: float
+    statadj: float
+    from_theta0: float
+
+    @property
+    def difference(self) -> float:
+        """statadj − paper, rad."""
+        return self.statadj - self.paper
+
+
+@dataclass(frozen=True)
+class Experiment:
+    """Section 5's final errors (λ = 1, τ = 10 s), from its printed θ(0) and from Section 4's.
+
+    ``agreement_3_6``: the largest relative difference of joints 3–6; ``differences_3_6``: their
+    smallest and largest |difference|, rad; ``from_theta0_shift``: the mean |difference| of joints
+    3–6 from Section 4's θ(0); ``joint_2_move``: how far joint 2 would then move, rad;
+    ``joint_1_moved``: |θ1(0) − θd1|; ``situation_2_joint_1``: the paper's Situation 2 joint 1
+    against statadj's plus the floor, relative.
+    """
+
+    rows: list[ExperimentEntry]
+    agreement_3_6: float
+    differences_3_6: tuple[float, float]
+    from_theta0_shift: float
+    joint_2_move: float
+    joint_1_moved: float
+    situation_2_joint_1: float
+
+    @property
+    def joint_1_relative(self) -> float:
+        """|difference / paper| of joint 1."""
+        return abs(self.rows[0].difference / self.rows[0].paper)
+
+
+def experiment(runs: Runs) -> Experiment:
     """Section 5's final errors: θd = [1.135, 0.349, π/12, …], λ = 1, τ = 10 s."""
     ours = runs.experiment.final_error
     alt = runs.experiment_theta0.final_error
     printed = paper.ERRORS_EXPERIMENT
-    rows = [
-        [str(i), f"{printed[i - 1]:.5e}", f"{ours[i - 1]:.5e}",
-         f"{ours[i - 1] - printed[i - 1]:+.2e}", f"{alt[i - 1]:.5e}"]
-        for i in JOINTS
-    ]  # fmt: skip
+    rows = [ExperimentEntry(i + 1, printed[i], ours[i], alt[i]) for i in range(len(printed))]
     d, d_alt = ours - printed, alt - printed
-    moved = np.abs(paper.THETA0_EXPERIMENT - paper.THETA_D_EXPERIMENT)
-    s2p = paper.TABLE_III[(1.0, 10.0)][0]
+    s2p = paper.TABLE_III[SITUATION_2][0]
     situation_2_joint_1 = (
-        abs(runs.ramp[(1.0, 10.0)].final_error[0] + paper.TABLE_III[(1.0, 30.0)][0] - s2p) / s2p
+        abs(runs.ramp[SITUATION_2].final_error[0] + paper.TABLE_III[SITUATION_1][0] - s2p) / s2p
     )
-    return section(
-        "Experiment: final errors of Section 5 (θd = [1.135, 0.349, π/12, …], λ = 1, τ = 10 s)",
-        md_table(
-            [
-                "joint",
-                "paper (rad)",
-                "statadj (rad)",
-                "difference (rad)",
-                "statadj from Section 4's θ(0) (rad)",
-            ],
-            rows,
-        ),  # fmt: skip
-        "statadj starts from the θ(0) printed in Section 5, [1.222, 0.349, 0.506, 0.061, 0.035, "
-        '0.035] rad, with which joint 2 starts at θd2 and "remains still" as the paper reports. '
-        f"Joints 3–6 agree within {100 * np.abs(d[2:] / printed[2:]).max():.1f}%, differing by "
-        f"{np.abs(d[2:]).min():.1e} to {np.abs(d[2:]).max():.1e} rad, and joint 2 ends exactly "
-        f"at θd in statadj but {printed[1]:.2e} rad off in the paper: the stopping floor of the "
-        "paper's iterative solver, as in Table III. From Section 4's 4-decimal θ(0) (last "
-        'column; the paper says θ(0) is "set the same as before") joints 3–6 differ by a '
-        f"uniform ±{np.abs(d_alt[2:]).mean():.1e} rad, half Situation 2's floor, but joint 2 "
-        f"would move {abs(paper.THETA0[1] - paper.THETA_D_EXPERIMENT[1]):.0e} rad.",
-        f"Joint 1 (which moves {moved[0]:.3f} rad) differs by {d[0]:+.1e} rad "
-        f"({100 * abs(d[0] / printed[0]):.0f}%), more than that floor: it is not the printed θ(0) "
-        f"(the two starts give {ours[0]:.3e} and {alt[0]:.3e} rad), and the same scheme matches "
-        f"the paper's joint 1 in Situation 2 to {100 * situation_2_joint_1:.2f}% once the floor "
-        "is added. The next section measures how much of it the solver floor explains.",
+    return Experiment(
+        rows=rows,
+        agreement_3_6=np.abs(d[2:] / printed[2:]).max(),
+        differences_3_6=(np.abs(d[2:]).min(), np.abs(d[2:]).max()),
+        from_theta0_shift=np.abs(d_alt[2:]).mean(),
+        joint_2_move=abs(paper.THETA0[1] - paper.THETA_D_EXPERIMENT[1]),
+        joint_1_moved=abs(paper.THETA0_EXPERIMENT[0] - paper.THETA_D_EXPERIMENT[0]),
+        situation_2_joint_1=situation_2_joint_1,
     )
 
 
-def solver_floor(runs: Runs) -> str:
+class FloorEntry(NamedTuple):
+    """Joint ``joint``'s |e(τ)|: the paper's, statadj's, and each cold-started E47's (rad)."""
+
+    joint: int
+    paper: float
+    statadj: float
+    cold: tuple[float, ...]
+
+    @property
+    def difference(self) -> float:
+        """statadj − paper, rad."""
+        return self.statadj - self.paper
+
+
+@dataclass(frozen=True)
+class SolverFloor:
+    """Whether the paper's E47 floor explains the experiment's joint-1 difference (Eqs. 18–21).
+
+    ``floor``: the paper's joint-2 error in the experiment; ``gap``: its joint 1's excess over
+    statadj's; ``left``: what the floor leaves of it (``gap − floor``). ``situation_3_excess``:
+    the paper's Situation 3 joint 1 over statadj's. ``shift``: each cold E47's joint-1 change of
+    the experiment; ``situation_1_ratio``: its Situation 1 joint 1 over joint 2.
+    """
+
+    matches: list[FloorMatch]
+    experiment: list[FloorEntry]
+    situation_1: list[FloorEntry]
+    floor: float
+    gap: float
+    left: float
+    situation_3_excess: float
+    situation_3_floor: float
+    tolerances: np.ndarray
+    shift: list[float]
+    situation_1_ratio: list[float]
+
+    @property
+    def paper_joint_1(self) -> float:
+        """The paper's joint-1 error in the experiment, rad."""
+        return self.experiment[0].paper
+
+    @property
+    def left_percent(self) -> float:
+        """``left`` in percent of the paper's joint-1 error."""
+        return 100 * self.left / self.paper_joint_1
+
+    @property
+    def gap_percent(self) -> float:
+        """``gap`` in percent of the paper's joint-1 error."""
+        return 100 * self.gap / self.paper_joint_1
+
+    @property
+    def explained_percent(self) -> float:
+        """The floor in percent of ``gap``: how much of joint 1's difference it can explain."""
+        return 100 * self.floor / self.gap
+
+
+def solver_floor(runs: Runs) -> SolverFloor:
     """Whether the paper's E47 stopping floor explains the experiment's joint-1 difference."""
     ours = runs.experiment.final_error
     printed = paper.ERRORS_EXPERIMENT
     matches = match_joint_2()
-    header = ["quantity", "paper (rad)", "statadj (rad)", "difference (rad)"] + [
-        f"cold E47 from x{'+' if m.start == 'upper' else '−'}, ε = {m.tol:.2g} (rad)"
-        for m in matches
-    ]
-    rows = []
-    for i in JOINTS:
-        rows.append(
-            [f"experiment \\|e{i}(τ)\\|", f"{printed[i - 1]:.5e}", f"{ours[i - 1]:.5e}",
-             f"{ours[i - 1] - printed[i - 1]:+.2e}"]
-            + [f"{m.experiment[i - 1]:.5e}" for m in matches]
-        )  # fmt: skip
-    s1p, s1 = paper.TABLE_III[(1.0, 30.0)], runs.ramp[(1.0, 30.0)].final_error
-    for i in (1, 2):
-        rows.append(
-            [f"Situation 1 \\|e{i}(τ)\\|", f"{s1p[i - 1]:.5e}", f"{s1[i - 1]:.2e}",
-             f"{s1[i - 1] - s1p[i - 1]:+.2e}"]
-            + [f"{m.situation_1[i - 1]:.5e}" for m in matches]
-        )  # fmt: skip
+    s1p, s1 = paper.TABLE_III[SITUATION_1], runs.ramp[SITUATION_1].final_error
+    s3p, s3 = paper.TABLE_III[SITUATION_3], runs.ramp[SITUATION_3].final_error
     floor = printed[1]
     gap = printed[0] - ours[0]
-    s3p, s3 = paper.TABLE_III[(2.0, 10.0)], runs.ramp[(2.0, 10.0)].final_error
-    left = gap - floor
-    shift = [m.experiment[0] - ours[0] for m in matches]
-    s1_ratio = [m.situation_1[0] / m.situation_1[1] for m in matches]
-    return section(
-        "Solver floor: does the paper's E47 stopping explain the experiment's joint 1?",
-        md_table(header, rows),
-        f"Joint 2 starts at θd2 and should never move, yet the paper ends it {floor:.3e} rad off: "
-        "the floor its E47 left at λ = 1 in the experiment. The paper's own Table III says how "
-        "large joint 1's floor is: in Situation 1, where the true errors are below 1e-11 rad, its "
-        f"joints 1 and 2 end equally far off ({s1p[0]:.5e} and {s1p[1]:.5e} rad), and in "
-        f"Situation 3 its joint 1 exceeds statadj's by {s3p[0] - s3[0]:.3e} rad, as much as its "
-        f"joint 2's {s3p[1]:.3e}. With the experiment's floor, joint 1 would end {ours[0]:.3e} ± "
-        f"{floor:.3e} rad off; the paper's {printed[0]:.4e} rad is still {left:.2e} rad "
-        f"({100 * left / printed[0]:.1f}%) beyond. **The floor explains at most "
-        f"{100 * floor / gap:.0f}% of joint 1's {gap:.2e} rad ({100 * gap / printed[0]:.0f}%) "
-        f"difference, not all of it; the remaining {left:.2e} rad stays unexplained.**",
-        "The last columns try the other way round: the paper's iteration (Eqs. 18–21) started "
-        "afresh at every step from a corner of the box and stopped at ‖E(x)‖₂ ≤ ε, with the ε "
-        f"(of {len(TOLERANCES)} between {TOLERANCES[0]:.0e} and {TOLERANCES[-1]:.0e}) whose "
-        "experiment leaves joint 2 nearest the printed floor. (From x = 0 no ε gives joint 2 a "
-        "floor at all: with W = I each iteration halves x − x* on the free coordinates, so a "
-        "joint whose optimum is 0 stays at 0.) Such a solver moves joint 1 by "
-        f"{' and '.join(f'{v:+.2e}' for v in shift)} rad, enough to cover the difference either "
-        "way, since joint 1's box (|θ̇1| ≤ 3.27 rad/s) puts its start ten times farther from the "
-        "optimum than the stepping joints'. But the same solver leaves Situation 1's joint 1 "
-        f"{' and '.join(f'{v:.1f}' for v in s1_ratio)} times as far off as joint 2 (from x+ "
-        "and x−), where the paper has them equal: it is not the paper's solver, and it cannot be "
-        "used to explain joint 1.",
-    )  # fmt: skip
+    return SolverFloor(
+        matches=matches,
+        experiment=[
+            FloorEntry(i + 1, printed[i], ours[i], tuple(m.experiment[i] for m in matches))
+            for i in range(len(printed))
+        ],
+        situation_1=[
+            FloorEntry(i + 1, s1p[i], s1[i], tuple(m.situation_1[i] for m in matches))
+            for i in (0, 1)
+        ],
+        floor=floor,
+        gap=gap,
+        left=gap - floor,
+        situation_3_excess=s3p[0] - s3[0],
+        situation_3_floor=s3p[1],
+        tolerances=TOLERANCES,
+        shift=[m.experiment[0] - ours[0] for m in matches],
+        situation_1_ratio=[m.situation_1[0] / m.situation_1[1] for m in matches],
+    )
 
 
-def dtheta_min(runs: Runs) -> str:
+@dataclass(frozen=True)
+class DthetaMin:
+    """Appendix A's θ̇min+ (Eq. 16 at θ = 0) and t_1inc from the printed θ̇min+ (unrounded).
+
+    ``t_1inc_eq16``: t_1inc with statadj's own θ̇min+1 = 25π/24; ``t_1inc_rounded``: it rounded to
+    h as statadj's trapezoid uses it, s.
+    """
+
+    rows: list[Entry]
+    t_1inc: Entry
+    t_1inc_eq16: float
+    t_1inc_rounded: float
+
+
+def t_inc(dtheta_min: np.ndarray, tau: float = TAU_TRAPEZOID) -> np.ndarray:
+    """Appendix A's acceleration time t_inc = √(|θd − θ(0)| τ / (12 θ̇min+)) per joint, s."""
+    return np.sqrt(np.abs(paper.THETA_D - paper.THETA0) * tau / (12 * dtheta_min))
+
+
+def dtheta_min(runs: Runs) -> DthetaMin:
     """Appendix A's θ̇min+ and t_1inc."""
     ours = dtheta_min_plus(MDPR())
     printed = paper.DTHETA_MIN_PLUS
-    rows = [
-        [f"θ̇min{i}+ (rad/s)", f"{printed[i - 1]:.6g}", f"{ours[i - 1]:.6f}",
-         f"{ours[i - 1] - printed[i - 1]:+.1e}"]
-        for i in JOINTS
-    ]  # fmt: skip
-    exact = trapezoid(paper.THETA0, paper.THETA_D, dtheta_min=printed, round_t_inc=False).params[
-        "t_inc"
-    ][0]
-    rows.append(["t_1inc (s), printed θ̇min+", f"{paper.T1_INC:.15f}", f"{exact:.15f}",
-                 f"{exact - paper.T1_INC:+.1e}"])  # fmt: skip
-    eq16 = runs.trapezoid_eq16.params
-    t1_eq16 = np.sqrt(abs(paper.THETA_D[0] - paper.THETA0[0]) * 10.0 / (12 * ours[0]))
-    return section(
-        "Appendix A: θ̇min+ (Eq. 16 at θ = 0) and t_1inc",
-        md_table(["quantity", "paper", "statadj", "difference"], rows),
-        "θ̇min+ is the upper VJVL of Eq. (16) at θ = 0, where it is smallest (it grows with θ on "
-        "[0, π/2)); joint 1's printed 3.27 is 25π/24 = 3.27249 rounded (rounding of the printed "
-        "inputs), and t_inc = √(|Δθ| τ / (12 θ̇min+)) with the printed 3.27 gives the paper's "
-        "t_1inc to the last of its 15 digits. With 25π/24 it would be "
-        f"{t1_eq16:.6f} s, which rounds to the same {eq16['t_inc'][0]:.2f} s.",
+    exact = trapezoid(
+        paper.THETA0, paper.THETA_D, tau=TAU_TRAPEZOID, dtheta_min=printed, round_t_inc=False
+    )
+    return DthetaMin(
+        rows=[Entry(f"θ̇min{i + 1}+ (rad/s)", printed[i], ours[i]) for i in range(len(ours))],
+        t_1inc=Entry("t_1inc (s), printed θ̇min+", paper.T1_INC, exact.params["t_inc"][0]),
+        t_1inc_eq16=t_inc(ours)[0],
+        t_1inc_rounded=runs.trapezoid_eq16.params["t_inc"][0],
     )
 
 
-def trapezoid_table(runs: Runs) -> str:
+class TrapezoidEntry(NamedTuple):
+    """Joint ``joint`` of Appendix A's trapezoid: t_inc (s), θ(τ) and |e(τ)| (rad), paper, ours."""
+
+    joint: int
+    t_inc: float
+    t_inc_rounded: float
+    state_paper: float
+    state: float
+    error_paper: float
+    error: float
+
+    @property
+    def state_difference(self) -> float:
+        """θ(τ) statadj − paper, rad."""
+        return self.state - self.state_paper
+
+    @property
+    def error_difference(self) -> float:
+        """|e(τ)| statadj − paper, rad."""
+        return self.error - self.error_paper
+
+
+@dataclass(frozen=True)
+class Trapezoid:
+    """Appendix A's trapezoid (Eq. 25, τ = 10 s) and the two sources of its open-loop error.
+
+    ``state_max``, ``error_max``: the largest |difference| of θ(τ) and |e(τ)|; ``error_relative``:
+    the largest relative one. Joint 1's error with Eq. (25) integrated exactly with the rounded
+    t_inc is ``exact_rounded``, sampled without the rounding ``sampled_unrounded``, rad.
+    ``largest`` and ``qp``: the largest final error of the trapezoid and of Situation 2's QP run;
+    ``eq16_joint_1``: joint 1's final error with statadj's θ̇min+.
+    """
+
+    rows: list[TrapezoidEntry]
+    state_max: float
+    error_max: float
+    error_relative: float
+    exact_rounded: float
+    sampled_unrounded: float
+    largest: float
+    qp: float
+    eq16_joint_1: float
+
+    @property
+    def ratio(self) -> float:
+        """The trapezoid's largest final error over the QP scheme's."""
+        return self.largest / self.qp
+
+
+def trapezoid_table(runs: Runs) -> Trapezoid:
     """Appendix A's trapezoid: t_inc, the final state and the final errors."""
     traj = runs.trapezoid
-    exact_t = np.sqrt(np.abs(paper.THETA_D - paper.THETA0) * 10.0 / (12 * paper.DTHETA_MIN_PLUS))
-    rows = []
-    for i in JOINTS:
-        k = i - 1
-        rows.append(
-            [str(i), f"{exact_t[k]:.5f}", f"{traj.params['t_inc'][k]:.2f}",
-             f"{paper.TRAPEZOID_FINAL_STATE[k]:.5f}", f"{traj.theta[-1, k]:.6f}",
-             f"{traj.theta[-1, k] - paper.TRAPEZOID_FINAL_STATE[k]:+.1e}",
-             f"{paper.TRAPEZOID_ERRORS[k]:.5e}", f"{traj.final_error[k]:.5e}",
-             f"{traj.final_error[k] - paper.TRAPEZOID_ERRORS[k]:+.1e}"]
-        )  # fmt: skip
-    # Two sources of the open-loop error, for joint 1: the rounding of t_inc, and the sampling.
+    exact_t = t_inc(paper.DTHETA_MIN_PLUS)
     t_r = np.array(traj.params["t_inc"])
-    slope = 4 * paper.DTHETA_MIN_PLUS / 10.0
+    state, error = traj.theta[-1], traj.final_error
+    rows = [
+        TrapezoidEntry(
+            k + 1,
+            exact_t[k],
+            t_r[k],
+            paper.TRAPEZOID_FINAL_STATE[k],
+            state[k],
+            paper.TRAPEZOID_ERRORS[k],
+            error[k],
+        )
+        for k in range(traj.n)
+    ]
+    # Two sources of the open-loop error, for joint 1: the rounding of t_inc, and the sampling.
+    slope = 4 * paper.DTHETA_MIN_PLUS / TAU_TRAPEZOID
     moved_eq25 = 3 * slope * t_r**2  # Eq. (25) integrated exactly with the rounded t_inc
-    err_eq25 = abs(abs(paper.THETA_D - paper.THETA0) - moved_eq25)
+    distance = abs(paper.THETA_D - paper.THETA0)
     h = traj.params["h"]
-    err_unrounded = abs(abs(paper.THETA_D[0] - paper.THETA0[0]) - slope[0] * exact_t[0] *
-                        (3 * exact_t[0] - h))  # fmt: skip
-    qp = runs.ramp[(1.0, 10.0)].final_error.max()
     off = paper.TRAPEZOID_ERRORS > 0
-    return section(
-        "Appendix A: trapezoid final state θ(τ) and errors (Eq. 25, τ = 10 s)",
-        md_table(
-            [
-                "joint",
-                "t_inc (s)",
-                "t_inc rounded to h (s)",
-                "θ(τ) paper (rad)",
-                "θ(τ) statadj (rad)",
-                "difference (rad)",
-                "\\|e\\| paper (rad)",
-                "\\|e\\| statadj (rad)",
-                "difference (rad)",
-            ],
-            rows,
-        ),
-        "statadj's final state matches every printed digit (within "
-        f"{np.abs(traj.theta[-1] - paper.TRAPEZOID_FINAL_STATE).max():.1e} rad), and so do "
-        f"the errors to within {np.abs(traj.final_error - paper.TRAPEZOID_ERRORS).max():.1e} rad "
-        f"({100 * np.abs(traj.final_error[off] / paper.TRAPEZOID_ERRORS[off] - 1).max():.2f}% at "
-        "most).",
-        "The convention that does so: t_inc = √(|Δθ| τ / (12 θ̇min+)) rounded to the nearest "
-        "multiple of h, and the velocity of Eq. (25) sampled at t_k = k h and integrated by "
-        "θ_{k+1} = θ_k + h θ̇_k, with a cruise of 2 t_inc/h samples (one fewer than the closed "
-        "interval [t_inc, 3 t_inc] holds on the grid), so each joint covers "
-        "(4θ̇min+/τ) t_inc (3 t_inc − h). Integrating Eq. (25) exactly with the rounded t_inc "
-        f"would leave joint 1 {err_eq25[0]:.2e} rad off, and the sampling without the rounding "
-        f"{err_unrounded:.2e} rad: the paper's {paper.TRAPEZOID_ERRORS[0]:.3e} rad is the two "
-        "together (the time discretisation and the rounding of t_inc the paper names). The signs "
-        "follow the rounding: joints 3 and 5, whose t_inc rounds up, overshoot θd.",
-        f"The trapezoid's largest final error is {traj.final_error.max() / qp:.0f} times the QP "
-        f"scheme's in Situation 2 ({traj.final_error.max():.2e} against {qp:.2e} rad). With "
-        "statadj's own θ̇min+ (joint 1 at 25π/24 instead of 3.27) joint 1 ends "
-        f"{runs.trapezoid_eq16.final_error[0]:.3e} rad off.",
+    return Trapezoid(
+        rows=rows,
+        state_max=np.abs(state - paper.TRAPEZOID_FINAL_STATE).max(),
+        error_max=np.abs(error - paper.TRAPEZOID_ERRORS).max(),
+        error_relative=np.abs(error[off] / paper.TRAPEZOID_ERRORS[off] - 1).max(),
+        exact_rounded=abs(distance - moved_eq25)[0],
+        sampled_unrounded=abs(distance[0] - slope[0] * exact_t[0] * (3 * exact_t[0] - h)),
+        largest=error.max(),
+        qp=runs.ramp[SITUATION_2].final_error.max(),
+        eq16_joint_1=runs.trapezoid_eq16.final_error[0],
     )
 
 
-def pulses(runs: Runs) -> str:
-    """The pulse schedule of the experiment (Eqs. 23–24, Fig. 8): net pulses per motor."""
+class PulseEntry(NamedTuple):
+    """Motor ``motor`` in the experiment: net pulses sent, its exact travel (pulses), peak PPS."""
+
+    motor: int
+    sent: int
+    travel: float
+    peak: float
+
+    @property
+    def difference(self) -> float:
+        """sent − travel, pulses."""
+        return self.sent - self.travel
+
+
+def pulses(runs: Runs) -> list[PulseEntry]:
+    """The pulse schedule of the experiment (Eqs. 23–24, Fig. 8) against the exact motor travel.
+
+    The servo turns γΔθ1/2π; a stepping motor 2π/(step angle / subdivision) pulses per turn times
+    its push rod's length change over s (the rod √(a² + b² + 2ab sin θ)).
+    """
     traj = runs.experiment
     robot = MDPR()
     schedule = pulse_schedule(traj, robot)
@@ -424,40 +643,4 @@ def pulses(runs: Runs) -> str:
         2 * np.pi / (robot.STEP_ANGLE / robot.SUBDIVISION) * np.diff(rod, axis=0)[0] / robot.S,
     ]
     peak = np.abs(robot.pulse_rates(traj.theta[:-1], traj.theta_dot)).max(axis=0)
-    rows = [
-        [str(i), f"{schedule.total[i - 1]:d}", f"{travel[i - 1]:.3f}",
-         f"{schedule.total[i - 1] - travel[i - 1]:+.3f}", f"{peak[i - 1]:.0f}"]
-        for i in JOINTS
-    ]  # fmt: skip
-    return section(
-        "Pulse schedule of the experiment (Eqs. 23–24, Fig. 8)",
-        md_table(
-            [
-                "motor",
-                "net pulses sent",
-                "motor travel θ(0) → θ(τ) (pulses)",
-                "difference",
-                "peak PPS",
-            ],
-            rows,
-        ),  # fmt: skip
-        "The paper prints no pulse counts; this table checks `statadj.pulse_schedule` "
-        "(`statadj pulses`), which rounds the running total of h·PPS per 10 ms sample and carries "
-        "the remainder, against the exact motor travel (γΔθ1/2π for the servo, 6400 pulses per "
-        "turn times the push rod's length change over s for the stepping motors).",
-    )
-
-
-#: The report's sections, in order.
-SECTIONS = [
-    table_ii,
-    delta,
-    initial_velocity,
-    table_iii,
-    convergence,
-    experiment,
-    solver_floor,
-    dtheta_min,
-    trapezoid_table,
-    pulses,
-]
+    return [PulseEntry(i + 1, schedule.total[i], travel[i], peak[i]) for i in range(traj.n)]
