@@ -1,30 +1,37 @@
 """The report's figures: Figs. 2–11 of the paper, regenerated from statadj's runs.
 
-Each function takes the :class:`~reproduce.runs.Runs` and the output folder, writes one PNG and
-returns its path. matplotlib runs on the Agg backend (no display needed).
+Each function takes the :class:`~reproduce.runs.Runs` and the output folder, writes one PNG
+(:func:`statadj.render.save_figure`, cropped to its content) and returns its path.
 """
 
 from __future__ import annotations
 
 from pathlib import Path
 
-import matplotlib
+import numpy as np
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
+from reproduce.runs import (
+    EXPERIMENT,
+    FIG_2,
+    FIG_3,
+    SITUATION_1,
+    SITUATION_2,
+    SITUATION_3,
+    TAU_TRAPEZOID,
+    Runs,
+)
+from statadj import MDPR, Trajectory
+from statadj.render import pyplot, save_figure
 
-from reproduce.runs import Runs  # noqa: E402
-from statadj import MDPR, Trajectory  # noqa: E402
-
+plt = pyplot()
+#: matplotlib's default colour cycle: joint i (or method i) is drawn in COLORS[i].
 COLORS = plt.rcParams["axes.prop_cycle"].by_key()["color"]
-DPI = 110
 
 
-def _save(fig, path: Path) -> Path:
-    fig.savefig(path, dpi=DPI, bbox_inches="tight")
-    plt.close(fig)
-    return path
+def run_title(key: tuple[float, float]) -> str:
+    """``λ = …, τ = … s`` of the run keyed (λ, τ)."""
+    lam, tau = key
+    return f"λ = {lam:g}, τ = {tau:g} s"
 
 
 def binding(traj: Trajectory, tol: float = 1e-12) -> tuple[np.ndarray, np.ndarray]:
@@ -54,8 +61,10 @@ def profiles(traj: Trajectory, title: str, path: Path, *, bounds: bool = True) -
             c = COLORS[i % len(COLORS)]
             for active, bound, sign in ((lo[i], traj.lower, "−"), (hi[i], traj.upper, "+")):
                 if active:
-                    ax_v.step(t[:-1], bound[:, i], where="post", color=c, lw=1.0, ls="--",
-                              label=f"bound x{i + 1}{sign}(t) (binds)")  # fmt: skip
+                    label = f"bound x{i + 1}{sign}(t) (binds)"
+                    ax_v.step(
+                        t[:-1], bound[:, i], where="post", color=c, lw=1.0, ls="--", label=label
+                    )
     pad = 0.08 * (span[1] - span[0]) or 0.1
     ax_v.set_ylim(span[0] - pad, span[1] + pad)
     ax_th.set(xlabel="t (s)", ylabel="θ (rad)", title="joint angles (dotted: θd)")
@@ -65,24 +74,22 @@ def profiles(traj: Trajectory, title: str, path: Path, *, bounds: bool = True) -
     for ax in (ax_th, ax_v):
         ax.grid(alpha=0.3)
     fig.suptitle(title)
-    return _save(fig, path)
+    return save_figure(fig, path, tight=True)
 
 
 def fig02(runs: Runs, out: Path) -> Path:
-    traj = runs.no_ramp[(1.0, 30.0)]
-    return profiles(traj, "Fig. 2: no ramp (Eqs. 11–12), λ = 1, τ = 30 s", out / "fig02.png")
+    title = f"Fig. 2: no ramp (Eqs. 11–12), {run_title(FIG_2)}"
+    return profiles(runs.no_ramp[FIG_2], title, out / "fig02.png")
 
 
 def fig03(runs: Runs, out: Path) -> Path:
-    traj = runs.no_ramp[(2.0, 10.0)]
-    return profiles(
-        traj, "Fig. 3: no ramp, λ = 2, τ = 10 s (θ̇3–6 start clamped at the VJVL)", out / "fig03.png"
-    )
+    title = f"Fig. 3: no ramp, {run_title(FIG_3)} (θ̇3–6 start clamped at the VJVL)"
+    return profiles(runs.no_ramp[FIG_3], title, out / "fig03.png")
 
 
 def fig04(runs: Runs, out: Path) -> Path:
     """The planar arm at sampled instants (left) and the paths of its joints (right)."""
-    traj = runs.ramp[(1.0, 10.0)]
+    traj = runs.ramp[SITUATION_2]
     robot = MDPR()
     xy = robot.forward_kinematics(traj.theta)  # (N+1, 7, 2)
     fig, (ax_arm, ax_path) = plt.subplots(1, 2, figsize=(12, 5.2))
@@ -94,12 +101,12 @@ def fig04(runs: Runs, out: Path) -> Path:
         ax_arm.plot(xy[k, :, 0], xy[k, :, 1], "-o", color=color, lw=0.9, ms=2)
     ax_arm.plot(xy[:, -1, 0], xy[:, -1, 1], color="k", lw=1.2, label="end-effector path")
     mid = traj.t.size // 8
-    ax_arm.annotate("", xy=xy[mid + 5, -1], xytext=xy[mid, -1],
-                    arrowprops={"arrowstyle": "->", "color": "k", "lw": 1.5})  # fmt: skip
+    arrow = {"arrowstyle": "->", "color": "k", "lw": 1.5}
+    ax_arm.annotate("", xy=xy[mid + 5, -1], xytext=xy[mid, -1], arrowprops=arrow)
     sm = plt.cm.ScalarMappable(cmap=cmap, norm=plt.Normalize(0, traj.t[-1]))
     fig.colorbar(sm, ax=ax_arm, label="t (s)")
-    ax_arm.set(xlabel="x (m)", ylabel="y (m)", aspect="equal",
-               title=f"the arm every {step * traj.params['h']:g} s")  # fmt: skip
+    every = f"the arm every {step * traj.params['h']:g} s"
+    ax_arm.set(xlabel="x (m)", ylabel="y (m)", aspect="equal", title=every)
     ax_arm.legend(loc="lower left", fontsize=8)
     for j in range(1, xy.shape[1]):
         label = "end effector" if j == xy.shape[1] - 1 else f"joint {j + 1}"
@@ -111,23 +118,26 @@ def fig04(runs: Runs, out: Path) -> Path:
     ax_path.legend(fontsize=8)
     for ax in (ax_arm, ax_path):
         ax.grid(alpha=0.3)
-    fig.suptitle("Fig. 4: motion of the MDPR arm, with the ramp, λ = 1, τ = 10 s")
-    return _save(fig, out / "fig04.png")
+    fig.suptitle(f"Fig. 4: motion of the MDPR arm, with the ramp, {run_title(SITUATION_2)}")
+    return save_figure(fig, out / "fig04.png", tight=True)
+
+
+def situation(runs: Runs, n: int, key: tuple[float, float], out: Path) -> Path:
+    """Fig. 4 + n: Situation n of Table III, with the ramp."""
+    title = f"Fig. {4 + n}: Situation {n}, with the ramp, {run_title(key)}"
+    return profiles(runs.ramp[key], title, out / f"fig{4 + n:02d}.png")
 
 
 def fig05(runs: Runs, out: Path) -> Path:
-    traj = runs.ramp[(1.0, 30.0)]
-    return profiles(traj, "Fig. 5: Situation 1, with the ramp, λ = 1, τ = 30 s", out / "fig05.png")
+    return situation(runs, 1, SITUATION_1, out)
 
 
 def fig06(runs: Runs, out: Path) -> Path:
-    traj = runs.ramp[(1.0, 10.0)]
-    return profiles(traj, "Fig. 6: Situation 2, with the ramp, λ = 1, τ = 10 s", out / "fig06.png")
+    return situation(runs, 2, SITUATION_2, out)
 
 
 def fig07(runs: Runs, out: Path) -> Path:
-    traj = runs.ramp[(2.0, 10.0)]
-    return profiles(traj, "Fig. 7: Situation 3, with the ramp, λ = 2, τ = 10 s", out / "fig07.png")
+    return situation(runs, 3, SITUATION_3, out)
 
 
 def fig08(runs: Runs, out: Path) -> Path:
@@ -144,9 +154,10 @@ def fig08(runs: Runs, out: Path) -> Path:
             ax.set_ylabel("PPS (pulses/s)")
         if i >= 3:
             ax.set_xlabel("t (s)")
-    fig.suptitle("Fig. 8: pulses per second sent to each motor, experiment (λ = 1, τ = 10 s)")
+    experiment = run_title((EXPERIMENT.lam, EXPERIMENT.tau))
+    fig.suptitle(f"Fig. 8: pulses per second sent to each motor, experiment ({experiment})")
     fig.tight_layout()
-    return _save(fig, out / "fig08.png")
+    return save_figure(fig, out / "fig08.png", tight=True)
 
 
 #: The instants of Fig. 9's eight panels, s: the start, six while the arm moves, the end (τ).
@@ -167,15 +178,25 @@ def fig09(runs: Runs, out: Path) -> Path:
         k = traj.index(t)
         ax.plot(start[:, 0], start[:, 1], "--", color="0.6", lw=1, label="θ(0)")
         ax.plot(target[:, 0], target[:, 1], ":", color="k", lw=1, label="θd")
-        ax.plot(xy[k, :, 0], xy[k, :, 1], "-", color=COLORS[0], lw=3, solid_capstyle="round",
-                label="arm")  # fmt: skip
+        ax.plot(
+            xy[k, :, 0],
+            xy[k, :, 1],
+            "-",
+            color=COLORS[0],
+            lw=3,
+            solid_capstyle="round",
+            label="arm",
+        )
         ax.plot(xy[k, :-1, 0], xy[k, :-1, 1], "o", color="k", ms=4)
         ax.plot(*xy[k, -1], "s", color=COLORS[3], ms=5)
         margin = np.minimum(traj.theta[k] - robot.theta_lo, robot.theta_hi - traj.theta[k]).min()
         e = traj.error[k].max()
         kind = "initial state" if n == 0 else "final state" if n == 7 else "intermediate"
-        ax.set_title(f"({'abcdefgh'[n]}) t = {t:g} s, {kind}\nmax |θ − θd| = {e:.2g} rad\n"
-                     f"nearest joint limit {margin:.2g} rad", fontsize=8.5)  # fmt: skip
+        title = (
+            f"({'abcdefgh'[n]}) t = {t:g} s, {kind}\nmax |θ − θd| = {e:.2g} rad\n"
+            f"nearest joint limit {margin:.2g} rad"
+        )
+        ax.set_title(title, fontsize=8.5)
         ax.set(xlim=(lo[0], hi[0]), ylim=(lo[1], hi[1]), aspect="equal")
         ax.grid(alpha=0.3)
     axes[0, 0].legend(fontsize=7, loc="lower left")
@@ -183,10 +204,12 @@ def fig09(runs: Runs, out: Path) -> Path:
         ax.set_xlabel("x (m)")
     for ax in axes[:, 0]:
         ax.set_ylabel("y (m)")
-    fig.suptitle("Fig. 9: motion transients of the MDPR arm in the experiment (Section 5), "
-                 "λ = 1, τ = 10 s")  # fmt: skip
+    experiment = run_title((EXPERIMENT.lam, EXPERIMENT.tau))
+    fig.suptitle(
+        f"Fig. 9: motion transients of the MDPR arm in the experiment (Section 5), {experiment}"
+    )
     fig.tight_layout()
-    return _save(fig, out / "fig09.png")
+    return save_figure(fig, out / "fig09.png", tight=True)
 
 
 def fig10(runs: Runs, out: Path) -> Path:
@@ -201,11 +224,11 @@ def fig10(runs: Runs, out: Path) -> Path:
         ax.plot(grid, hi[:, i], color=COLORS[i], label=f"θ̇{i + 1}+")
         ax.plot(grid, lo[:, i], color=COLORS[i], ls="--", label=f"θ̇{i + 1}−")
     ax.axhline(0, color="k", lw=0.5)
-    ax.set(xlabel="θ_i (rad), over [θi−, θi+] of Table I", ylabel="θ̇± (rad/s)",
-           title="Fig. 10: joint-velocity limits θ̇±(θ) of joints 2–6, Eqs. (15)–(16)")  # fmt: skip
+    title = "Fig. 10: joint-velocity limits θ̇±(θ) of joints 2–6, Eqs. (15)–(16)"
+    ax.set(xlabel="θ_i (rad), over [θi−, θi+] of Table I", ylabel="θ̇± (rad/s)", title=title)
     ax.legend(ncol=5, fontsize=8, loc="center")
     ax.grid(alpha=0.3)
-    return _save(fig, out / "fig10.png")
+    return save_figure(fig, out / "fig10.png", tight=True)
 
 
 def fig11(runs: Runs, out: Path) -> Path:
@@ -225,8 +248,9 @@ def fig11(runs: Runs, out: Path) -> Path:
     ax_v.set(xlabel="t (s)", ylabel="θ̇ (rad/s)", title="joint velocities (cruise ≤ θ̇min+)")
     rest = f"joint angles (dotted: θd; at rest from here to τ = {traj.t[-1]:g} s)"
     ax_th.set(xlabel="t (s)", ylabel="θ (rad)", title=rest)
-    fig.suptitle("Fig. 11: displacement-related trapezoid-velocity method, Eq. (25), τ = 10 s")
-    return _save(fig, out / "fig11.png")
+    method = "displacement-related trapezoid-velocity method"
+    fig.suptitle(f"Fig. 11: {method}, Eq. (25), τ = {TAU_TRAPEZOID:g} s")
+    return save_figure(fig, out / "fig11.png", tight=True)
 
 
 #: The report's figures, in order.
