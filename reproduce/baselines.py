@@ -25,8 +25,8 @@ from statadj.metrics import MotionMetrics, motion_metrics
 from statadj.motor import MotorModel
 from statadj.real_loop import LoopRun, closed_loop, open_loop
 
-#: The horizon of every run, s: the paper's task duration τ.
-T = 10.0
+#: The horizon of every run, s: the paper's task duration τ (Situations 2 and 3, the experiment).
+T = paper.RUNS["situation-2"].tau
 #: The settling tolerance of the comparison, rad.
 TOL = 1e-4
 
@@ -92,9 +92,12 @@ def random_pairs(n: int, seed: int) -> tuple[np.ndarray, np.ndarray]:
 
 def real_loop() -> dict[tuple[str, str], LoopRun]:
     """Each scenario driven three ways on Section 5's experiment (λ = 1, τ = 10 s)."""
-    a, b = paper.THETA0_EXPERIMENT, paper.THETA_D_EXPERIMENT
-    plans = {"QP plan replayed": statadj.simulate(a, b), "ruckig replayed": ruckig_profile(
-        a, b, duration=T)}  # fmt: skip
+    run = paper.RUNS["experiment"]
+    a, b = run.theta0, run.theta_d
+    plans = {
+        "QP plan replayed": statadj.simulate(a, b, lam=run.lam, tau=run.tau, ramp=run.ramp),
+        "ruckig replayed": ruckig_profile(a, b, duration=run.tau),
+    }
     runs = {}
     for name, model in SCENARIOS.items():
         runs[name, "QP closed loop"] = closed_loop(a, b, model)

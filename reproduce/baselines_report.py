@@ -5,21 +5,22 @@ from __future__ import annotations
 import importlib.metadata
 import platform
 import textwrap
+from dataclasses import dataclass
 from pathlib import Path
 
-import matplotlib
+import numpy as np
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
+import statadj
+from reproduce.baselines import DRIVERS, SCENARIOS, TOL, Comparison, T
+from reproduce.figures import COLORS, plt
+from reproduce.sections import table
+from statadj import paper
+from statadj.baselines import A_MAX, J_MAX
+from statadj.metrics import MotionMetrics, motion_metrics
+from statadj.render import save_figure
 
-import statadj  # noqa: E402
-from reproduce.baselines import DRIVERS, SCENARIOS, TOL, Comparison, T  # noqa: E402
-from reproduce.figures import COLORS, DPI  # noqa: E402
-from reproduce.tables import md_table  # noqa: E402
-from statadj import paper  # noqa: E402
-from statadj.baselines import A_MAX, J_MAX  # noqa: E402
-from statadj.metrics import MotionMetrics, motion_metrics  # noqa: E402
+#: The imperfections of the real loop, in the order of :data:`~reproduce.baselines.SCENARIOS`.
+EXACT, NOISY, MISSED, STALL, DRIFT = SCENARIOS
 
 
 def _s(v: float) -> str:
@@ -31,27 +32,53 @@ def _e(v: float) -> str:
 
 
 def task_table(c: Comparison) -> str:
-    header = ["method", f"time to {TOL:g} rad (s)", "final error (rad)", "peak \\|θ̇\\| (rad/s)",
-              "VJVL violation (rad/s)", "peak motor rate / limit", "joint-limit violation (rad)",
-              "peak \\|θ̈\\| (rad/s²)", "peak jerk (rad/s³)", "first-sample speed (rad/s)",
-              "starts from rest"]  # fmt: skip
+    header = [
+        "method",
+        f"time to {TOL:g} rad (s)",
+        "final error (rad)",
+        "peak \\|θ̇\\| (rad/s)",
+        "VJVL violation (rad/s)",
+        "peak motor rate / limit",
+        "joint-limit violation (rad)",
+        "peak \\|θ̈\\| (rad/s²)",
+        "peak jerk (rad/s³)",
+        "first-sample speed (rad/s)",
+        "starts from rest",
+    ]
     rows = []
     for name, m in c.task_metrics.items():
         rows.append(
-            [name, _s(m.settle_time), _e(m.final_error), f"{m.peak_speed:.3f}",
-             _e(m.vjvl_violation), f"{m.motor_rate:.3f}", _e(m.joint_violation),
-             f"{m.peak_acceleration:.3g}", f"{m.peak_jerk:.3g}", _e(m.first_speed),
-             "yes" if m.from_rest else "no"]
-        )  # fmt: skip
-    return md_table(header, rows)
+            [
+                name,
+                _s(m.settle_time),
+                _e(m.final_error),
+                f"{m.peak_speed:.3f}",
+                _e(m.vjvl_violation),
+                f"{m.motor_rate:.3f}",
+                _e(m.joint_violation),
+                f"{m.peak_acceleration:.3g}",
+                f"{m.peak_jerk:.3g}",
+                _e(m.first_speed),
+                "yes" if m.from_rest else "no",
+            ]
+        )
+    return "\n".join(table(header, rows))
 
 
 def pairs_table(c: Comparison) -> str:
-    header = ["method", f"reached {TOL:g} rad by T", "time to reach, median / max (s)",
-              "final error, median / max (rad)", "peak \\|θ̇\\|, max (rad/s)",
-              "VJVL violation, worst (rad/s)", "motor rate / limit, max",
-              "joint-limit violation, worst (rad)", "peak \\|θ̈\\|, max (rad/s²)",
-              "peak jerk, max (rad/s³)", "start from rest"]  # fmt: skip
+    header = [
+        "method",
+        f"reached {TOL:g} rad by T",
+        "time to reach, median / max (s)",
+        "final error, median / max (rad)",
+        "peak \\|θ̇\\|, max (rad/s)",
+        "VJVL violation, worst (rad/s)",
+        "motor rate / limit, max",
+        "joint-limit violation, worst (rad)",
+        "peak \\|θ̈\\|, max (rad/s²)",
+        "peak jerk, max (rad/s³)",
+        "start from rest",
+    ]
     rows = []
     for name, ms in c.pairs.items():
         settle = np.array([m.settle_time for m in ms])
@@ -59,16 +86,21 @@ def pairs_table(c: Comparison) -> str:
         final = np.array([m.final_error for m in ms])
         times = f"{np.median(reached):.2f} / {reached.max():.2f}" if reached.size else "—"
         rows.append(
-            [name, f"{reached.size}/{len(ms)}", times,
-             f"{_e(np.median(final))} / {_e(final.max())}",
-             f"{max(m.peak_speed for m in ms):.3f}",
-             _e(max(m.vjvl_violation for m in ms)), f"{max(m.motor_rate for m in ms):.3f}",
-             _e(max(m.joint_violation for m in ms)),
-             f"{max(m.peak_acceleration for m in ms):.3g}",
-             f"{max(m.peak_jerk for m in ms):.3g}",
-             f"{sum(m.from_rest for m in ms)}/{len(ms)}"]
-        )  # fmt: skip
-    return md_table(header, rows)
+            [
+                name,
+                f"{reached.size}/{len(ms)}",
+                times,
+                f"{_e(np.median(final))} / {_e(final.max())}",
+                f"{max(m.peak_speed for m in ms):.3f}",
+                _e(max(m.vjvl_violation for m in ms)),
+                f"{max(m.motor_rate for m in ms):.3f}",
+                _e(max(m.joint_violation for m in ms)),
+                f"{max(m.peak_acceleration for m in ms):.3g}",
+                f"{max(m.peak_jerk for m in ms):.3g}",
+                f"{sum(m.from_rest for m in ms)}/{len(ms)}",
+            ]
+        )
+    return "\n".join(table(header, rows))
 
 
 def real_metrics(c: Comparison) -> dict[tuple[str, str], MotionMetrics]:
@@ -76,20 +108,36 @@ def real_metrics(c: Comparison) -> dict[tuple[str, str], MotionMetrics]:
 
 
 def real_table(c: Comparison, metrics: dict) -> str:
-    header = ["imperfection", "driver", "final error (rad)", "worst joint",
-              f"time to {TOL:g} rad (s)", "VJVL violation (rad/s)", "peak motor rate / limit",
-              "joint-limit violation (rad)", "pulses sent / executed (motor 3)"]  # fmt: skip
+    header = [
+        "imperfection",
+        "driver",
+        "final error (rad)",
+        "worst joint",
+        f"time to {TOL:g} rad (s)",
+        "VJVL violation (rad/s)",
+        "peak motor rate / limit",
+        "joint-limit violation (rad)",
+        "pulses sent / executed (motor 3)",
+    ]
     rows = []
     for scenario in SCENARIOS:
         for driver in DRIVERS:
             run, m = c.real[scenario, driver], metrics[scenario, driver]
             worst = int(np.argmax(run.trajectory.final_error)) + 1
             rows.append(
-                [scenario, driver, _e(m.final_error), str(worst), _s(m.settle_time),
-                 _e(m.vjvl_violation), f"{m.motor_rate:.3f}", _e(m.joint_violation),
-                 f"{run.sent[:, 2].sum():.0f} / {run.executed[:, 2].sum():.0f}"]
-            )  # fmt: skip
-    return md_table(header, rows)
+                [
+                    scenario,
+                    driver,
+                    _e(m.final_error),
+                    str(worst),
+                    _s(m.settle_time),
+                    _e(m.vjvl_violation),
+                    f"{m.motor_rate:.3f}",
+                    _e(m.joint_violation),
+                    f"{run.sent[:, 2].sum():.0f} / {run.executed[:, 2].sum():.0f}",
+                ]
+            )
+    return "\n".join(table(header, rows))
 
 
 def figure_methods(c: Comparison, out: Path) -> Path:
@@ -115,22 +163,24 @@ def figure_methods(c: Comparison, out: Path) -> Path:
     ax_p.set_yscale("log")
     ax_th.set(xlabel="t (s)", ylabel="θ1 (rad)", title="Section 4's task: joint 1 (dotted: θd1)")
     vjvl = robot.velocity_limits(np.zeros(robot.n))[1][0]
-    ax_v.set(xlabel="t (s)", ylabel="θ̇1 (rad/s)",
-             title=f"joint 1's velocity (its VJVL, {vjvl:.2f} rad/s, is off scale)")  # fmt: skip
+    ax_v.set(
+        xlabel="t (s)",
+        ylabel="θ̇1 (rad/s)",
+        title=f"joint 1's velocity (its VJVL, {vjvl:.2f} rad/s, is off scale)",
+    )
     ax_e.set(xlabel="t (s)", ylabel="max |θ − θd| (rad)", title="distance to θd (dotted: 1e-4)")
-    ax_p.set(xlabel=f"time to {TOL:g} rad (s); right of the line: not reached by T",
-             ylabel="final error (rad)",
-             title=f"{c.n_pairs} random pairs (seed {c.seed})")  # fmt: skip
+    ax_p.set(
+        xlabel=f"time to {TOL:g} rad (s); right of the line: not reached by T",
+        ylabel="final error (rad)",
+        title=f"{c.n_pairs} random pairs (seed {c.seed})",
+    )
     for ax in axes.flat:
         ax.grid(alpha=0.3)
     ax_th.legend(fontsize=8)
     ax_v.legend(fontsize=7, loc="lower right")
     fig.suptitle("The QP scheme against ruckig, TOPP-RA and the trapezoid (T = 10 s)")
     fig.tight_layout()
-    path = out / "baselines.png"
-    fig.savefig(path, dpi=DPI, bbox_inches="tight")
-    plt.close(fig)
-    return path
+    return save_figure(fig, out / "baselines.png", tight=True)
 
 
 def figure_real(c: Comparison, metrics: dict, out: Path) -> Path:
@@ -143,10 +193,11 @@ def figure_real(c: Comparison, metrics: dict, out: Path) -> Path:
         ax_bar.bar(x + (j - 1) * width, values, width, color=COLORS[j], label=driver)
     ax_bar.set_yscale("log")
     ax_bar.set_xticks(x, [textwrap.fill(s, 16) for s in SCENARIOS], fontsize=7.5)
-    ax_bar.set(ylabel="final error max |θ − θd| (rad)",
-               title="the real loop on Section 5's experiment")  # fmt: skip
+    ax_bar.set(
+        ylabel="final error max |θ − θd| (rad)", title="the real loop on Section 5's experiment"
+    )
     ax_bar.legend(fontsize=8)
-    stall = next(s for s in SCENARIOS if "stall" in s)
+    stall = STALL
     for j, driver in enumerate(DRIVERS):
         traj = c.real[stall, driver].trajectory
         ax_t.semilogy(traj.t, np.maximum(traj.error[:, 2], 1e-17), color=COLORS[j], label=driver)
@@ -156,10 +207,7 @@ def figure_real(c: Comparison, metrics: dict, out: Path) -> Path:
     for ax in (ax_bar, ax_t):
         ax.grid(alpha=0.3)
     fig.tight_layout()
-    path = out / "real_loop.png"
-    fig.savefig(path, dpi=DPI, bbox_inches="tight")
-    plt.close(fig)
-    return path
+    return save_figure(fig, out / "real_loop.png", tight=True)
 
 
 def _version(package: str) -> str:
@@ -181,25 +229,54 @@ def write_report(c: Comparison, out: Path) -> list[Path]:
     return [md, *pngs]
 
 
+@dataclass(frozen=True)
+class Findings:
+    """The numbers "What the comparison shows" quotes, beyond the tables'.
+
+    Attributes
+    ----------
+    speedup : float
+        The QP scheme's (λ = 1) time to :data:`TOL` on Section 4's task over the slower of
+        ruckig's and TOPP-RA's.
+    reached : dict
+        Method → how many random pairs reach :data:`TOL` by T.
+    worst : dict
+        ``vjvl_violation``, ``joint_violation``, ``motor_rate`` → its worst over every method and
+        pair; and ``"motor_rate", method`` → that method's worst motor rate.
+    ideal : float
+        The final error of ``simulate()``'s ideal run of Section 5's experiment, rad.
+    stall_executed : float
+        The share of motor 3's pulses executed when ruckig's plan is replayed through the stall.
+    """
+
+    speedup: float
+    reached: dict
+    worst: dict
+    ideal: float
+    stall_executed: float
+
+
+def findings(c: Comparison) -> Findings:
+    """What the comparison shows, as numbers."""
+    task = c.task_metrics
+    everyone = [m for ms in c.pairs.values() for m in ms]
+    fields = ("vjvl_violation", "joint_violation", "motor_rate")
+    worst: dict = {f: max(getattr(m, f) for m in everyone) for f in fields}
+    for method in ("TOPP-RA", "ruckig"):
+        worst["motor_rate", method] = max(m.motor_rate for m in c.pairs[method])
+    stall = c.real[STALL, "ruckig replayed"]
+    return Findings(
+        speedup=task["QP scheme, λ = 1"].settle_time
+        / max(task["ruckig"].settle_time, task["TOPP-RA"].settle_time),
+        reached={k: sum(np.isfinite(m.settle_time) for m in ms) for k, ms in c.pairs.items()},
+        worst=worst,
+        ideal=statadj.simulate(paper.THETA0_EXPERIMENT, paper.THETA_D_EXPERIMENT).final_error.max(),
+        stall_executed=stall.executed[:, 2].sum() / stall.sent[:, 2].sum(),
+    )
+
+
 def render(c: Comparison, metrics: dict) -> str:
     """The Markdown text of baselines.md."""
-    task = c.task_metrics
-    qp1, ruck, topp, trap = (task[k] for k in ("QP scheme, λ = 1", "ruckig", "TOPP-RA",
-                                                "trapezoid (App. A)"))  # fmt: skip
-    reached = {k: sum(np.isfinite(m.settle_time) for m in ms) for k, ms in c.pairs.items()}
-
-    def final(scenario: str, driver: str) -> float:
-        return metrics[scenario, driver].final_error
-
-    def worst(field: str) -> float:
-        return max(getattr(m, field) for ms in c.pairs.values() for m in ms)
-
-    def executed(scenario: str, driver: str) -> float:
-        run = c.real[scenario, driver]
-        return run.executed[:, 2].sum() / run.sent[:, 2].sum()
-
-    noisy, missed, stall, drift = list(SCENARIOS)[1:]
-    ideal = statadj.simulate(paper.THETA0_EXPERIMENT, paper.THETA_D_EXPERIMENT).final_error.max()
     parts = [
         "# The QP scheme against ruckig, TOPP-RA and the trapezoid",
         f"Regenerated by `make baselines` (`python -m reproduce.baselines --out results`) in "
@@ -207,87 +284,116 @@ def render(c: Comparison, metrics: dict) -> str:
         f"toppra {_version('toppra')}, numpy {np.__version__}, Python "
         f"{platform.python_version()}; do not edit by hand.",
         "## The methods",
-        f"Every method moves the MDPR arm from θ(0) to θd and is recorded for T = {T:g} s (the "
-        "paper's τ) at h = 0.01 s, θ_{k+1} = θ_k + h θ̇_k:\n\n"
-        "- **QP scheme**: statadj's `simulate` (Eqs. 13–14 with the ramp, κ = 4, E47), τ = 10 s, "
-        "λ = 1 (the paper's Situation 2) and λ = 2 (Situation 3); closed loop on θ.\n"
-        "- **trapezoid**: Appendix A's Eq. (25), τ = 10 s, speed θ̇min+ (Eq. 16 at θ = 0); "
-        "open loop.\n"
-        f"- **ruckig**: time-synchronized, time-optimal and jerk-limited from rest to rest, with "
-        f"|θ̇| ≤ θ̇min+ (App. A's conservative speed, below the VJVL on every joint range), "
-        f"|θ̈| ≤ {A_MAX:g} rad/s² and |θ⃛| ≤ {J_MAX:g} rad/s³; open loop.\n"
-        f"- **TOPP-RA**: the time-optimal parametrization of the straight joint path θ(0) → θd "
-        f"under the true θ-dependent VJVL of Eqs. (15)–(16) and |θ̈| ≤ {A_MAX:g} rad/s², no jerk "
-        "limit; open loop.\n\n"
-        f"The acceleration limit {A_MAX:g} rad/s² is the QP scheme's own peak on Section 4's task "
-        "(0.56 rad/s², λ = 1) rounded up, so that the time-optimal planners may accelerate no "
-        f"harder than the scheme; the jerk limit reaches it in 0.1 s. A planned profile is "
-        "sampled as its exact positions at t_k, so each sample's velocity is the plan's mean "
-        "over the sample.",
-        "Columns: *time to 1e-4 rad*, the first t from which every |θ_i − θd_i| ≤ 1e-4 rad to T; "
-        "*final error*, max_i |θ_i(T) − θd_i|; *VJVL violation*, max(|θ̇_k| − θ̇+(θ_k)), the "
-        "bound at each sample's start as the QP imposes it; *motor rate / limit*, each motor's "
-        "mean rate over a sample, |ΔP|/h from `statadj.motor`, over its limit (|v|max = 10 rev/s "
-        "for the stepping motors, whose VJVL it is; 25π/24 rad/s for the servo), above 1 a "
-        "violation; *peak θ̈ and jerk*, differences of the sampled velocities, from rest before "
-        "t = 0; *starts from rest*, the first sample accelerates from standstill no harder than "
-        "the run does later.",
+        methods(c),
+        COLUMNS,
         "## Section 4's task (θ(0) = [1.2219, 0.3491, 0.5062, 0.0611, 0.0349, 0.0349], "
         "θd = [0.3491, 0.3491, π/12, π/12, π/12, π/12])",
         task_table(c),
         f"## {c.n_pairs} random pairs (θ(0), θd uniform in the joint limits, seed {c.seed})",
         pairs_table(c),
         "## What the comparison shows",
-        f"- **Speed.** The time-optimal planners reach θd "
-        f"{qp1.settle_time / max(ruck.settle_time, topp.settle_time):.1f} times sooner than the "
-        f"scheme at λ = 1: on Section 4's task ruckig is within 1e-4 rad at "
-        f"{ruck.settle_time:.2f} s and TOPP-RA "
-        f"at {topp.settle_time:.2f} s, the scheme at λ = 1 only at {qp1.settle_time:.2f} s. "
-        f"Over the random pairs ruckig and TOPP-RA reach 1e-4 rad by T in "
-        f"{reached['ruckig']} and {reached['TOPP-RA']} of {c.n_pairs}, the scheme in "
-        f"{reached['QP scheme, λ = 1']} (λ = 1) and {reached['QP scheme, λ = 2']} (λ = 2): "
-        "its exponential approach, with the ramp of Eq. (14), needs λ and τ chosen for the "
-        "move, while a planner's duration follows from the limits.",
-        f"- **Accuracy.** Planned profiles end exactly at θd (final errors of order 1e-16 rad) "
-        f"as long as the motion is executed exactly; the trapezoid does not "
-        f"({trap.final_error:.2e} rad), because it rounds t_inc to h, as the paper says.",
-        f"- **Limits.** The worst VJVL violation of any method on any pair is "
-        f"{_e(worst('vjvl_violation'))} rad/s and the worst joint-limit violation "
-        f"{_e(worst('joint_violation'))} rad; over whole samples the motors' mean rate peaks at "
-        f"{worst('motor_rate'):.3f} of |v|max (TOPP-RA, which rides the true VJVL: "
-        f"{max(m.motor_rate for m in c.pairs['TOPP-RA']):.3f}; ruckig, held to App. A's "
-        f"conservative θ̇min+: {max(m.motor_rate for m in c.pairs['ruckig']):.3f}).",
-        "- **Smoothness.** ruckig alone limits the jerk. The scheme and the trapezoid start from "
-        "rest, but their velocity has kinks (where a bound starts or stops binding, or the "
-        "trapezoid's ramp ends), each a jerk spike of tens of rad/s³ in one sample; TOPP-RA's "
-        "acceleration switches between ±a_max likewise.",
-        f"- **The real loop** is where the scheme's feedback pays. With whole pulses and exact "
-        f"motors every driver ends within about a pulse of its ideal motion: the closed loop at "
-        f"{final(list(SCENARIOS)[0], 'QP closed loop'):.1e} rad against the ideal run's "
-        f"{ideal:.1e}, ruckig at {final(list(SCENARIOS)[0], 'ruckig replayed'):.1e} rad. "
-        f"But every imperfection "
-        f"that an open-loop plan cannot see stays in its final error: 1% missed pulses leave "
-        f"the replayed QP plan {final(missed, 'QP plan replayed'):.1e} rad off and ruckig "
-        f"{final(missed, 'ruckig replayed'):.1e} rad, the closed loop "
-        f"{final(missed, 'QP closed loop'):.1e} rad; a 1 s stall of motor 3 leaves them "
-        f"{final(stall, 'QP plan replayed'):.1e}, {final(stall, 'ruckig replayed'):.1e} and "
-        f"{final(stall, 'QP closed loop'):.1e} rad (ruckig's short motion falls mostly inside the "
-        f"stall: motor 3 executed {executed(stall, 'ruckig replayed'):.0%} of its pulses). A "
-        f"constant drift is reduced but not rejected: a proportional law, the closed loop "
-        f"settles at |e| = drift/λ, "
-        f"{final(drift, 'QP closed loop'):.1e} rad, against "
-        f"{final(drift, 'ruckig replayed'):.1e} rad open loop. Encoder rounding and "
-        f"noise of 1e-5 rad cost the closed loop little "
-        f"({final(noisy, 'QP closed loop'):.1e} rad).",
+        *shows(c, metrics, findings(c)),
         "## The real loop (Section 5's experiment, λ = 1, τ = 10 s, whole pulses every 10 ms)",
-        "Drivers: *QP closed loop*, `statadj.real_loop.closed_loop`, the scheme's QP solved every "
-        "h at the encoders' θ and sent as pulses (remainders carried); *QP plan replayed*, the "
-        "pulses of `simulate()`'s ideal run sent open loop; *ruckig replayed*, ruckig's profile's "
-        "pulses sent open loop. The motors (`statadj.motor.MotorModel`) execute whole pulses; "
-        "each row adds one imperfection (seeded).",
+        DRIVERS_TEXT,
         real_table(c, metrics),
         "## Figures",
         "![baselines](figures/baselines.png)",
         "![real loop](figures/real_loop.png)",
     ]
     return "\n\n".join(parts) + "\n"
+
+
+def methods(c: Comparison) -> str:
+    """The methods compared, and how their limits were chosen."""
+    qp_acceleration = c.task_metrics["QP scheme, λ = 1"].peak_acceleration
+    return (
+        f"Every method moves the MDPR arm from θ(0) to θd and is recorded for T = {T:g} s (the "
+        f"paper's τ) at h = {paper.H:g} s, θ_{{k+1}} = θ_k + h θ̇_k:\n\n"
+        f"- **QP scheme**: statadj's `simulate` (Eqs. 13–14 with the ramp, κ = {paper.KAPPA:g}, "
+        f"E47), τ = {T:g} s, λ = 1 (the paper's Situation 2) and λ = 2 (Situation 3); closed loop "
+        "on θ.\n"
+        f"- **trapezoid**: Appendix A's Eq. (25), τ = {T:g} s, speed θ̇min+ (Eq. 16 at θ = 0); "
+        "open loop.\n"
+        "- **ruckig**: time-synchronized, time-optimal and jerk-limited from rest to rest, with "
+        "|θ̇| ≤ θ̇min+ (App. A's conservative speed, below the VJVL on every joint range), "
+        f"|θ̈| ≤ {A_MAX:g} rad/s² and |θ⃛| ≤ {J_MAX:g} rad/s³; open loop.\n"
+        "- **TOPP-RA**: the time-optimal parametrization of the straight joint path θ(0) → θd "
+        f"under the true θ-dependent VJVL of Eqs. (15)–(16) and |θ̈| ≤ {A_MAX:g} rad/s², no jerk "
+        "limit; open loop.\n\n"
+        f"The acceleration limit {A_MAX:g} rad/s² is the QP scheme's own peak on Section 4's task "
+        f"({qp_acceleration:.2f} rad/s², λ = 1) rounded up, so that the time-optimal planners may "
+        "accelerate no harder than the scheme; the jerk limit reaches it in "
+        f"{A_MAX / J_MAX:g} s. A planned profile is sampled as its exact positions at t_k, so "
+        "each sample's velocity is the plan's mean over the sample."
+    )
+
+
+#: What the tables' columns measure (:class:`statadj.metrics.MotionMetrics`).
+COLUMNS = (
+    "Columns: *time to 1e-4 rad*, the first t from which every |θ_i − θd_i| ≤ 1e-4 rad to T; "
+    "*final error*, max_i |θ_i(T) − θd_i|; *VJVL violation*, max(|θ̇_k| − θ̇+(θ_k)), the "
+    "bound at each sample's start as the QP imposes it; *motor rate / limit*, each motor's "
+    "mean rate over a sample, |ΔP|/h from `statadj.motor`, over its limit (|v|max = 10 rev/s "
+    "for the stepping motors, whose VJVL it is; 25π/24 rad/s for the servo), above 1 a "
+    "violation; *peak θ̈ and jerk*, differences of the sampled velocities, from rest before "
+    "t = 0; *starts from rest*, the first sample accelerates from standstill no harder than "
+    "the run does later."
+)
+
+#: The real loop's drivers and motors.
+DRIVERS_TEXT = (
+    "Drivers: *QP closed loop*, `statadj.real_loop.closed_loop`, the scheme's QP solved every "
+    "h at the encoders' θ and sent as pulses (remainders carried); *QP plan replayed*, the "
+    "pulses of `simulate()`'s ideal run sent open loop; *ruckig replayed*, ruckig's profile's "
+    "pulses sent open loop. The motors (`statadj.motor.MotorModel`) execute whole pulses; "
+    "each row adds one imperfection (seeded)."
+)
+
+
+def shows(c: Comparison, metrics: dict, f: Findings) -> list[str]:
+    """The bullets of "What the comparison shows": speed, accuracy, limits, smoothness, the loop."""
+    task = c.task_metrics
+    qp1, ruck, topp = (task[k] for k in ("QP scheme, λ = 1", "ruckig", "TOPP-RA"))
+
+    def final(scenario: str, driver: str) -> str:
+        return f"{metrics[scenario, driver].final_error:.1e}"
+
+    return [
+        f"- **Speed.** The time-optimal planners reach θd {f.speedup:.1f} times sooner than the "
+        f"scheme at λ = 1: on Section 4's task ruckig is within 1e-4 rad at "
+        f"{ruck.settle_time:.2f} s and TOPP-RA at {topp.settle_time:.2f} s, the scheme at λ = 1 "
+        f"only at {qp1.settle_time:.2f} s. Over the random pairs ruckig and TOPP-RA reach 1e-4 "
+        f"rad by T in {f.reached['ruckig']} and {f.reached['TOPP-RA']} of {c.n_pairs}, the "
+        f"scheme in {f.reached['QP scheme, λ = 1']} (λ = 1) and {f.reached['QP scheme, λ = 2']} "
+        "(λ = 2): its exponential approach, with the ramp of Eq. (14), needs λ and τ chosen for "
+        "the move, while a planner's duration follows from the limits.",
+        "- **Accuracy.** Planned profiles end exactly at θd (final errors of order 1e-16 rad) as "
+        "long as the motion is executed exactly; the trapezoid does not "
+        f"({task['trapezoid (App. A)'].final_error:.2e} rad), because it rounds t_inc to h, as "
+        "the paper says.",
+        "- **Limits.** The worst VJVL violation of any method on any pair is "
+        f"{_e(f.worst['vjvl_violation'])} rad/s and the worst joint-limit violation "
+        f"{_e(f.worst['joint_violation'])} rad; over whole samples the motors' mean rate peaks at "
+        f"{f.worst['motor_rate']:.3f} of |v|max (TOPP-RA, which rides the true VJVL: "
+        f"{f.worst['motor_rate', 'TOPP-RA']:.3f}; ruckig, held to App. A's conservative θ̇min+: "
+        f"{f.worst['motor_rate', 'ruckig']:.3f}).",
+        "- **Smoothness.** ruckig alone limits the jerk. The scheme and the trapezoid start from "
+        "rest, but their velocity has kinks (where a bound starts or stops binding, or the "
+        "trapezoid's ramp ends), each a jerk spike of tens of rad/s³ in one sample; TOPP-RA's "
+        "acceleration switches between ±a_max likewise.",
+        "- **The real loop** is where the scheme's feedback pays. With whole pulses and exact "
+        "motors every driver ends within about a pulse of its ideal motion: the closed loop at "
+        f"{final(EXACT, 'QP closed loop')} rad against the ideal run's {f.ideal:.1e}, ruckig at "
+        f"{final(EXACT, 'ruckig replayed')} rad. But every imperfection that an open-loop plan "
+        "cannot see stays in its final error: 1% missed pulses leave the replayed QP plan "
+        f"{final(MISSED, 'QP plan replayed')} rad off and ruckig "
+        f"{final(MISSED, 'ruckig replayed')} rad, the closed loop "
+        f"{final(MISSED, 'QP closed loop')} rad; a 1 s stall of motor 3 leaves them "
+        f"{final(STALL, 'QP plan replayed')}, {final(STALL, 'ruckig replayed')} and "
+        f"{final(STALL, 'QP closed loop')} rad (ruckig's short motion falls mostly inside the "
+        f"stall: motor 3 executed {f.stall_executed:.0%} of its pulses). A constant drift is "
+        "reduced but not rejected: a proportional law, the closed loop settles at "
+        f"|e| = drift/λ, {final(DRIFT, 'QP closed loop')} rad, against "
+        f"{final(DRIFT, 'ruckig replayed')} rad open loop. Encoder rounding and noise of 1e-5 "
+        f"rad cost the closed loop little ({final(NOISY, 'QP closed loop')} rad).",
+    ]

@@ -1,11 +1,9 @@
 """Does the paper's E47 stopping floor explain the experiment's joint-1 difference?
 
-The paper's E47 stopped at some residual and from some start it does not state. statadj's E47 is
-warm-started and iterates to ‖E(x)‖₂ ≤ 1e-10, so its runs have no floor. :class:`ColdE47` is the
-paper's iteration (the compiled kernel of :mod:`statadj.solvers.e47`) started afresh at every step
-from a corner of the box and stopped at ‖E(x)‖₂ ≤ ε: :func:`match_joint_2` finds the ε whose
-experiment run leaves joint 2 (which starts at θd2 and should never move) the paper's printed floor,
-and the report then reads what that solver does to joint 1.
+The paper's E47 stopped at a residual and from a start it does not state; statadj's, warm-started
+to ‖E(x)‖₂ ≤ 1e-10, leaves no floor. :class:`ColdE47` is the paper's iteration (Eqs. 18–21) started
+afresh every step from a corner of the box and stopped at ‖E(x)‖₂ ≤ ε; :func:`match_joint_2` finds
+the ε whose experiment leaves joint 2 (at θd2 from the start) the paper's printed floor.
 """
 
 from __future__ import annotations
@@ -70,9 +68,11 @@ class FloorMatch:
     situation_1: np.ndarray
 
 
-def _experiment(solver: Solver) -> np.ndarray:
-    theta0, theta_d = paper.THETA0_EXPERIMENT, paper.THETA_D_EXPERIMENT
-    return statadj.simulate(theta0, theta_d, lam=1.0, tau=10.0, solver=solver).final_error
+def _final_error(run: paper.PaperRun, solver: Solver) -> np.ndarray:
+    """|e_i(τ)| of the paper's ``run`` with ``solver``, rad."""
+    return statadj.simulate(
+        run.theta0, run.theta_d, lam=run.lam, tau=run.tau, ramp=run.ramp, solver=solver
+    ).final_error
 
 
 def match_joint_2() -> list[FloorMatch]:
@@ -80,10 +80,10 @@ def match_joint_2() -> list[FloorMatch]:
     printed = paper.ERRORS_EXPERIMENT[1]
     matches = []
     for start in STARTS:
-        runs = {tol: _experiment(ColdE47(tol, start)) for tol in TOLERANCES}
+        runs = {
+            tol: _final_error(paper.RUNS["experiment"], ColdE47(tol, start)) for tol in TOLERANCES
+        }
         tol = min(runs, key=lambda t: abs(np.log(runs[t][1] / printed)))
-        s1 = statadj.simulate(
-            paper.THETA0, paper.THETA_D, lam=1.0, tau=30.0, solver=ColdE47(tol, start)
-        ).final_error
+        s1 = _final_error(paper.RUNS["situation-1"], ColdE47(tol, start))
         matches.append(FloorMatch(start, float(tol), runs[tol], s1))
     return matches
