@@ -143,6 +143,7 @@ def settling(r: tables.Settling) -> str:
     rows.append([cell(r.peak.label), *compared(r.peak, "g", ".4f", "+.4f", about=True)])
     s2, s3 = (paper.CONVERGENCE_TIME[key] for key in SITUATIONS[1:])
     return section(
+        # The heading keeps the paper's word; the rows are settle times (last exit).
         "Convergence time and peak joint speed (Section 4.2, Figs. 6–7)",
         table(["situation: quantity", "paper", "statadj", "difference"], rows),
         f'The paper reads "converge to the desired values within {s2:.1f} s" (Situation 2) and '

@@ -1,25 +1,55 @@
-"""The comparison command `python -m reproduce.baselines`: what it writes, and that it says it."""
+"""The comparison command `python -m reproduce.baselines`: what it finds, writes, and says."""
 
 import re
 
 import pytest
 
-from reproduce.baselines import DRIVERS, METHODS, SCENARIOS, main
+from reproduce import baselines
+from reproduce.baselines import DRIVERS, METHODS, SCENARIOS, compare, main
+from reproduce.baselines_report import findings
 
 PNG = b"\x89PNG\r\n\x1a\n"
+HEADINGS = [
+    "## Section 4's task",
+    "## 3 random pairs",
+    "## What the comparison shows",
+    "## The real loop (Section 5's experiment",
+]
 
 
 @pytest.fixture(scope="module")
-def written(tmp_path_factory):
+def comparison():
+    return compare(n_pairs=3, seed=5)
+
+
+@pytest.fixture(scope="module")
+def written(comparison, tmp_path_factory):
     out = tmp_path_factory.mktemp("results")
-    assert main(["--out", str(out), "--pairs", "3", "--seed", "5"]) == 0
+    with pytest.MonkeyPatch.context() as patch:
+        patch.setattr(baselines, "compare", lambda n_pairs, seed: comparison)
+        assert main(["--out", str(out), "--pairs", "3", "--seed", "5"]) == 0
     return out
+
+
+def test_the_findings_are_what_the_comparison_measured(comparison):
+    f = findings(comparison)
+    task = comparison.task_metrics
+    assert f.speedup == pytest.approx(
+        task["QP scheme, λ = 1"].settle_time
+        / max(task["ruckig"].settle_time, task["TOPP-RA"].settle_time)
+    )
+    assert f.speedup > 1  # the time-optimal planners are faster on Section 4's task
+    assert set(f.reached) == set(METHODS) and all(0 <= n <= 3 for n in f.reached.values())
+    assert f.worst["vjvl_violation"] >= 0 and f.worst["joint_violation"] >= 0
+    assert f.worst["motor_rate"] >= f.worst["motor_rate", "TOPP-RA"]
+    assert f.worst["motor_rate"] >= f.worst["motor_rate", "ruckig"]
+    assert f.ideal < 1e-4
+    assert 0 < f.stall_executed < 1
 
 
 def test_the_report_has_every_table_row_and_figure(written):
     text = (written / "baselines.md").read_text(encoding="utf-8")
-    for heading in ("## Section 4's task", "## 3 random pairs", "## What the comparison shows",
-                    "## The real loop (Section 5's experiment"):  # fmt: skip
+    for heading in HEADINGS:
         assert heading in text, heading
     for method in METHODS:
         assert text.count(f"| {method} |") == 2, method  # the task and the random pairs
