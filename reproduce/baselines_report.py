@@ -31,76 +31,64 @@ def _e(v: float) -> str:
     return "0" if v == 0 else f"{v:.2e}"
 
 
+def _worst(ms: list[MotionMetrics], field: str) -> float:
+    return max(getattr(m, field) for m in ms)
+
+
+def _reached(ms: list[MotionMetrics]) -> np.ndarray:
+    """The finite settle times of ``ms``: the pairs that reach :data:`TOL` by T."""
+    settle = np.array([m.settle_time for m in ms])
+    return settle[np.isfinite(settle)]
+
+
+def _median_max(values: np.ndarray, fmt) -> str:
+    return f"{fmt(np.median(values))} / {fmt(values.max())}" if values.size else "—"
+
+
+#: The columns of the task table after the method: header → its cell from the MotionMetrics.
+TASK_COLUMNS = {
+    f"time to {TOL:g} rad (s)": lambda m: _s(m.settle_time),
+    "final error (rad)": lambda m: _e(m.final_error),
+    "peak \\|θ̇\\| (rad/s)": lambda m: f"{m.peak_speed:.3f}",
+    "VJVL violation (rad/s)": lambda m: _e(m.vjvl_violation),
+    "peak motor rate / limit": lambda m: f"{m.motor_rate:.3f}",
+    "joint-limit violation (rad)": lambda m: _e(m.joint_violation),
+    "peak \\|θ̈\\| (rad/s²)": lambda m: f"{m.peak_acceleration:.3g}",
+    "peak jerk (rad/s³)": lambda m: f"{m.peak_jerk:.3g}",
+    "first-sample speed (rad/s)": lambda m: _e(m.first_speed),
+    "starts from rest": lambda m: "yes" if m.from_rest else "no",
+}
+
+#: The columns of the random pairs' table after the method: header → its cell from the list of
+#: MotionMetrics, one per pair.
+PAIRS_COLUMNS = {
+    f"reached {TOL:g} rad by T": lambda ms: f"{_reached(ms).size}/{len(ms)}",
+    "time to reach, median / max (s)": lambda ms: _median_max(_reached(ms), "{:.2f}".format),
+    "final error, median / max (rad)": lambda ms: _median_max(
+        np.array([m.final_error for m in ms]), _e
+    ),
+    "peak \\|θ̇\\|, max (rad/s)": lambda ms: f"{_worst(ms, 'peak_speed'):.3f}",
+    "VJVL violation, worst (rad/s)": lambda ms: _e(_worst(ms, "vjvl_violation")),
+    "motor rate / limit, max": lambda ms: f"{_worst(ms, 'motor_rate'):.3f}",
+    "joint-limit violation, worst (rad)": lambda ms: _e(_worst(ms, "joint_violation")),
+    "peak \\|θ̈\\|, max (rad/s²)": lambda ms: f"{_worst(ms, 'peak_acceleration'):.3g}",
+    "peak jerk, max (rad/s³)": lambda ms: f"{_worst(ms, 'peak_jerk'):.3g}",
+    "start from rest": lambda ms: f"{sum(m.from_rest for m in ms)}/{len(ms)}",
+}
+
+
+def _method_table(columns: dict, values: dict) -> str:
+    """One row per method: its name, then each column's cell of ``values[method]``."""
+    rows = [[name, *(cell(v) for cell in columns.values())] for name, v in values.items()]
+    return "\n".join(table(["method", *columns], rows))
+
+
 def task_table(c: Comparison) -> str:
-    header = [
-        "method",
-        f"time to {TOL:g} rad (s)",
-        "final error (rad)",
-        "peak \\|θ̇\\| (rad/s)",
-        "VJVL violation (rad/s)",
-        "peak motor rate / limit",
-        "joint-limit violation (rad)",
-        "peak \\|θ̈\\| (rad/s²)",
-        "peak jerk (rad/s³)",
-        "first-sample speed (rad/s)",
-        "starts from rest",
-    ]
-    rows = []
-    for name, m in c.task_metrics.items():
-        rows.append(
-            [
-                name,
-                _s(m.settle_time),
-                _e(m.final_error),
-                f"{m.peak_speed:.3f}",
-                _e(m.vjvl_violation),
-                f"{m.motor_rate:.3f}",
-                _e(m.joint_violation),
-                f"{m.peak_acceleration:.3g}",
-                f"{m.peak_jerk:.3g}",
-                _e(m.first_speed),
-                "yes" if m.from_rest else "no",
-            ]
-        )
-    return "\n".join(table(header, rows))
+    return _method_table(TASK_COLUMNS, c.task_metrics)
 
 
 def pairs_table(c: Comparison) -> str:
-    header = [
-        "method",
-        f"reached {TOL:g} rad by T",
-        "time to reach, median / max (s)",
-        "final error, median / max (rad)",
-        "peak \\|θ̇\\|, max (rad/s)",
-        "VJVL violation, worst (rad/s)",
-        "motor rate / limit, max",
-        "joint-limit violation, worst (rad)",
-        "peak \\|θ̈\\|, max (rad/s²)",
-        "peak jerk, max (rad/s³)",
-        "start from rest",
-    ]
-    rows = []
-    for name, ms in c.pairs.items():
-        settle = np.array([m.settle_time for m in ms])
-        reached = settle[np.isfinite(settle)]
-        final = np.array([m.final_error for m in ms])
-        times = f"{np.median(reached):.2f} / {reached.max():.2f}" if reached.size else "—"
-        rows.append(
-            [
-                name,
-                f"{reached.size}/{len(ms)}",
-                times,
-                f"{_e(np.median(final))} / {_e(final.max())}",
-                f"{max(m.peak_speed for m in ms):.3f}",
-                _e(max(m.vjvl_violation for m in ms)),
-                f"{max(m.motor_rate for m in ms):.3f}",
-                _e(max(m.joint_violation for m in ms)),
-                f"{max(m.peak_acceleration for m in ms):.3g}",
-                f"{max(m.peak_jerk for m in ms):.3g}",
-                f"{sum(m.from_rest for m in ms)}/{len(ms)}",
-            ]
-        )
-    return "\n".join(table(header, rows))
+    return _method_table(PAIRS_COLUMNS, c.pairs)
 
 
 def real_metrics(c: Comparison) -> dict[tuple[str, str], MotionMetrics]:
@@ -261,14 +249,14 @@ def findings(c: Comparison) -> Findings:
     task = c.task_metrics
     everyone = [m for ms in c.pairs.values() for m in ms]
     fields = ("vjvl_violation", "joint_violation", "motor_rate")
-    worst: dict = {f: max(getattr(m, f) for m in everyone) for f in fields}
+    worst: dict = {f: _worst(everyone, f) for f in fields}
     for method in ("TOPP-RA", "ruckig"):
-        worst["motor_rate", method] = max(m.motor_rate for m in c.pairs[method])
+        worst["motor_rate", method] = _worst(c.pairs[method], "motor_rate")
     stall = c.real[STALL, "ruckig replayed"]
     return Findings(
         speedup=task["QP scheme, λ = 1"].settle_time
         / max(task["ruckig"].settle_time, task["TOPP-RA"].settle_time),
-        reached={k: sum(np.isfinite(m.settle_time) for m in ms) for k, ms in c.pairs.items()},
+        reached={k: _reached(ms).size for k, ms in c.pairs.items()},
         worst=worst,
         ideal=statadj.simulate(paper.THETA0_EXPERIMENT, paper.THETA_D_EXPERIMENT).final_error.max(),
         stall_executed=stall.executed[:, 2].sum() / stall.sent[:, 2].sum(),

@@ -10,16 +10,7 @@ from pathlib import Path
 
 import numpy as np
 
-from reproduce.runs import (
-    EXPERIMENT,
-    FIG_2,
-    FIG_3,
-    SITUATION_1,
-    SITUATION_2,
-    SITUATION_3,
-    TAU_TRAPEZOID,
-    Runs,
-)
+from reproduce.runs import EXPERIMENT, FIG_2, FIG_3, SITUATION_2, SITUATIONS, TAU_TRAPEZOID, Runs
 from statadj import MDPR, Trajectory
 from statadj.render import pyplot, save_figure
 
@@ -122,22 +113,23 @@ def fig04(runs: Runs, out: Path) -> Path:
     return save_figure(fig, out / "fig04.png", tight=True)
 
 
-def situation(runs: Runs, n: int, key: tuple[float, float], out: Path) -> Path:
+def situation(runs: Runs, n: int, out: Path) -> Path:
     """Fig. 4 + n: Situation n of Table III, with the ramp."""
+    key = SITUATIONS[n - 1]
     title = f"Fig. {4 + n}: Situation {n}, with the ramp, {run_title(key)}"
     return profiles(runs.ramp[key], title, out / f"fig{4 + n:02d}.png")
 
 
 def fig05(runs: Runs, out: Path) -> Path:
-    return situation(runs, 1, SITUATION_1, out)
+    return situation(runs, 1, out)
 
 
 def fig06(runs: Runs, out: Path) -> Path:
-    return situation(runs, 2, SITUATION_2, out)
+    return situation(runs, 2, out)
 
 
 def fig07(runs: Runs, out: Path) -> Path:
-    return situation(runs, 3, SITUATION_3, out)
+    return situation(runs, 3, out)
 
 
 def fig08(runs: Runs, out: Path) -> Path:
