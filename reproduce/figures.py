@@ -10,8 +10,9 @@ from pathlib import Path
 
 import numpy as np
 
-from reproduce.runs import EXPERIMENT, FIG_2, FIG_3, SITUATION_2, SITUATIONS, TAU_TRAPEZOID, Runs
+from reproduce.runs import EXPERIMENT, FIG_2, FIG_3, SITUATION_2, SITUATIONS, Runs
 from statadj import MDPR, Trajectory
+from statadj.paper import TAU_TRAPEZOID
 from statadj.render import pyplot, save_figure
 
 plt = pyplot()

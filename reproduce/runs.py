@@ -48,8 +48,6 @@ FIG_2, FIG_3 = NO_RAMP
 SITUATION_1, SITUATION_2, SITUATION_3 = SITUATIONS
 #: Section 5's experiment (λ = 1, τ = 10 s, with the ramp).
 EXPERIMENT = paper.RUNS["experiment"]
-#: τ of Appendix A's trapezoid (Eq. 25), s: the paper's, which :mod:`statadj.paper` does not hold.
-TAU_TRAPEZOID = 10.0
 
 
 def compute_runs() -> Runs:
@@ -65,6 +63,8 @@ def compute_runs() -> Runs:
         ramp={key: run(*key, ramp=True) for key in SITUATIONS},
         experiment=run(*experiment, EXPERIMENT.theta0, EXPERIMENT.theta_d),
         experiment_theta0=run(*experiment, theta0, EXPERIMENT.theta_d),
-        trapezoid=trapezoid(theta0, theta_d, tau=TAU_TRAPEZOID, dtheta_min=paper.DTHETA_MIN_PLUS),
-        trapezoid_eq16=trapezoid(theta0, theta_d, tau=TAU_TRAPEZOID),
+        trapezoid=trapezoid(
+            theta0, theta_d, tau=paper.TAU_TRAPEZOID, dtheta_min=paper.DTHETA_MIN_PLUS
+        ),
+        trapezoid_eq16=trapezoid(theta0, theta_d, tau=paper.TAU_TRAPEZOID),
     )

@@ -7,8 +7,9 @@ explain the differences; it formats the record's numbers and computes none.
 from __future__ import annotations
 
 from reproduce import tables
-from reproduce.runs import FIG_2, FIG_3, SITUATIONS, TAU_TRAPEZOID
+from reproduce.runs import FIG_2, FIG_3, SITUATIONS
 from statadj import paper
+from statadj.paper import TAU_TRAPEZOID
 from statadj.render import md_table
 
 DASH = "—"
@@ -141,10 +142,9 @@ def settling(r: tables.Settling) -> str:
         for e in r.rows
     ]
     rows.append([cell(r.peak.label), *compared(r.peak, "g", ".4f", "+.4f", about=True)])
-    s2, s3 = (paper.CONVERGENCE_TIME[key] for key in SITUATIONS[1:])
+    s2, s3 = (paper.SETTLE_TIME[key] for key in SITUATIONS[1:])
     return section(
-        # The heading keeps the paper's word; the rows are settle times (last exit).
-        "Convergence time and peak joint speed (Section 4.2, Figs. 6–7)",
+        "Settle time and peak joint speed (Section 4.2, Figs. 6–7)",
         table(["situation: quantity", "paper", "statadj", "difference"], rows),
         f'The paper reads "converge to the desired values within {s2:.1f} s" (Situation 2) and '
         f'"within {s3:.1f} s" (Situation 3) off its figures, where 1e-4 rad is invisible. '

@@ -19,12 +19,12 @@ from reproduce.runs import (
     SITUATION_1,
     SITUATION_2,
     SITUATION_3,
-    TAU_TRAPEZOID,
     Runs,
 )
 from statadj import MDPR, paper, pulse_schedule
 from statadj.baselines import dtheta_min_plus, trapezoid
 from statadj.metrics import settle_time
+from statadj.paper import TAU_TRAPEZOID
 from statadj.solvers.e47 import DEFAULT_TOL as E47_TOL
 
 #: The joints of Section 4's examples that Table II's late rows are checked on: (joint, t in s).
@@ -323,7 +323,7 @@ def settling(runs: Runs) -> Settling:
         SettleEntry(
             n,
             tol,
-            paper.CONVERGENCE_TIME[key] if tol == SETTLE_TOLERANCES[-1] else None,
+            paper.SETTLE_TIME[key] if tol == SETTLE_TOLERANCES[-1] else None,
             settle_time(runs.ramp[key], tol),
         )
         for n, key in situations.items()
@@ -333,7 +333,7 @@ def settling(runs: Runs) -> Settling:
     speed = np.abs(s2.theta_dot)
     k, j = np.unravel_index(speed.argmax(), speed.shape)
     at_paper_time = {
-        n: runs.ramp[key].error[runs.ramp[key].index(paper.CONVERGENCE_TIME[key])].max()
+        n: runs.ramp[key].error[runs.ramp[key].index(paper.SETTLE_TIME[key])].max()
         for n, key in situations.items()
     }
     return Settling(

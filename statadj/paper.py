@@ -25,7 +25,8 @@ __all__ = [
     "THETA_DOT0_LAM2_EQ6",
     "DTHETA_HI_THETA0",
     "TABLE_III",
-    "CONVERGENCE_TIME",
+    "SETTLE_TIME",
+    "TAU_TRAPEZOID",
     "MAX_SPEED_SITUATION_2",
     "ERRORS_EXPERIMENT",
     "DTHETA_MIN_PLUS",
@@ -103,7 +104,9 @@ TABLE_III = {
     (2.0, 10.0): 1e-7 * np.array([1.77145, 1.66465, 1.34676, 1.10760, 1.05763, 1.06175]),
 }
 #: Section 4.2: "converge to the desired values within" t (s), keyed by (λ, τ); read off Figs. 6–7.
-CONVERGENCE_TIME = {(1.0, 10.0): 6.5, (2.0, 10.0): 5.0}
+#: The figures show where the error stays small, so reproduce compares it with the settle time
+#: (:func:`statadj.metrics.settle_time`), not with the convergence time (first time below 1e-4).
+SETTLE_TIME = {(1.0, 10.0): 6.5, (2.0, 10.0): 5.0}
 #: Section 4.2: the maximal |θ̇| of Situation 2 (λ = 1, τ = 10 s), "about" this, rad/s.
 MAX_SPEED_SITUATION_2 = 0.58
 #: Section 5: |e_i(τ)| of the experiment (THETA0_EXPERIMENT → THETA_D_EXPERIMENT, λ = 1, τ = 10 s),
@@ -114,6 +117,8 @@ ERRORS_EXPERIMENT = 1e-5 * np.array([0.46534, 0.01664, 3.82939, 2.94700, 3.77802
 DTHETA_MIN_PLUS = np.array([3.27000, 0.32811, 0.32811, 0.33907, 0.34047, 0.343947])
 #: Appendix A: joint 1's acceleration time t_1inc of Eq. (25) before rounding to h, s.
 T1_INC = 0.471620711823168
+#: Appendix A: τ of the trapezoid comparison (Eq. 25), s.
+TAU_TRAPEZOID = 10.0
 #: Appendix A: the trapezoid's final state θ(τ), rad ...
 TRAPEZOID_FINAL_STATE = np.array([0.36124, 0.34910, 0.26151, 0.25952, 0.26370, 0.25990])
 #: ... and its final errors |e_i(τ)|, rad.

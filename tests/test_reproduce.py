@@ -18,7 +18,7 @@ HEADINGS = [
     "## δ(t): the θd-difference ratio of Eq. (8)",
     "## θ̇(0): the initial joint velocity without the ramp, and the clamping at λ = 2",
     "## Table III: final errors |e_i(τ)| with the ramp",
-    "## Convergence time and peak joint speed",
+    "## Settle time and peak joint speed",
     "## Experiment: final errors of Section 5",
     "## Solver floor: does the paper's E47 stopping explain the experiment's joint 1?",
     "## Appendix A: θ̇min+",
