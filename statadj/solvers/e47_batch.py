@@ -80,7 +80,7 @@ def e47_batch(
     tol : float
         Stop a row when ‖E(x)‖₂ ≤ tol (default 1e-10).
     max_iter : int
-        Iteration cap per row (default 10 000).
+        Iteration cap per row (default :data:`~statadj.solvers.e47.DEFAULT_MAX_ITER`, 100 000).
 
     Returns
     -------
