@@ -1,27 +1,10 @@
-"""Independent validation of every answer, whatever the solver says of itself.
+"""Independent ε-KKT check of every answer x, whatever the solver says of itself.
 
-For an answer x to min ½ xᵀWx + zᵀx s.t. lower ≤ x ≤ upper, with g = Wx + z, one compiled pass
-computes
-
-- the bound violation max(0, lower − x, x − upper): the primal residual;
-- the KKT residuals of the best multipliers x admits, as qpbenchmark measures a solution at a
-  tolerance: a coordinate whose |g_i| is within the limit needs no multiplier; any other needs a
-  multiplier |g_i| on the bound g pushes it towards (g_i > 0: the lower bound, v⁻ of Eqs. 28–33),
-  which must exist, and which adds |g_i| · (distance of x_i to that bound) to the complementarity
-  gap. The *dual
-  residual* is the largest |g_i| left without a multiplier (inf where the bound is missing), the
-  *gap* the sum of those products;
-- the natural residual ‖E(x)‖∞, E(x) = x − P_Ω[x − (Wx + z)] of Eq. (18), zero exactly at the
-  optimum (Eq. 17), and, for diagonal W, the distance ‖x − x*‖∞ to the exact optimum
-  x* = P_Ω[−W⁻¹z]: both reported (the benchmark tabulates the distance), neither a pass mark.
-
-An answer solved at a preset of tolerance ε (:func:`statadj.presets.acceptance`) passes when the
-violation is at most ε and the dual residual and the gap are at most :data:`OPTIMALITY_SLACK` · ε ·
-max(1, ‖z‖∞): it is then an ε-KKT point, and its objective is within about that of the optimum.
-Why not the distance to x*: at a degenerate optimum (x*_i on a bound with a zero multiplier, which
-the ramp produces whenever a velocity bound stops binding) an interior-point answer with duality
-gap ε sits up to √ε from x*, yet it is as good an ε-solution as any; a wrong answer on a free
-coordinate, or one off a bound that binds, still fails at ε.
+One compiled pass (:func:`residuals`) measures the bound violation, the dual residual and the
+complementarity gap of the best multipliers x admits, the natural residual ‖E(x)‖∞ of Eq. (18)
+and, for diagonal W, the distance to the exact optimum; x passes at ε when the violation is ≤ ε
+and the dual residual and gap are ≤ :data:`OPTIMALITY_SLACK` · ε · max(1, ‖z‖∞). See README,
+*How each part works: The answer check*.
 """
 
 from __future__ import annotations

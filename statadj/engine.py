@@ -1,11 +1,9 @@
 """The time loop, once: θ_{k+1} = θ_k + h x_k, x_k the E47 optimum of the scheme's QP, for m rows.
 
-Each step of a row is :func:`_advance`: the bounds of Eqs. (10) and (14), z = λW(θ − θd), E47
-(Eqs. 18–21, warm-started), the ε-KKT check of the answer (:func:`statadj.check.residuals`), the
-guarantees, the Euler step and the record. With compiled limits and weight the whole time loop of
-every row runs in :func:`_run_rows`, rows in parallel, one parallel region per run; otherwise
-Python evaluates the robot's limits (and W) once per step for all rows and :func:`_step_rows` does
-the rest. :func:`run` chooses, guards memory and time, and reports progress.
+:func:`_advance` is one step of a row (the bounds of Eqs. 10 and 14, z = λW(θ − θd), E47 of Eqs.
+18–21 warm-started, the ε-KKT check, the guarantees, the Euler step, the record); :func:`_run_rows`
+runs every row's whole loop compiled, rows in parallel; :func:`_step_rows` a step whose limits (and
+W) Python evaluated; :func:`run` chooses, guards and reports progress. See README, *The engine*.
 """
 
 from __future__ import annotations

@@ -1,15 +1,9 @@
 """A run's QP sequence out of statadj: qpsolvers ``.npz`` files and qpbenchmark test sets.
 
-The sequence is the one the scheme poses along the exact oracle's trajectory: step k's QP is
-``Scheme.qp(t_k, θ_k)`` (Eqs. 11–14) at the state θ_k the exact optimum reaches, so every solver
-that solves each step to ε sees these QPs up to O(ε).
-
-A qpbenchmark test set is a Parquet problem list (qpbenchmark's ``ProblemList`` format: one row
-per problem, columns P, q, G, h, A, b, lb, ub flattened to 1-D arrays or null, and name) and a
-module ``<set>.py`` defining a ``ParquetTestSet`` subclass named as qpbenchmark's loader derives
-it from the file name, so that ``qpbenchmark DIR/<set>.py --results-path R.csv run`` (or
-``python DIR/<set>.py run``) benchmarks it unchanged. (qpbenchmark's CLI needs
-``--results-path``: without it, it runs every problem and then fails to save.)
+Step k's QP is ``Scheme.qp(t_k, θ_k)`` (Eqs. 11–14) at the state θ_k of the exact oracle's
+trajectory, so every solver that solves each step to ε sees these QPs up to O(ε). A qpbenchmark
+test set is a Parquet problem list (``ProblemList`` format) and a module ``<set>.py`` defining its
+``ParquetTestSet``. See README, *Interop: qpsolvers, qpbenchmark, replayable failures*.
 """
 
 from __future__ import annotations

@@ -1,22 +1,9 @@
-"""Joint-space inertia M(θ) of a planar serial chain of uniform rectangular links.
+"""Joint-space inertia M(θ) of a planar serial chain of uniform rectangular links, Eqs. I1–I3.
 
-Link i (i = 1..n) is a uniform bar of mass m_i, length l_i and in-plane width w_i, hinged at its
-proximal end; its absolute angle is φ_i = θ_1 + … + θ_i and its centre of mass sits at l_i / 2
-along it, with moment of inertia I_i = m_i (l_i² + w_i²) / 12 about it (w_i = 0: a slender rod).
-The centre of mass of link i moves with
-
-    ṗ_i = Σ_{k≤i} a_ik φ̇_k u⊥(φ_k),   a_ik = l_k (k < i),   a_ii = l_i / 2,            (I1)
-
-u⊥(φ) = (−sin φ, cos φ), so the kinetic energy T = ½ Σ_i (m_i ‖ṗ_i‖² + I_i φ̇_i²) = ½ φ̇ᵀ M^φ φ̇ with
-
-    M^φ_kl = cos(φ_k − φ_l) Σ_{i ≥ max(k, l)} m_i a_ik a_il + δ_kl I_k,                      (I2)
-
-and with φ̇ = L θ̇ (L lower triangular, all ones) the joint-space inertia is
-
-    M(θ) = Lᵀ M^φ L,   M_jj' = Σ_{k≥j} Σ_{l≥j'} M^φ_kl,   kg·m².                            (I3)
-
-M is symmetric positive definite for positive masses and depends on θ_2..θ_n only. The kernel is
-compiled (numba) so that a compiled loop can call it every step.
+Link i is a uniform bar of mass m_i, length l_i and in-plane width w_i hinged at its proximal end;
+M(θ) = Lᵀ M^φ(θ) L with φ the absolute link angles, symmetric positive definite for positive
+masses and a function of θ_2..θ_n only. The kernel is compiled (numba) so that a compiled loop
+can call it every step. See README, *How each part works: Inertia of a planar chain*.
 """
 
 from __future__ import annotations

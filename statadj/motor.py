@@ -1,18 +1,9 @@
 """The MDPR's motion card and motors: integer pulses in, joint motion out, an encoder read back.
 
-Every h = 10 ms the card sends each motor a whole number of pulses. A pulse turns the joint-1 servo
-by 2π/γ rad (Eq. 23) and a stepping motor by one microstep, 2π/6400 rev, which moves its push rod by
-s/6400 m (Eq. 24). So a motor's position in pulses is a function of its joint angle,
-
-    P_1(θ) = γ θ_1 / 2π,        P_{i+1}(θ) = (2π / (0.01π/32)) · c_{i+1}(θ) / s,
-    c_{i+1}(θ) = √(a² + b² + 2ab sin θ_{i+1})  (the push rod's length, law of cosines),
-
-whose time derivative is the PPS of Eqs. (23)–(24): the pulses of a sample, Eqs. (23)–(24)
-integrated over it, are exactly P(θ_{k+1}) − P(θ_k). :func:`motor_schedule` rounds their running
-total, carrying each sample's remainder into the next (the rule of :mod:`statadj.pulses`, which
-approximates the integral by the midpoint rule), so that the counts add up to the travel within half
-a pulse. :class:`Motors` is the plant: it executes the pulses it is sent and reports what an encoder
-reads, with the imperfections of :class:`MotorModel`.
+A motor's position in pulses is P_1(θ) = γθ_1/2π (Eq. 23) or P_{i+1}(θ) = 6400 c_{i+1}(θ)/s
+(Eq. 24), c_{i+1} = √(a² + b² + 2ab sin θ_{i+1}) its push rod's length; :func:`motor_schedule`
+sends P(θ_{k+1}) − P(θ_k) per sample, remainders carried. :class:`Motors` is the plant, with the
+imperfections of :class:`MotorModel`. See README, *How each part works: Pulses and motors*.
 """
 
 from __future__ import annotations

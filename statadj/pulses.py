@@ -1,11 +1,9 @@
 """Pulse schedules: the integer pulses each motor receives per sample, from Eqs. (23)–(24).
 
-A motion card takes, for every sample [t_k, t_k + h), a whole number of pulses per motor. The
-real-valued pulses of a sample are h·PPS, with PPS the pulse rate of Eq. (23) (the joint-1 servo)
-or Eq. (24) (the stepping motors of joints 2–6). Rounding each sample on its own would lose up to
-half a pulse per sample; :func:`pulse_schedule` rounds the running total instead, carrying each
-sample's remainder into the next, so that the counts add up to the run's total to within half a
-pulse per joint.
+:func:`pulse_schedule` takes h·PPS at each sample's midpoint θ as its real-valued pulses and
+rounds their running total, carrying each sample's remainder into the next, so that the counts add
+up to the run's total within half a pulse per joint. See README, *How each part works: Pulses and
+motors*.
 """
 
 from __future__ import annotations

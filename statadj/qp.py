@@ -1,12 +1,9 @@
 """The common bound-constrained QP: one instance, one result, and the solver interface.
 
-Every control step of the scheme poses
-
-    minimize ½ xᵀ W x + zᵀ x   subject to   lower ≤ x ≤ upper,          Eqs. (11)–(14)
-
-with W symmetric positive definite. A :class:`Solver` is handed these instances one step after the
-other, so that it may keep state (a warm start, a factorisation, a persistent backend object)
-between steps; :meth:`Solver.reset` starts a new sequence.
+Every control step poses minimize ½ xᵀWx + zᵀx subject to lower ≤ x ≤ upper (Eqs. 11–14), W
+symmetric positive definite. A :class:`Solver` is handed these instances one step after the other,
+so it may keep state (a warm start, a factorisation, a backend object) between steps;
+:meth:`Solver.reset` starts a new sequence. See README, *Solvers*.
 """
 
 from __future__ import annotations

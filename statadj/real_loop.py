@@ -1,15 +1,9 @@
 """The real loop: the QP scheme, or a replayed plan, driving the MDPR's motors through pulses.
 
-Three ways to drive :class:`~statadj.motor.Motors`:
-
-- :func:`closed_loop`: every h the encoders are read, the scheme's QP (Eqs. 13–14) is solved at the
-  measured θ, and the motion θ_meas → θ_meas + h x is sent as pulses (Eqs. 23–24 integrated over the
-  sample, remainders carried), so the scheme corrects what the motors did not do;
-- :func:`open_loop` of a plan computed beforehand (``simulate()``'s run, or ruckig's profile): its
-  pulses (:func:`~statadj.motor.motor_schedule`) are sent whatever the motors do.
-
-Each returns a :class:`LoopRun`: the true motion as a :class:`Trajectory`, what was measured, and
-the pulses sent and executed.
+:func:`closed_loop` solves the scheme's QP (Eqs. 13–14) at the measured θ every h and sends its
+motion as pulses, so the scheme corrects what the motors did not do; :func:`open_loop` sends a
+plan's pulses (:func:`~statadj.motor.motor_schedule`) whatever the motors do. Each returns a
+:class:`LoopRun`. See README, *How each part works: Pulses and motors*.
 """
 
 from __future__ import annotations

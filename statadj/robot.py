@@ -1,11 +1,10 @@
 """Robot models: joint limits θ±, joint-velocity limits θ̇±(θ), inertia M(θ), pulses, kinematics.
 
-A :class:`Robot` is all the scheme needs: the joint limits θ± of Eq. (2) and the joint-velocity
-limits θ̇±(θ) of Eq. (3), which may depend on θ, and, for a weighted scheme, the joint-space
-inertia M(θ). :class:`MDPR` is the six-link motor-driven push-rod arm of the paper (Table I,
-Eqs. 15–16, 23–24). Arms described in URDF come from :meth:`Robot.from_urdf` (:mod:`statadj.urdf`).
-Limits given as a joint table run in the compiled
-engine (:func:`joint_velocity_limits`); see :meth:`Robot.compiled_limits`.
+A :class:`Robot` is all the scheme needs: θ± (Eq. 2), θ̇±(θ) (Eq. 3) and, for a weighted scheme,
+M(θ). :class:`MDPR` is the paper's six-link push-rod arm (Table I, Eqs. 15–16, 23–24); URDF arms
+come from :meth:`Robot.from_urdf` (:mod:`statadj.urdf`). Limits given as a joint table run in the
+compiled engine (:func:`joint_velocity_limits`; see :meth:`Robot.compiled_limits`). See README,
+*The MDPR model* and *The engine*.
 """
 
 from __future__ import annotations

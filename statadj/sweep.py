@@ -1,22 +1,10 @@
 """Parameter sweeps: a grid of λ, τ, κ × N seeded random start/goal pairs, in chunks.
 
-:func:`sweep` runs every grid point (the Cartesian product of the value lists of
-:data:`statadj.sweep_grid.GRID_AXES`) on the same N random start/goal pairs θ(0), θd ~ U[θ−, θ+]
-per joint. Row r of the sweep is grid point ``r // N`` with pair ``r % N``; pair j is drawn by
-``numpy.random.default_rng([seed, j])`` alone, so a row's inputs, and therefore its results,
-depend on nothing but (seed, its grid values, j): not on the chunking, the cluster or the order
-chunks run in. Sharing the pairs across grid points also makes the points comparable on the same
-draws (common random numbers), and adding a value to a list leaves the pairs of the other points
-unchanged.
-
-Rows are split into chunks of ``chunk`` rows. A chunk (:func:`run_chunk`) runs the batched engine,
-:func:`statadj.simulate_batch` with ``keep="summary"`` and ``on_failure="mark"``, once per value of
-the axes it takes per call (κ), and the driver writes it as one Parquet file,
-``chunk-NNNNNN.parquet``, through a temporary file and a rename, as soon as it arrives. The folder's
-``sweep.json`` holds the sweep's settings; a rerun with the same settings skips the chunks already
-on disk. Chunks run in-process by default, or on Dask workers (``cluster="local:K"``, a scheduler
-address, or a ``distributed.Client``): a worker that dies mid-chunk has its chunk rerun on another
-worker by the scheduler, and the driver writes each chunk exactly once, when its result arrives.
+Row r is grid point ``r // N`` (:data:`statadj.sweep_grid.GRID_AXES`) on pair ``r % N``, pair j
+drawn by ``numpy.random.default_rng([seed, j])`` alone, so a row's results depend on nothing but
+(seed, its grid values, j): not on the chunking, the cluster or the order chunks run in. Each
+chunk (:func:`run_chunk`) becomes one Parquet file, written once; a rerun skips the chunks on
+disk. See README, *Sweeps, in-process or on Dask*.
 """
 
 from __future__ import annotations

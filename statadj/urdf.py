@@ -1,12 +1,10 @@
 """Robots from URDF, through pinocchio: limits, joint-space inertia by CRBA, kinematics.
 
-Needs the ``robots`` extra (``pip install statadj[robots]``: pinocchio as ``pin``, and
-example-robot-data for :func:`named_robot`). Only the kinematic tree and the inertial parameters
-are read (no meshes), so loading works offline.
-
-Every actuated joint must be revolute or prismatic, with finite position limits and a positive
-velocity limit: the scheme's bounds (Eqs. 2–3, 10) need both. A continuous joint, or any joint with
-more than one coordinate, is refused with its name; lock it (``lock=[...]``) or give it limits.
+Needs the ``robots`` extra (pinocchio, and example-robot-data for :func:`named_robot`); only the
+kinematic tree and the inertial parameters are read, so loading works offline. Every actuated
+joint must be revolute or prismatic with finite position limits and a positive velocity limit
+(Eqs. 2–3, 10); lock any other (``lock=[...]``). See README, *Inertia, the exact oracle for any
+W, and robots from URDF*.
 """
 
 from __future__ import annotations

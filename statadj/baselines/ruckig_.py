@@ -1,11 +1,9 @@
 """ruckig: the synchronized, time-optimal, jerk-limited rest-to-rest profile θ(0) → θd.
 
-ruckig (Berscheid & Kröger, 2021) plans each joint's third-order profile under velocity,
-acceleration and jerk limits and stretches the faster joints so that all arrive together (time
-synchronization), the slowest in minimal time. As the velocity limit it takes Appendix A's
-conservative θ̇min+ (Eq. 16 at θ = 0), the smallest the VJVL gets on the MDPR's joint ranges, so that
-a profile planned without θ feedback never exceeds the true θ-dependent VJVL. Like the trapezoid,
-it is open loop: the plan is computed once, from θ(0).
+All joints arrive together, the slowest in minimal time, under velocity, acceleration and jerk
+limits; the velocity limit is Appendix A's θ̇min+ (Eq. 16 at θ = 0, the VJVL's smallest on the
+MDPR's joint ranges), so the open-loop plan never exceeds the true VJVL. See README, *How each
+part works: Baselines*.
 """
 
 from __future__ import annotations

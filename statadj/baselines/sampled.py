@@ -1,11 +1,9 @@
 """What the time-optimal planners share: their stated limits, and sampling a plan at h.
 
-A continuous plan θ(t) (ruckig's or TOPP-RA's) reaches a motion card as one motion per sample:
-over [t_k, t_k + h) the joints move from θ(t_k) to θ(t_k + h). :func:`sampled_trajectory` records it
-in statadj's convention, θ_{k+1} = θ_k + h θ̇_k, with θ_k = θ(t_k) the plan's exact positions and
-θ̇_k = (θ(t_{k+1}) − θ(t_k)) / h the sample's mean velocity, so that a pulse schedule of the record
-sends exactly the plan's motion. A mean of the plan's velocity (acceleration, jerk) over a sample is
-within the plan's bound on it, so sampling keeps every limit the plan respects.
+:func:`sampled_trajectory` records a continuous plan θ(t) at t_k = k h in statadj's convention,
+θ_{k+1} = θ_k + h θ̇_k, with θ_k = θ(t_k) and θ̇_k the sample's mean velocity, so that a pulse
+schedule sends exactly the plan's motion and every limit the plan respects is kept. See README,
+*How each part works: Baselines*.
 """
 
 from __future__ import annotations

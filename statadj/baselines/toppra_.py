@@ -1,17 +1,9 @@
 """TOPP-RA: the time-optimal parametrization of the straight joint path θ(0) → θd under the VJVL.
 
-TOPP-RA (Pham & Pham, 2018) finds the fastest traversal s(t) of a given path θ(s), s ∈ [0, 1], under
-constraints linear in (s̈, ṡ²), by reachability analysis on a grid of s. Here the path is the
-straight line θ(s) = θ(0) + s (θd − θ(0)), the velocity constraint is the true θ-dependent VJVL
-θ̇±(θ(s)) of Eqs. (15)–(16) (toppra's ``JointVelocityConstraintVarying``), and a constant
-acceleration limit bounds |θ̈|. It starts and ends at rest; it has no jerk limit.
-
-TOPP-RA imposes its constraints at the grid points only, and toppra's constant-acceleration output
-keeps ṡ between the values at the two ends of each grid interval. So that the limit also holds
-between grid points, and over every whole sample of h, the velocity limit at s is the VJVL's
-smallest value on [s − δ, s + δ], δ = one grid interval plus the path advance of one sample at the
-largest speed any joint allows: on the MDPR's joint ranges θ̇+_i grows with θ_i (Eq. 16), and θ_i(s)
-is monotone along the line, so that smallest value is at one end of the interval.
+The path θ(s) = θ(0) + s (θd − θ(0)), the true VJVL θ̇±(θ(s)) of Eqs. (15)–(16) and a constant
+acceleration limit, rest to rest, no jerk limit. The guarantee: the velocity limit at s is the
+VJVL's smallest value on [s − δ, s + δ] (δ: a grid interval plus one sample's advance), so it also
+holds between grid points and over every sample. See README, *How each part works: Baselines*.
 """
 
 from __future__ import annotations

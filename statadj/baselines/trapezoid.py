@@ -1,15 +1,9 @@
 """The displacement-related trapezoid-velocity method of Appendix A, Eq. (25).
 
-Each joint i gets a speed-limited trapezoid: it accelerates with the slope 4θ̇min+_i/τ for t_inc,
-cruises, and decelerates symmetrically, so that the acceleration and the deceleration each cover
-one sixth of the displacement Δθ_i = θd_i − θ_i(0) and the cruise two thirds. From
-∫₀^t_inc (4θ̇min+/τ) t dt = |Δθ|/6,
-
-    t_inc = √(|Δθ| τ / (12 θ̇min+)),
-
-and the cruise speed 4θ̇min+ t_inc/τ stays below θ̇min+ as long as t_inc ≤ τ/4, i.e.
-τ ≥ 4|Δθ|/(3θ̇min+). The plan is open loop: θ is never fed back, so the rounding of t_inc to the
-sampling gap h (which the paper does) ends the run off target.
+Each joint accelerates with slope 4θ̇min+_i/τ for t_inc = √(|Δθ_i| τ / (12 θ̇min+_i)), cruises and
+decelerates symmetrically (one sixth, two thirds, one sixth of Δθ_i), below θ̇min+_i as long as
+τ ≥ 4|Δθ_i|/(3θ̇min+_i). Open loop: rounding t_inc to h (as the paper does) ends the run off
+target. See README, *How each part works: Baselines*.
 """
 
 from __future__ import annotations

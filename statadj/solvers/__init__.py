@@ -1,19 +1,10 @@
 """The solver registry: names → factories, and which of them are installed.
 
-Each solver family lives in a module of its own and is registered here under its public name:
-
-- ``e47`` (native E47, Eqs. 18–21) and ``exact`` (the projection oracle), always installed;
-- every qpsolvers backend under its qpsolvers name (``clarabel``, ``cvxopt``, ``daqp``, ``ecos``,
-  ``highs``, ``osqp``, ``piqp``, ``proxqp``, ``qpalm``, ``quadprog``, ``scs``): module
-  ``qpsolvers_``, the problem rebuilt on every call;
-- the native adapters as ``<backend>.native`` (``clarabel``, ``daqp``, ``highs``, ``osqp``,
-  ``piqp``, ``proxqp``, ``qpalm``, ``quadprog``, ``scs``): subpackage ``native``, each backend's
-  own API on one base class, set up once and updated per step.
-
-Both families come from one declarative table, :data:`statadj.solvers.backends.BACKENDS`.
-
-:func:`make_solver` builds a fresh instance by name at an accuracy preset. Backends are imported
-only when a solver is built, so ``import statadj`` works without the ``backends`` extra.
+``e47`` and ``exact`` are always installed; every qpsolvers backend is registered under its
+qpsolvers name (module ``qpsolvers_``, the problem rebuilt on every call) and its native adapter
+as ``<backend>.native`` (subpackage ``native``, set up once), both from :data:`.backends.BACKENDS`.
+:func:`make_solver` builds a fresh instance by name at a preset; backends are imported only then,
+so ``import statadj`` works without the ``backends`` extra. See README, *Solvers*.
 """
 
 from __future__ import annotations

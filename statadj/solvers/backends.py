@@ -1,11 +1,9 @@
 """The backend table: every QP backend statadj knows, declared once.
 
-One :class:`Backend` row per package says how to reach it through qpsolvers (its name there,
-whether qpsolvers forwards a warm start, whether P goes in sparse), how an accuracy preset maps to
-its own tolerance options, which per-step time limit it offers, which native adapter
-(``<name>.native``) drives its own API, and which clock of its own it keeps. The registry
-(:mod:`statadj.solvers`), the presets (:func:`statadj.presets.backend_options`), the adapters and
-the tests all read this table, so a backend's facts live here and nowhere else.
+One :class:`Backend` row per package: its qpsolvers name, whether qpsolvers forwards a warm start,
+whether P goes in sparse, its own tolerance options per preset, its per-step time limit, its native
+adapter (``<name>.native``) and its own clock. The registry, the presets, the adapters and the
+tests all read it, so a backend's facts live here and nowhere else. See README, *Solvers*.
 """
 
 from __future__ import annotations

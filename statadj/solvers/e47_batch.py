@@ -1,19 +1,10 @@
-"""The E47 iteration of Eqs. (18)–(21) over a batch of independent bound QPs.
+"""The E47 iteration of Eqs. (18)–(21) over a batch of independent bound QPs sharing one W.
 
-Row p of the batch is the QP ``minimize ½ xᵀWx + z_pᵀx  s.t.  lower_p ≤ x ≤ upper_p``, all rows
-sharing one W (shape (n, n)). The rows are solved in parallel (numba ``prange``); each row runs
-its own iteration with its own stopping test ‖E(x_p)‖₂ ≤ tol, so a slow row never makes the
-others iterate, and reports its own iteration count and converged flag.
-
-Two kernels, one per W:
-
-- :func:`e47_batch_kernel` for any symmetric positive-definite W: the single-QP
-  :func:`statadj.solvers.e47.e47_kernel` on each row;
-- :func:`e47_batch_identity_kernel` for W = I (the scheme's Hessian):
-  :func:`statadj.solvers.e47.e47_identity` on each row, bit-identical to the general kernel
-  there and several times cheaper per iteration at n = 6.
-
-:func:`e47_batch` validates shapes and picks the kernel.
+Rows run in parallel (numba ``prange``), each with its own stopping test ‖E(x_p)‖₂ ≤ tol,
+iteration count and converged flag. :func:`e47_batch_kernel` serves any SPD W and
+:func:`e47_batch_identity_kernel` W = I (bit-identical there, cheaper per iteration);
+:func:`e47_batch` validates shapes and picks one. See README, *How each part works: Solvers and
+adapters*.
 """
 
 from __future__ import annotations

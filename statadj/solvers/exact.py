@@ -1,19 +1,9 @@
 """The ground-truth oracle: the exact optimum of a bound QP with any symmetric positive-definite W.
 
-minimize ½ xᵀ W x + zᵀ x subject to lower ≤ x ≤ upper (Eqs. 11–14).
-
-- Diagonal W = diag(w), w > 0 (the paper's W = I): the objective separates, and
-  x*_i = P_[x−_i, x+_i](−z_i / w_i), the projection of the unconstrained optimum (Eq. 17).
-- Any other SPD W: the dual active-set method of Goldfarb and Idnani (Math. Programming 27, 1983)
-  specialised to bounds, compiled (numba) in :func:`box_qp_active_set`. It starts at the
-  unconstrained optimum −W⁻¹z and adds one violated bound at a time, dropping a bound whose
-  multiplier would turn negative; every iterate is the optimum over the bounds held active so far,
-  with multipliers ≥ 0. Each full step strictly increases the objective and no active set recurs,
-  so it terminates after finitely many steps (at most a few n in practice); bounds are unit vectors,
-  so the active constraints are always linearly independent and no degeneracy handling is needed.
-  The answer is then recomputed from its active set alone (x_A on its bounds, W_FF x_F = −z_F −
-  W_FA x_A solved by Cholesky), so its accuracy is that of one linear solve, cond(W_FF) · ε, and
-  the KKT conditions are verified before it is returned.
+For diagonal W the projection x* = P_Ω[−W⁻¹z] (Eq. 17); for any other SPD W the dual active-set
+method of Goldfarb and Idnani on the bounds (:func:`box_qp_active_set`, compiled), which
+terminates finitely, recomputes x* from its active set by one Cholesky solve and verifies KKT.
+See README, *How each part works: The exact oracle*.
 """
 
 from __future__ import annotations

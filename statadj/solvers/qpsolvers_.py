@@ -1,18 +1,10 @@
 """Every qpsolvers backend behind the common interface: one thin adapter.
 
-Each step builds ``qpsolvers.Problem(W, z, lb=lower, ub=upper)`` (the box of Eq. 14 as bounds, no
-linear constraints) and calls ``qpsolvers.solve_problem``: the backend sets the problem up from
-scratch on every call, which is what the native persistent adapters (``*.native``) avoid. Backends
-that use a primal warm start get the previous step's x as ``initvals``; the others are not given
-one, since qpsolvers would warn that it is ignored. W is handed over in the matrix type the backend
-works with, converted once per W array (the scheme passes the same one every step), so that
-qpsolvers converts (and warns) nothing. What each backend is given (warm start, sparse P,
-tolerances, time limit, the options that switch its own clock on) comes from
-:data:`statadj.solvers.backends.BACKENDS`. Each answer carries three clocks: statadj's wall time
-of the whole call, qpsolvers' own ``build_time`` and ``solve_time``, and the backend's own clock
-where qpsolvers keeps it in ``Solution.extras``; and the residuals of the backend's own
-multipliers (:mod:`statadj.solvers.own_residuals`, qpsolvers' definitions). qpsolvers is
-imported on first use, so that ``import statadj`` works without the ``backends`` extra.
+Each step builds ``qpsolvers.Problem(W, z, lb=lower, ub=upper)`` and calls ``solve_problem``
+(set up from scratch each call); options, warm start and W's matrix type (converted once per W
+array) come from :data:`statadj.solvers.backends.BACKENDS`. Each answer carries three clocks and
+the residuals of the backend's own multipliers; qpsolvers is imported on first use. See README,
+*How each part works: Solvers and adapters* and *Timing: three clocks*.
 """
 
 from __future__ import annotations

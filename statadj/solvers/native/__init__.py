@@ -1,11 +1,7 @@
 """Native persistent adapters: set a backend up once, then update only what changes each step.
 
-One module per backend (``clarabel``, ``daqp``, ``highs``, ``osqp``, ``piqp``, ``proxqp``,
-``qpalm``, ``quadprog``, ``scs``), each a subclass of :class:`~statadj.solvers.native.base.
-NativeSolver` importing its backend on first use, and named in the ``native`` column of
-:data:`statadj.solvers.backends.BACKENDS`. They are registered as ``<backend>.native``; their
-qpsolvers counterparts, which rebuild the problem on every call, are registered under the bare
-backend name. A backend is set up again when the QP's W is another array than the one it was set
-up with (the scheme passes the same one every step), so W must not be modified in place between
-steps.
+One module per backend, each a :class:`~statadj.solvers.native.base.NativeSolver` subclass named
+in the ``native`` column of :data:`statadj.solvers.backends.BACKENDS` and registered as
+``<backend>.native``. A backend is set up again when W is another array, so W must not be modified
+in place between steps. See README, *How each part works: Solvers and adapters*.
 """

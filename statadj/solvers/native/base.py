@@ -1,12 +1,10 @@
 """The base class of the native adapters: set up once, update per step, solve, own clock.
 
 A subclass names its row of :data:`statadj.solvers.backends.BACKENDS` (``backend``) and fills in
-three hooks: :meth:`NativeSolver._setup` builds the backend's model for a QP, :meth:`_update`
-hands it the next QP's data (z and the bounds; W is fixed), and :meth:`_solve` runs it and returns
-an :class:`Answer`: x (or None), iterations, the backend's own time and its box multipliers. The
-base class decides when to set up again (a new W array, or another :meth:`_structure`: the
-finite-bound pattern for the adapters that drop infinite rows), times the whole call, keeps the
-previous solution for a warm start, and turns the multipliers into qpsolvers' residuals.
+:meth:`NativeSolver._setup`, :meth:`_update` (z and the bounds; W is fixed) and :meth:`_solve` (an
+:class:`Answer`); the base class sets up again on a new W array or :meth:`_structure`, times the
+call, keeps the warm start and turns the multipliers into qpsolvers' residuals. See README,
+*How each part works: Solvers and adapters*.
 """
 
 from __future__ import annotations

@@ -1,12 +1,9 @@
 """Clarabel through its own API: ``clarabel.DefaultSolver`` built once, then ``update(q=, b=)``.
 
-The box of Eq. (14) becomes the nonnegative-cone rows x ≤ upper and −x ≤ −lower, one row per finite
-bound (Clarabel's presolve, which would drop infinite rows, must be off for data updates). The
-rows are rebuilt only when W or the set of finite bounds changes, which the scheme never does.
-Clarabel is an interior-point method: the update saves the setup, not iterations. No own clock:
-for a solver kept across solves, Clarabel's ``solve_time`` is a running total (its setup, the
-latest solve and every post-process so far: the post-process timer grew by about 0.2 µs a solve
-with clarabel 0.11.1), so it is not reported as this step's time.
+The box of Eq. (14) becomes nonnegative-cone rows, one per finite bound (presolve off, as data
+updates need). Interior point: the update saves the setup, not iterations. No own clock: for a
+kept solver, Clarabel's ``solve_time`` is a running total. See README, *How each part works:
+Solvers and adapters*.
 """
 
 from __future__ import annotations

@@ -1,12 +1,9 @@
 """HiGHS through its own API: one ``highspy.Highs`` model, updated in place each step.
 
-The model (Hessian W as its lower triangle, the box of Eq. (14) as column bounds, no rows) is
-passed once; each step changes only the column costs and bounds (``changeColsCost``,
-``changeColsBounds``) and calls ``run()`` again. That saves building and passing the model, not
-iterations: HiGHS's QP solver takes as many on the kept model as on a fresh one (measured with
-highspy 1.16), so the adapter does not count as warm-started. Own clock: the difference of
-``getRunTime()`` across ``run()``. HiGHS's column duals are reduced costs, W x + z at the
-optimum, so the box multipliers are their negation.
+W (its lower triangle) and the box of Eq. (14) as column bounds are passed once; each step changes
+the column costs and bounds and calls ``run()`` again, which saves building the model, not
+iterations (no warm start). Own clock: ``getRunTime()`` across ``run()``; box multipliers: the
+negated column duals. See README, *How each part works: Solvers and adapters*.
 """
 
 from __future__ import annotations

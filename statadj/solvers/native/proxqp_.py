@@ -1,21 +1,10 @@
 """ProxQP through its own API: ``proxsuite.proxqp.dense.QP`` with native box constraints.
 
-The model is built once (``QP(n, 0, 0, box_constraints=True)``, ``init``) and each step only
-``update(g=, l_box=, u_box=)``. Three pitfalls of proxsuite 0.8 are avoided by construction:
-
-- ``init`` is called with keyword arguments and empty arrays for the absent equality and inequality
-  blocks, never with ``None`` in a position (which can crash the process);
-- ``InitialGuess.WARM_START_WITH_PREVIOUS_RESULT`` is never used: set before the first ``solve`` it
-  can crash the process, and after a change of the bounds it can return a stale x (off by ~4e-5 on
-  Situation 2 with status "solved");
-- instead, from the second step on, the previous step's x is passed explicitly, with
-  ``InitialGuess.WARM_START`` and ``solve(x, None, None)``. That too can stop at a wrong x with
-  status "solved" after a large change of the bounds (5e-5 off in the tests), so a warm-started
-  answer that fails the checks of :mod:`statadj.check` at ProxQP's own ``eps_abs`` is solved
-  again from a cold start, which is what is returned (and validated again by the caller).
-
-Own clock: ``results.info.run_time`` (``compute_timings`` on; µs), summed over both solves when
-the warm-started one is redone. The box multipliers are the last n entries of ``results.z``.
+Built and ``init`` once (keyword arguments, empty blocks), then ``update(g=, l_box=, u_box=)``
+each step, warm-started from the previous x passed explicitly (never
+``WARM_START_WITH_PREVIOUS_RESULT``); an answer that fails :mod:`statadj.check` is solved again
+cold. Own clock: ``results.info.run_time``. See README, *How each part works: Solvers and
+adapters* (proxsuite 0.8's pitfalls).
 """
 
 from __future__ import annotations

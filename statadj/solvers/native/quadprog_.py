@@ -1,13 +1,9 @@
 """quadprog called directly: ``quadprog.solve_qp`` on the finite bounds, no qpsolvers layer.
 
-quadprog solves min ½ xᵀG x − aᵀx subject to Cᵀx ≥ b, the first ``meq`` rows as equalities, with
-the dual active-set method of Goldfarb and Idnani, from scratch on every call (it keeps no state
-and takes no warm start). The box of Eq. (14) becomes one equality per fixed coordinate
-(lower == upper, which the ramp makes at t = 0), then x ≥ lower and −x ≥ −upper for the other
-finite bounds: handing a fixed coordinate over as two opposite inequalities is what makes
-quadprog report some of them infeasible. The constraint matrix is built once per pattern of fixed
-and finite bounds (the ramp changes it once, after t = 0). Its Lagrange multipliers give the box
-multipliers. quadprog keeps no clock of its own.
+Goldfarb–Idnani from scratch on every call (no state, no warm start, no own clock). A fixed
+coordinate (lower == upper, as the ramp makes at t = 0) is one equality, not two opposite
+inequalities (which quadprog may report infeasible); the constraint matrix is built once per
+pattern of fixed and finite bounds. See README, *How each part works: Solvers and adapters*.
 """
 
 from __future__ import annotations
