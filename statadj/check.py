@@ -167,7 +167,7 @@ def solve_checked(
     SolverError
         The solver raised, reported a status other than SOLVED, returned no x or one of the wrong
         shape, or an x that fails :func:`validate`. statadj's own errors (an :class:`InputError`
-        such as ``exact`` given a non-diagonal W) pass through unchanged.
+        such as ``exact`` given a W that is not symmetric positive definite) pass through unchanged.
     """
     name = solver.name
     if eps is None:

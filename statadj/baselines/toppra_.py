@@ -91,7 +91,8 @@ def toppra_profile(
         return _at_rest(theta0, theta_d, h, duration, robot, a_max, gridpoints)
     path = _straight_path(AbstractGeometricPath, theta0, delta_theta)
     grid = np.linspace(0.0, 1.0, gridpoints)
-    # Largest path speed any joint allows, so the advance of one sample is at most h·sd_max.
+    # The fastest path speed all joints allow (the smallest over the joints of each one's largest),
+    # so the advance of one sample is at most h·sd_max.
     moving = delta_theta != 0
     vjvl_max = robot.velocity_limits(path(grid))[1].max(axis=0)
     sd_max = float(np.min(vjvl_max[moving] / np.abs(delta_theta[moving])))
