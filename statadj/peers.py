@@ -1,23 +1,10 @@
 """Batched peers of the batch engine: other ways to solve the same (m, n) box QPs at once.
 
-:func:`statadj.verify` compares its batched E47 run with these, on a sample of its scenarios.
-The sample's QP sequence is recorded first (each row's scheme, Eqs. 10, 14, stepped by the exact
-optimum, which for W = I is the clip x* = P_Ω(−z) of Eq. 17), then each peer solves the recorded
-sequence step by step, all rows of a step at once where it can, and only its solves are timed:
-
-- ``numpy clip``: ``np.clip(−z, lower, upper)`` over the (m, n) arrays, the exact projection
-  and the physical floor for W = I (one vectorized pass, no iteration);
-- ``proxsuite BatchQP``: one dense ProxQP per row (box as C = I rows) in a ``BatchQP``, each
-  updated with its row's data, then ``proxqp.dense.solve_in_parallel`` on every core (the updates
-  are a Python loop and are timed with it: a user has to make them);
-- ``daqp.native loop``: a Python loop over the rows, one persistent, hot-started
-  :class:`~statadj.solvers.native.daqp_.DAQPNative` per row;
-- ``jaxopt BoxOSQP``: jaxopt's OSQP under ``jax.jit`` and ``jax.vmap`` over the rows, on the CPU
-  (only with the optional ``jax`` extra).
-
-A peer whose package is missing is skipped, with the reason. Rows whose τ has ended are handed
-their last QP again by the fixed-size batches (clip, proxsuite, jaxopt) and those solves are
-counted; the daqp loop solves active rows only.
+:func:`statadj.verify.verify` compares its batched E47 run with these on a sample of its
+scenarios: :func:`record` poses the sample's QP sequence once (W = I, stepped by the exact optimum
+x* = P_Ω(−z) of Eq. 17), then each peer of :data:`PEERS` solves it step by step, all rows of a step
+at once where it can, and only its solves are timed. A peer whose package is missing is skipped,
+with the reason.
 """
 
 from __future__ import annotations
@@ -33,11 +20,13 @@ import numpy as np
 from statadj.qp import BoundQP
 from statadj.robot import Robot
 from statadj.scheme import Scheme
+from statadj.solvers import make_solver
 from statadj.validation import steps_for
 
 __all__ = ["Peer", "Sequence", "Peers", "record", "run_peers", "PEERS"]
 
-#: Peer names, in the order they are run and reported.
+#: Peer names, in the order they are run and reported. Rows whose τ has ended are handed their
+#: last QP again by the fixed-size batches (clip, proxsuite, jaxopt), and those solves count.
 PEERS = ("numpy clip", "proxsuite BatchQP", "daqp.native loop", "jaxopt BoxOSQP")
 
 
@@ -133,6 +122,8 @@ def record(
 
 
 def _clip(seq: Sequence) -> Peer:
+    """``np.clip(−z, lower, upper)`` over the (m, n) arrays: the exact projection and the
+    physical floor for W = I (one vectorized pass, no iteration)."""
     out = np.empty_like(seq.x)
     start = time.perf_counter()
     for k in range(seq.z.shape[0]):
@@ -143,6 +134,9 @@ def _clip(seq: Sequence) -> Peer:
 
 
 def _proxsuite(seq: Sequence) -> Peer:
+    """One dense ProxQP per row (box as C = I rows) in a ``BatchQP``, each updated with its row's
+    data, then ``proxqp.dense.solve_in_parallel`` on every core (the updates are a Python loop
+    and are timed with it: a user has to make them). Padded rows are solved and counted."""
     from proxsuite import proxqp
 
     K, m, n = seq.z.shape
@@ -190,11 +184,11 @@ def _proxsuite(seq: Sequence) -> Peer:
 
 
 def _daqp_loop(seq: Sequence) -> Peer:
-    from statadj.solvers.native.daqp_ import DAQPNative
-
+    """A Python loop over the active rows, one persistent, hot-started ``daqp.native`` solver
+    (:class:`~statadj.solvers.native.daqp_.DAQPNative`, from :func:`make_solver`) per row."""
     K, m, n = seq.z.shape
     W = np.eye(n)
-    solvers = [DAQPNative(preset="high") for _ in range(m)]
+    solvers = [make_solver("daqp.native", preset="high") for _ in range(m)]
     out = np.array(seq.x)  # padded steps keep the exact answer: they are not solved here
     failures = solves = 0
     start = time.perf_counter()
@@ -210,6 +204,8 @@ def _daqp_loop(seq: Sequence) -> Peer:
 
 
 def _jaxopt(seq: Sequence) -> Peer:
+    """jaxopt's OSQP under ``jax.jit`` and ``jax.vmap`` over the rows, on the CPU (only with the
+    optional ``jax`` extra). Padded rows are solved and counted."""
     import jax
     import jax.numpy as jnp
 

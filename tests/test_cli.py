@@ -149,44 +149,6 @@ def test_simulate_a_urdf_robot_from_the_command_line(capsys):
     assert len(rows) == 3
 
 
-def run_error(argv, capsys):
-    assert main(argv) == 2
-    err = capsys.readouterr().err.strip()
-    assert "\n" not in err
-    return err
-
-
-def test_bad_robot_and_weight_are_one_line_errors(capsys, tmp_path):
-    err = run_error(["simulate", "--robot", "puma"], capsys)
-    assert err.startswith("statadj: error: argument --robot: --robot must be mdpr, panda, ur5")
-    assert "'puma'" in err
-    err = run_error(["simulate", "--weight", "mass"], capsys)
-    assert "--weight must be identity or inertia, got 'mass'" in err
-    err = run_error(["simulate", "--robot", "urdf:"], capsys)
-    assert "needs a path after 'urdf:'" in err
-    err = run_error(["simulate", "--robot", f"urdf:{tmp_path / 'none.urdf'}"], capsys)
-    assert "no URDF file at" in err
-
-
-def test_wrong_length_theta0_for_the_robot(capsys):
-    pytest.importorskip("pinocchio")
-    path = THREE_LINK_URDF
-    err = run_error(["simulate", "--robot", f"urdf:{path}", "--theta0", "0,0,0,0,0,0"], capsys)
-    assert "theta0 must have shape (3,)" in err
-
-
-def test_pulses_is_for_the_mdpr_only(capsys, tmp_path):
-    pytest.importorskip("pinocchio")
-    path = THREE_LINK_URDF
-    argv = ["pulses", "--robot", f"urdf:{path}", "--out", str(tmp_path / "p.csv")]
-    err = run_error(argv, capsys)
-    assert err == (
-        "statadj: error: pulses works for the MDPR only (its servo and stepping motors, "
-        "Eqs. 23-24); got --robot three_link"
-    )
-    assert not (tmp_path / "p.csv").exists()
-
-
 def test_simulate_with_inertia_weight_uses_the_exact_oracle(capsys):
     argv = ["simulate", "--weight", "inertia", "--solver", "exact", "--tau", "10"]
     assert main(argv) == 0

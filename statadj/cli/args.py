@@ -10,6 +10,7 @@ from statadj.exceptions import InputError
 from statadj.paper import KAPPA, THETA0, THETA_D, H
 from statadj.robot import MDPR, Robot
 from statadj.simulate import simulate
+from statadj.solvers.e47 import DEFAULT_TOL
 from statadj.trajectory import Trajectory
 
 #: What ``--robot`` accepts, and what ``--weight`` accepts (the name of the W it selects).
@@ -101,15 +102,23 @@ def joint_vector(text: str) -> np.ndarray:
         ) from None
 
 
-def add_step_options(parser) -> None:
-    """κ, h and the ramp switch, with simulate()'s defaults."""
-    parser.add_argument("--kappa", type=float, default=KAPPA, help="κ of Eq. (10), 1/s (4)")
+def add_step_options(parser, *, kappa: bool = True) -> None:
+    """κ (unless ``kappa`` is False), h and the ramp switch, with simulate()'s defaults."""
+    if kappa:
+        parser.add_argument("--kappa", type=float, default=KAPPA, help="κ of Eq. (10), 1/s (4)")
     parser.add_argument("--h", type=float, default=H, help="sampling gap, s (0.01)")
     parser.add_argument(
         "--no-ramp",
         dest="ramp",
         action="store_false",
         help="drop the zero-initial-velocity ramp (Eqs. 11-12)",
+    )
+
+
+def add_tol_option(parser) -> None:
+    """``--tol``, E47's tolerance, with its default."""
+    parser.add_argument(
+        "--tol", type=float, default=DEFAULT_TOL, help="E47 tolerance on ||E||_2 (1e-10)"
     )
 
 

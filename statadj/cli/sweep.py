@@ -5,9 +5,9 @@ from __future__ import annotations
 import argparse
 import sys
 
+from statadj.cli.args import add_step_options, add_tol_option
 from statadj.exceptions import InputError
-from statadj.paper import H
-from statadj.solvers.e47 import DEFAULT_MAX_ITER, DEFAULT_TOL
+from statadj.solvers.e47 import DEFAULT_MAX_ITER
 from statadj.sweep import sweep
 from statadj.sweep_grid import GRID_AXES
 from statadj.sweep_report import write
@@ -31,16 +31,8 @@ def add_parser(sub) -> None:
         )
     p.add_argument("--seed", type=int, default=0, help="seed of the random pairs (0)")
     p.add_argument("--chunk", type=int, default=1000, help="rows per chunk and Parquet file (1000)")
-    p.add_argument("--h", type=float, default=H, help="sampling gap, s (0.01)")
-    p.add_argument(
-        "--no-ramp",
-        dest="ramp",
-        action="store_false",
-        help="drop the zero-initial-velocity ramp (Eqs. 11-12)",
-    )
-    p.add_argument(
-        "--tol", type=float, default=DEFAULT_TOL, help="E47 tolerance on ||E||_2 (1e-10)"
-    )
+    add_step_options(p, kappa=False)  # κ is an axis of the grid
+    add_tol_option(p)
     p.add_argument(
         "--max-iter", type=int, default=DEFAULT_MAX_ITER, help="E47 iterations per step, at most"
     )

@@ -2,11 +2,10 @@
 
 from __future__ import annotations
 
-from statadj.cli.args import add_robot_options, add_step_options
+from statadj.cli.args import add_robot_options, add_step_options, add_tol_option
 from statadj.optional import require
-from statadj.solvers.e47 import DEFAULT_TOL
 from statadj.verify import verify
-from statadj.verify_report import write
+from statadj.verify.report import write
 
 
 def add_parser(sub) -> None:
@@ -28,9 +27,7 @@ def add_parser(sub) -> None:
     )
     add_step_options(p)
     add_robot_options(p)
-    p.add_argument(
-        "--tol", type=float, default=DEFAULT_TOL, help="E47 tolerance on ||E||_2 (1e-10)"
-    )
+    add_tol_option(p)
     p.add_argument(
         "--compare",
         type=int,

@@ -1,0 +1,106 @@
+"""The commands that reproduce a verification run and replay one of its scenarios.
+
+Both are written by :func:`statadj.cli.command.command_line` from the CLI parser's own options.
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from statadj.paper import KAPPA, H
+from statadj.presets import PRESETS
+from statadj.solvers.e47 import DEFAULT_TOL
+
+if TYPE_CHECKING:
+    from statadj.verify.run import VerifyResult
+
+__all__ = ["replay_command", "replay_note", "tol_flag", "verify_command", "preset_for"]
+
+
+def _cli():
+    # Imported on use: statadj.cli imports statadj.cli.verify, which imports this package.
+    from statadj.cli import command
+
+    return command
+
+
+def verify_command(result: VerifyResult) -> str:
+    """The ``statadj verify`` command that reproduces ``result``."""
+    b = result.batch
+    values = dict(
+        n=b.m,
+        seed=result.seed,
+        lam=list(result.lam_values),
+        tau=list(result.tau_values),
+        kappa=b.kappa,
+        h=b.h,
+        ramp=b.ramp,
+        tol=b.tol,
+        robot="mdpr"
+        if result.robot == "MDPR"
+        else f"<{result.robot}>",  # a URDF's spec: the user's
+        weight=b.weight,
+    )
+    return _cli().command_line("verify", values, always=("n", "seed", "lam", "tau"))
+
+
+def replay_command(
+    theta0: np.ndarray,
+    theta_d: np.ndarray,
+    lam: float,
+    tau: float,
+    *,
+    kappa: float = KAPPA,
+    h: float = H,
+    ramp: bool = True,
+    tol: float = DEFAULT_TOL,
+) -> str:
+    """The ``statadj simulate`` command for one scenario, floats at full ``repr`` precision.
+
+    ``float(repr(v)) == v`` for every float, so the command poses exactly the same scenario; E47's
+    ``tol`` is passed as the accuracy preset that sets it (``--preset high`` for 1e-9), so the
+    replay is the batch's row bit for bit. A tol no preset gives is left out (see
+    :func:`replay_note`).
+    """
+    values = dict(
+        theta0=np.asarray(theta0, dtype=np.float64),
+        theta_d=np.asarray(theta_d, dtype=np.float64),
+        lam=float(lam),
+        tau=float(tau),
+        kappa=float(kappa),
+        h=float(h),
+        ramp=bool(ramp),
+    )
+    preset = preset_for(tol)
+    if preset is not None:
+        values["preset"] = preset
+    return _cli().command_line("simulate", values, always=("theta0", "theta_d", "lam", "tau"))
+
+
+def preset_for(tol: float) -> str | None:
+    """The accuracy preset at which ``statadj simulate`` runs E47 at ``tol``, or None."""
+    if tol == DEFAULT_TOL:
+        return "default"
+    return next((name for name, eps in PRESETS.items() if eps == tol), None)
+
+
+def tol_flag(tol: float) -> str | None:
+    """The ``statadj simulate`` option that runs E47 at ``tol``: "" for E47's default tol
+    (1e-10), ``--preset NAME`` for a preset's tolerance (1e-9 is ``high``), None when none does."""
+    preset = preset_for(tol)
+    if preset is None:
+        return None
+    return " ".join(_cli().command_options("simulate", {"preset": preset}))
+
+
+def replay_note(tol: float) -> str:
+    """ "" when :func:`replay_command` replays a row at ``tol`` bit for bit; else what to do."""
+    if preset_for(tol) is not None:
+        return ""
+    return (
+        f"statadj simulate has no option for E47 tol = {tol!r}; it runs at "
+        f"{DEFAULT_TOL!r}. simulate(..., solver=E47Solver(tol={tol!r})) "
+        "replays the row exactly"
+    )

@@ -1,0 +1,76 @@
+"""How fast and how lean a verification run is, and how its batched E47 compares with its peers."""
+
+from __future__ import annotations
+
+import sys
+import time
+import tracemalloc
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+from statadj.batch import BatchResult, simulate_batch
+from statadj.peers import Peers, record, run_peers
+from statadj.robot import Robot
+
+__all__ = ["Profile", "profile", "peak_rss", "compare_peers"]
+
+
+@dataclass(frozen=True)
+class Profile:
+    """Time and memory of a batched run (see :class:`statadj.verify.VerifyResult`)."""
+
+    wall_time: float
+    peak_traced: int
+    max_rss: float
+    repeatable: bool
+
+
+def profile(run: Callable[..., BatchResult], progress: bool) -> tuple[BatchResult, Profile]:
+    """``run(progress)`` timed, then ``run()`` again under ``tracemalloc`` (which slows the loop,
+    so it is kept off the timed run); the first run's result and what both measured."""
+    start = time.perf_counter()
+    batch = run(progress)
+    wall = time.perf_counter() - start
+    max_rss = peak_rss()
+    tracemalloc.start()
+    again = run()
+    _, peak = tracemalloc.get_traced_memory()
+    tracemalloc.stop()
+    repeatable = bool(np.array_equal(again.summary.final_theta, batch.summary.final_theta))
+    return batch, Profile(wall, peak, max_rss, repeatable)
+
+
+def peak_rss() -> float:
+    """This process's peak resident set size, bytes, from getrusage; NaN where there is none.
+
+    ``resource`` is POSIX-only, so it is imported here, not when the CLI starts (Windows).
+    """
+    try:
+        import resource
+    except ImportError:
+        return float("nan")
+    peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+    return float(peak if sys.platform == "darwin" else peak * 1024)  # bytes on macOS, else KiB
+
+
+def compare_peers(batch: BatchResult, rows: np.ndarray, robot: Robot) -> Peers:
+    """Run ``rows`` of ``batch`` again: batched with E47 (each row for its τ, as the batch did),
+    and by each peer of :mod:`statadj.peers` on their recorded QPs."""
+    args = (batch.theta0[rows], batch.theta_d[rows])
+    options = dict(kappa=batch.kappa, h=batch.h, ramp=batch.ramp, robot=robot)
+    start = time.perf_counter()
+    sample = simulate_batch(
+        *args,
+        lam=batch.lam[rows],
+        tau=batch.tau[rows],
+        tol=batch.tol,
+        keep="summary",
+        on_failure="mark",
+        **options,
+    )
+    wall = time.perf_counter() - start
+    seq = record(*args, batch.lam[rows], batch.tau[rows], batch.duration[rows], **options)
+    peers, skipped = run_peers(seq)
+    return Peers(len(rows), sample.solves, wall, peers, skipped)

@@ -1,0 +1,164 @@
+"""The verification run: draw the scenarios, run them batched, check every guarantee, profile."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from statadj.batch import BatchResult, simulate_batch
+from statadj.paper import KAPPA, H
+from statadj.peers import Peers
+from statadj.robot import Robot
+from statadj.solvers.e47 import DEFAULT_TOL
+from statadj.validation import count, robot_or_mdpr
+from statadj.verify.commands import verify_command
+from statadj.verify.guarantees import Violation, find_violations
+from statadj.verify.profiling import compare_peers, profile
+from statadj.verify.sampling import draw
+
+__all__ = ["verify", "VerifyResult"]
+
+
+@dataclass(frozen=True)
+class VerifyResult:
+    """What :func:`verify` found.
+
+    Attributes
+    ----------
+    batch : BatchResult
+        The summary-mode batched run (``batch.summary`` has every per-scenario number).
+    seed : int
+        Seed of the draws.
+    lam_values, tau_values : tuple of float
+        The λ and τ values scenarios were drawn from.
+    violations : list of Violation
+        Every scenario that broke a guarantee (empty when all hold).
+    wall_time : float
+        Wall time of the batched run, s.
+    peak_traced : int
+        Peak of the memory traced by ``tracemalloc`` (numpy arrays and Python objects) during a
+        second, identical run (tracing slows the loop, so the timed run is not traced), bytes.
+    max_rss : float
+        Peak resident set size of the process up to the end of the timed run (``getrusage``
+        ``ru_maxrss``), bytes, NaN without ``resource`` (Windows): includes the interpreter, numpy,
+        numba and its compiled code.
+    repeatable : bool
+        Whether the second run gave bit-identical final states (the parallel kernel is
+        deterministic: each row is solved by one thread, in a fixed order).
+    robot : str
+        The robot's name (the batch's ``weight`` says which W).
+    peers : Peers or None
+        The batched E47 run of a sample of the scenarios against its batched peers, or None
+        when not requested.
+    """
+
+    batch: BatchResult
+    seed: int
+    lam_values: tuple[float, ...]
+    tau_values: tuple[float, ...]
+    violations: list[Violation]
+    wall_time: float
+    peak_traced: int
+    max_rss: float
+    repeatable: bool
+    peers: Peers | None
+    robot: str = "MDPR"
+
+    @property
+    def passed(self) -> bool:
+        """True when no scenario broke a guarantee."""
+        return not self.violations
+
+    @property
+    def solves_per_second(self) -> float:
+        """QPs solved per second by the batched run (bounds, E47, step and checks included)."""
+        return self.batch.solves / self.wall_time
+
+    def command(self) -> str:
+        """The ``statadj verify`` command that reproduces this run."""
+        return verify_command(self)
+
+
+def verify(
+    n: int = 10_000,
+    *,
+    seed: int = 0,
+    lam: Sequence[float] = (1.0,),
+    tau: Sequence[float] = (10.0,),
+    kappa: float = KAPPA,
+    h: float = H,
+    ramp: bool = True,
+    tol: float = DEFAULT_TOL,
+    compare: int = 100,
+    progress: bool = False,
+    robot: Robot | None = None,
+    weight=None,
+) -> VerifyResult:
+    """Draw ``n`` random adjustments of the arm, run them batched, check every guarantee.
+
+    Parameters
+    ----------
+    n : int
+        Number of scenarios m.
+    seed : int
+        Seed of ``numpy.random.default_rng``; θ(0), θd ~ U[θ−, θ+] per joint, then λ and τ
+        uniformly from ``lam`` and ``tau``.
+    lam, tau : sequence of float
+        Values λ (1/s) and τ (s) are drawn from; each τ must be a whole multiple of h.
+    kappa, h, ramp
+        As in :func:`statadj.simulate`.
+    tol : float
+        E47 tolerance on ‖E‖₂ (default 1e-10, as everywhere); also the slack of the checks.
+    compare : int
+        Scenarios of the sample run again batched with E47 and with each batched peer
+        (:mod:`statadj.peers`) for the speed ratios; 0 skips it. A peer whose package is missing
+        is skipped with a note.
+    progress : bool
+        Show a progress bar with an ETA on stderr for the timed run.
+    robot, weight
+        The arm (default the MDPR) and W (default the identity), as in :func:`statadj.simulate`;
+        the batched peers, which solve W = I, run only with the identity.
+
+    Returns
+    -------
+    VerifyResult
+    """
+    robot = robot_or_mdpr(robot)
+    s = draw(robot, n, seed=seed, lam=lam, tau=tau)
+    compare = count("compare", compare, 0)
+    options = dict(kappa=kappa, h=h, robot=robot, tol=tol, weight=weight)
+    # Warm-up: load (or compile) the numba kernels, so that neither time nor memory counts it.
+    simulate_batch(s.theta0[:1], s.theta_d[:1], duration=h, **options)
+
+    def run(progress: bool = False) -> BatchResult:
+        return simulate_batch(
+            s.theta0,
+            s.theta_d,
+            lam=s.lam,
+            tau=s.tau,
+            ramp=ramp,
+            keep="summary",
+            on_failure="mark",
+            progress=progress,
+            **options,
+        )
+
+    batch, prof = profile(run, progress)
+    peers = None
+    if compare and batch.weight == "identity":  # the batched peers solve W = I only
+        peers = compare_peers(batch, np.arange(min(compare, batch.m)), robot)
+    return VerifyResult(
+        batch=batch,
+        seed=s.seed,
+        lam_values=s.lam_values,
+        tau_values=s.tau_values,
+        violations=find_violations(batch),
+        wall_time=prof.wall_time,
+        peak_traced=prof.peak_traced,
+        max_rss=prof.max_rss,
+        repeatable=prof.repeatable,
+        peers=peers,
+        robot=robot.name,
+    )

@@ -1,0 +1,98 @@
+"""The commands of a verification run, written from the CLI parser: they parse back exactly."""
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+from statadj.cli import build_parser
+from statadj.cli.command import command_line, command_options, options
+from statadj.paper import KAPPA, H
+from statadj.solvers.e47 import DEFAULT_TOL
+from statadj.verify import replay_command, tol_flag, verify
+from statadj.verify.commands import preset_for, replay_note
+
+
+def parse(command: str):
+    words = command.split()
+    assert words[0] == "statadj"
+    return build_parser().parse_args(words[1:])
+
+
+def test_replay_command_flags():
+    cmd = replay_command(np.array([0.1, 1 / 3]), np.array([0.2, 0.3]), 1.5, 2.0, kappa=2.0)
+    assert cmd == (
+        "statadj simulate --theta0=0.1,0.3333333333333333 --theta-d=0.2,0.3 --lam 1.5 "
+        "--tau 2.0 --kappa 2.0"
+    )
+    assert replay_command(np.zeros(1), np.zeros(1), 1.0, 1.0, ramp=False).endswith("--no-ramp")
+    assert replay_command(np.zeros(1), np.zeros(1), 1.0, 1.0, tol=1e-6).endswith("--preset mid")
+    assert tol_flag(1e-10) == "" and tol_flag(1e-9) == "--preset high" and tol_flag(3e-9) is None
+
+
+def test_replay_command_round_trip():
+    theta0, theta_d = np.array([-0.25, 1 / 7, 0.5]), np.array([0.1, -1e-17, 2 / 3])
+    cmd = replay_command(theta0, theta_d, 0.7, 2.5, kappa=2.0, h=0.005, ramp=False, tol=1e-9)
+    args = parse(cmd)
+    assert args.command == "simulate"
+    np.testing.assert_array_equal(args.theta0, theta0)  # a leading "-" stays one word
+    np.testing.assert_array_equal(args.theta_d, theta_d)
+    assert (args.lam, args.tau, args.kappa, args.h) == (0.7, 2.5, 2.0, 0.005)
+    assert args.ramp is False and args.preset == "high"
+
+
+def test_replay_note_says_when_no_option_gives_the_tol():
+    assert preset_for(DEFAULT_TOL) == "default" and preset_for(1e-3) == "low"
+    assert replay_note(1e-9) == "" and replay_note(DEFAULT_TOL) == ""
+    assert "no option for E47 tol = 3e-09" in replay_note(3e-9)
+    assert "--preset" not in replay_command(np.zeros(1), np.zeros(1), 1.0, 1.0, tol=3e-9)
+
+
+def test_verify_command_keeps_its_text_and_round_trips():
+    res = verify(3, tau=[0.2], compare=0)
+    assert res.command() == "statadj verify --n 3 --seed 0 --lam 1.0 --tau 0.2"
+    args = parse(res.command())
+    assert (args.n, args.seed, args.lam, args.tau) == (3, 0, [1.0], [0.2])
+    assert (args.kappa, args.h, args.ramp, args.tol) == (KAPPA, H, True, DEFAULT_TOL)
+    other = dataclasses.replace(
+        res,
+        seed=5,
+        lam_values=(1.0, 2.5),
+        batch=dataclasses.replace(res.batch, kappa=2.0, h=0.02, ramp=False, tol=1e-8),
+    )
+    args = parse(other.command())
+    assert (args.seed, args.lam, args.kappa, args.h) == (5, [1.0, 2.5], 2.0, 0.02)
+    assert (args.ramp, args.tol) == (False, 1e-8)
+    urdf = dataclasses.replace(res, robot="three_link").command()
+    assert urdf.endswith("--robot <three_link>")  # a URDF's path is the user's to give
+
+
+def test_command_options_follow_the_parser():
+    defaults = vars(build_parser().parse_args(["verify"]))
+    at_defaults = {dest: defaults[dest] for dest in ("kappa", "h", "ramp", "tol", "compare")}
+    assert command_options("verify", at_defaults) == []  # nothing at its default is written
+    assert command_options("verify", {"kappa": 2.0}, always=["n"]) == ["--kappa", "2.0"]
+    assert command_options("verify", {"n": 10_000}, always=["n"]) == ["--n", "10000"]
+    assert command_options("verify", {"ramp": False}) == ["--no-ramp"]
+    assert command_options("verify", {"kappa": -1.0}) == ["--kappa=-1.0"]
+    for action in options("verify").values():  # every flag written is the parser's own
+        assert any(s.startswith("--") for s in action.option_strings)
+    with pytest.raises(KeyError, match="statadj verify has no option for 'theta0'"):
+        command_line("verify", {"theta0": np.zeros(6)})
+
+
+@pytest.mark.parametrize("command", ["simulate", "verify", "sweep", "export"])
+def test_every_option_given_round_trips(command):
+    """Each option set off its default, written and parsed again, gives back its value."""
+    off = {float: 0.125, int: 7, None: None}
+    values = {}
+    for dest, action in options(command).items():
+        if action.nargs == 0 and action.default in (True, False):
+            values[dest] = not action.default
+        elif action.type in (float, int):
+            one = off[action.type]
+            values[dest] = [one, 2 * one] if action.nargs == "+" else one
+        elif action.required:  # --out
+            values[dest] = "some/folder"
+    args = parse(command_line(command, values))
+    assert {dest: getattr(args, dest) for dest in values} == values
