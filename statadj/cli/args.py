@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import inspect
 
 import numpy as np
 
@@ -43,6 +44,29 @@ def weight_from_spec(text: str) -> str | None:
     if text not in WEIGHT_SPECS:
         raise InputError(f"--weight must be {' or '.join(WEIGHT_SPECS)}, got {text!r}")
     return WEIGHT_SPECS[text]
+
+
+def add_command(sub, name: str, doc: str | None, run) -> argparse.ArgumentParser:
+    """The subparser of ``statadj NAME``, which calls ``run``, described by its module's ``doc``.
+
+    The docstring's first paragraph, after ``statadj NAME``:, is the command's ``--help`` line
+    (its final period dropped), the rest its description: each is written once.
+    """
+    summary, _, rest = (doc or "").strip().partition("\n\n")
+    help_text = " ".join(summary.partition(": ")[2].split()).removesuffix(".")
+    p = sub.add_parser(name, help=help_text or None, description=" ".join(rest.split()) or None)
+    p.set_defaults(run=run)
+    return p
+
+
+def keywords(function, args: argparse.Namespace, **overrides) -> dict:
+    """The options of ``args`` that ``function`` takes, by name, then ``overrides``.
+
+    An option's dest is the name of the parameter it sets, so a subcommand passes its options on
+    without naming each twice.
+    """
+    takes = inspect.signature(function).parameters
+    return {**{k: v for k, v in vars(args).items() if k in takes}, **overrides}
 
 
 def _argument(parse):
@@ -107,12 +131,12 @@ def add_step_options(parser, *, kappa: bool = True) -> None:
     if kappa:
         parser.add_argument("--kappa", type=float, default=KAPPA, help="κ of Eq. (10), 1/s (4)")
     parser.add_argument("--h", type=float, default=H, help="sampling gap, s (0.01)")
-    parser.add_argument(
-        "--no-ramp",
-        dest="ramp",
-        action="store_false",
-        help="drop the zero-initial-velocity ramp (Eqs. 11-12)",
-    )
+    add_off_switch(parser, "ramp", "drop the zero-initial-velocity ramp (Eqs. 11-12)")
+
+
+def add_off_switch(parser, name: str, help: str) -> None:
+    """``--no-NAME``, which sets ``NAME`` (True unless given) to False."""
+    parser.add_argument(f"--no-{name}", dest=name, action="store_false", help=help)
 
 
 def add_tol_option(parser) -> None:

@@ -1,27 +1,24 @@
-"""``statadj export``: a run's QP sequence as a qpbenchmark test set or as qpsolvers .npz files."""
+"""``statadj export``: write the QPs of adjustment runs as a qpbenchmark test set or .npz files.
+
+Write the QP of every control step of one run (the task options, default the paper's Situation 2)
+or of the paper's named runs (--scenarios), posed along the exact trajectory. --format qpbenchmark
+writes DIR/NAME.parquet and DIR/NAME.py, run with 'qpbenchmark DIR/NAME.py --results-path
+DIR/results/NAME.csv run --author YOU' or 'python DIR/NAME.py run --author YOU'; --format npz
+writes DIR/<scenario>/<scenario>-kNNNNN.npz (qpsolvers' Problem.save format).
+"""
 
 from __future__ import annotations
 
 import argparse
 
-from statadj.cli.args import add_task_options, default_states
+from statadj.cli.args import add_command, add_task_options, default_states
 from statadj.exceptions import InputError
 from statadj.export import qp_sequence, write_npz, write_qpbenchmark
 from statadj.paper import RUNS
 
 
 def add_parser(sub) -> None:
-    p = sub.add_parser(
-        "export",
-        help="write the QPs of adjustment runs as a qpbenchmark test set or .npz files",
-        description="Write the QP of every control step of one run (the task options, default "
-        "the paper's Situation 2) or of the paper's named runs (--scenarios), posed along the "
-        "exact trajectory. --format qpbenchmark writes DIR/NAME.parquet and DIR/NAME.py, run with "
-        "'qpbenchmark DIR/NAME.py --results-path DIR/results/NAME.csv run --author YOU' "
-        "or 'python DIR/NAME.py run --author YOU'; --format npz writes "
-        "DIR/<scenario>/<scenario>-kNNNNN.npz "
-        "(qpsolvers' Problem.save format).",
-    )
+    p = add_command(sub, "export", __doc__, run)
     p.add_argument("--format", choices=["qpbenchmark", "npz"], default="qpbenchmark")
     p.add_argument("--out", required=True, help="output directory (created if missing)")
     p.add_argument(
@@ -39,7 +36,7 @@ def add_parser(sub) -> None:
     p.add_argument("--stride", type=int, default=1, help="keep every K-th step (1)")
     add_task_options(p)
     # None marks a task option not given, so that --scenarios can refuse the ones that are.
-    p.set_defaults(run=run, **dict.fromkeys(_task_defaults()))
+    p.set_defaults(**dict.fromkeys(_task_defaults()))
 
 
 def _task_defaults() -> dict:

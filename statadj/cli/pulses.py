@@ -1,20 +1,17 @@
-"""``statadj pulses``: one adjustment run turned into the pulses per motor and 10 ms sample."""
+"""``statadj pulses``: run one state adjustment and write the motor pulses per sample (CSV)."""
 
 from __future__ import annotations
 
-from statadj.cli.args import add_run_options, require_mdpr, run_simulation
+from statadj.cli.args import add_command, add_run_options, require_mdpr, run_simulation
 from statadj.pulses import pulse_schedule
 
 
 def add_parser(sub) -> None:
-    p = sub.add_parser(
-        "pulses", help="run one state adjustment and write the motor pulses per sample (CSV)"
-    )
+    p = add_command(sub, "pulses", __doc__, run)
     add_run_options(p)
     p.add_argument(
         "--out", required=True, help="CSV path: t, pulses_1, ..., pulses_6, one row per sample"
     )
-    p.set_defaults(run=run)
 
 
 def run(args) -> int:

@@ -1,24 +1,21 @@
-"""``statadj replay``: re-solve a saved failure QP and print the checks of the answer."""
+"""``statadj replay``: re-solve a QP saved by a failure (.npz) and print the checks.
+
+Load a QP saved by SolverError.save (the benchmark saves one per failed run under failures/ beside
+bench.csv) or by qpsolvers' Problem.save, solve it cold with --solver, and print statadj's checks
+of the answer. Exit status 0 when it passes, 1 when it fails.
+"""
 
 from __future__ import annotations
 
-from statadj.cli.args import add_preset_option
+from statadj.cli.args import add_command, add_preset_option
 from statadj.replay import replay
 
 
 def add_parser(sub) -> None:
-    p = sub.add_parser(
-        "replay",
-        help="re-solve a QP saved by a failure (.npz) and print the checks",
-        description="Load a QP saved by SolverError.save (the benchmark saves one per failed run "
-        "under failures/ beside bench.csv) or by qpsolvers' Problem.save, solve it cold with "
-        "--solver, and print statadj's checks of the answer. Exit status 0 when it passes, 1 "
-        "when it fails.",
-    )
+    p = add_command(sub, "replay", __doc__, run)
     p.add_argument("file", help="the .npz file")
     p.add_argument("--solver", required=True, help="solver name (see: statadj solvers)")
     add_preset_option(p, default=None)
-    p.set_defaults(run=run)
 
 
 def run(args) -> int:

@@ -1,15 +1,14 @@
-"""``statadj simulate``: one adjustment run; prints the final error per joint."""
+"""``statadj simulate``: run one state adjustment and print the final error."""
 
 from __future__ import annotations
 
-from statadj.cli.args import add_run_options, run_simulation
+from statadj.cli.args import add_command, add_run_options, run_simulation
 
 
 def add_parser(sub) -> None:
-    p = sub.add_parser("simulate", help="run one state adjustment and print the final error")
+    p = add_command(sub, "simulate", __doc__, run)
     add_run_options(p)
     p.add_argument("--out", default=None, help="write the trajectory as CSV to this path")
-    p.set_defaults(run=run)
 
 
 def run(args) -> int:

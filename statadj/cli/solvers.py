@@ -1,15 +1,13 @@
-"""``statadj solvers``: every registered solver, its package version, and what it can do."""
+"""``statadj solvers``: list every solver: installed or not, version, warm start, extra."""
 
 from __future__ import annotations
 
+from statadj.cli.args import add_command
 from statadj.solvers import discover_qpsolvers_backends, solver_specs
 
 
 def add_parser(sub) -> None:
-    p = sub.add_parser(
-        "solvers", help="list every solver: installed or not, version, warm start, extra"
-    )
-    p.set_defaults(run=run)
+    add_command(sub, "solvers", __doc__, run)
 
 
 def run(args) -> int:

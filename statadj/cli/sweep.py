@@ -1,11 +1,13 @@
-"""``statadj sweep``: a λ × τ × κ grid on random start/goal pairs, in chunks, on Dask or here."""
+"""``statadj sweep``: run a parameter grid × N random start/goal pairs in chunks (in-process or
+on Dask), write Parquet and sweep.md.
+"""
 
 from __future__ import annotations
 
 import argparse
 import sys
 
-from statadj.cli.args import add_step_options, add_tol_option
+from statadj.cli.args import add_command, add_step_options, add_tol_option, keywords
 from statadj.exceptions import InputError
 from statadj.solvers.e47 import DEFAULT_MAX_ITER
 from statadj.sweep import sweep
@@ -14,11 +16,7 @@ from statadj.sweep_report import write
 
 
 def add_parser(sub) -> None:
-    p = sub.add_parser(
-        "sweep",
-        help="run a parameter grid × N random start/goal pairs in chunks (in-process or on Dask), "
-        "write Parquet and sweep.md",
-    )
+    p = add_command(sub, "sweep", __doc__, run)
     p.add_argument("--n", type=int, required=True, help="random start/goal pairs per grid point")
     for axis in GRID_AXES:
         p.add_argument(
@@ -56,7 +54,6 @@ def add_parser(sub) -> None:
     p.add_argument(
         "--report", default=None, help="folder for sweep.md and sweep.png (default: --out)"
     )
-    p.set_defaults(run=run)
 
 
 def _threads(text: str) -> int | None:
@@ -77,18 +74,7 @@ def run(args) -> int:
 
     try:
         result = sweep(
-            args.out,
-            n=args.n,
-            seed=args.seed,
-            chunk=args.chunk,
-            h=args.h,
-            ramp=args.ramp,
-            tol=args.tol,
-            max_iter=args.max_iter,
-            cluster=args.cluster or args.scheduler,
-            threads=args.threads,
-            progress=progress,
-            **{a.name: getattr(args, a.name) for a in GRID_AXES},
+            **keywords(sweep, args, cluster=args.cluster or args.scheduler, progress=progress)
         )
     except KeyboardInterrupt:
         print(f"\ninterrupted: finished chunks are in {args.out}; rerun to resume", file=sys.stderr)

@@ -1,18 +1,24 @@
-"""``statadj verify``: Monte-Carlo check of the scheme's guarantees; writes verify.md and .png."""
+"""``statadj verify``: run many random adjustments batched and check every guarantee at every
+step.
+"""
 
 from __future__ import annotations
 
-from statadj.cli.args import add_robot_options, add_step_options, add_tol_option
+from statadj.cli.args import (
+    add_command,
+    add_off_switch,
+    add_robot_options,
+    add_step_options,
+    add_tol_option,
+    keywords,
+)
 from statadj.optional import require
 from statadj.verify import verify
 from statadj.verify.report import write
 
 
 def add_parser(sub) -> None:
-    p = sub.add_parser(
-        "verify",
-        help="run many random adjustments batched and check every guarantee at every step",
-    )
+    p = add_command(sub, "verify", __doc__, run)
     p.add_argument("--n", type=int, default=10_000, help="number of scenarios (10000)")
     p.add_argument("--seed", type=int, default=0, help="seed of the random draws (0)")
     p.add_argument(
@@ -36,31 +42,12 @@ def add_parser(sub) -> None:
         " 0 skips (100)",
     )
     p.add_argument("--out", default="results", help="directory for verify.md and verify.png")
-    p.add_argument(
-        "--no-progress",
-        dest="progress",
-        action="store_false",
-        help="no progress bar on stderr",
-    )
-    p.set_defaults(run=run)
+    add_off_switch(p, "progress", "no progress bar on stderr")
 
 
 def run(args) -> int:
     require("matplotlib", "report", "statadj verify (for verify.png)")  # before the long run
-    result = verify(
-        args.n,
-        seed=args.seed,
-        lam=args.lam,
-        tau=args.tau,
-        kappa=args.kappa,
-        h=args.h,
-        ramp=args.ramp,
-        tol=args.tol,
-        compare=args.compare,
-        progress=args.progress,
-        robot=args.robot,
-        weight=args.weight,
-    )
+    result = verify(**keywords(verify, args))
     for v in result.violations:
         print(v.describe())
     b = result.batch
