@@ -12,10 +12,10 @@ from pathlib import Path
 
 import statadj
 from benchmarks import cluster
-from benchmarks.measure import H
 from benchmarks.plots import plot_accuracy, plot_clocks, plot_conditioning, plot_times
 from benchmarks.report import PRESET_ORDER, write_report
-from benchmarks.runner import REPLAY_REPEATS, run_matrix
+from benchmarks.results import Results
+from benchmarks.runner import REPLAY_REPEATS, Matrix, run_matrix
 from benchmarks.scenarios import (
     ACCURACY_SCENARIO,
     FAMILIES,
@@ -85,7 +85,13 @@ def default_solvers() -> list[str]:
     return [s for s in statadj.available_solvers() if s != "exact"]
 
 
-def main(argv: list[str] | None = None) -> int:
+def _count_option(p: argparse.ArgumentParser, flag: str, default: int, help: str, metavar="N"):
+    """An option taking a count >= 0."""
+    p.add_argument(flag, type=_count(0), default=default, metavar=metavar, help=help)
+
+
+def _parser() -> _Parser:
+    """The options of ``python -m benchmarks``."""
     p = _Parser(
         prog="python -m benchmarks",
         description=__doc__
@@ -95,12 +101,8 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--solvers", type=_names, help="comma-separated names (default: installed)")
     p.add_argument("--presets", type=_names, help="comma-separated presets (default: all)")
     p.add_argument("--scenarios", type=_names, help="comma-separated scenario names (default: all)")
-    p.add_argument(
-        "--random",
-        type=_count(0),
-        default=DEFAULT_RANDOM,
-        metavar="N",
-        help=f"random start/goal pairs (default {DEFAULT_RANDOM})",
+    _count_option(
+        p, "--random", DEFAULT_RANDOM, f"random start/goal pairs (default {DEFAULT_RANDOM})"
     )
     p.add_argument("--seed", type=_count(0), default=0, help="seed of the random scenarios (0)")
     p.add_argument(
@@ -109,12 +111,11 @@ def main(argv: list[str] | None = None) -> int:
         default=list(FAMILIES),
         help=f"comma-separated scenario families (default: all of {', '.join(FAMILIES)})",
     )
-    p.add_argument(
+    _count_option(
+        p,
         "--urdf-pairs",
-        type=_count(0),
-        default=DEFAULT_URDF_PAIRS,
-        metavar="N",
-        help=f"start/goal pairs per robot of the urdf family (default {DEFAULT_URDF_PAIRS})",
+        DEFAULT_URDF_PAIRS,
+        f"start/goal pairs per robot of the urdf family (default {DEFAULT_URDF_PAIRS})",
     )
     p.add_argument("--max-steps", type=_count(1), default=None, help="cap the steps of every run")
     p.add_argument(
@@ -123,13 +124,13 @@ def main(argv: list[str] | None = None) -> int:
         help="smoke run: Situation 2 and 2 random pairs, 100 steps each",
     )
     p.add_argument("--timeout", type=_seconds, default=300.0, help="seconds per run (300)")
-    p.add_argument(
+    _count_option(
+        p,
         "--replay-repeats",
-        type=_count(0),
-        default=REPLAY_REPEATS,
-        metavar="K",
-        help="replays of each paper scenario's QP sequence, min per QP kept; 0 skips"
+        REPLAY_REPEATS,
+        "replays of each paper scenario's QP sequence, min per QP kept; 0 skips"
         f" ({REPLAY_REPEATS})",
+        metavar="K",
     )
     p.add_argument("--out", type=_out_dir, default="results", help="output folder (results)")
     p.add_argument(
@@ -151,14 +152,16 @@ def main(argv: list[str] | None = None) -> int:
         help="import MODULE in every worker first (to register extra solvers)",
     )
     cluster.add_arguments(p)
-    args = p.parse_args(argv)
+    return p
 
+
+def _matrix(p: _Parser, args: argparse.Namespace) -> Matrix:
+    """The runs the options ask for; a bad name exits 2 through ``p``."""
     for name in args.plugin:
         try:
             importlib.import_module(name)
         except ImportError as exc:
             p.error(f"argument --plugin: cannot import {name!r}: {exc}")
-    known = statadj.available_solvers()
     solvers = args.solvers or default_solvers()
     presets = args.presets or [q for q in PRESET_ORDER if q in PRESETS]
     n_random, max_steps = (2, 100) if args.quick else (args.random, args.max_steps)
@@ -173,7 +176,7 @@ def main(argv: list[str] | None = None) -> int:
         args.scenarios = [ACCURACY_SCENARIO] + [s.name for s in scenarios if "random" in s.name]
     by_name = {s.name: s for s in scenarios}
     for what, given, allowed in [
-        ("solver", solvers, known),
+        ("solver", solvers, statadj.available_solvers()),
         ("preset", presets, list(PRESETS)),
         ("scenario", args.scenarios or [], list(by_name)),
     ]:
@@ -182,7 +185,20 @@ def main(argv: list[str] | None = None) -> int:
             p.error(f"unknown {what} {bad[0]!r}; allowed: {', '.join(allowed)}")
     if args.scenarios:
         scenarios = [by_name[s] for s in args.scenarios]
-    full = (
+    return Matrix(
+        tuple(solvers),
+        tuple(presets),
+        tuple(scenarios),
+        max_steps=max_steps,
+        timeout=args.timeout,
+        plugins=tuple(args.plugin),
+        replay_repeats=args.replay_repeats,
+    )
+
+
+def _is_default(args: argparse.Namespace) -> bool:
+    """True when the options ask for the default matrix (the one the 10-minute bar is for)."""
+    return (
         not args.solvers
         and not args.presets
         and not args.scenarios
@@ -191,30 +207,26 @@ def main(argv: list[str] | None = None) -> int:
         and args.seed == 0
         and args.families == list(FAMILIES)
         and args.urdf_pairs == DEFAULT_URDF_PAIRS
-        and max_steps is None
+        and args.max_steps is None
         and args.replay_repeats == REPLAY_REPEATS
     )
 
+
+def main(argv: list[str] | None = None) -> int:
+    """``python -m benchmarks``: run the runs of the matrix bench.csv lacks, then the report."""
+    p = _parser()
+    args = p.parse_args(argv)
+    full = _is_default(args)  # before _matrix: --quick fills in args.scenarios
+    matrix = _matrix(p, args)
     out = args.out
     try:
         out.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
         p.error(f"argument --out: cannot create {str(out)!r}: {exc.strerror}")
-    matrix = {
-        "solvers": solvers,
-        "presets": presets,
-        "scenarios": [c.name for c in scenarios],
-        "max_steps": max_steps,
-        "replay_repeats": args.replay_repeats,
-        "rerun": args.rerun,
-    }
-    keys = [
-        (s, q, c.name, c.n_steps(H, max_steps)) for s in solvers for q in presets for c in scenarios
-    ]
     try:
         with FolderLock(out, wait=args.wait, on_wait=lambda m: print(m, file=sys.stderr)):
-            store = Store(out, matrix, rerun=args.rerun)
-            return _run(store, args, keys, solvers, presets, scenarios, max_steps, full)
+            store = Store(out, {**matrix.describe(), "rerun": args.rerun}, rerun=args.rerun)
+            return _run(store, matrix, args, full)
     except StoreError as exc:
         p.error(str(exc))
     except KeyboardInterrupt:  # waiting for the folder, or writing the report
@@ -222,11 +234,10 @@ def main(argv: list[str] | None = None) -> int:
         return 130
 
 
-def _run(store, args, keys, solvers, presets, scenarios, max_steps, full) -> int:
-    """Run the missing keys into ``store`` (whose folder the caller holds), then the report."""
-    out = store.out_dir
+def _progress_bar(store: Store, keys: list):
+    """A tqdm bar over ``keys`` with the skipped ones done (None without tqdm); says what it
+    skips. Returns (bar, how many were skipped)."""
     skipped = sum(store.finished(k) for k in keys)
-    t0 = time.perf_counter()
     try:
         from tqdm import tqdm
 
@@ -243,19 +254,17 @@ def _run(store, args, keys, solvers, presets, scenarios, max_steps, full) -> int
         )
         if bar is not None:
             bar.update(skipped)
+    return bar, skipped
+
+
+def _run(store: Store, matrix: Matrix, args: argparse.Namespace, full: bool) -> int:
+    """Run the missing keys into ``store`` (whose folder the caller holds), then the report."""
+    keys = matrix.keys()
+    t0 = time.perf_counter()
+    bar, skipped = _progress_bar(store, keys)
     runner = run_matrix if args.scheduler is None else cluster.ClusterRunner(args.scheduler)
     try:
-        runner(
-            store,
-            solvers,
-            presets,
-            scenarios,
-            max_steps=max_steps,
-            timeout=args.timeout,
-            plugins=args.plugin,
-            progress=bar.update if bar is not None else None,
-            replay_repeats=args.replay_repeats,
-        )
+        runner(store, matrix, progress=bar.update if bar is not None else None)
     except KeyboardInterrupt:
         print(
             f"\ninterrupted: finished runs are in {store.csv_path}; run the same command "
@@ -268,28 +277,36 @@ def _run(store, args, keys, solvers, presets, scenarios, max_steps, full) -> int
             bar.close()
     store.complete()
     wall = time.perf_counter() - t0
-
-    rows = store.matrix_rows(keys)
-    traces = store.traces([r for r in rows if r["scenario"] == ACCURACY_SCENARIO])
-    figures = []
-    if traces:
-        plot_times(traces, out / "bench_time.png", presets)
-        plot_accuracy(traces, out / "bench_accuracy.png")
-        figures = ["bench_time.png", "bench_accuracy.png"]
-    conds = {c.name: c.cond for c in conditioned_scenarios(args.seed)}
-    if plot_conditioning(rows, out / "bench_conditioning.png", conds):
-        figures.append("bench_conditioning.png")
-    if any(r["preset"] == "high" and r["success"] for r in rows):
-        plot_clocks(rows, out / "bench_clocks.png")
-        figures.append("bench_clocks.png")
-    write_report(rows, out / "bench.md", wall_time=wall, full=full and not skipped, figures=figures)
-    failed = sum(not r["success"] for r in rows)
+    results = Results.from_rows(store.matrix_rows(keys))
+    _write_report(store, results, matrix, args.seed, wall, full and not skipped)
+    out = store.out_dir
+    failed = len(results.failed())
     saved = f"; failure QPs in {out / 'failures'}" if (out / "failures").is_dir() else ""
     print(
-        f"{len(rows)} runs ({failed} failed) in {out / 'bench.csv'}; report {out / 'bench.md'}"
+        f"{len(results)} runs ({failed} failed) in {out / 'bench.csv'}; report {out / 'bench.md'}"
         + saved
     )
     return 0
+
+
+def _write_report(
+    store: Store, results: Results, matrix: Matrix, seed: int, wall: float, full: bool
+) -> None:
+    """bench.md and the figures of ``results`` into the store's folder."""
+    out = store.out_dir
+    traces = store.traces(results.on([ACCURACY_SCENARIO]).records())
+    figures = []
+    if traces:
+        plot_times(traces, out / "bench_time.png", list(matrix.presets))
+        plot_accuracy(traces, out / "bench_accuracy.png")
+        figures = ["bench_time.png", "bench_accuracy.png"]
+    conds = {c.name: c.cond for c in conditioned_scenarios(seed)}
+    if plot_conditioning(results, out / "bench_conditioning.png", conds):
+        figures.append("bench_conditioning.png")
+    if len(results.at("high").solved()):
+        plot_clocks(results, out / "bench_clocks.png")
+        figures.append("bench_clocks.png")
+    write_report(results, out / "bench.md", wall_time=wall, full=full, figures=figures)
 
 
 if __name__ == "__main__":

@@ -22,12 +22,9 @@ import subprocess
 import sys
 import tempfile
 import time
-from collections.abc import Sequence
 from pathlib import Path
 
-from benchmarks.measure import H
-from benchmarks.runner import REPLAY_REPEATS
-from benchmarks.scenarios import Scenario
+from benchmarks.runner import Matrix
 from benchmarks.store import Store
 
 __all__ = ["add_arguments", "ClusterRunner", "run_group"]
@@ -62,32 +59,15 @@ def _group_main(job_path: str, out_path: str) -> None:
     from benchmarks.runner import run_matrix
 
     with open(job_path, "rb") as f:
-        job = pickle.load(f)
+        matrix = pickle.load(f)
     store = _Collector()
-    run_matrix(
-        store,
-        [job["solver"]],
-        [job["preset"]],
-        job["scenarios"],
-        max_steps=job["max_steps"],
-        timeout=job["timeout"],
-        plugins=job["plugins"],
-        replay_repeats=job["replay_repeats"],
-    )
+    run_matrix(store, matrix)
     with open(out_path, "wb") as f:
         pickle.dump(store.items, f)
 
 
-def run_group(
-    solver: str,
-    preset: str,
-    scenarios: Sequence[Scenario],
-    max_steps: int | None,
-    timeout: float,
-    plugins: Sequence[str],
-    replay_repeats: int = REPLAY_REPEATS,
-) -> dict:
-    """Run one (solver, preset) group on this machine (a Dask task); returns its runs.
+def run_group(matrix: Matrix) -> dict:
+    """Run one (solver, preset) group's ``matrix`` on this machine (a Dask task); returns its runs.
 
     Returns a dict: ``items`` (the (row, trace) pairs run_matrix recorded), ``host``, and the
     wall-clock ``start`` and ``end`` of the group (s since the epoch).
@@ -97,18 +77,7 @@ def run_group(
     with tempfile.TemporaryDirectory(prefix="statadj-bench-") as tmp:
         job, out = Path(tmp) / "job.pkl", Path(tmp) / "out.pkl"
         with job.open("wb") as f:
-            pickle.dump(
-                {
-                    "solver": solver,
-                    "preset": preset,
-                    "scenarios": list(scenarios),
-                    "max_steps": max_steps,
-                    "timeout": timeout,
-                    "plugins": list(plugins),
-                    "replay_repeats": replay_repeats,
-                },
-                f,
-            )
+            pickle.dump(matrix, f)
         env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(root), *sys.path])}
         # A fresh interpreter: a Dask worker is a daemonic process, which may not start the
         # runner's own child processes.
@@ -121,9 +90,8 @@ def run_group(
         )
         if proc.returncode != 0:
             tail = proc.stderr.strip().splitlines()[-1:] or ["(no output)"]
-            raise RuntimeError(
-                f"group {solver}@{preset} failed on {os.uname().nodename}: {tail[0]}"
-            )
+            group = f"{matrix.solvers[0]}@{matrix.presets[0]}"
+            raise RuntimeError(f"group {group} failed on {os.uname().nodename}: {tail[0]}")
         with out.open("rb") as f:
             items = pickle.load(f)
     return {"items": items, "host": os.uname().nodename, "start": start, "end": time.time()}
@@ -142,35 +110,19 @@ class ClusterRunner:
         self.address = address
         self.spans: list[tuple[str, float, float]] = []
 
-    def __call__(
-        self,
-        store: Store,
-        solvers: Sequence[str],
-        presets: Sequence[str],
-        scenarios: Sequence[Scenario],
-        *,
-        max_steps: int | None = None,
-        timeout: float = 300.0,
-        plugins: Sequence[str] = (),
-        progress=None,
-        replay_repeats: int = REPLAY_REPEATS,
-    ) -> int:
-        """Run every (solver, preset, scenario) not yet in ``store``; return how many ran.
+    def __call__(self, store: Store, matrix: Matrix, progress=None) -> int:
+        """Run every run of ``matrix`` not yet in ``store``; return how many ran.
 
         Arguments as :func:`benchmarks.runner.run_matrix`'s.
         """
         import distributed
 
-        pending = []
-        for solver in solvers:
-            for preset in presets:
-                todo = [
-                    s
-                    for s in scenarios
-                    if not store.finished((solver, preset, s.name, s.n_steps(H, max_steps)))
-                ]
-                if todo:
-                    pending.append((solver, preset, todo))
+        pending = [
+            matrix.group(solver, preset, [c for _, c in todo])
+            for solver in matrix.solvers
+            for preset in matrix.presets
+            if (todo := matrix.todo(store, solver, [preset]))
+        ]
         self.spans = []
         done = 0
         with distributed.Client(self.address, timeout="20s") as client:
@@ -181,16 +133,9 @@ class ClusterRunner:
             host_of = {}
 
             def launch(host: str) -> None:
-                solver, preset, todo = pending.pop(0)
                 future = client.submit(
                     run_group,
-                    solver,
-                    preset,
-                    todo,
-                    max_steps,
-                    timeout,
-                    list(plugins),
-                    replay_repeats,
+                    pending.pop(0),
                     workers=[host],  # a host name: any worker there, also one restarted
                     allow_other_workers=False,
                     pure=False,

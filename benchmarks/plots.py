@@ -8,21 +8,15 @@ from pathlib import Path
 
 import numpy as np
 
+from benchmarks.results import Results
+from statadj.render import pyplot, save_figure
+
 __all__ = ["plot_times", "plot_accuracy", "plot_conditioning", "plot_clocks"]
-
-
-def _plt():
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    return plt
 
 
 def plot_times(traces: dict, path: Path, presets: list[str]) -> None:
     """Box plots of per-step solve time per solver (log scale), one panel per preset."""
-    plt = _plt()
+    plt = pyplot()
     presets = [p for p in presets if any(k[1] == p for k in traces)]
     fig, axes = plt.subplots(len(presets), 1, figsize=(11, 3.2 * len(presets)), squeeze=False)
     for ax, preset in zip(axes[:, 0], presets, strict=True):
@@ -37,13 +31,12 @@ def plot_times(traces: dict, path: Path, presets: list[str]) -> None:
         ax.set_title(f"preset {preset}: Situation 2 (λ = 1, τ = 10 s), whiskers p1–p99")
         ax.grid(True, which="both", axis="y", alpha=0.3)
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    save_figure(fig, path)
 
 
 def plot_accuracy(traces: dict, path: Path, preset: str = "high") -> None:
     """Situation 2 per solver: max_i |θi(t) − θdi| (top) and the deviation from the exact run."""
-    plt = _plt()
+    plt = pyplot()
     fig, (top, bottom) = plt.subplots(2, 1, figsize=(9, 8), sharex=True)
     for ax in (top, bottom):
         ax.set_prop_cycle(color=plt.cm.tab20.colors)  # one colour per solver: there are > 10
@@ -62,31 +55,31 @@ def plot_accuracy(traces: dict, path: Path, preset: str = "high") -> None:
         ax.grid(True, which="both", alpha=0.3)
     bottom.legend(ncol=3, fontsize=8, loc="lower right")
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    save_figure(fig, path)
 
 
-def plot_conditioning(rows: list[dict], path: Path, conds: dict[str, float]) -> bool:
+def plot_conditioning(results: Results, path: Path, conds: dict[str, float]) -> bool:
     """E47's mean (solid) and max (dashed) iterations per step against cond(W), per preset.
 
-    ``rows`` are bench.csv rows, ``conds`` maps the conditioned family's scenario names to
+    ``conds`` maps the conditioned family's scenario names to
     cond(W): the measured counterpart of the Lemma's linear rate, whose contraction factor worsens
     with cond(W). Returns False (and writes nothing) without successful E47 runs of that family.
     """
-    runs = [
-        r
-        for r in rows
-        if r["solver"] == "e47" and r["scenario"] in conds and str(r["success"]) == "True"
-    ]
-    if not runs:
+    runs = results.of_solver("e47").on(conds).solved()
+    if not len(runs):
         return False
-    plt = _plt()
+    plt = pyplot()
     fig, ax = plt.subplots(figsize=(7, 4.5))
-    for preset in sorted({r["preset"] for r in runs}):
+    for preset in sorted(runs.distinct("preset")):
+        at = runs.at(preset).df
+        at = at[at["iterations_mean"].notna()]
         pts = sorted(
-            (conds[r["scenario"]], float(r["iterations_mean"]), float(r["iterations_max"]))
-            for r in runs
-            if r["preset"] == preset and r["iterations_mean"] != ""
+            zip(
+                at["scenario"].map(conds).tolist(),
+                at["iterations_mean"].tolist(),
+                at["iterations_max"].astype(float).tolist(),
+                strict=True,
+            )
         )
         if not pts:
             continue
@@ -99,17 +92,16 @@ def plot_conditioning(rows: list[dict], path: Path, conds: dict[str, float]) -> 
     ax.grid(True, which="both", alpha=0.3)
     ax.legend(fontsize=8)
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    save_figure(fig, path)
     return True
 
 
-def plot_clocks(rows: list[dict], path: Path, preset: str = "high") -> None:
+def plot_clocks(results: Results, path: Path, preset: str = "high") -> None:
     """Per solver at ``preset``: median interface wall time and own clock per step (log scale)."""
     from benchmarks.summary import time_shares
 
-    plt = _plt()
-    shares = sorted(time_shares(rows, preset), key=lambda t: t.wall_us)
+    plt = pyplot()
+    shares = sorted(time_shares(results, preset), key=lambda t: t.wall_us)
     y = np.arange(len(shares))
     fig, ax = plt.subplots(figsize=(9, 0.32 * len(shares) + 1.5))
     ax.barh(y + 0.2, [t.wall_us for t in shares], height=0.4, label="interface wall time")
@@ -121,5 +113,4 @@ def plot_clocks(rows: list[dict], path: Path, preset: str = "high") -> None:
     ax.grid(True, which="both", axis="x", alpha=0.3)
     ax.legend(loc="lower right", fontsize=8)
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    save_figure(fig, path)

@@ -11,6 +11,7 @@ from collections import defaultdict
 import numpy as np
 
 from benchmarks.measure import H
+from benchmarks.results import Results
 from benchmarks.scenarios import (
     BEYOND_PAPER_STEPS,
     FAMILIES,
@@ -78,13 +79,13 @@ def _fmt(x: float, spec: str = ".3g") -> str:
     return "—" if x != x else format(x, spec)  # NaN → dash
 
 
-def _ranking_table(rows: list[dict], preset: str) -> list[str]:
+def _ranking_table(results: Results, preset: str) -> list[str]:
     lines = [
         "| # | solver | success | sgm ratio | median step (µs) | p99 step (µs) | "
         "max ‖x − x*‖∞ | final error, Situation 2 (rad) | deadline misses |",
         "|---:|---|---:|---:|---:|---:|---:|---:|---:|",
     ]
-    for i, r in enumerate(rank(rows, preset), start=1):
+    for i, r in enumerate(rank(results, preset), start=1):
         lines.append(
             f"| {i} | `{r.solver}` | {r.successes}/{r.runs} | {_fmt(r.ratio, '.2f')} | "
             f"{_fmt(r.median_us, '.1f')} | {_fmt(r.p99_us, '.1f')} | {_fmt(r.max_dev, '.1e')} | "
@@ -93,13 +94,8 @@ def _ranking_table(rows: list[dict], preset: str) -> list[str]:
     return lines
 
 
-def family_of(row: dict) -> str:
-    """The row's family; rows written before families existed are the paper's."""
-    return row.get("family") or "paper"
-
-
-def _clock_ratios(rows: list[dict]) -> list[str]:
-    ratios = e47_ratios(rows, "high")
+def _clock_ratios(results: Results) -> list[str]:
+    ratios = e47_ratios(results, "high")
     lines = [
         "- E47 against the fastest other solver on each clock (lowest shifted geometric mean on"
         " that clock, failures counted at h; the ratio of medians over the scenarios both solved):",
@@ -132,8 +128,8 @@ def _clock_ratios(rows: list[dict]) -> list[str]:
     return lines
 
 
-def _bars(rows: list[dict], wall_time: float | None, full: bool) -> list[str]:
-    paper_rows = [r for r in rows if family_of(r) == "paper"]
+def _bars(results: Results, wall_time: float | None, full: bool) -> list[str]:
+    paper_rows = results.of_family("paper")
     bars = e47_bars(paper_rows, "high")
     lines = [
         "## Bars",
@@ -175,10 +171,10 @@ def _bars(rows: list[dict], wall_time: float | None, full: bool) -> list[str]:
             + (f", which {verdict}" if full else scope)
             + "."
         )
-    paper = {s.name for s in paper_scenarios()}
-    high = [r for r in rows if r["preset"] == "high" and r["scenario"] in paper]
-    failed = sorted({r["solver"] for r in high if str(r["success"]) != "True"})
-    solvers = sorted({r["solver"] for r in high})
+    high = results.at("high").on(s.name for s in paper_scenarios())
+    failures = high.failed().records()
+    failed = sorted({r["solver"] for r in failures})
+    solvers = sorted(high.distinct("solver"))
     if solvers:
         lines.append(
             "- Success at `high` on every paper scenario: "
@@ -190,7 +186,7 @@ def _bars(rows: list[dict], wall_time: float | None, full: bool) -> list[str]:
             )
         )
         for solver in failed:
-            first = next(r for r in high if r["solver"] == solver and str(r["success"]) != "True")
+            first = next(r for r in failures if r["solver"] == solver)
             cause = KNOWN_CAUSES.get(solver, "")
             lines.append(
                 f"  - `{solver}`: {cause + ' ' if cause else ''}"
@@ -199,8 +195,8 @@ def _bars(rows: list[dict], wall_time: float | None, full: bool) -> list[str]:
     return lines + [""]
 
 
-def _time_table(rows: list[dict], preset: str = "high") -> list[str]:
-    shares = time_shares(rows, preset)
+def _time_table(results: Results, preset: str = "high") -> list[str]:
+    shares = time_shares(results, preset)
     if not shares:
         return []
     lines = [
@@ -230,12 +226,12 @@ def _time_table(rows: list[dict], preset: str = "high") -> list[str]:
     return lines + [""]
 
 
-def _clock_rankings(rows: list[dict], preset: str = "high") -> list[str]:
+def _clock_rankings(results: Results, preset: str = "high") -> list[str]:
     lines = []
     for clock, what in CLOCKS.items():
         if clock == "step_time_median_us":
             continue  # the per-preset rankings above
-        ranking = rank_by_clock(rows, preset, clock)
+        ranking = rank_by_clock(results, preset, clock)
         if not ranking:
             continue
         lines += [
@@ -255,8 +251,8 @@ def _clock_rankings(rows: list[dict], preset: str = "high") -> list[str]:
     return lines
 
 
-def _correct_rate(rows: list[dict]) -> list[str]:
-    counts = claimed_but_invalid(rows)
+def _correct_rate(results: Results) -> list[str]:
+    counts = claimed_but_invalid(results)
     wrong = {s: c for s, c in counts.items() if c[0]}
     lines = [
         "## Correct rate",
@@ -285,11 +281,10 @@ def failure_kind(message: str) -> str:
     return re.sub(r"-?\d+(\.\d+)?(e[-+]?\d+)?", "#", body)
 
 
-def _failures(rows: list[dict]) -> list[str]:
+def _failures(results: Results) -> list[str]:
     groups: dict[tuple[str, str], list[dict]] = defaultdict(list)
-    for r in rows:
-        if str(r["success"]) != "True":
-            groups[(r["solver"], failure_kind(r["failure"]))].append(r)
+    for r in results.failed().records():
+        groups[(r["solver"], failure_kind(r["failure"]))].append(r)
     if not groups:
         return ["## Failures", "", "None: every run solved and validated every step.", ""]
     lines = [
@@ -313,26 +308,27 @@ def _failures(rows: list[dict]) -> list[str]:
 
 
 def write_report(
-    rows: list[dict],
+    results: Results,
     path,
     *,
     wall_time: float | None = None,
     full: bool = False,
     figures: list[str] = (),
 ) -> None:
-    """Write bench.md for ``rows`` (every row of bench.csv)."""
-    presets = [p for p in PRESET_ORDER if any(r["preset"] == p for r in rows)]
-    solvers = sorted({r["solver"] for r in rows})
-    scenarios = sorted({r["scenario"] for r in rows})
-    versions = sorted({(r["solver"], r["package"], r["version"]) for r in rows})
-    paper_rows = [r for r in rows if family_of(r) == "paper"]
+    """Write bench.md for ``results`` (the rows of the matrix, whichever run wrote them)."""
+    presets = [p for p in PRESET_ORDER if p in results.distinct("preset")]
+    solvers = sorted(results.distinct("solver"))
+    scenarios = sorted(results.distinct("scenario"))
+    versions = sorted(results.distinct("solver", "package", "version"))
+    families = set(results.families())
+    paper_rows = results.of_family("paper")
     lines = [
         "# statadj solver benchmark",
         "",
         f"Generated {dt.datetime.now(dt.timezone.utc):%Y-%m-%d %H:%M UTC} by"
-        f" `python -m benchmarks`. {len(rows)} runs: {len(solvers)} solvers ×"
+        f" `python -m benchmarks`. {len(results)} runs: {len(solvers)} solvers ×"
         f" {len(presets)} presets × {len(scenarios)} scenarios in"
-        f" {len({family_of(r) for r in rows})} families (each ranked on its own)"
+        f" {len(families)} families (each ranked on its own)"
         f" (h = {H * 1e3:g} ms).",
         "",
         "Every step's QP is validated independently of the solver (bound violation, KKT residual,"
@@ -354,10 +350,10 @@ def write_report(
         "",
     ]
     lines += [f"- {k}: {v}" for k, v in machine().items()] + [""]
-    lines += _bars(rows, wall_time, full)
+    lines += _bars(results, wall_time, full)
     lines += _time_table(paper_rows)
-    for fam in [f for f in FAMILIES if any(family_of(r) == f for r in rows)]:
-        fam_rows = [r for r in rows if family_of(r) == fam]
+    for fam in [f for f in FAMILIES if f in families]:
+        fam_rows = results.of_family(fam)
         for preset in presets:
             lines += [
                 f"## Ranking at `{preset}`, family `{fam}`",
@@ -373,8 +369,8 @@ def write_report(
             ]
             lines += _ranking_table(fam_rows, preset) + [""]
     lines += _clock_rankings(paper_rows)
-    lines += _correct_rate(rows)
-    lines += _failures(rows)
+    lines += _correct_rate(results)
+    lines += _failures(results)
     lines += ["## Versions", "", "| solver | package | version |", "|---|---|---|"]
     lines += [f"| `{s}` | {p} | {v} |" for s, p, v in versions] + [""]
     if figures:

@@ -13,13 +13,14 @@ import importlib
 import multiprocessing as mp
 import queue
 import time
-from collections.abc import Iterable, Sequence
+from collections.abc import Sequence
+from dataclasses import dataclass, replace
 
 from benchmarks.measure import H, run_one
 from benchmarks.scenarios import ACCURACY_SCENARIO, Scenario, paper_scenarios
 from benchmarks.store import Store
 
-__all__ = ["Job", "run_matrix"]
+__all__ = ["Job", "Matrix", "run_matrix"]
 
 Job = tuple[str, Scenario]  # (preset, scenario) of one solver
 
@@ -32,15 +33,59 @@ REPLAY_REPEATS = 2
 REPLAY_PRESET = "high"
 
 
-def _worker(
-    solver: str,
-    jobs: Sequence[Job],
-    max_steps: int | None,
-    plugins: Sequence[str],
-    out: mp.Queue,
-    replay_repeats: int,
-) -> None:
-    for name in plugins:
+@dataclass(frozen=True)
+class Matrix:
+    """What one invocation runs: every (solver, preset, scenario), and how each run goes.
+
+    ``max_steps`` caps each run's steps, ``timeout`` bounds each run (s), ``plugins`` are imported
+    in every worker first, and each successful run of a paper scenario at
+    :data:`REPLAY_PRESET` is replayed ``replay_repeats`` times (0: no replay).
+    """
+
+    solvers: tuple[str, ...]
+    presets: tuple[str, ...]
+    scenarios: tuple[Scenario, ...]
+    max_steps: int | None = None
+    timeout: float = 300.0
+    plugins: tuple[str, ...] = ()
+    replay_repeats: int = REPLAY_REPEATS
+
+    def key(self, solver: str, preset: str, scenario: Scenario) -> tuple[str, str, str, int]:
+        """The bench.csv key of one run."""
+        return (solver, preset, scenario.name, scenario.n_steps(H, self.max_steps))
+
+    def keys(self) -> list[tuple[str, str, str, int]]:
+        """Every run's key, solver by solver, preset by preset."""
+        return [
+            self.key(s, p, c) for s in self.solvers for p in self.presets for c in self.scenarios
+        ]
+
+    def todo(self, store: Store, solver: str, presets: Sequence[str] | None = None) -> list[Job]:
+        """``solver``'s (preset, scenario) runs that ``store`` does not hold yet."""
+        return [
+            (p, c)
+            for p in (self.presets if presets is None else presets)
+            for c in self.scenarios
+            if not store.finished(self.key(solver, p, c))
+        ]
+
+    def group(self, solver: str, preset: str, scenarios: Sequence[Scenario]) -> Matrix:
+        """The matrix of one (solver, preset) group, run as this one runs."""
+        return replace(self, solvers=(solver,), presets=(preset,), scenarios=tuple(scenarios))
+
+    def describe(self) -> dict:
+        """What the run covers, as JSON: a run takes over an interrupted one with the same."""
+        return {
+            "solvers": list(self.solvers),
+            "presets": list(self.presets),
+            "scenarios": [c.name for c in self.scenarios],
+            "max_steps": self.max_steps,
+            "replay_repeats": self.replay_repeats,
+        }
+
+
+def _worker(solver: str, jobs: Sequence[Job], matrix: Matrix, out: mp.Queue) -> None:
+    for name in matrix.plugins:
         importlib.import_module(name)
     paper = {s.name for s in paper_scenarios()}
     warmed: set[str] = set()
@@ -49,14 +94,12 @@ def _worker(
             run_one(solver, preset, scenario, WARMUP_STEPS)
             warmed.add(preset)
         replayed = scenario.name in paper and preset == REPLAY_PRESET
-        repeats = replay_repeats if replayed else 0
+        repeats = matrix.replay_repeats if replayed else 0
         trace = scenario.name == ACCURACY_SCENARIO
-        out.put(run_one(solver, preset, scenario, max_steps, trace, repeats))
+        out.put(run_one(solver, preset, scenario, matrix.max_steps, trace, repeats))
 
 
-def _failure_row(
-    solver: str, preset: str, scenario: Scenario, max_steps: int | None, why: str
-) -> dict:
+def _failure_row(solver: str, preset: str, scenario: Scenario, matrix: Matrix, why: str) -> dict:
     import statadj
 
     spec = {s.name: s for s in statadj.solver_specs()}[solver]
@@ -65,7 +108,7 @@ def _failure_row(
         "preset": preset,
         "scenario": scenario.name,
         "family": scenario.family,
-        "n_steps": scenario.n_steps(H, max_steps),
+        "n_steps": scenario.n_steps(H, matrix.max_steps),
         "package": spec.package,
         "version": spec.version or "",
         "warm_starts": spec.warm_starts,
@@ -96,51 +139,29 @@ def _results(proc, out: mp.Queue, count: int, timeout: float):
                     return
 
 
-def run_matrix(
-    store: Store,
-    solvers: Iterable[str],
-    presets: Sequence[str],
-    scenarios: Sequence[Scenario],
-    *,
-    max_steps: int | None = None,
-    timeout: float = 300.0,
-    plugins: Sequence[str] = (),
-    progress=None,
-    replay_repeats: int = REPLAY_REPEATS,
-) -> int:
-    """Run every (solver, preset, scenario) not yet in ``store``; return how many ran.
+def run_matrix(store: Store, matrix: Matrix, progress=None) -> int:
+    """Run every run of ``matrix`` not yet in ``store``; return how many ran.
 
-    ``progress``, if given, is called once per finished run (a tqdm bar's ``update``). Each
-    successful run of a paper scenario at :data:`REPLAY_PRESET` is replayed ``replay_repeats``
-    times (0: no replay).
+    ``progress``, if given, is called with the number of runs finished (a tqdm bar's ``update``).
     """
     ctx = mp.get_context("spawn")  # a clean interpreter: no inherited threads or registry state
     done = 0
-    for solver in solvers:
-        jobs = [
-            (p, s)
-            for p in presets
-            for s in scenarios
-            if not store.finished((solver, p, s.name, s.n_steps(H, max_steps)))
-        ]
+    for solver in matrix.solvers:
+        jobs = matrix.todo(store, solver)
         while jobs:
             out = ctx.Queue()
-            proc = ctx.Process(
-                target=_worker,
-                args=(solver, jobs, max_steps, list(plugins), out, replay_repeats),
-                daemon=True,
-            )
+            proc = ctx.Process(target=_worker, args=(solver, jobs, matrix, out), daemon=True)
             proc.start()
-            for row, trace in _results(proc, out, len(jobs), timeout):
+            for row, trace in _results(proc, out, len(jobs), matrix.timeout):
                 preset, scenario = jobs.pop(0)
                 if isinstance(row, str):  # the worker crashed or hung on this run
                     why = row
-                    row, trace = _failure_row(solver, preset, scenario, max_steps, why), None
+                    row, trace = _failure_row(solver, preset, scenario, matrix, why), None
                     if why.startswith("timed out"):
                         # A backend that hangs once would cost the timeout on each of its runs.
                         skipped = f"skipped: {solver} hung on {preset}:{scenario.name} ({why})"
                         for p, s in jobs:
-                            store.add(_failure_row(solver, p, s, max_steps, skipped))
+                            store.add(_failure_row(solver, p, s, matrix, skipped))
                         done += len(jobs)
                         if progress is not None:
                             progress(len(jobs))

@@ -30,7 +30,15 @@ import numpy as np
 from benchmarks.measure import COLUMN_TYPES, COLUMNS
 from statadj import SolverError
 
-__all__ = ["Store", "StoreError", "FolderLock", "atomic_write_text", "failure_path"]
+__all__ = [
+    "Store",
+    "StoreError",
+    "FolderLock",
+    "atomic_write_text",
+    "failure_path",
+    "read_rows",
+    "write_rows",
+]
 
 #: The columns that identify a row; they may not be blank.
 KEY = ("solver", "preset", "scenario", "n_steps")
@@ -132,6 +140,17 @@ def read_rows(path: Path) -> dict[tuple, dict]:
             raise StoreError(f"{path} line {line}: {exc}: {recover}") from None
         rows[_key(typed)] = {c: typed.get(c, "") for c in COLUMNS}
     return rows
+
+
+def write_rows(path: Path, rows) -> None:
+    """Write ``rows`` to ``path`` as bench.csv, sorted by key, atomically (:func:`read_rows`'s
+    inverse for rows it read)."""
+    buf = io.StringIO()
+    writer = csv.DictWriter(buf, fieldnames=COLUMNS, extrasaction="ignore", lineterminator="\n")
+    writer.writeheader()
+    for row in sorted(rows, key=_key):
+        writer.writerow({c: _format(row.get(c, "")) for c in COLUMNS})
+    atomic_write_text(path, buf.getvalue())
 
 
 class FolderLock:
@@ -319,12 +338,7 @@ class Store:
         self.marker.unlink(missing_ok=True)
 
     def _write(self) -> None:
-        buf = io.StringIO()
-        writer = csv.DictWriter(buf, fieldnames=COLUMNS, extrasaction="ignore", lineterminator="\n")
-        writer.writeheader()
-        for row in sorted(self.rows.values(), key=_key):
-            writer.writerow({c: _format(row.get(c, "")) for c in COLUMNS})
-        atomic_write_text(self.csv_path, buf.getvalue())
+        write_rows(self.csv_path, self.rows.values())
 
     def traces(self, rows: list[dict]) -> dict[tuple[str, str], dict[str, np.ndarray]]:
         """The traces of ``rows`` (the traced scenario's), by (solver, preset).

@@ -8,6 +8,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from benchmarks.measure import H
+from benchmarks.results import Results
 from benchmarks.scenarios import ACCURACY_SCENARIO
 
 __all__ = [
@@ -20,7 +21,7 @@ __all__ = [
     "sgm",
     "e47_bars",
     "e47_ratios",
-    "clock_value",
+    "clock_values",
     "time_shares",
     "claimed_but_invalid",
 ]
@@ -37,10 +38,6 @@ def kind(solver: str) -> str:
     if solver.endswith(".native"):
         return "native"
     return "core" if solver in ("e47", "exact") else "qpsolvers"
-
-
-def _ok(row: dict) -> bool:
-    return str(row["success"]) == "True"
 
 
 def sgm(values_us: list[float], shift: float = SHIFT_US) -> float:
@@ -68,34 +65,26 @@ class Ranking:
         return self.successes / self.runs
 
 
-def rank(rows: list[dict], preset: str) -> list[Ranking]:
+def rank(results: Results, preset: str) -> list[Ranking]:
     """Solvers at ``preset``, best first: by success rate, then by shifted geometric mean."""
-    by_solver: dict[str, list[dict]] = {}
-    for row in rows:
-        if row["preset"] == preset:
-            by_solver.setdefault(row["solver"], []).append(row)
     out = []
-    for solver, rs in by_solver.items():
-        ok = [r for r in rs if _ok(r)]
-        times = [float(r["step_time_median_us"]) if _ok(r) else FAIL_US for r in rs]
-
-        def col(name: str, rows_=ok) -> list[float]:
-            return [float(r[name]) for r in rows_]
-
+    for solver, runs in results.at(preset).by_solver():
+        ok = runs.solved()
+        times = [
+            t if s else FAIL_US
+            for t, s in zip(runs.values("step_time_median_us"), runs.values("success"), strict=True)
+        ]
         out.append(
             Ranking(
                 solver,
-                len(rs),
+                len(runs),
                 len(ok),
                 sgm(times),
-                float(np.median(col("step_time_median_us"))) if ok else math.nan,
-                float(np.median(col("step_time_p99_us"))) if ok else math.nan,
-                max(col("max_dev_exact"), default=math.nan),
-                next(
-                    (float(r["final_error"]) for r in ok if r["scenario"] == ACCURACY_SCENARIO),
-                    math.nan,
-                ),
-                int(sum(col("deadline_misses"))),
+                float(np.median(ok.values("step_time_median_us"))) if len(ok) else math.nan,
+                float(np.median(ok.values("step_time_p99_us"))) if len(ok) else math.nan,
+                max(ok.values("max_dev_exact"), default=math.nan),
+                next(iter(ok.on([ACCURACY_SCENARIO]).values("final_error")), math.nan),
+                int(sum(ok.values("deadline_misses"))),
             )
         )
     if out:
@@ -115,16 +104,13 @@ class Bar:
     scenarios: int
 
 
-def e47_bars(rows: list[dict], preset: str = "high") -> dict[str, Bar | None]:
+def e47_bars(results: Results, preset: str = "high") -> dict[str, Bar | None]:
     """The bench.md bars: E47 vs the fastest qpsolvers backend and the fastest native adapter."""
-    at = [r for r in rows if r["preset"] == preset and _ok(r)]
-    runs: dict[str, dict[str, dict]] = {}
-    for r in at:
-        runs.setdefault(r["solver"], {})[r["scenario"]] = r
+    runs = results.at(preset).solved().by_scenario()
     e47 = runs.get("e47", {})
     # "Fastest" as the ranking has it: the lowest shifted geometric mean, failures counted at h,
     # so that a backend that solved only a few easy scenarios is not picked.
-    sgm_of = {r.solver: r.sgm_us for r in rank(rows, preset)}
+    sgm_of = {r.solver: r.sgm_us for r in rank(results, preset)}
     out: dict[str, Bar | None] = {}
     for family in ("qpsolvers", "native"):
         rivals = {s: v for s, v in runs.items() if kind(s) == family}
@@ -148,11 +134,11 @@ def e47_bars(rows: list[dict], preset: str = "high") -> dict[str, Bar | None]:
 
 
 def _median(runs: dict[str, dict], scenarios: list[str], col: str) -> float:
-    return float(np.median([float(runs[c][col]) for c in scenarios]))
+    return float(np.median([runs[c][col] for c in scenarios]))
 
 
 def _total(runs: dict[str, dict], scenarios: list[str]) -> float:
-    return sum(float(runs[c]["run_time_s"]) for c in scenarios)
+    return sum(runs[c]["run_time_s"] for c in scenarios)
 
 
 #: The clocks bench.md ranks by: bench.csv column of each run's per-QP time → what it measures.
@@ -164,42 +150,39 @@ CLOCKS = {
 }
 
 
-def _number(value) -> float:
-    try:
-        return float(value)
-    except (TypeError, ValueError):
-        return math.nan
+#: The bench.csv column of each clock that is not one already.
+_CLOCK_COLUMN = {
+    "own_time_us": "backend_time_median_us",
+    "replay_own_us": "replay_backend_median_us",
+}
 
 
-def clock_value(row: dict, clock: str) -> float:
-    """A run's per-QP time on ``clock`` (a key of :data:`CLOCKS`), µs; NaN where it has none.
+def clock_values(results: Results, clock: str):
+    """Each run's per-QP time on ``clock`` (a key of :data:`CLOCKS`), µs, NaN where it has none
+    (a Series in row order).
 
     E47 keeps no clock of its own per step: its own time is the compiled kernel loop over the
     run's QPs (``kernel_time_us``, a mean per QP), in the closed loop and the replay alike.
     """
-    if row["solver"] == "e47" and clock == "own_time_us":
-        return _number(row.get("kernel_time_us"))
-    if row["solver"] == "e47" and clock == "replay_own_us":
-        replayed = _number(row.get("replay_wall_median_us")) == _number(
-            row.get("replay_wall_median_us")
-        )
-        return _number(row.get("kernel_time_us")) if replayed else math.nan
-    column = {"own_time_us": "backend_time_median_us", "replay_own_us": "replay_backend_median_us"}
-    return _number(row.get(column.get(clock, clock)))
+    df = results.df
+    values = df[_CLOCK_COLUMN.get(clock, clock)].astype(float)
+    kernel = df["kernel_time_us"]
+    if clock == "replay_own_us":
+        kernel = kernel.where(df["replay_wall_median_us"].notna())
+    if clock in _CLOCK_COLUMN:
+        values = values.where(df["solver"] != "e47", kernel)
+    return values
 
 
-def rank_by_clock(rows: list[dict], preset: str, clock: str) -> list[Ranking]:
+def rank_by_clock(results: Results, preset: str, clock: str) -> list[Ranking]:
     """:func:`rank` on ``clock``, over the solvers that have that clock (failures at h)."""
-    keep = []
-    for r in rows:
-        if r["preset"] != preset:
-            continue
-        value = clock_value(r, clock) if _ok(r) else math.nan
-        if _ok(r) and value != value:
-            continue  # no such clock for this run (no own clock, or no replay)
-        keep.append({**r, "step_time_median_us": value if _ok(r) else FAIL_US})
-    has_clock = {r["solver"] for r in keep if _ok(r)}
-    return rank([r for r in keep if r["solver"] in has_clock], preset)
+    at = results.at(preset)
+    value = clock_values(at, clock)
+    ok = at.df["success"].astype(bool)
+    keep = ~ok | value.notna()  # a solved run without such a clock (no own clock, no replay)
+    df = at.df.assign(step_time_median_us=value.where(ok, FAIL_US))[keep]
+    has_clock = set(df["solver"][df["success"].astype(bool)])
+    return rank(Results(df[df["solver"].isin(has_clock)]), preset)
 
 
 @dataclass
@@ -217,35 +200,30 @@ class TimeShare:
     replay_own_us: float
 
 
-def _median_of(values: list[float]) -> float:
+def _median_of(values) -> float:
     values = [v for v in values if v == v]
     return float(np.median(values)) if values else math.nan
 
 
-def time_shares(rows: list[dict], preset: str) -> list[TimeShare]:
+def time_shares(results: Results, preset: str) -> list[TimeShare]:
     """Each solver's :class:`TimeShare` at ``preset``, fastest own clock first."""
-    by_solver: dict[str, list[dict]] = {}
-    for r in rows:
-        if r["preset"] == preset and _ok(r):
-            by_solver.setdefault(r["solver"], []).append(r)
     out = []
-    for solver, rs in by_solver.items():
-        wall = _median_of([_number(r["step_time_median_us"]) for r in rs])
-        own = _median_of([clock_value(r, "own_time_us") for r in rs])
+    for solver, runs in results.at(preset).solved().by_solver():
+        wall = _median_of(runs.values("step_time_median_us"))
+        own = _median_of(clock_values(runs, "own_time_us"))
         # Each run's share from its totals; E47 has no per-step own clock: its kernel's share.
-        shares = [_number(r.get("overhead_share")) for r in rs]
-        overhead = _median_of(shares) if solver != "e47" else 1.0 - own / wall
+        overhead = _median_of(runs.values("overhead_share")) if solver != "e47" else 1 - own / wall
         out.append(
             TimeShare(
                 solver,
-                rs[0].get("clock", ""),
+                runs.values("clock")[0],
                 wall,
                 own,
                 overhead,
-                _median_of([_number(r.get("qpsolvers_build_median_us")) for r in rs]),
-                _median_of([_number(r.get("qpsolvers_solve_median_us")) for r in rs]),
-                _median_of([_number(r.get("replay_wall_median_us")) for r in rs]),
-                _median_of([clock_value(r, "replay_own_us") for r in rs]),
+                _median_of(runs.values("qpsolvers_build_median_us")),
+                _median_of(runs.values("qpsolvers_solve_median_us")),
+                _median_of(runs.values("replay_wall_median_us")),
+                _median_of(clock_values(runs, "replay_own_us")),
             )
         )
     return sorted(out, key=lambda s: (s.own_us != s.own_us, s.own_us, s.wall_us))
@@ -266,21 +244,25 @@ class ClockRatio:
         return self.e47_us / self.rival_us
 
 
-def e47_ratios(rows: list[dict], preset: str = "high") -> dict[str, ClockRatio | None]:
+def e47_ratios(results: Results, preset: str = "high") -> dict[str, ClockRatio | None]:
     """Per clock of :data:`CLOCKS`: E47 / the fastest solver on it (lowest sgm, failures at h).
 
     The exact oracle is no rival: it is the reference every answer is measured against.
     """
+    solved = results.at(preset).solved()
     out: dict[str, ClockRatio | None] = {}
     for clock in CLOCKS:
-        ranking = [r for r in rank_by_clock(rows, preset, clock) if r.solver not in ("exact",)]
+        ranking = [r for r in rank_by_clock(results, preset, clock) if r.solver not in ("exact",)]
         rivals = [r.solver for r in ranking if r.solver != "e47" and r.successes]
         runs: dict[str, dict[str, float]] = {}
-        for r in rows:
-            if r["preset"] == preset and _ok(r):
-                v = clock_value(r, clock)
-                if v == v:
-                    runs.setdefault(r["solver"], {})[r["scenario"]] = v
+        for solver, scenario, v in zip(
+            solved.values("solver"),
+            solved.values("scenario"),
+            clock_values(solved, clock).tolist(),
+            strict=True,
+        ):
+            if v == v:
+                runs.setdefault(solver, {})[scenario] = v
         if "e47" not in runs or not rivals:
             out[clock] = None
             continue
@@ -299,14 +281,15 @@ def e47_ratios(rows: list[dict], preset: str = "high") -> dict[str, ClockRatio |
     return out
 
 
-def claimed_but_invalid(rows: list[dict]) -> dict[str, tuple[int, int]]:
+def claimed_but_invalid(results: Results) -> dict[str, tuple[int, int]]:
     """qpbenchmark's correct rate: per solver, (runs it claimed solved but failed the checks,
     runs it claimed solved). A run claims success up to the step where it fails."""
-    out: dict[str, list[int]] = {}
-    for r in rows:
-        wrong = str(r.get("claimed_but_invalid")) == "True"
-        claimed = _ok(r) or wrong
-        counts = out.setdefault(r["solver"], [0, 0])
-        counts[0] += wrong
-        counts[1] += claimed
-    return {s: (c[0], c[1]) for s, c in out.items()}
+    df = results.df
+    wrong = df["claimed_but_invalid"].fillna(False).astype(bool)
+    claimed = df["success"].astype(bool) | wrong
+    counts = (
+        df.assign(wrong=wrong, claimed=claimed)
+        .groupby("solver", sort=False)[["wrong", "claimed"]]
+        .sum()
+    )
+    return {s: (int(c.wrong), int(c.claimed)) for s, c in counts.iterrows()}
