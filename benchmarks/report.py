@@ -29,6 +29,7 @@ from benchmarks.summary import (
     rank_by_clock,
     time_shares,
 )
+from statadj.render import md_table
 
 __all__ = ["machine", "write_report"]
 
@@ -79,19 +80,24 @@ def _fmt(x: float, spec: str = ".3g") -> str:
     return "—" if x != x else format(x, spec)  # NaN → dash
 
 
+#: The header of a ranking table before its time columns, and its alignment.
+_RANK_HEAD, _RANK_ALIGN = ["#", "solver", "success", "sgm ratio"], "rlrr"
+
+
+def _rank_cells(i: int, r) -> list[str]:
+    return [str(i), f"`{r.solver}`", f"{r.successes}/{r.runs}", _fmt(r.ratio, ".2f")]
+
+
 def _ranking_table(results: Results, preset: str) -> list[str]:
-    lines = [
-        "| # | solver | success | sgm ratio | median step (µs) | p99 step (µs) | "
-        "max ‖x − x*‖∞ | final error, Situation 2 (rad) | deadline misses |",
-        "|---:|---|---:|---:|---:|---:|---:|---:|---:|",
+    header = _RANK_HEAD + ["median step (µs)", "p99 step (µs)", "max ‖x − x*‖∞"]
+    header += ["final error, Situation 2 (rad)", "deadline misses"]
+    cells = [
+        _rank_cells(i, r)
+        + [_fmt(r.median_us, ".1f"), _fmt(r.p99_us, ".1f"), _fmt(r.max_dev, ".1e")]
+        + [_fmt(r.final_error_sit2, ".2e"), str(r.deadline_misses)]
+        for i, r in enumerate(rank(results, preset), start=1)
     ]
-    for i, r in enumerate(rank(results, preset), start=1):
-        lines.append(
-            f"| {i} | `{r.solver}` | {r.successes}/{r.runs} | {_fmt(r.ratio, '.2f')} | "
-            f"{_fmt(r.median_us, '.1f')} | {_fmt(r.p99_us, '.1f')} | {_fmt(r.max_dev, '.1e')} | "
-            f"{_fmt(r.final_error_sit2, '.2e')} | {r.deadline_misses} |"
-        )
-    return lines
+    return md_table(header, cells, _RANK_ALIGN + "rrrrr")
 
 
 def _clock_ratios(results: Results) -> list[str]:
@@ -163,14 +169,24 @@ def _bars(results: Results, wall_time: float | None, full: bool) -> list[str]:
             + "."
         )
     lines += _clock_ratios(paper_rows)
-    if wall_time is not None:
-        verdict = "meets the 10-minute bar" if wall_time <= 600 else "MISSES the 10-minute bar"
-        scope = "" if full else " (not the default matrix, so the 10-minute bar does not apply)"
-        lines.append(
-            f"- Wall time of this `python -m benchmarks` run: {wall_time:.0f} s"
-            + (f", which {verdict}" if full else scope)
-            + "."
-        )
+    return lines + _wall_time(wall_time, full) + _success_at_high(results) + [""]
+
+
+def _wall_time(wall_time: float | None, full: bool) -> list[str]:
+    if wall_time is None:
+        return []
+    verdict = "meets the 10-minute bar" if wall_time <= 600 else "MISSES the 10-minute bar"
+    scope = "" if full else " (not the default matrix, so the 10-minute bar does not apply)"
+    return [
+        f"- Wall time of this `python -m benchmarks` run: {wall_time:.0f} s"
+        + (f", which {verdict}" if full else scope)
+        + "."
+    ]
+
+
+def _success_at_high(results: Results) -> list[str]:
+    """Which solvers solved every paper scenario at `high`, and the first failure of the rest."""
+    lines = []
     high = results.at("high").on(s.name for s in paper_scenarios())
     failures = high.failed().records()
     failed = sorted({r["solver"] for r in failures})
@@ -192,7 +208,7 @@ def _bars(results: Results, wall_time: float | None, full: bool) -> list[str]:
                 f"  - `{solver}`: {cause + ' ' if cause else ''}"
                 f"first failure here: {first['scenario']}: {first['failure']}"
             )
-    return lines + [""]
+    return lines
 
 
 def _time_table(results: Results, preset: str = "high") -> list[str]:
@@ -210,20 +226,17 @@ def _time_table(results: Results, preset: str = "high") -> list[str]:
         " replay's per-QP minima (paper scenarios, warm-started in order). Fastest own clock"
         " first; solvers without an own clock last.",
         "",
-        "| solver | interface (µs) | own clock (µs) | overhead | qpsolvers build (µs) |"
-        " qpsolvers solve (µs) | replay interface (µs) | replay own (µs) | own clock |",
-        "|---|---:|---:|---:|---:|---:|---:|---:|---|",
     ]
-    for t in shares:
-        share = t.overhead
-        lines.append(
-            f"| `{t.solver}` | {_fmt(t.wall_us, '.3g')} | {_fmt(t.own_us, '.3g')} |"
-            f" {_fmt(100 * share, '.0f')}{'' if share != share else ' %'} |"
-            f" {_fmt(t.build_us, '.3g')} | {_fmt(t.qps_solve_us, '.3g')} |"
-            f" {_fmt(t.replay_wall_us, '.3g')} | {_fmt(t.replay_own_us, '.3g')} |"
-            f" {_cell(t.clock) or 'none'} |"
-        )
-    return lines + [""]
+    header = ["solver", "interface (µs)", "own clock (µs)", "overhead", "qpsolvers build (µs)"]
+    header += ["qpsolvers solve (µs)", "replay interface (µs)", "replay own (µs)", "own clock"]
+    cells = [
+        [f"`{t.solver}`", _fmt(t.wall_us), _fmt(t.own_us)]
+        + [_fmt(100 * t.overhead, ".0f") + ("" if t.overhead != t.overhead else " %")]
+        + [_fmt(t.build_us), _fmt(t.qps_solve_us), _fmt(t.replay_wall_us), _fmt(t.replay_own_us)]
+        + [_cell(t.clock) or "none"]
+        for t in shares
+    ]
+    return lines + md_table(header, cells, "lrrrrrrrl") + [""]
 
 
 def _clock_rankings(results: Results, preset: str = "high") -> list[str]:
@@ -239,15 +252,9 @@ def _clock_rankings(results: Results, preset: str = "high") -> list[str]:
             "",
             "As the rankings above, on this clock; only solvers that have it.",
             "",
-            "| # | solver | success | sgm ratio | median (µs) |",
-            "|---:|---|---:|---:|---:|",
         ]
-        for i, r in enumerate(ranking, start=1):
-            lines.append(
-                f"| {i} | `{r.solver}` | {r.successes}/{r.runs} | {_fmt(r.ratio, '.2f')} |"
-                f" {_fmt(r.median_us, '.3g')} |"
-            )
-        lines.append("")
+        cells = [_rank_cells(i, r) + [_fmt(r.median_us)] for i, r in enumerate(ranking, start=1)]
+        lines += md_table(_RANK_HEAD + ["median (µs)"], cells, _RANK_ALIGN + "r") + [""]
     return lines
 
 
@@ -263,11 +270,12 @@ def _correct_rate(results: Results) -> list[str]:
     ]
     if not wrong:
         return lines + ["No solver claimed an answer that the checks rejected.", ""]
-    lines += ["| solver | claimed solved, rejected | claimed solved | correct rate |"]
-    lines += ["|---|---:|---:|---:|"]
-    for solver, (bad, claimed) in sorted(wrong.items()):
-        lines.append(f"| `{solver}` | {bad} | {claimed} | {100 * (1 - bad / claimed):.0f} % |")
-    return lines + [""]
+    header = ["solver", "claimed solved, rejected", "claimed solved", "correct rate"]
+    cells = [
+        [f"`{solver}`", str(bad), str(claimed), f"{100 * (1 - bad / claimed):.0f} %"]
+        for solver, (bad, claimed) in sorted(wrong.items())
+    ]
+    return lines + md_table(header, cells, "lrrr") + [""]
 
 
 def _cell(text: str) -> str:
@@ -293,9 +301,8 @@ def _failures(results: Results) -> list[str]:
         "Failed runs grouped by solver and kind of failure (numbers elided as #), with how many"
         " runs each preset lost that way and one example; bench.csv has every message.",
         "",
-        "| solver | failure | runs lost | example |",
-        "|---|---|---|---|",
     ]
+    cells = []
     for (solver, kind), rs in sorted(groups.items()):
         counts = defaultdict(int)
         for r in rs:
@@ -303,8 +310,8 @@ def _failures(results: Results) -> list[str]:
         lost = ", ".join(f"{p} {counts[p]}" for p in PRESET_ORDER if counts[p])
         ex = rs[0]
         example = f"{ex['preset']}:{ex['scenario']}: {ex['failure']}"
-        lines.append(f"| `{solver}` | {_cell(kind)} | {lost} | {_cell(example)} |")
-    return lines + [""]
+        cells.append([f"`{solver}`", _cell(kind), lost, _cell(example)])
+    return lines + md_table(["solver", "failure", "runs lost", "example"], cells) + [""]
 
 
 def write_report(
@@ -371,8 +378,9 @@ def write_report(
     lines += _clock_rankings(paper_rows)
     lines += _correct_rate(results)
     lines += _failures(results)
-    lines += ["## Versions", "", "| solver | package | version |", "|---|---|---|"]
-    lines += [f"| `{s}` | {p} | {v} |" for s, p, v in versions] + [""]
+    lines += ["## Versions", ""]
+    lines += md_table(["solver", "package", "version"], [[f"`{s}`", p, v] for s, p, v in versions])
+    lines += [""]
     if figures:
         lines += ["## Figures", ""] + [f"![{f}]({f})" for f in figures] + [""]
     atomic_write_text(path, "\n".join(lines))

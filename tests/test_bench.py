@@ -1,6 +1,6 @@
 """The benchmark harness: smoke run, crash isolation, timeouts and resume (issue 4)."""
 
-import csv
+import math
 import os
 import signal
 import subprocess
@@ -12,15 +12,18 @@ import pytest
 
 from benchmarks.__main__ import main
 from benchmarks.measure import COLUMNS
+from benchmarks.results import Results
+from benchmarks.store import write_rows
 
 ROOT = Path(__file__).resolve().parents[1]
 SMOKE = ["--scenarios", "situation-2", "--max-steps", "50", "--presets", "high"]
 
 
 def _rows(out):
-    with (out / "bench.csv").open(newline="") as f:
-        reader = csv.DictReader(f)
-        return reader.fieldnames, list(reader)
+    """bench.csv's header and its rows, typed ("" for a blank cell)."""
+    with (out / "bench.csv").open() as f:
+        header = f.readline().rstrip("\n").split(",")
+    return header, Results.read(out / "bench.csv").records()
 
 
 def test_smoke_run_writes_csv_and_report(tmp_path):
@@ -29,10 +32,10 @@ def test_smoke_run_writes_csv_and_report(tmp_path):
     assert fields == COLUMNS
     assert sorted(r["solver"] for r in rows) == ["e47", "exact"]
     for r in rows:
-        assert r["success"] == "True" and r["n_steps"] == "50", r
-        assert float(r["max_dev_exact"]) < 1e-8
-        assert float(r["step_time_median_us"]) > 0
-        assert r["replay_repeats"] == "2" and float(r["replay_wall_median_us"]) > 0  # the default
+        assert r["success"] is True and r["n_steps"] == 50, r
+        assert r["max_dev_exact"] < 1e-8
+        assert r["step_time_median_us"] > 0
+        assert r["replay_repeats"] == 2 and r["replay_wall_median_us"] > 0  # the default
     report = (tmp_path / "bench.md").read_text()
     assert "`e47`" in report and "`exact`" in report
     assert "## Machine" in report and "## Ranking at `high`" in report
@@ -61,9 +64,9 @@ def test_crashing_solver_is_a_failure_and_others_are_kept(tmp_path):
     _, rows = _rows(tmp_path)
     crash = [r for r in rows if r["solver"] == "crash"]
     e47 = [r for r in rows if r["solver"] == "e47"]
-    assert len(crash) == 2 and all(r["success"] == "False" for r in crash)
+    assert len(crash) == 2 and not any(r["success"] for r in crash)
     assert all("worker process died (exit code 70)" in r["failure"] for r in crash)
-    assert len(e47) == 2 and all(r["success"] == "True" for r in e47)
+    assert len(e47) == 2 and all(r["success"] is True for r in e47)
     assert "worker process died" in (tmp_path / "bench.md").read_text()
 
 
@@ -93,7 +96,7 @@ def test_hanging_solver_times_out_once_and_its_other_runs_are_skipped(tmp_path):
         "situation-2": "timed out after 6 s",
         "situation-3": "skipped: hang hung on high:situation-2 (timed out after 6 s)",
     }
-    assert all(r["success"] == "True" for r in rows if r["solver"] == "e47")
+    assert all(r["success"] is True for r in rows if r["solver"] == "e47")
 
 
 def test_report_and_figures_cover_this_run_only(tmp_path):
@@ -136,18 +139,16 @@ def test_interrupted_run_resumes_without_recomputing(tmp_path):
         proc.wait()
     fields, rows = _rows(tmp_path)
     assert [r["solver"] for r in rows] == ["e47"]
-    rows[0]["step_time_median_us"] = "123456"  # a marker no real run produces
-    with (tmp_path / "bench.csv").open("w", newline="") as f:
-        writer = csv.DictWriter(f, fieldnames=fields)
-        writer.writeheader()
-        writer.writerows(rows)
+    assert fields == COLUMNS
+    rows[0]["step_time_median_us"] = 123456.0  # a marker no real run produces
+    write_rows(tmp_path / "bench.csv", rows)
 
     done = subprocess.run([*args, "--timeout", "3"], cwd=ROOT, capture_output=True, text=True)
     assert done.returncode == 0, done.stderr
     assert "resuming the interrupted run" in done.stderr
     _, rows = _rows(tmp_path)
     by_solver = {r["solver"]: r for r in rows}
-    assert by_solver["e47"]["step_time_median_us"] == "123456"
+    assert by_solver["e47"]["step_time_median_us"] == 123456.0
     assert by_solver["hang"]["failure"] == "timed out after 3 s"
     assert not (tmp_path / ".bench-run.json").exists()
 
@@ -336,7 +337,7 @@ def test_failed_run_saves_its_qp_for_replay(tmp_path):
     assert main([*args, "--out", str(tmp_path)]) == 0
     _, rows = _rows(tmp_path)
     (wrong,) = [r for r in rows if r["solver"] == "wrong"]
-    assert wrong["success"] == "False" and wrong["failed_step"] == "1"
+    assert wrong["success"] is False and wrong["failed_step"] == 1
     saved = tmp_path / "failures" / "wrong@high@situation-2@50.npz"
     assert sorted(p.name for p in (tmp_path / "failures").iterdir()) == [saved.name]
     err = SolverError.load(saved)
@@ -347,9 +348,9 @@ def test_failed_run_saves_its_qp_for_replay(tmp_path):
 
 def test_replay_repeats_zero_skips_the_replay(tmp_path):
     assert main(["--solvers", "e47", *SMOKE, "--replay-repeats", "0", "--out", str(tmp_path)]) == 0
-    (row,) = _rows(tmp_path)[1]
-    assert row["replay_repeats"] == "" and row["replay_wall_median_us"] == ""
-    assert float(row["kernel_time_us"]) > 0  # E47's own clock does not need the replay
+    (row,) = Results.read(tmp_path / "bench.csv").df.to_dict("records")
+    assert row["replay_repeats"] is None and math.isnan(row["replay_wall_median_us"])
+    assert row["kernel_time_us"] > 0  # E47's own clock does not need the replay
 
 
 def test_random_scenarios_and_quick(tmp_path):
@@ -363,32 +364,30 @@ def test_random_scenarios_and_quick(tmp_path):
     assert main(["--quick", "--solvers", "e47", "--presets", "high", "--out", str(tmp_path)]) == 0
     _, rows = _rows(tmp_path)
     assert sorted(r["scenario"] for r in rows) == ["random-0-000", "random-0-001", "situation-2"]
-    assert {r["n_steps"] for r in rows} == {"100"}
+    assert {r["n_steps"] for r in rows} == {100}
 
 
-def _row(solver, scenario, family, step_us, iterations=""):
-    """A successful bench.csv row with the columns the report reads."""
-    row = dict.fromkeys(COLUMNS, "")
-    row.update(
-        solver=solver,
-        preset="high",
-        scenario=scenario,
-        family=family,
-        n_steps="100",
-        package="p",
-        version="1",
-        warm_starts="False",
-        success="True",
-        final_error="1e-5",
-        max_dev_exact="1e-12",
-        step_time_median_us=str(step_us),
-        step_time_p99_us=str(step_us),
-        deadline_misses="0",
-        run_time_s="0.1",
-        iterations_mean=str(iterations),
-        iterations_max=str(iterations),
-    )
-    return row
+def _row(solver, scenario, family, step_us, iterations=None):
+    """A successful bench.csv row with the columns the report reads (the others blank)."""
+    return {
+        "solver": solver,
+        "preset": "high",
+        "scenario": scenario,
+        "family": family,
+        "n_steps": 100,
+        "package": "p",
+        "version": "1",
+        "warm_starts": False,
+        "success": True,
+        "final_error": 1e-5,
+        "max_dev_exact": 1e-12,
+        "step_time_median_us": step_us,
+        "step_time_p99_us": step_us,
+        "deadline_misses": 0,
+        "run_time_s": 0.1,
+        "iterations_mean": iterations,
+        "iterations_max": iterations,
+    }
 
 
 def test_report_ranks_each_family_separately(tmp_path):
@@ -401,7 +400,7 @@ def test_report_ranks_each_family_separately(tmp_path):
         _row("daqp", "cond-1e6", "conditioned", 10.0),
     ]
     rows.append({**_row("exact", "situation-2", "", 2.0)})  # a row from before families: paper
-    write_report(rows, tmp_path / "bench.md")
+    write_report(Results.from_rows(rows), tmp_path / "bench.md")
     text = (tmp_path / "bench.md").read_text()
     paper = text.split("## Ranking at `high`, family `paper`")[1].split("## ")[0]
     cond = text.split("## Ranking at `high`, family `conditioned`")[1].split("## ")[0]
@@ -416,9 +415,10 @@ def test_conditioning_figure(tmp_path):
 
     conds = {"cond-1e1": 10.0, "cond-1e3": 1e3}
     rows = [_row("e47", "cond-1e1", "conditioned", 5.0, 12), _row("e47", "cond-1e3", "c", 9, 40)]
-    assert plot_conditioning(rows, tmp_path / "c.png", conds)
+    assert plot_conditioning(Results.from_rows(rows), tmp_path / "c.png", conds)
     assert (tmp_path / "c.png").stat().st_size > 0
-    assert not plot_conditioning([_row("daqp", "cond-1e1", "c", 5.0)], tmp_path / "d.png", conds)
+    daqp = Results.from_rows([_row("daqp", "cond-1e1", "c", 5.0)])
+    assert not plot_conditioning(daqp, tmp_path / "d.png", conds)
     assert not (tmp_path / "d.png").exists()
 
 
@@ -447,8 +447,8 @@ def test_weighted_conditioned_and_urdf_families_run(tmp_path):
         "ur5-0-001": "urdf",
     }
     for r in rows:
-        assert r["success"] == "True", r
-        assert float(r["max_dev_exact"]) < 1e-8, r
+        assert r["success"] is True, r
+        assert r["max_dev_exact"] < 1e-8, r
     report = (tmp_path / "bench.md").read_text()
     for fam in ("weighted", "conditioned", "urdf"):
         assert f"## Ranking at `high`, family `{fam}`" in report

@@ -5,40 +5,43 @@ import math
 import pytest
 
 from benchmarks.report import write_report
+from benchmarks.results import Results
 from benchmarks.summary import (
     CLOCKS,
     claimed_but_invalid,
-    clock_value,
+    clock_values,
     e47_ratios,
     rank_by_clock,
     time_shares,
 )
 
 
-def _row(solver, scenario, wall, own="", *, kernel="", replay="", replay_own="", share=""):
+def _row(
+    solver, scenario, wall, own=None, *, kernel=None, replay=None, replay_own=None, share=None
+):
     return {
         "solver": solver,
         "preset": "high",
         "scenario": scenario,
-        "n_steps": "10",
+        "n_steps": 10,
         "package": "p",
         "version": "1",
-        "warm_starts": "True",
-        "success": "True",
+        "warm_starts": True,
+        "success": True,
         "failure": "",
-        "final_error": "1e-5",
-        "max_dev_exact": "1e-10",
-        "step_time_median_us": str(wall),
-        "step_time_p99_us": str(wall),
-        "run_time_s": "0.1",
-        "deadline_misses": "0",
-        "clock": "c" if own != "" or kernel != "" else "",
-        "backend_time_median_us": str(own),
-        "overhead_share": str(share),
-        "kernel_time_us": str(kernel),
-        "replay_wall_median_us": str(replay),
-        "replay_backend_median_us": str(replay_own),
-        "claimed_but_invalid": "False",
+        "final_error": 1e-5,
+        "max_dev_exact": 1e-10,
+        "step_time_median_us": wall,
+        "step_time_p99_us": wall,
+        "run_time_s": 0.1,
+        "deadline_misses": 0,
+        "clock": "c" if own is not None or kernel is not None else "",
+        "backend_time_median_us": own,
+        "overhead_share": share,
+        "kernel_time_us": kernel,
+        "replay_wall_median_us": replay,
+        "replay_backend_median_us": replay_own,
+        "claimed_but_invalid": False,
     }
 
 
@@ -53,18 +56,26 @@ def rows():
             _row("osqp", sc, 300.0, 18.0, share=0.94),
         ]
     bad = _row("scs", "situation-2", 400.0, 100.0)
-    bad.update(success="False", failure="invalid answer", claimed_but_invalid="True")
+    bad.update(success=False, failure="invalid answer", claimed_but_invalid=True)
     refused = _row("scs", "experiment", 400.0, 100.0)
-    refused.update(success="False", failure="returned status 'failed'")
-    return out + [bad, refused, _row("scs", "random-0-000", 400.0, 100.0, share=0.7)]
+    refused.update(success=False, failure="returned status 'failed'")
+    return Results.from_rows(
+        out + [bad, refused, _row("scs", "random-0-000", 400.0, 100.0, share=0.7)]
+    )
+
+
+def test_results_have_the_column_types(rows):
+    assert rows.df["success"].dtype == "boolean" and rows.df["n_steps"].dtype == "Int64"
+    assert rows.df["final_error"].dtype == "float64"
+    assert rows.df["kernel_time_us"].isna().sum() == len(rows) - 2  # blank: NaN
 
 
 def test_e47s_own_clock_is_its_kernel_and_the_replay_only_where_replayed(rows):
-    e47 = rows[0]
-    assert clock_value(e47, "own_time_us") == 0.8
-    assert clock_value(e47, "replay_own_us") == 0.8
-    assert math.isnan(clock_value({**e47, "replay_wall_median_us": ""}, "replay_own_us"))
-    assert math.isnan(clock_value(rows[2], "own_time_us"))  # qpsolvers' daqp: no clock kept
+    own, replay = clock_values(rows, "own_time_us"), clock_values(rows, "replay_own_us")
+    assert own[0] == 0.8 and replay[0] == 0.8  # rows[0]: e47 on situation-2
+    unreplayed = Results.from_rows([{**rows.records()[0], "replay_wall_median_us": None}])
+    assert math.isnan(clock_values(unreplayed, "replay_own_us")[0])
+    assert math.isnan(own[2])  # qpsolvers' daqp: no clock kept
 
 
 def test_e47_ratio_per_clock_against_the_fastest_on_that_clock(rows):
