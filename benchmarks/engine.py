@@ -21,6 +21,7 @@ from numba import njit, prange
 import statadj
 from statadj.engine import e47_identity, joint_velocity_limits, linear_term, ramp_factor, ramped_eta
 from statadj.paper import THETA0, THETA_D
+from statadj.render import md_table
 
 #: The bars of the engine issue: simulate within 3× the bare loop, the batch at 0.8× its
 #: throughput, and at most 2× slower with one core kept busy by another process.
@@ -148,13 +149,12 @@ def report(t: dict[str, float], m: int) -> str:
         "the engine adds the ε-KKT check of every answer, the guarantees, the record and the "
         "Python around it.",
         "",
-        "| run | engine | bare loop | engine / bare |",
-        "|---|---:|---:|---:|",
     ]
-    for label, engine, bare, _, _ in rows:
-        lines.append(
-            f"| {label} | {engine * 1e3:.3g} ms | {bare * 1e3:.3g} ms | {engine / bare:.2f} |"
-        )
+    cells = [
+        [label, f"{engine * 1e3:.3g} ms", f"{bare * 1e3:.3g} ms", f"{engine / bare:.2f}"]
+        for label, engine, bare, _, _ in rows
+    ]
+    lines += md_table(["run", "engine", "bare loop", "engine / bare"], cells, "lrrr")
     loaded = t["batch_loaded"] / t["batch"]
     checks = [
         (
@@ -172,8 +172,9 @@ def report(t: dict[str, float], m: int) -> str:
             loaded <= LOADED_BAR,
         ),
     ]
-    lines += ["", "| bar | met |", "|---|---|"]
-    lines += [f"| {label} | {'yes' if ok else '**no**'} |" for label, ok in checks]
+    lines += [""] + md_table(
+        ["bar", "met"], [[label, "yes" if ok else "**no**"] for label, ok in checks]
+    )
     return "\n".join(lines) + "\n"
 
 

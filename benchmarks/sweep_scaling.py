@@ -27,6 +27,7 @@ from pathlib import Path
 
 import numpy as np
 
+from statadj.render import md_table, pyplot, save_figure
 from statadj.sweep import local_cluster, run_chunk, sweep
 from statadj.sweep_grid import columns, make_spec
 from statadj.sweep_report import write
@@ -128,12 +129,18 @@ def _rate(results) -> float:
 
 def scaling_markdown(runs, startup, threads, load: tuple[float, float], figure: str) -> str:
     """The scaling section of sweep.md."""
+    lines = _configurations(runs, startup, load) + _threads(threads)
+    lines += ["", f"![throughput]({figure})", ""] + _estimate(runs)
+    return "\n".join(lines) + "\n"
+
+
+def _configurations(runs, startup, load: tuple[float, float]) -> list[str]:
+    """The measured throughput of each configuration, and what it says."""
     rates = {name: _rate(rs) for name, rs in runs.items()}
     solves = {
         name: float(np.median([r.solves / r.wall_time for r in rs])) for name, rs in runs.items()
     }
     last = runs["2 workers"][-1]
-    est = Estimate.of(runs)
     lines = [
         "## Scaling",
         "",
@@ -144,15 +151,15 @@ def scaling_markdown(runs, startup, threads, load: tuple[float, float], figure: 
         f"{os.cpu_count()} cores and is shared (load average {load[0]:.1f} before, "
         f"{load[1]:.1f} after the measurement), so the numbers are indicative.",
         "",
-        "| configuration | adjustments/s | QP solves/s | relative to in-process | start-up |",
-        "|---|---|---|---|---|",
     ]
-    for name in runs:
-        up = f"{startup[name]:.1f} s" if name in startup else "–"
-        lines.append(
-            f"| {name} | {rates[name]:,.0f} | {solves[name]:,.0f} | "
-            f"{rates[name] / rates['in-process']:.2f} | {up} |"
-        )
+    header = ["configuration", "adjustments/s", "QP solves/s", "relative to in-process"]
+    cells = [
+        [name, f"{rates[name]:,.0f}", f"{solves[name]:,.0f}"]
+        + [f"{rates[name] / rates['in-process']:.2f}"]
+        + [f"{startup[name]:.1f} s" if name in startup else "–"]
+        for name in runs
+    ]
+    lines += md_table(header + ["start-up"], cells)
     lines += [
         "",
         "Every chunk runs on one core (one numba thread, the default). In-process the chunks "
@@ -170,25 +177,36 @@ def scaling_markdown(runs, startup, threads, load: tuple[float, float], figure: 
             "says how loaded the machine was, not what a second core gives, and the estimate "
             "below, built on this machine's best rate, is low by as much."
         )
-    lines += [
+    return lines
+
+
+def _threads(threads) -> list[str]:
+    """Why one numba thread per chunk: the engine time of one chunk per thread count."""
+    lines = [
         "",
         "Why one numba thread per chunk (`threads=1`, the default): the engine time of chunk 0 "
         "of the sweep in-process, medians over the repeats:",
         "",
-        "| numba threads | engine time of one chunk | relative to 1 thread |",
-        "|---|---|---|",
     ]
     one = float(np.median(threads[1]))
-    for k, ts in threads.items():
-        lines.append(f"| {k} | {np.median(ts):.3f} s | {np.median(ts) / one:.2f} |")
-    lines += [
+    cells = [
+        [str(k), f"{np.median(ts):.3f} s", f"{np.median(ts) / one:.2f}"]
+        for k, ts in threads.items()
+    ]
+    lines += md_table(["numba threads", "engine time of one chunk", "relative to 1 thread"], cells)
+    return lines + [
         "",
         "A chunk's batch at one step is small (≤ chunk rows × 6 joints), so numba's parallel "
         "regions, several per step, are dominated by their synchronisation, and on a machine "
         "whose cores are busy with other work a region waits for a descheduled thread.",
-        "",
-        f"![throughput]({figure})",
-        "",
+    ]
+
+
+def _estimate(runs) -> list[str]:
+    """The k-machine model and its table."""
+    last = runs["2 workers"][-1]
+    est = Estimate.of(runs)
+    lines = [
         "### Estimate for k machines",
         "",
         f"Model: k × the best rate of one machine here ({est.best:,.0f} adjustments/s), "
@@ -199,17 +217,13 @@ def scaling_markdown(runs, startup, threads, load: tuple[float, float], figure: 
         f"{est.driver:,.0f} adjustments/s. Machines like this "
         "one, same grid; scheduler overhead (~1 ms per task) is below the write time.",
         "",
-        "| machines | adjustments/s (estimate) | 10⁸ adjustments take |",
-        "|---|---|---|",
     ]
-    for k in MACHINES:
-        rate = est.rate(k)
-        lines.append(f"| {k} | {rate:,.0f} | {_duration(1e8 / rate)} |")
-    lines += [
+    cells = [[str(k), f"{est.rate(k):,.0f}", _duration(1e8 / est.rate(k))] for k in MACHINES]
+    lines += md_table(["machines", "adjustments/s (estimate)", "10⁸ adjustments take"], cells)
+    return lines + [
         "",
         "Beyond the driver's limit, larger chunks raise it in proportion (fewer, bigger writes).",
     ]
-    return "\n".join(lines) + "\n"
 
 
 def _duration(seconds: float) -> str:
@@ -220,11 +234,7 @@ def _duration(seconds: float) -> str:
 
 def plot(runs, est: Estimate, load: tuple[float, float], path: Path) -> Path:
     """Left: throughput per configuration (median and each repeat); right: the k-machine model."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
+    plt = pyplot()
     fig, (ax, ax2) = plt.subplots(1, 2, figsize=(10, 3.8), constrained_layout=True)
     names = list(runs)
     for i, name in enumerate(names):
@@ -246,9 +256,7 @@ def plot(runs, est: Estimate, load: tuple[float, float], path: Path) -> Path:
     ax2.set_ylabel("adjustments per second")
     ax2.set_title("model: k × best measured rate, capped by the driver", fontsize=9)
     ax2.legend(fontsize=8)
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return save_figure(fig, path)
 
 
 def main(argv: list[str] | None = None) -> int:

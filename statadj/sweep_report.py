@@ -11,6 +11,7 @@ from types import SimpleNamespace
 import numpy as np
 
 from statadj.batch import CONVERGED_BELOW
+from statadj.render import md_table, pyplot, save_figure
 from statadj.solvers.e47 import DEFAULT_TOL
 from statadj.sweep import SweepResult
 from statadj.sweep_grid import GRID_AXES, SweepSpec
@@ -129,8 +130,6 @@ def to_markdown(
     that the report names as its source (for a report written by another program).
     """
     spec = result.spec
-    axes = {a.name: a for a in GRID_AXES}
-    head = [f"{name} ({axes[name].unit})" for name, _ in spec.grid]
     lines = [
         "# Parameter sweep of the state-adjustment scheme",
         "",
@@ -144,23 +143,8 @@ def to_markdown(
         "",
         "## Per grid point",
         "",
-        "| " + " | ".join(head) + " | rows | final error median / max (rad) | converged | "
-        "conv. time median / p95 (s) | E47 its per solve | max its | violating "
-        "| worst (rad, rad/s) |",
-        "|" + "---|" * (len(head) + 8),
     ]
-    for _, p in points.iterrows():
-        vals = " | ".join(f"{p[name]:g}" for name, _ in spec.grid)
-        conv = (
-            f"{p.convergence_time_median:.2f} / {p.convergence_time_p95:.2f}"
-            if np.isfinite(p.convergence_time_median)
-            else "–"
-        )
-        lines.append(
-            f"| {vals} | {int(p.rows)} | {p.final_error_median:.2e} / {p.final_error_max:.2e} | "
-            f"{100 * p.converged:.0f}% | {conv} | {p.iterations_per_solve:.1f} | "
-            f"{int(p.max_iterations)} | {int(p.violating)} | {p.worst_violation:.1e} |"
-        )
+    lines += _point_table(points, spec)
     total_bad = int(points["violating"].sum())
     lines += [
         "",
@@ -174,23 +158,8 @@ def to_markdown(
         "",
         "## This run",
         "",
-        "| quantity | value |",
-        "|---|---|",
-        f"| where | {result.where} ({result.workers} worker process(es)) |",
-        f"| chunks computed / skipped (already on disk) | {result.written} / {result.skipped} |",
-        f"| rows computed | {result.rows_computed:,} |",
-        f"| QP solves | {result.solves:,} |",
-        f"| wall time (first chunk submitted to last written) | {result.wall_time:.2f} s |",
     ]
-    if result.wall_time > 0 and result.rows_computed:
-        lines += [
-            f"| adjustments per second | {result.rows_computed / result.wall_time:,.0f} |",
-            f"| QP solves per second | {result.solves / result.wall_time:,.0f} |",
-        ]
-    if result.startup_time:
-        lines.append(
-            f"| LocalCluster start-up (not in the wall time) | {result.startup_time:.1f} s |"
-        )
+    lines += md_table(["quantity", "value"], _run_cells(result))
     lines += [
         "",
         f"Machine: {platform.machine()}, {os.cpu_count()} CPU(s), Python "
@@ -201,13 +170,52 @@ def to_markdown(
     return "\n".join(lines) + "\n"
 
 
+def _point_table(points, spec: SweepSpec) -> list[str]:
+    """The per-grid-point table of :func:`to_markdown`."""
+    axes = {a.name: a for a in GRID_AXES}
+    header = [f"{name} ({axes[name].unit})" for name, _ in spec.grid]
+    header += ["rows", "final error median / max (rad)", "converged"]
+    header += ["conv. time median / p95 (s)", "E47 its per solve", "max its", "violating"]
+    cells = []
+    for _, p in points.iterrows():
+        conv = (
+            f"{p.convergence_time_median:.2f} / {p.convergence_time_p95:.2f}"
+            if np.isfinite(p.convergence_time_median)
+            else "–"
+        )
+        cells.append(
+            [f"{p[name]:g}" for name, _ in spec.grid]
+            + [str(int(p.rows)), f"{p.final_error_median:.2e} / {p.final_error_max:.2e}"]
+            + [f"{100 * p.converged:.0f}%", conv, f"{p.iterations_per_solve:.1f}"]
+            + [str(int(p.max_iterations)), str(int(p.violating)), f"{p.worst_violation:.1e}"]
+        )
+    return md_table(header + ["worst (rad, rad/s)"], cells)
+
+
+def _run_cells(result: SweepResult) -> list[list[str]]:
+    """The rows of the "This run" table: where and how fast the sweep ran."""
+    cells = [
+        ["where", f"{result.where} ({result.workers} worker process(es))"],
+        ["chunks computed / skipped (already on disk)", f"{result.written} / {result.skipped}"],
+        ["rows computed", f"{result.rows_computed:,}"],
+        ["QP solves", f"{result.solves:,}"],
+        ["wall time (first chunk submitted to last written)", f"{result.wall_time:.2f} s"],
+    ]
+    if result.wall_time > 0 and result.rows_computed:
+        cells += [
+            ["adjustments per second", f"{result.rows_computed / result.wall_time:,.0f}"],
+            ["QP solves per second", f"{result.solves / result.wall_time:,.0f}"],
+        ]
+    if result.startup_time:
+        cells.append(
+            ["LocalCluster start-up (not in the wall time)", f"{result.startup_time:.1f} s"]
+        )
+    return cells
+
+
 def plot(points, spec: SweepSpec, path: str | Path):
     """Four panels against the first axis with several values, one line per other combination."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
+    plt = pyplot()
     names = [name for name, _ in spec.grid]
     varied = [name for name, values in spec.grid if len(values) > 1]
     x = varied[0] if varied else names[0]
@@ -236,10 +244,7 @@ def plot(points, spec: SweepSpec, path: str | Path):
     if others:
         axes.flat[0].legend(fontsize=8)
     fig.suptitle(f"{spec.rows:,} adjustments: {len(points)} grid points × {spec.n} pairs")
-    path = Path(path)
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return save_figure(fig, path)
 
 
 def write(
