@@ -91,7 +91,8 @@ def _count_option(p: argparse.ArgumentParser, flag: str, default: int, help: str
 
 
 def _parser() -> _Parser:
-    """The options of ``python -m benchmarks``."""
+    """The options of ``python -m benchmarks``: one call per option, in ``--help``'s order (a
+    list of options reads best as one list)."""
     p = _Parser(
         prog="python -m benchmarks",
         description=__doc__

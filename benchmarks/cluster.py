@@ -1,17 +1,10 @@
 """``python -m benchmarks --scheduler ADDRESS``: the matrix on a Dask cluster, in one store.
 
-Each (solver, preset) group is one Dask task. The driver keeps at most one group running per
-machine (tasks are pinned to a host, and the next group for that host is submitted only when the
-previous one has finished), so that no two timed runs share a machine's cores and memory
-bandwidth: a machine's timings are as clean as those of ``python -m benchmarks`` alone on it, and
-machines run groups in parallel. On the worker, a group runs as on one machine: the runner
-(:func:`benchmarks.runner.run_matrix`) in a fresh interpreter, its runs one at a time in a child
-process with the same timeout and crash handling. The driver adds each group's rows and traces to
-the ``--out`` store as groups finish, so an interrupted cluster run resumes like any other.
-
-Workers must import this checkout's ``benchmarks`` package (start them from the checkout, e.g.
-``PYTHONPATH=. dask worker tcp://HOST:8786 --nthreads 1``) and every ``--plugin`` module. A worker
-that dies mid-group has its group rerun by the scheduler on the same machine.
+Each (solver, preset) group is one Dask task pinned to a host, and each host runs one group at a
+time, so that no two timed runs share a machine. On the worker a group runs as on one machine
+(:func:`benchmarks.runner.run_matrix` in a fresh interpreter); the driver adds each group's rows
+and traces to the ``--out`` store as it finishes, so an interrupted run resumes like any other.
+Workers must import this checkout's ``benchmarks`` package (the README says how to start them).
 """
 
 from __future__ import annotations

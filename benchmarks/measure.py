@@ -1,12 +1,9 @@
 """One benchmark run: a full adjustment with one solver at one preset, and what it measures.
 
-Three clocks per solver per step: statadj's interface wall time (``QPResult.solve_time``: the
-adapter's whole call, a qpsolvers ``Problem`` built and solved, or a native update and solve);
-the backend's own clock where it keeps one (``QPResult.backend_time``, :mod:`statadj.solvers.
-backends` says which); and, for qpsolvers rows, qpsolvers' own ``build_time``/``solve_time``.
-E47's own cost is its kernel timed in a compiled loop over the run's QPs
-(:func:`benchmarks.replay.e47_kernel_time`). Each answer's residuals from the solver's own
-multipliers are kept beside statadj's checks.
+Three clocks per step: statadj's interface wall time (``QPResult.solve_time``), the backend's own
+clock where it keeps one (``QPResult.backend_time``) and, for qpsolvers rows, qpsolvers' own
+``build_time``/``solve_time``; E47's own cost is its kernel timed in a compiled loop over the
+run's QPs. Each answer's residuals from the solver's own multipliers are kept beside statadj's.
 """
 
 from __future__ import annotations
@@ -117,15 +114,15 @@ class _Recorder(Solver):
         return result
 
 
-def _us(values: np.ndarray, q: float) -> float | str:
-    """The q-th percentile of ``values`` (s) in µs; blank when every value is NaN."""
+def _us(values: np.ndarray, q: float) -> float | None:
+    """The q-th percentile of ``values`` (s) in µs; None (blank) when every value is NaN."""
     finite = values[np.isfinite(values)]
-    return float(np.percentile(finite, q) * 1e6) if finite.size else ""
+    return float(np.percentile(finite, q) * 1e6) if finite.size else None
 
 
-def _max(values: np.ndarray) -> float | str:
+def _max(values: np.ndarray) -> float | None:
     finite = values[np.isfinite(values)]
-    return float(finite.max()) if finite.size else ""
+    return float(finite.max()) if finite.size else None
 
 
 def _clocks(results: list[QPResult], wall: np.ndarray) -> dict:
@@ -136,9 +133,9 @@ def _clocks(results: list[QPResult], wall: np.ndarray) -> dict:
     return {
         "backend_time_median_us": _us(own, 50),
         "backend_time_p99_us": _us(own, 99),
-        "backend_time_total_s": float(own.sum()) if has_own else "",
+        "backend_time_total_s": float(own.sum()) if has_own else None,
         # The share of the interface's time spent outside the backend's own clock.
-        "overhead_share": float(1.0 - own.sum() / wall.sum()) if has_own else "",
+        "overhead_share": float(1.0 - own.sum() / wall.sum()) if has_own else None,
         "qpsolvers_build_median_us": _us(field["build_time"], 50),
         "qpsolvers_solve_median_us": _us(field["backend_solve_time"], 50),
         "own_primal_residual_max": _max(field["primal_residual"]),
@@ -201,7 +198,7 @@ def run_one(
         "warm_starts": spec.warm_starts,
         "success": False,
         "failure": "",
-        "failed_step": "",
+        "failed_step": None,
         "clock": clock_of(solver),
         "claimed_but_invalid": False,
     }
@@ -215,7 +212,7 @@ def run_one(
         run_time = time.perf_counter() - t0
     except SolverError as exc:
         row["failure"] = str(exc)
-        row["failed_step"] = "" if exc.step is None else exc.step
+        row["failed_step"] = exc.step
         # qpbenchmark's "correct rate": the solver said it solved, the check says otherwise.
         row["claimed_but_invalid"] = exc.status == "invalid"
         row["error"] = exc  # the store saves its QP beside bench.csv, for `statadj replay`
@@ -224,9 +221,25 @@ def run_one(
         last = traceback.format_exception_only(type(exc), exc)[-1].strip()
         row["failure"] = f"{solver} raised {last}"
         return row, None
+    row.update(_run_measures(traj, scenario, run_time))
+    if recorder is not None:
+        row.update(_clocks(recorder.results, traj.solve_time))
+    qps = recorded_qps(traj, scenario.lam)
+    row.update(_check_measures(qps, traj.theta_dot, preset))
+    if solver == "e47":
+        row["kernel_time_us"] = 1e6 * e47_kernel_time(
+            qps, qp_solver.tol, qp_solver.max_iter, max(KERNEL_REPEATS, replay_repeats)
+        )
+    if replay_repeats > 0:
+        row.update(_replay_measures(solver, preset, qps, replay_repeats))
+    return row, (_trace(traj, scenario, n_steps) if trace else None)
+
+
+def _run_measures(traj: statadj.Trajectory, scenario: Scenario, run_time: float) -> dict:
+    """The columns of a successful run: accuracy, per-step times, iterations, deadline misses."""
     dev, bound, joint = _deviations(traj, scenario)
     st = traj.solve_time
-    row.update(
+    return dict(
         success=True,
         final_error=float(traj.final_error.max()),
         max_dev_exact=dev,
@@ -238,32 +251,29 @@ def run_one(
         solve_time_total_s=float(st.sum()),
         run_time_s=run_time,
         # Blank when the solver reports no count (the qpsolvers adapter, the exact oracle).
-        iterations_mean=float(traj.iterations.mean()) if traj.iterations.any() else "",
-        iterations_max=int(traj.iterations.max()) if traj.iterations.any() else "",
+        iterations_mean=float(traj.iterations.mean()) if traj.iterations.any() else None,
+        iterations_max=int(traj.iterations.max()) if traj.iterations.any() else None,
         deadline_misses=int((st > H).sum()),
     )
-    if recorder is not None:
-        row.update(_clocks(recorder.results, st))
-    qps = recorded_qps(traj, scenario.lam)
-    row.update(_check_measures(qps, traj.theta_dot, preset))
-    if solver == "e47":
-        row["kernel_time_us"] = 1e6 * e47_kernel_time(
-            qps, qp_solver.tol, qp_solver.max_iter, max(KERNEL_REPEATS, replay_repeats)
-        )
-    if replay_repeats > 0:
-        rep = replay(solver, preset, qps, replay_repeats)
-        row.update(
-            replay_repeats=replay_repeats,
-            replay_wall_median_us=_us(rep.wall, 50),
-            replay_backend_median_us=_us(rep.backend, 50),
-            replay_failures=rep.failures,
-        )
-    if not trace:
-        return row, None
+
+
+def _replay_measures(solver: str, preset: str, qps: list, repeats: int) -> dict:
+    """The replay columns: the run's QPs solved again ``repeats`` times, per-QP minima."""
+    rep = replay(solver, preset, qps, repeats)
+    return {
+        "replay_repeats": repeats,
+        "replay_wall_median_us": _us(rep.wall, 50),
+        "replay_backend_median_us": _us(rep.backend, 50),
+        "replay_failures": rep.failures,
+    }
+
+
+def _trace(traj: statadj.Trajectory, scenario: Scenario, n_steps: int) -> dict:
+    """A run's trace for the figures, beside the exact oracle's run of the same scenario."""
     exact = scenario.simulate("exact", n_steps, H)
-    return row, {
+    return {
         "t": traj.t,
-        "solve_time": st,
+        "solve_time": traj.solve_time,
         "error": traj.error.max(axis=1),
         "deviation": np.abs(traj.theta - exact.theta).max(axis=1),
     }

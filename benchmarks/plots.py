@@ -61,9 +61,9 @@ def plot_accuracy(traces: dict, path: Path, preset: str = "high") -> None:
 def plot_conditioning(results: Results, path: Path, conds: dict[str, float]) -> bool:
     """E47's mean (solid) and max (dashed) iterations per step against cond(W), per preset.
 
-    ``conds`` maps the conditioned family's scenario names to
-    cond(W): the measured counterpart of the Lemma's linear rate, whose contraction factor worsens
-    with cond(W). Returns False (and writes nothing) without successful E47 runs of that family.
+    ``conds`` maps the conditioned family's scenario names to cond(W): the measured counterpart
+    of the Lemma's linear rate, whose contraction factor worsens with cond(W). Returns False (and
+    writes nothing) without successful E47 runs of that family.
     """
     runs = results.of_solver("e47").on(conds).solved()
     if not len(runs):

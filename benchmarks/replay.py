@@ -1,11 +1,9 @@
 """The replay: each solver re-solves a run's recorded QP sequence in its tightest loop.
 
-A closed-loop run interleaves each solve with the scheme, the validation and the Euler step; the
-replay takes the QPs the run posed (rebuilt from its trajectory, bit for bit: W = I, z = λ(θk − θd)
-and the recorded bounds) and hands them to a fresh solver, in order and warm-started as in the run,
-``repeats`` times, keeping each QP's fastest time. That is comparable with qpbenchmark's per-QP
-times. E47's own cost is measured the same way inside compiled code: its kernel run over the whole
-sequence in one numba loop, so that kernel against a backend's own clock is like for like.
+The QPs a closed-loop run posed are rebuilt from its trajectory, bit for bit, and handed to a
+fresh solver in order, warm-started as in the run, ``repeats`` times, keeping each QP's fastest
+time (comparable with qpbenchmark's per-QP times). E47's kernel runs over the same sequence in one
+numba loop, so that it compares like for like with a backend's own clock.
 """
 
 from __future__ import annotations

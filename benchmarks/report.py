@@ -314,6 +314,28 @@ def _failures(results: Results) -> list[str]:
     return lines + md_table(["solver", "failure", "runs lost", "example"], cells) + [""]
 
 
+def _family_rankings(results: Results, presets: list[str], families: set[str]) -> list[str]:
+    """A ranking per family and preset, each family on its own."""
+    lines = []
+    for fam in [f for f in FAMILIES if f in families]:
+        fam_rows = results.of_family(fam)
+        for preset in presets:
+            lines += [
+                f"## Ranking at `{preset}`, family `{fam}`",
+                "",
+                f"Family `{fam}`: {FAMILY_DESCRIPTIONS[fam]}. Solvers by success rate, then by"
+                f" sgm ratio: the shifted geometric mean (shift {SHIFT_US:g} µs) of each run's"
+                f" median per-step interface wall time, failures counted at h = {H * 1e3:g} ms,"
+                " relative to the best solver of this family at this preset. Median and p99"
+                " step: medians over the solved runs of each run's median and p99; max"
+                " ‖x − x*‖∞: the largest per-step distance to the exact optimum over the solved"
+                " runs; deadline misses: steps whose solve took longer than h.",
+                "",
+            ]
+            lines += _ranking_table(fam_rows, preset) + [""]
+    return lines
+
+
 def write_report(
     results: Results,
     path,
@@ -359,22 +381,7 @@ def write_report(
     lines += [f"- {k}: {v}" for k, v in machine().items()] + [""]
     lines += _bars(results, wall_time, full)
     lines += _time_table(paper_rows)
-    for fam in [f for f in FAMILIES if f in families]:
-        fam_rows = results.of_family(fam)
-        for preset in presets:
-            lines += [
-                f"## Ranking at `{preset}`, family `{fam}`",
-                "",
-                f"Family `{fam}`: {FAMILY_DESCRIPTIONS[fam]}. Solvers by success rate, then by"
-                f" sgm ratio: the shifted geometric mean (shift {SHIFT_US:g} µs) of each run's"
-                f" median per-step interface wall time, failures counted at h = {H * 1e3:g} ms,"
-                " relative to the best solver of this family at this preset. Median and p99"
-                " step: medians over the solved runs of each run's median and p99; max"
-                " ‖x − x*‖∞: the largest per-step distance to the exact optimum over the solved"
-                " runs; deadline misses: steps whose solve took longer than h.",
-                "",
-            ]
-            lines += _ranking_table(fam_rows, preset) + [""]
+    lines += _family_rankings(results, presets, families)
     lines += _clock_rankings(paper_rows)
     lines += _correct_rate(results)
     lines += _failures(results)

@@ -114,7 +114,7 @@ def _failure_row(solver: str, preset: str, scenario: Scenario, matrix: Matrix, w
         "warm_starts": spec.warm_starts,
         "success": False,
         "failure": why,
-        "failed_step": "",
+        "failed_step": None,
     }
 
 

@@ -1,12 +1,9 @@
 """Benchmark scenarios, in families, each ranked on its own.
 
-- ``paper``: the paper's runs (Sections 4–5) and seeded random MDPR start/goal pairs, W = I;
-- ``weighted``: the paper's runs with W = M(θ), the MDPR's inertia (minimum kinetic energy);
-- ``conditioned``: Situation 2 with a constant SPD W of cond(W) = 1e1 … 1e6, seeded;
-- ``urdf``: the Panda and the UR5 (example-robot-data) with W = M(θ), seeded start/goal pairs.
-
-A scenario carries its robot as a ``--robot`` spec and its W as data (None, ``"inertia"`` or a
-constant matrix as nested tuples), so that it pickles to the benchmark's worker processes.
+``paper`` (the paper's runs and seeded random MDPR pairs, W = I), ``weighted`` (the paper's runs
+with W = M(θ)), ``conditioned`` (Situation 2 with a constant SPD W of cond(W) = 1e1 … 1e6) and
+``urdf`` (the Panda and the UR5 with W = M(θ)). A scenario carries its robot as a ``--robot`` spec
+and its W as data, so that it pickles to the benchmark's worker processes.
 """
 
 from __future__ import annotations

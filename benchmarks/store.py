@@ -1,17 +1,10 @@
 """Benchmark results on disk: bench.csv rewritten atomically after every finished run.
 
-bench.csv holds one row per (solver, preset, scenario, n_steps): the latest run of that key.
-Every invocation has a run id, stamped on the rows it writes and on their traces. By default an
-invocation skips the keys of its matrix that bench.csv already holds, from whichever run, and runs
-the rest; ``rerun=True`` runs every key again. A run that is interrupted leaves a marker
-(``.bench-run.json``, holding its id and matrix); the next run of the same matrix takes over that
-id, so that a resumed ``--rerun`` still skips what it finished. The report and figures cover the
-keys of the current matrix. Traces for the figures live in ``traces/``, one file per
-(solver, preset); the QP of every run that failed on one lives in ``failures/``.
-
-The folder is locked (:class:`FolderLock`) for as long as one invocation uses it, so that two
-runs into one folder never overwrite each other's rows. Rows are parsed with their types when
-read: a damaged or foreign file is refused with one line naming it (:class:`StoreError`).
+One row per (solver, preset, scenario, n_steps), the latest run of that key, stamped with its
+run id; an invocation skips the keys bench.csv holds (all of them again with ``rerun``), and an
+interrupted one leaves a marker that the next run of the same matrix resumes from. Traces live in
+``traces/``, failed QPs in ``failures/``; the folder is locked while in use (:class:`FolderLock`),
+and a damaged or foreign file is refused in one line (:class:`StoreError`).
 """
 
 from __future__ import annotations
@@ -103,6 +96,8 @@ def _parse(column: str, text: str):
 
 
 def _format(value) -> str:
+    if value is None:  # a measure the run does not have: a blank cell
+        return ""
     if isinstance(value, bool) or not isinstance(value, (float, np.floating)):
         return str(value)
     return format(float(value), FLOAT_FORMAT)

@@ -1,17 +1,10 @@
 """``python -m benchmarks.sweep_scaling``: sweep throughput in-process and on 1 and 2 workers.
 
-One fixed sweep (a λ × τ grid on N random pairs per point) runs in each configuration in turn,
-``--repeat`` times, interleaved so that the load of a shared machine falls on all of them alike;
-each run writes into a fresh folder, after a warm-up that loads the compiled kernels into every
-process. The throughput is the median over the repeats of adjustments per second of wall time,
-first chunk submitted to last written (cluster start-up is reported apart). Writes ``sweep.md``
-(the report of the last 2-worker run plus a scaling section), ``sweep.png`` and
-``sweep_scaling.png`` into ``--out``.
-
-The estimate for k machines is a model, not a measurement: chunks are independent, so k machines
-give k times one machine's throughput until the one driver, which receives and writes every chunk,
-is saturated at ``chunk / (t_write + bytes / bandwidth)`` (t_write measured here, the bandwidth
-assumed).
+One fixed sweep (a λ × τ grid on N random pairs per point) runs ``--repeat`` times in each
+configuration, interleaved, after a warm-up; the throughput is the median of adjustments per
+second of wall time. Writes ``sweep.md`` (with a scaling section), ``sweep.png`` and
+``sweep_scaling.png``. The estimate for k machines is a model, not a measurement: k times one
+machine's rate until the one driver, which writes every chunk, saturates.
 """
 
 from __future__ import annotations

@@ -28,19 +28,19 @@ def test_each_backends_own_clock_is_read(name):
     assert row["success"], row["failure"]
     assert set(row) <= set(COLUMNS)
     assert row["clock"] == clock_of(name)
-    own = row.get("backend_time_median_us", "")
+    own = row.get("backend_time_median_us")
     if name == "e47":
         assert row["clock"] == E47_CLOCK and 0 < row["kernel_time_us"] < row["step_time_median_us"]
     elif _has_own_clock(name):
-        assert row["clock"] and own != "", "the backend keeps a clock, the column must show it"
+        assert row["clock"] and own is not None, "the backend keeps a clock, the column shows it"
         # Its own clock runs inside the interface's: the overhead share is in [0, 1].
         assert 0 < own <= row["step_time_median_us"] * 1.05
         assert 0.0 <= row["overhead_share"] <= 1.0
     else:
-        assert own == "" and row["overhead_share"] == ""
+        assert own is None and row["overhead_share"] is None
     qpsolvers_row = name in BACKENDS
-    assert (row.get("qpsolvers_build_median_us", "") != "") == qpsolvers_row
-    assert (row.get("qpsolvers_solve_median_us", "") != "") == qpsolvers_row
+    assert (row.get("qpsolvers_build_median_us") is not None) == qpsolvers_row
+    assert (row.get("qpsolvers_solve_median_us") is not None) == qpsolvers_row
 
 
 @pytest.mark.parametrize("name", ["daqp.native", "osqp.native", "quadprog.native", "daqp"])
