@@ -452,3 +452,13 @@ def test_weighted_conditioned_and_urdf_families_run(tmp_path):
     report = (tmp_path / "bench.md").read_text()
     for fam in ("weighted", "conditioned", "urdf"):
         assert f"## Ranking at `high`, family `{fam}`" in report
+
+
+def test_results_read_typed_and_save_the_same_file(good_csv, tmp_path):
+    (tmp_path / "bench.csv").write_text(good_csv)
+    results = Results.read(tmp_path / "bench.csv")
+    assert results.df["success"].tolist() == [True] and results.df["n_steps"].tolist() == [50]
+    assert results.df["replay_failures"].dtype == "Int64"
+    assert len(results.solved()) == 1 and len(results.failed()) == 0
+    results.save(tmp_path / "again.csv")
+    assert (tmp_path / "again.csv").read_text() == good_csv

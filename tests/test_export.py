@@ -1,6 +1,5 @@
 """statadj export: QP sequences as qpsolvers .npz files and qpbenchmark test sets (issue 13)."""
 
-import csv
 import importlib.util
 import shutil
 import subprocess
@@ -105,19 +104,20 @@ def test_qpbenchmark_verdicts_match_statadj_s_for_daqp_and_osqp_at_high(tmp_path
     """
     if shutil.which("qpbenchmark") is None and importlib.util.find_spec("qpbenchmark") is None:
         pytest.skip("qpbenchmark is not installed")
+    pd = pytest.importorskip("pandas")
     _, module = write_qpbenchmark([situation_2], tmp_path, "statadj_situation_2")
     tol = _load_test_set(module).tolerances["high_accuracy"]
     results = tmp_path / "results" / "statadj_situation_2.csv"
     for solver in ("daqp", "osqp"):
         _qpbenchmark(module, results, solver)
-    with results.open() as f:
-        rows = [r for r in csv.DictReader(f) if r["settings"] == "high_accuracy"]
+    frame = pd.read_csv(results)  # typed: found is a bool, the residuals floats
+    rows = frame[frame["settings"] == "high_accuracy"].to_dict("records")
     for solver in ("daqp", "osqp"):
         theirs = {
-            r["problem"]: r["found"] == "True"
-            and float(r["primal_residual"]) < tol.primal
-            and float(r["dual_residual"]) < tol.dual
-            and float(r["duality_gap"]) < tol.gap
+            r["problem"]: bool(r["found"])
+            and r["primal_residual"] < tol.primal
+            and r["dual_residual"] < tol.dual
+            and r["duality_gap"] < tol.gap
             for r in rows
             if r["solver"] == solver
         }
