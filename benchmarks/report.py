@@ -11,6 +11,7 @@ from collections import defaultdict
 import numpy as np
 
 from benchmarks.measure import H
+from benchmarks.results import Results
 from benchmarks.scenarios import (
     BEYOND_PAPER_STEPS,
     FAMILIES,
@@ -28,6 +29,7 @@ from benchmarks.summary import (
     rank_by_clock,
     time_shares,
 )
+from statadj.render import md_table
 
 __all__ = ["machine", "write_report"]
 
@@ -78,28 +80,28 @@ def _fmt(x: float, spec: str = ".3g") -> str:
     return "—" if x != x else format(x, spec)  # NaN → dash
 
 
-def _ranking_table(rows: list[dict], preset: str) -> list[str]:
-    lines = [
-        "| # | solver | success | sgm ratio | median step (µs) | p99 step (µs) | "
-        "max ‖x − x*‖∞ | final error, Situation 2 (rad) | deadline misses |",
-        "|---:|---|---:|---:|---:|---:|---:|---:|---:|",
+#: The header of a ranking table before its time columns, and its alignment.
+_RANK_HEAD, _RANK_ALIGN = ["#", "solver", "success", "sgm ratio"], "rlrr"
+
+
+def _rank_cells(i: int, r) -> list[str]:
+    return [str(i), f"`{r.solver}`", f"{r.successes}/{r.runs}", _fmt(r.ratio, ".2f")]
+
+
+def _ranking_table(results: Results, preset: str) -> list[str]:
+    header = _RANK_HEAD + ["median step (µs)", "p99 step (µs)", "max ‖x − x*‖∞"]
+    header += ["final error, Situation 2 (rad)", "deadline misses"]
+    cells = [
+        _rank_cells(i, r)
+        + [_fmt(r.median_us, ".1f"), _fmt(r.p99_us, ".1f"), _fmt(r.max_dev, ".1e")]
+        + [_fmt(r.final_error_sit2, ".2e"), str(r.deadline_misses)]
+        for i, r in enumerate(rank(results, preset), start=1)
     ]
-    for i, r in enumerate(rank(rows, preset), start=1):
-        lines.append(
-            f"| {i} | `{r.solver}` | {r.successes}/{r.runs} | {_fmt(r.ratio, '.2f')} | "
-            f"{_fmt(r.median_us, '.1f')} | {_fmt(r.p99_us, '.1f')} | {_fmt(r.max_dev, '.1e')} | "
-            f"{_fmt(r.final_error_sit2, '.2e')} | {r.deadline_misses} |"
-        )
-    return lines
+    return md_table(header, cells, _RANK_ALIGN + "rrrrr")
 
 
-def family_of(row: dict) -> str:
-    """The row's family; rows written before families existed are the paper's."""
-    return row.get("family") or "paper"
-
-
-def _clock_ratios(rows: list[dict]) -> list[str]:
-    ratios = e47_ratios(rows, "high")
+def _clock_ratios(results: Results) -> list[str]:
+    ratios = e47_ratios(results, "high")
     lines = [
         "- E47 against the fastest other solver on each clock (lowest shifted geometric mean on"
         " that clock, failures counted at h; the ratio of medians over the scenarios both solved):",
@@ -132,8 +134,8 @@ def _clock_ratios(rows: list[dict]) -> list[str]:
     return lines
 
 
-def _bars(rows: list[dict], wall_time: float | None, full: bool) -> list[str]:
-    paper_rows = [r for r in rows if family_of(r) == "paper"]
+def _bars(results: Results, wall_time: float | None, full: bool) -> list[str]:
+    paper_rows = results.of_family("paper")
     bars = e47_bars(paper_rows, "high")
     lines = [
         "## Bars",
@@ -167,18 +169,28 @@ def _bars(rows: list[dict], wall_time: float | None, full: bool) -> list[str]:
             + "."
         )
     lines += _clock_ratios(paper_rows)
-    if wall_time is not None:
-        verdict = "meets the 10-minute bar" if wall_time <= 600 else "MISSES the 10-minute bar"
-        scope = "" if full else " (not the default matrix, so the 10-minute bar does not apply)"
-        lines.append(
-            f"- Wall time of this `python -m benchmarks` run: {wall_time:.0f} s"
-            + (f", which {verdict}" if full else scope)
-            + "."
-        )
-    paper = {s.name for s in paper_scenarios()}
-    high = [r for r in rows if r["preset"] == "high" and r["scenario"] in paper]
-    failed = sorted({r["solver"] for r in high if str(r["success"]) != "True"})
-    solvers = sorted({r["solver"] for r in high})
+    return lines + _wall_time(wall_time, full) + _success_at_high(results) + [""]
+
+
+def _wall_time(wall_time: float | None, full: bool) -> list[str]:
+    if wall_time is None:
+        return []
+    verdict = "meets the 10-minute bar" if wall_time <= 600 else "MISSES the 10-minute bar"
+    scope = "" if full else " (not the default matrix, so the 10-minute bar does not apply)"
+    return [
+        f"- Wall time of this `python -m benchmarks` run: {wall_time:.0f} s"
+        + (f", which {verdict}" if full else scope)
+        + "."
+    ]
+
+
+def _success_at_high(results: Results) -> list[str]:
+    """Which solvers solved every paper scenario at `high`, and the first failure of the rest."""
+    lines = []
+    high = results.at("high").on(s.name for s in paper_scenarios())
+    failures = high.failed().records()
+    failed = sorted({r["solver"] for r in failures})
+    solvers = sorted(high.distinct("solver"))
     if solvers:
         lines.append(
             "- Success at `high` on every paper scenario: "
@@ -190,17 +202,17 @@ def _bars(rows: list[dict], wall_time: float | None, full: bool) -> list[str]:
             )
         )
         for solver in failed:
-            first = next(r for r in high if r["solver"] == solver and str(r["success"]) != "True")
+            first = next(r for r in failures if r["solver"] == solver)
             cause = KNOWN_CAUSES.get(solver, "")
             lines.append(
                 f"  - `{solver}`: {cause + ' ' if cause else ''}"
                 f"first failure here: {first['scenario']}: {first['failure']}"
             )
-    return lines + [""]
+    return lines
 
 
-def _time_table(rows: list[dict], preset: str = "high") -> list[str]:
-    shares = time_shares(rows, preset)
+def _time_table(results: Results, preset: str = "high") -> list[str]:
+    shares = time_shares(results, preset)
     if not shares:
         return []
     lines = [
@@ -214,28 +226,25 @@ def _time_table(rows: list[dict], preset: str = "high") -> list[str]:
         " replay's per-QP minima (paper scenarios, warm-started in order). Fastest own clock"
         " first; solvers without an own clock last.",
         "",
-        "| solver | interface (µs) | own clock (µs) | overhead | qpsolvers build (µs) |"
-        " qpsolvers solve (µs) | replay interface (µs) | replay own (µs) | own clock |",
-        "|---|---:|---:|---:|---:|---:|---:|---:|---|",
     ]
-    for t in shares:
-        share = t.overhead
-        lines.append(
-            f"| `{t.solver}` | {_fmt(t.wall_us, '.3g')} | {_fmt(t.own_us, '.3g')} |"
-            f" {_fmt(100 * share, '.0f')}{'' if share != share else ' %'} |"
-            f" {_fmt(t.build_us, '.3g')} | {_fmt(t.qps_solve_us, '.3g')} |"
-            f" {_fmt(t.replay_wall_us, '.3g')} | {_fmt(t.replay_own_us, '.3g')} |"
-            f" {_cell(t.clock) or 'none'} |"
-        )
-    return lines + [""]
+    header = ["solver", "interface (µs)", "own clock (µs)", "overhead", "qpsolvers build (µs)"]
+    header += ["qpsolvers solve (µs)", "replay interface (µs)", "replay own (µs)", "own clock"]
+    cells = [
+        [f"`{t.solver}`", _fmt(t.wall_us), _fmt(t.own_us)]
+        + [_fmt(100 * t.overhead, ".0f") + ("" if t.overhead != t.overhead else " %")]
+        + [_fmt(t.build_us), _fmt(t.qps_solve_us), _fmt(t.replay_wall_us), _fmt(t.replay_own_us)]
+        + [_cell(t.clock) or "none"]
+        for t in shares
+    ]
+    return lines + md_table(header, cells, "lrrrrrrrl") + [""]
 
 
-def _clock_rankings(rows: list[dict], preset: str = "high") -> list[str]:
+def _clock_rankings(results: Results, preset: str = "high") -> list[str]:
     lines = []
     for clock, what in CLOCKS.items():
         if clock == "step_time_median_us":
             continue  # the per-preset rankings above
-        ranking = rank_by_clock(rows, preset, clock)
+        ranking = rank_by_clock(results, preset, clock)
         if not ranking:
             continue
         lines += [
@@ -243,20 +252,14 @@ def _clock_rankings(rows: list[dict], preset: str = "high") -> list[str]:
             "",
             "As the rankings above, on this clock; only solvers that have it.",
             "",
-            "| # | solver | success | sgm ratio | median (µs) |",
-            "|---:|---|---:|---:|---:|",
         ]
-        for i, r in enumerate(ranking, start=1):
-            lines.append(
-                f"| {i} | `{r.solver}` | {r.successes}/{r.runs} | {_fmt(r.ratio, '.2f')} |"
-                f" {_fmt(r.median_us, '.3g')} |"
-            )
-        lines.append("")
+        cells = [_rank_cells(i, r) + [_fmt(r.median_us)] for i, r in enumerate(ranking, start=1)]
+        lines += md_table(_RANK_HEAD + ["median (µs)"], cells, _RANK_ALIGN + "r") + [""]
     return lines
 
 
-def _correct_rate(rows: list[dict]) -> list[str]:
-    counts = claimed_but_invalid(rows)
+def _correct_rate(results: Results) -> list[str]:
+    counts = claimed_but_invalid(results)
     wrong = {s: c for s, c in counts.items() if c[0]}
     lines = [
         "## Correct rate",
@@ -267,11 +270,12 @@ def _correct_rate(rows: list[dict]) -> list[str]:
     ]
     if not wrong:
         return lines + ["No solver claimed an answer that the checks rejected.", ""]
-    lines += ["| solver | claimed solved, rejected | claimed solved | correct rate |"]
-    lines += ["|---|---:|---:|---:|"]
-    for solver, (bad, claimed) in sorted(wrong.items()):
-        lines.append(f"| `{solver}` | {bad} | {claimed} | {100 * (1 - bad / claimed):.0f} % |")
-    return lines + [""]
+    header = ["solver", "claimed solved, rejected", "claimed solved", "correct rate"]
+    cells = [
+        [f"`{solver}`", str(bad), str(claimed), f"{100 * (1 - bad / claimed):.0f} %"]
+        for solver, (bad, claimed) in sorted(wrong.items())
+    ]
+    return lines + md_table(header, cells, "lrrr") + [""]
 
 
 def _cell(text: str) -> str:
@@ -285,11 +289,10 @@ def failure_kind(message: str) -> str:
     return re.sub(r"-?\d+(\.\d+)?(e[-+]?\d+)?", "#", body)
 
 
-def _failures(rows: list[dict]) -> list[str]:
+def _failures(results: Results) -> list[str]:
     groups: dict[tuple[str, str], list[dict]] = defaultdict(list)
-    for r in rows:
-        if str(r["success"]) != "True":
-            groups[(r["solver"], failure_kind(r["failure"]))].append(r)
+    for r in results.failed().records():
+        groups[(r["solver"], failure_kind(r["failure"]))].append(r)
     if not groups:
         return ["## Failures", "", "None: every run solved and validated every step.", ""]
     lines = [
@@ -298,9 +301,8 @@ def _failures(rows: list[dict]) -> list[str]:
         "Failed runs grouped by solver and kind of failure (numbers elided as #), with how many"
         " runs each preset lost that way and one example; bench.csv has every message.",
         "",
-        "| solver | failure | runs lost | example |",
-        "|---|---|---|---|",
     ]
+    cells = []
     for (solver, kind), rs in sorted(groups.items()):
         counts = defaultdict(int)
         for r in rs:
@@ -308,31 +310,54 @@ def _failures(rows: list[dict]) -> list[str]:
         lost = ", ".join(f"{p} {counts[p]}" for p in PRESET_ORDER if counts[p])
         ex = rs[0]
         example = f"{ex['preset']}:{ex['scenario']}: {ex['failure']}"
-        lines.append(f"| `{solver}` | {_cell(kind)} | {lost} | {_cell(example)} |")
-    return lines + [""]
+        cells.append([f"`{solver}`", _cell(kind), lost, _cell(example)])
+    return lines + md_table(["solver", "failure", "runs lost", "example"], cells) + [""]
+
+
+def _family_rankings(results: Results, presets: list[str], families: set[str]) -> list[str]:
+    """A ranking per family and preset, each family on its own."""
+    lines = []
+    for fam in [f for f in FAMILIES if f in families]:
+        fam_rows = results.of_family(fam)
+        for preset in presets:
+            lines += [
+                f"## Ranking at `{preset}`, family `{fam}`",
+                "",
+                f"Family `{fam}`: {FAMILY_DESCRIPTIONS[fam]}. Solvers by success rate, then by"
+                f" sgm ratio: the shifted geometric mean (shift {SHIFT_US:g} µs) of each run's"
+                f" median per-step interface wall time, failures counted at h = {H * 1e3:g} ms,"
+                " relative to the best solver of this family at this preset. Median and p99"
+                " step: medians over the solved runs of each run's median and p99; max"
+                " ‖x − x*‖∞: the largest per-step distance to the exact optimum over the solved"
+                " runs; deadline misses: steps whose solve took longer than h.",
+                "",
+            ]
+            lines += _ranking_table(fam_rows, preset) + [""]
+    return lines
 
 
 def write_report(
-    rows: list[dict],
+    results: Results,
     path,
     *,
     wall_time: float | None = None,
     full: bool = False,
     figures: list[str] = (),
 ) -> None:
-    """Write bench.md for ``rows`` (every row of bench.csv)."""
-    presets = [p for p in PRESET_ORDER if any(r["preset"] == p for r in rows)]
-    solvers = sorted({r["solver"] for r in rows})
-    scenarios = sorted({r["scenario"] for r in rows})
-    versions = sorted({(r["solver"], r["package"], r["version"]) for r in rows})
-    paper_rows = [r for r in rows if family_of(r) == "paper"]
+    """Write bench.md for ``results`` (the rows of the matrix, whichever run wrote them)."""
+    presets = [p for p in PRESET_ORDER if p in results.distinct("preset")]
+    solvers = sorted(results.distinct("solver"))
+    scenarios = sorted(results.distinct("scenario"))
+    versions = sorted(results.distinct("solver", "package", "version"))
+    families = set(results.families())
+    paper_rows = results.of_family("paper")
     lines = [
         "# statadj solver benchmark",
         "",
         f"Generated {dt.datetime.now(dt.timezone.utc):%Y-%m-%d %H:%M UTC} by"
-        f" `python -m benchmarks`. {len(rows)} runs: {len(solvers)} solvers ×"
+        f" `python -m benchmarks`. {len(results)} runs: {len(solvers)} solvers ×"
         f" {len(presets)} presets × {len(scenarios)} scenarios in"
-        f" {len({family_of(r) for r in rows})} families (each ranked on its own)"
+        f" {len(families)} families (each ranked on its own)"
         f" (h = {H * 1e3:g} ms).",
         "",
         "Every step's QP is validated independently of the solver (bound violation, KKT residual,"
@@ -354,29 +379,15 @@ def write_report(
         "",
     ]
     lines += [f"- {k}: {v}" for k, v in machine().items()] + [""]
-    lines += _bars(rows, wall_time, full)
+    lines += _bars(results, wall_time, full)
     lines += _time_table(paper_rows)
-    for fam in [f for f in FAMILIES if any(family_of(r) == f for r in rows)]:
-        fam_rows = [r for r in rows if family_of(r) == fam]
-        for preset in presets:
-            lines += [
-                f"## Ranking at `{preset}`, family `{fam}`",
-                "",
-                f"Family `{fam}`: {FAMILY_DESCRIPTIONS[fam]}. Solvers by success rate, then by"
-                f" sgm ratio: the shifted geometric mean (shift {SHIFT_US:g} µs) of each run's"
-                f" median per-step interface wall time, failures counted at h = {H * 1e3:g} ms,"
-                " relative to the best solver of this family at this preset. Median and p99"
-                " step: medians over the solved runs of each run's median and p99; max"
-                " ‖x − x*‖∞: the largest per-step distance to the exact optimum over the solved"
-                " runs; deadline misses: steps whose solve took longer than h.",
-                "",
-            ]
-            lines += _ranking_table(fam_rows, preset) + [""]
+    lines += _family_rankings(results, presets, families)
     lines += _clock_rankings(paper_rows)
-    lines += _correct_rate(rows)
-    lines += _failures(rows)
-    lines += ["## Versions", "", "| solver | package | version |", "|---|---|---|"]
-    lines += [f"| `{s}` | {p} | {v} |" for s, p, v in versions] + [""]
+    lines += _correct_rate(results)
+    lines += _failures(results)
+    lines += ["## Versions", ""]
+    lines += md_table(["solver", "package", "version"], [[f"`{s}`", p, v] for s, p, v in versions])
+    lines += [""]
     if figures:
         lines += ["## Figures", ""] + [f"![{f}]({f})" for f in figures] + [""]
     atomic_write_text(path, "\n".join(lines))
