@@ -20,12 +20,14 @@ from numba import njit, prange
 
 import statadj
 from statadj.engine import e47_identity, joint_velocity_limits, linear_term, ramp_factor, ramped_eta
-from statadj.paper import THETA0, THETA_D
+from statadj.paper import KAPPA, LAM, TAU, THETA0, THETA_D, H
 from statadj.render import md_table
 
 #: The bars of the engine issue: simulate within 3× the bare loop, the batch at 0.8× its
 #: throughput, and at most 2× slower with one core kept busy by another process.
 SINGLE_BAR, BATCH_BAR, LOADED_BAR = 3.0, 0.8, 2.0
+#: Steps of every run measured: τ = 10 s at h = 10 ms, each row's own duration.
+STEPS = round(TAU / H)
 
 
 @njit(cache=True)
@@ -88,7 +90,7 @@ def measure(m: int, repeats: int) -> dict[str, float]:
         "simulate": _median(lambda: statadj.simulate(THETA0, THETA_D), 4 * repeats),
         "bare_single": _median(
             lambda: bare_row(
-                THETA0.copy(), THETA_D, 1.0, 10.0, 4.0, 0.01, 1000, *mdpr, tol1, max_iter
+                THETA0.copy(), THETA_D, LAM, TAU, KAPPA, H, STEPS, *mdpr, tol1, max_iter
             ),
             4 * repeats,
         ),
@@ -102,7 +104,7 @@ def measure(m: int, repeats: int) -> dict[str, float]:
         statadj.simulate_batch(theta0, theta_d, tol=tol_batch, keep="summary", on_failure="mark")
 
     def bare() -> None:
-        bare_batch(theta0.copy(), theta_d, 1.0, 10.0, 4.0, 0.01, 1000, *mdpr, tol_batch, max_iter)
+        bare_batch(theta0.copy(), theta_d, LAM, TAU, KAPPA, H, STEPS, *mdpr, tol_batch, max_iter)
 
     single["batch"] = _median(batch, repeats)
     single["bare_batch"] = _median(bare, repeats)
@@ -119,7 +121,7 @@ def measure(m: int, repeats: int) -> dict[str, float]:
 
 def report(t: dict[str, float], m: int) -> str:
     """engine.md: the times, the ratios and the bars."""
-    solves = m * 1000
+    solves = m * STEPS
     rows = [
         ("`simulate`, Situation 2 (1,000 steps)", t["simulate"], t["bare_single"], SINGLE_BAR, "≤"),
         (

@@ -16,7 +16,7 @@ import numpy as np
 import statadj
 from benchmarks.replay import e47_kernel_time, recorded_qps, replay
 from benchmarks.scenarios import Scenario
-from statadj import QPResult, Solver, SolverError
+from statadj import QPResult, Solver, SolverError, paper
 from statadj.check import OPTIMALITY_SLACK, residuals
 from statadj.presets import acceptance
 from statadj.solvers import make_solver
@@ -24,8 +24,8 @@ from statadj.solvers.backends import BACKENDS
 
 __all__ = ["H", "COLUMNS", "COLUMN_TYPES", "E47_CLOCK", "clock_of", "run_one"]
 
-#: The sampling gap, s: the deadline each step's solve must meet.
-H = 0.01
+#: The sampling gap, s (:data:`statadj.paper.H`): the deadline each step's solve must meet.
+H = paper.H
 
 #: bench.csv columns, in order, with the type each is read back as; times are in microseconds
 #: (us) or seconds (s).

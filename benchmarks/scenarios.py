@@ -16,7 +16,7 @@ import numpy as np
 import statadj
 from statadj import MDPR, Robot
 from statadj.cli.args import robot_from_spec
-from statadj.paper import RUNS
+from statadj.paper import LAM, RUNS, TAU
 from statadj.qp import BoundQP
 from statadj.solvers.exact import exact_solution
 
@@ -157,7 +157,7 @@ def random_scenarios(count: int, seed: int = 0) -> list[Scenario]:
     for i in range(count):
         theta0, theta_d = robot.random_states(rng, 2)
         out.append(
-            Scenario(f"random-{seed}-{i:03d}", tuple(theta0), tuple(theta_d), 1.0, 10.0, True)
+            Scenario(f"random-{seed}-{i:03d}", tuple(theta0), tuple(theta_d), LAM, TAU, True)
         )
     return out
 
@@ -237,8 +237,8 @@ def urdf_scenarios(count: int = 2, seed: int = 0) -> list[Scenario]:
                     f"{spec}-{seed}-{i:03d}",
                     tuple(theta0),
                     tuple(theta_d),
-                    1.0,
-                    10.0,
+                    LAM,
+                    TAU,
                     True,
                     "urdf",
                     robot=spec,

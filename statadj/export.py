@@ -58,17 +58,17 @@ def qp_sequence(
     theta0,
     theta_d,
     *,
+    solver: str = "exact",
+    max_steps: int | None = None,
+    stride: int = 1,
+    robot: Robot | None = None,
+    weight=None,
     lam: float = LAM,
     tau: float = TAU,
     kappa: float = KAPPA,
     h: float = H,
     ramp: bool = True,
-    robot: Robot | None = None,
-    weight=None,
     duration: float | None = None,
-    max_steps: int | None = None,
-    stride: int = 1,
-    solver: str = "exact",
 ) -> QPSequence:
     """The QPs the scheme poses along the exact trajectory θ(0) → θd (module doc).
 

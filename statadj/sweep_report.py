@@ -12,7 +12,6 @@ import numpy as np
 
 from statadj.batch import CONVERGED_BELOW
 from statadj.render import md_table, pyplot, save_figure
-from statadj.solvers.e47 import DEFAULT_TOL
 from statadj.sweep import SweepResult
 from statadj.sweep_grid import GRID_AXES, SweepSpec
 from statadj.sweep_store import iter_chunks
@@ -104,21 +103,18 @@ def _summaries(frame, spec: SweepSpec) -> list[dict]:
 
 
 def _command(spec: SweepSpec, result: SweepResult) -> str:
-    parts = [f"statadj sweep --n {spec.n}"]
-    for name, values in spec.grid:
-        parts.append(f"--{name} " + " ".join(f"{v:g}" for v in values))
-    parts.append(f"--seed {spec.seed} --chunk {spec.chunk}")
-    if spec.h != 0.01:
-        parts.append(f"--h {spec.h!r}")
-    if not spec.ramp:
-        parts.append("--no-ramp")
-    if spec.tol != DEFAULT_TOL:
-        parts.append(f"--tol {spec.tol!r}")
+    """The ``statadj sweep`` command of this sweep, written from the CLI parser."""
+    from statadj.cli.command import command_line  # here: the CLI imports this module
+
+    grid = {name: list(values) for name, values in spec.grid}
+    values = {"n": spec.n, **grid, "seed": spec.seed, "chunk": spec.chunk, "h": spec.h}
+    values.update(ramp=spec.ramp, tol=spec.tol, max_iter=spec.max_iter)
     if result.where.startswith("local"):
-        parts.append(f"--cluster {result.where}")
+        values["cluster"] = result.where
     elif result.where != "in-process":
-        parts.append(f"--scheduler {result.where}")
-    return " ".join(parts) + " --out DIR"
+        values["scheduler"] = result.where
+    values["out"] = "DIR"
+    return command_line("sweep", values, always=("n", *grid, "seed", "chunk", "out"))
 
 
 def to_markdown(

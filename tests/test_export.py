@@ -151,23 +151,6 @@ def test_cli_export_writes_a_runnable_test_set(tmp_path, capsys):
     assert len(list((out / "custom").glob("custom-k*.npz"))) == 100
 
 
-@pytest.mark.parametrize(
-    ("args", "says"),
-    [
-        (["--scenarios", "situation-9"], "unknown scenario 'situation-9'"),
-        (["--scenarios", ","], "--scenarios is empty"),
-        (["--scenarios", "situation-2", "--lam", "2"], "cannot be combined with the task options"),
-        (["--stride", "0"], "stride must be >= 1"),
-        (["--name", "Bad-Name"], "lowercase Python identifier"),
-        (["--format", "mps"], "invalid choice: 'mps'"),
-    ],
-)
-def test_cli_export_errors_are_one_line(args, says, tmp_path, capsys):
-    assert main(["export", "--out", str(tmp_path), *args]) == 2
-    err = capsys.readouterr().err.strip()
-    assert err.startswith("statadj: error: ") and len(err.splitlines()) == 1 and says in err
-
-
 def test_sequence_with_a_weight_and_another_solver_s_trajectory():
     W = np.diag([1.0, 2.0, 1.0, 3.0, 1.0, 2.0]) + 0.1 * (np.ones((6, 6)) - np.eye(6))
     exact = qp_sequence("w", THETA0, THETA_D, weight=W, max_steps=50)

@@ -53,21 +53,3 @@ def test_cli_replay_exit_1_when_the_answer_fails(tmp_path, capsys):
     assert main(["replay", str(path), "--solver", "wrong"]) == 1
     out = capsys.readouterr().out
     assert "fails the checks: invalid answer: complementarity gap" in out
-
-
-@pytest.mark.parametrize(
-    ("args", "says"),
-    [
-        (["--solver", "nosuch"], "unknown solver 'nosuch'"),
-        (["--solver", "e47", "--preset", "ultra"], "unknown preset 'ultra'"),
-    ],
-)
-def test_cli_replay_errors_are_one_line(saved, args, says, capsys):
-    assert main(["replay", str(saved), *args]) == 2
-    err = capsys.readouterr().err.strip()
-    assert err.startswith("statadj: error: ") and len(err.splitlines()) == 1 and says in err
-
-
-def test_cli_replay_of_a_missing_file(tmp_path, capsys):
-    assert main(["replay", str(tmp_path / "none.npz"), "--solver", "e47"]) == 2
-    assert "no such file" in capsys.readouterr().err

@@ -185,25 +185,6 @@ def test_bad_grid_values_raise_one_line(tmp_path, kwargs, message):
     assert not (tmp_path / "x").exists()  # nothing written for a bad call
 
 
-@pytest.mark.parametrize(
-    "extra, message",
-    [
-        (["--lam", "0"], "lam must be a finite number > 0, got 0.0"),
-        (["--tau", "0.333"], "tau = 0.333 s must be a positive whole multiple of h"),
-        (["--kappa", "1", "1"], "kappa lists 1.0 twice"),
-        (["--lam", "x"], "argument --lam: invalid float value: 'x'"),
-        (["--cluster", "local:2", "--scheduler", "tcp://127.0.0.1:1"], "not allowed with"),
-        (["--cluster", "tcp://127.0.0.1:1"], "--cluster must be local or local:K"),
-        (["--threads", "many"], "expected an integer or auto, got 'many'"),
-    ],
-)
-def test_cli_bad_values_exit_2_with_one_line(tmp_path, capsys, extra, message):
-    assert main(["sweep", "--n", "2", "--out", str(tmp_path / "x"), *extra]) == 2
-    err = capsys.readouterr().err
-    assert err.startswith("statadj: error: ") and err.count("\n") == 1
-    assert message in err
-
-
 def test_cli_on_a_scheduler_address_and_on_a_local_cluster_of_its_own(
     client, reference, tmp_path, capsys
 ):

@@ -1,10 +1,15 @@
 """statadj.sweep_report: sweep.md and sweep.png per grid point."""
 
+import shlex
+from types import SimpleNamespace
+
 import pandas as pd
 import pytest
 
+from statadj.cli import build_parser
 from statadj.sweep import sweep
-from statadj.sweep_report import per_point, write
+from statadj.sweep_grid import make_spec
+from statadj.sweep_report import _command, per_point, write
 from statadj.sweep_store import iter_chunks, read_sweep
 
 pytest.importorskip("pyarrow")
@@ -32,3 +37,23 @@ def test_per_point_streams_chunks_to_the_same_table(tmp_path):
     streamed = per_point(iter_chunks(tmp_path / "s"), result.spec)
     pd.testing.assert_frame_equal(streamed, whole)
     assert streamed["rows"].tolist() == [3, 3, 3, 3]
+
+
+@pytest.mark.parametrize(
+    ("settings", "where"),
+    [
+        (dict(n=3, lam=[1.0, 2.0], tau=2.0, kappa=[2.0, 4.0], chunk=5), "local:2"),
+        (dict(n=4, seed=7, h=0.02, ramp=False, tol=1e-8, max_iter=50), "in-process"),
+        (dict(n=2), "tcp://10.0.0.1:8786"),
+    ],
+)
+def test_the_reported_command_parses_back_to_the_sweep(settings, where):
+    spec = make_spec(**settings)
+    words = shlex.split(_command(spec, SimpleNamespace(where=where)))
+    assert words[:2] == ["statadj", "sweep"]
+    args = build_parser().parse_args(words[1:])
+    grid = {name: getattr(args, name) for name, _ in spec.grid}
+    run = dict(seed=args.seed, chunk=args.chunk, h=args.h, ramp=args.ramp, tol=args.tol)
+    again = make_spec(n=args.n, **grid, **run, max_iter=args.max_iter)
+    assert again == spec
+    assert (args.cluster or args.scheduler or "in-process") == where

@@ -8,7 +8,7 @@ import inspect
 import numpy as np
 
 from statadj.exceptions import InputError
-from statadj.paper import KAPPA, THETA0, THETA_D, H
+from statadj.paper import KAPPA, LAM, TAU, THETA0, THETA_D, H
 from statadj.robot import MDPR, Robot
 from statadj.simulate import simulate
 from statadj.solvers.e47 import DEFAULT_TOL
@@ -130,7 +130,7 @@ def add_step_options(parser, *, kappa: bool = True) -> None:
     """κ (unless ``kappa`` is False), h and the ramp switch, with simulate()'s defaults."""
     if kappa:
         parser.add_argument("--kappa", type=float, default=KAPPA, help="κ of Eq. (10), 1/s (4)")
-    parser.add_argument("--h", type=float, default=H, help="sampling gap, s (0.01)")
+    parser.add_argument("--h", type=float, default=H, help=f"sampling gap, s ({H:g})")
     add_off_switch(parser, "ramp", "drop the zero-initial-velocity ramp (Eqs. 11-12)")
 
 
@@ -167,8 +167,8 @@ def add_run_options(parser) -> None:
 
 def add_task_options(parser) -> None:
     """The adjustment task: λ, τ, κ, h, the ramp, θ(0), θd and the duration."""
-    parser.add_argument("--lam", type=float, default=1.0, help="convergence rate λ, 1/s (1)")
-    parser.add_argument("--tau", type=float, default=10.0, help="task duration τ, s (10)")
+    parser.add_argument("--lam", type=float, default=LAM, help=f"convergence rate λ, 1/s ({LAM:g})")
+    parser.add_argument("--tau", type=float, default=TAU, help=f"task duration τ, s ({TAU:g})")
     add_step_options(parser)
     add_robot_options(parser)
     parser.add_argument(

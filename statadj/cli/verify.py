@@ -13,6 +13,7 @@ from statadj.cli.args import (
     keywords,
 )
 from statadj.optional import require
+from statadj.paper import LAM, TAU
 from statadj.verify import verify
 from statadj.verify.report import write
 
@@ -22,14 +23,14 @@ def add_parser(sub) -> None:
     p.add_argument("--n", type=int, default=10_000, help="number of scenarios (10000)")
     p.add_argument("--seed", type=int, default=0, help="seed of the random draws (0)")
     p.add_argument(
-        "--lam", type=float, nargs="+", default=[1.0], help="λ values to draw from, 1/s (1)"
+        "--lam", type=float, nargs="+", default=[LAM], help=f"λ values to draw from, 1/s ({LAM:g})"
     )
     p.add_argument(
         "--tau",
         type=float,
         nargs="+",
-        default=[10.0],
-        help="τ values to draw from, s; each run lasts its τ (10)",
+        default=[TAU],
+        help=f"τ values to draw from, s; each run lasts its τ ({TAU:g})",
     )
     add_step_options(p)
     add_robot_options(p)

@@ -8,7 +8,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from statadj.batch import BatchResult, simulate_batch
-from statadj.paper import KAPPA, H
+from statadj.paper import KAPPA, LAM, TAU, H
 from statadj.peers import Peers
 from statadj.robot import Robot
 from statadj.solvers.e47 import DEFAULT_TOL
@@ -85,8 +85,8 @@ def verify(
     n: int = 10_000,
     *,
     seed: int = 0,
-    lam: Sequence[float] = (1.0,),
-    tau: Sequence[float] = (10.0,),
+    lam: Sequence[float] = (LAM,),
+    tau: Sequence[float] = (TAU,),
     kappa: float = KAPPA,
     h: float = H,
     ramp: bool = True,
