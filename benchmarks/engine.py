@@ -8,6 +8,7 @@ one run on one machine; medians of repeats.
 from __future__ import annotations
 
 import argparse
+import math
 import platform
 import subprocess
 import sys
@@ -19,7 +20,6 @@ import numpy as np
 from numba import njit, prange
 
 import statadj
-from statadj.engine import e47_identity, joint_velocity_limits, linear_term, ramp_factor, ramped_eta
 from statadj.paper import KAPPA, LAM, TAU, THETA0, THETA_D, H
 from statadj.render import md_table
 
@@ -31,24 +31,47 @@ STEPS = round(TAU / H)
 
 
 @njit(cache=True)
-def bare_row(theta, theta_d, lam, tau, kappa, h, n_steps, theta_lo, theta_hi, table, tol, max_iter):
-    """One adjustment of n_steps with W = I, θ (n,) updated in place; returns the E47 iterations.
+def bare_row(
+    theta, theta_d, lam, tau, kappa, h, n_steps, theta_lo, theta_hi, a2b2, ab, vs, d1, tol
+):
+    """One MDPR adjustment of n_steps, θ (6,) updated in place; returns the E47 iterations.
 
-    The engine's own compiled primitives, inlined as in its kernels: θ̇±(θ) from the joint
-    table, the ramp, Eq. 10, z = λ(θ − θd), E47 and the Euler step; nothing else.
+    Written out by hand for the MDPR and W = I: its VJVL in closed form (Eqs. 15–16), Eq. (10)
+    with the ramp (14), z = λ(θ − θd), E47 (Eqs. 18–21) to tol and the Euler step; nothing else.
     """
     n = theta.shape[0]
     x = np.zeros(n)
-    dlo, dhi, lo, hi = np.empty(n), np.empty(n), np.empty(n), np.empty(n)
-    z, r, e = np.empty(n), np.empty(n), np.empty(n)
-    W = np.empty((1, 1))  # not read with W = I
+    lo, hi, z, r, e = np.empty(n), np.empty(n), np.empty(n), np.empty(n), np.empty(n)
     total = 0
     for k in range(n_steps):
-        joint_velocity_limits(theta, table, dlo, dhi)
-        s = ramp_factor(k * h, tau, True)
-        ramped_eta(theta, dlo, dhi, theta_lo, theta_hi, kappa, s, lo, hi)
-        linear_term(lam, W, True, theta, theta_d, z)
-        total += e47_identity(z, lo, hi, x, tol, max_iter, r, e)[0]
+        t = k * h
+        s = 1.0 if t >= tau else math.sin(math.pi * t / (2.0 * tau))
+        for i in range(n):
+            if i == 0:
+                v = d1
+            else:
+                v = vs * np.sqrt(a2b2[i - 1] + 2.0 * ab[i - 1] * np.sin(theta[i]))
+                v /= ab[i - 1] * np.cos(theta[i])
+            lo[i] = s * max(-v, kappa * (theta_lo[i] - theta[i]))
+            hi[i] = s * min(v, kappa * (theta_hi[i] - theta[i]))
+            z[i] = lam * (theta[i] - theta_d[i])
+            x[i] = min(max(x[i], lo[i]), hi[i])
+        while True:
+            ee = 0.0
+            for i in range(n):
+                r[i] = z[i] + x[i]
+                e[i] = x[i] - min(max(x[i] - r[i], lo[i]), hi[i])
+                ee += e[i] * e[i]
+            if ee <= tol * tol:
+                break
+            dd = 0.0
+            for i in range(n):
+                dd += 4.0 * e[i] * e[i]
+                r[i] += e[i]
+            rho = ee / dd
+            for i in range(n):
+                x[i] = min(max(x[i] - rho * r[i], lo[i]), hi[i])
+            total += 1
         for i in range(n):
             theta[i] += h * x[i]
     return total
@@ -56,19 +79,20 @@ def bare_row(theta, theta_d, lam, tau, kappa, h, n_steps, theta_lo, theta_hi, ta
 
 @njit(parallel=True, cache=True)
 def bare_batch(
-    theta, theta_d, lam, tau, kappa, h, n_steps, theta_lo, theta_hi, table, tol, max_iter
+    theta, theta_d, lam, tau, kappa, h, n_steps, theta_lo, theta_hi, a2b2, ab, vs, d1, tol
 ):
-    """:func:`bare_row` on every row of θ (m, n), in one parallel region."""
+    """:func:`bare_row` on every row of θ (m, 6), in one parallel region."""
     for p in prange(theta.shape[0]):
         bare_row(
-            theta[p], theta_d[p], lam, tau, kappa, h, n_steps, theta_lo, theta_hi, table, tol,
-            max_iter,
+            theta[p], theta_d[p], lam, tau, kappa, h, n_steps, theta_lo, theta_hi, a2b2, ab, vs,
+            d1, tol,
         )  # fmt: skip
 
 
 def _mdpr_args() -> tuple:
     r = statadj.MDPR()
-    return r.theta_lo, r.theta_hi, r.joint_table
+    a2b2, ab = r.a**2 + r.b**2, r.a * r.b
+    return r.theta_lo, r.theta_hi, a2b2, ab, r.V_MAX * r.S, r.DTHETA1_MAX
 
 
 def _median(fn, repeats: int) -> float:
@@ -84,14 +108,11 @@ def _median(fn, repeats: int) -> float:
 def measure(m: int, repeats: int) -> dict[str, float]:
     """The engine's times and the bare loop's, in this process."""
     mdpr = _mdpr_args()
-    e47 = statadj.E47Solver()
-    tol1, tol_batch, max_iter = e47.tol, 1e-9, e47.max_iter
+    tol1, tol_batch = statadj.E47Solver().tol, 1e-9
     single = {
         "simulate": _median(lambda: statadj.simulate(THETA0, THETA_D), 4 * repeats),
         "bare_single": _median(
-            lambda: bare_row(
-                THETA0.copy(), THETA_D, LAM, TAU, KAPPA, H, STEPS, *mdpr, tol1, max_iter
-            ),
+            lambda: bare_row(THETA0.copy(), THETA_D, LAM, TAU, KAPPA, H, STEPS, *mdpr, tol1),
             4 * repeats,
         ),
     }
@@ -104,7 +125,7 @@ def measure(m: int, repeats: int) -> dict[str, float]:
         statadj.simulate_batch(theta0, theta_d, tol=tol_batch, keep="summary", on_failure="mark")
 
     def bare() -> None:
-        bare_batch(theta0.copy(), theta_d, LAM, TAU, KAPPA, H, STEPS, *mdpr, tol_batch, max_iter)
+        bare_batch(theta0.copy(), theta_d, LAM, TAU, KAPPA, H, STEPS, *mdpr, tol_batch)
 
     single["batch"] = _median(batch, repeats)
     single["bare_batch"] = _median(bare, repeats)

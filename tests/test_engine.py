@@ -217,3 +217,16 @@ def test_sigint_stops_verify_with_status_130_and_no_traceback(tmp_path):
         proc.kill()
     assert proc.returncode == 130
     assert "Traceback" not in err and "statadj: interrupted" in err
+
+
+def test_the_bare_reference_loop_of_make_engine_follows_the_engine():
+    """benchmarks.engine's bare loop is a fair measuring stick: the engine's run, unchecked."""
+    from benchmarks.engine import STEPS, _mdpr_args, bare_row
+    from statadj.paper import KAPPA, LAM, TAU, H
+
+    traj = simulate(THETA0, THETA_D)
+    theta = THETA0.copy()
+    tol = E47Solver().tol
+    iterations = bare_row(theta, THETA_D, LAM, TAU, KAPPA, H, STEPS, *_mdpr_args(), tol)
+    np.testing.assert_allclose(theta, traj.theta[-1], rtol=0, atol=1e-12)
+    assert abs(iterations - int(traj.iterations.sum())) <= STEPS // 100
