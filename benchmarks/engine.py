@@ -144,9 +144,15 @@ def report(t: dict[str, float], m: int) -> str:
     """engine.md: the times, the ratios and the bars."""
     solves = m * STEPS
     rows = [
-        ("`simulate`, Situation 2 (1,000 steps)", t["simulate"], t["bare_single"], SINGLE_BAR, "≤"),
         (
-            f"`simulate_batch`, {m:,} × 1,000 steps",
+            f"`simulate`, Situation 2 ({STEPS:,} steps)",
+            t["simulate"],
+            t["bare_single"],
+            SINGLE_BAR,
+            "≤",
+        ),
+        (
+            f"`simulate_batch`, {m:,} × {STEPS:,} steps",
             t["batch"],
             t["bare_batch"],
             1 / BATCH_BAR,

@@ -116,7 +116,8 @@ class Results:
         return out
 
     def values(self, column: str) -> list:
-        """The column's values in row order, as Python numbers (NaN for blank floats)."""
+        """The column's values in row order: Python numbers, NaN for a blank float, ``pd.NA``
+        for a blank integer or boolean."""
         return self.df[column].tolist()
 
     def distinct(self, *columns: str) -> set:

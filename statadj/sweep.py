@@ -396,17 +396,18 @@ def _connect(kind: str, k: int | None, cluster, distributed):
     """Yield (client, where it runs, LocalCluster start-up time, s); close what it opened."""
     t0 = time.perf_counter()
     own = local_cluster(k) if kind == "local" else None
-    if own is not None:
-        client, where = distributed.Client(own), f"local:{k}"
-    elif kind == "address":
-        client, where = distributed.Client(cluster, timeout="20s"), str(cluster)
-    else:  # the caller's Client, left open
-        client, where = cluster, str(cluster.scheduler.address)
-    startup = time.perf_counter() - t0 if own is not None else 0.0
+    client = None
     try:
+        if own is not None:
+            client, where = distributed.Client(own), f"local:{k}"
+        elif kind == "address":
+            client, where = distributed.Client(cluster, timeout="20s"), str(cluster)
+        else:  # the caller's Client, left open
+            client, where = cluster, str(cluster.scheduler.address)
+        startup = time.perf_counter() - t0 if own is not None else 0.0
         yield client, where, startup
     finally:
-        if kind != "client":
+        if client is not None and kind != "client":
             client.close()
         if own is not None:
             own.close()

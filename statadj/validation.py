@@ -56,7 +56,10 @@ def flag(name: str, value: object) -> bool:
 
 
 def one_of(name: str, value: object, allowed: tuple) -> object:
-    """``value`` if it is one of ``allowed`` and of the same type (1 is not True); else raise."""
+    """``value`` if it is one of ``allowed`` and of the same type (1 is not True, a numpy bool
+    is a bool); else raise."""
+    if isinstance(value, np.bool_):
+        value = bool(value)
     if not any(type(value) is type(a) and value == a for a in allowed):
         names = [repr(a) for a in allowed]
         choices = ", ".join(names[:-1]) + " or " + names[-1] if len(names) > 1 else names[0]

@@ -12,6 +12,10 @@ def test_one_of_returns_an_allowed_value(value):
     assert one_of("x", value, ("summary", None, False)) is value
 
 
+def test_one_of_takes_a_numpy_bool_as_a_bool():
+    assert one_of("compiled", np.True_, (None, True, False)) is True
+
+
 @pytest.mark.parametrize(
     ("value", "allowed", "message"),
     [

@@ -75,8 +75,10 @@ def test_command_options_follow_the_parser():
     assert command_options("verify", {"n": 10_000}, always=["n"]) == ["--n", "10000"]
     assert command_options("verify", {"ramp": False}) == ["--no-ramp"]
     assert command_options("verify", {"kappa": -1.0}) == ["--kappa=-1.0"]
-    for action in options("verify").values():  # every flag written is the parser's own
-        assert any(s.startswith("--") for s in action.option_strings)
+    for dest, action in options("verify").items():  # every flag written is the parser's own
+        if action.nargs != 0:
+            words = command_options("verify", {dest: "x"})
+            assert words[0].split("=")[0] in action.option_strings, (dest, words)
     with pytest.raises(KeyError, match="statadj verify has no option for 'theta0'"):
         command_line("verify", {"theta0": np.zeros(6)})
 

@@ -11,7 +11,7 @@ from __future__ import annotations
 import numpy as np
 
 from statadj.exceptions import InputError
-from statadj.paper import TAU, H
+from statadj.paper import TAU_TRAPEZOID, H
 from statadj.robot import Robot
 from statadj.trajectory import Trajectory
 from statadj.validation import positive, robot_or_mdpr, steps_for, vector, within
@@ -33,7 +33,7 @@ def trapezoid(
     theta0,
     theta_d,
     *,
-    tau: float = TAU,
+    tau: float = TAU_TRAPEZOID,
     h: float = H,
     dtheta_min=None,
     round_t_inc: bool = True,

@@ -69,6 +69,11 @@ def keywords(function, args: argparse.Namespace, **overrides) -> dict:
     return {**{k: v for k, v in vars(args).items() if k in takes}, **overrides}
 
 
+def default_of(function, name: str):
+    """The default of ``function``'s parameter ``name``: an option's default, defined once."""
+    return inspect.signature(function).parameters[name].default
+
+
 def _argument(parse):
     """``parse`` as an argparse ``type=``: its InputError becomes the one-line message."""
 
@@ -129,7 +134,9 @@ def joint_vector(text: str) -> np.ndarray:
 def add_step_options(parser, *, kappa: bool = True) -> None:
     """κ (unless ``kappa`` is False), h and the ramp switch, with simulate()'s defaults."""
     if kappa:
-        parser.add_argument("--kappa", type=float, default=KAPPA, help="κ of Eq. (10), 1/s (4)")
+        parser.add_argument(
+            "--kappa", type=float, default=KAPPA, help=f"κ of Eq. (10), 1/s ({KAPPA:g})"
+        )
     parser.add_argument("--h", type=float, default=H, help=f"sampling gap, s ({H:g})")
     add_off_switch(parser, "ramp", "drop the zero-initial-velocity ramp (Eqs. 11-12)")
 
@@ -142,7 +149,7 @@ def add_off_switch(parser, name: str, help: str) -> None:
 def add_tol_option(parser) -> None:
     """``--tol``, E47's tolerance, with its default."""
     parser.add_argument(
-        "--tol", type=float, default=DEFAULT_TOL, help="E47 tolerance on ||E||_2 (1e-10)"
+        "--tol", type=float, default=DEFAULT_TOL, help=f"E47 tolerance on ||E||_2 ({DEFAULT_TOL:g})"
     )
 
 

@@ -7,7 +7,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-from statadj.cli.args import add_command, add_step_options, add_tol_option, keywords
+from statadj.cli.args import add_command, add_step_options, add_tol_option, default_of, keywords
 from statadj.exceptions import InputError
 from statadj.solvers.e47 import DEFAULT_MAX_ITER
 from statadj.sweep import sweep
@@ -27,8 +27,9 @@ def add_parser(sub) -> None:
             metavar="V",
             help=f"values of {axis.name}, {axis.unit} ({' '.join(f'{v:g}' for v in axis.default)})",
         )
-    p.add_argument("--seed", type=int, default=0, help="seed of the random pairs (0)")
-    p.add_argument("--chunk", type=int, default=1000, help="rows per chunk and Parquet file (1000)")
+    seed, chunk = default_of(sweep, "seed"), default_of(sweep, "chunk")
+    p.add_argument("--seed", type=int, default=seed, help=f"seed of the random pairs ({seed})")
+    p.add_argument("--chunk", type=int, default=chunk, help=f"rows per chunk and file ({chunk})")
     add_step_options(p, kappa=False)  # κ is an axis of the grid
     add_tol_option(p)
     p.add_argument(

@@ -10,6 +10,7 @@ from statadj.cli.args import (
     add_robot_options,
     add_step_options,
     add_tol_option,
+    default_of,
     keywords,
 )
 from statadj.optional import require
@@ -20,8 +21,9 @@ from statadj.verify.report import write
 
 def add_parser(sub) -> None:
     p = add_command(sub, "verify", __doc__, run)
-    p.add_argument("--n", type=int, default=10_000, help="number of scenarios (10000)")
-    p.add_argument("--seed", type=int, default=0, help="seed of the random draws (0)")
+    n, seed = default_of(verify, "n"), default_of(verify, "seed")
+    p.add_argument("--n", type=int, default=n, help=f"number of scenarios ({n})")
+    p.add_argument("--seed", type=int, default=seed, help=f"seed of the random draws ({seed})")
     p.add_argument(
         "--lam", type=float, nargs="+", default=[LAM], help=f"λ values to draw from, 1/s ({LAM:g})"
     )
@@ -38,9 +40,9 @@ def add_parser(sub) -> None:
     p.add_argument(
         "--compare",
         type=int,
-        default=100,
+        default=default_of(verify, "compare"),
         help="scenarios re-run batched by E47 and by its batched peers for the speed ratios;"
-        " 0 skips (100)",
+        f" 0 skips ({default_of(verify, 'compare')})",
     )
     p.add_argument("--out", default="results", help="directory for verify.md and verify.png")
     add_off_switch(p, "progress", "no progress bar on stderr")
