@@ -144,26 +144,12 @@ def report(t: dict[str, float], m: int) -> str:
     """engine.md: the times, the ratios and the bars."""
     solves = m * STEPS
     rows = [
-        (
-            f"`simulate`, Situation 2 ({STEPS:,} steps)",
-            t["simulate"],
-            t["bare_single"],
-            SINGLE_BAR,
-            "≤",
-        ),
-        (
-            f"`simulate_batch`, {m:,} × {STEPS:,} steps",
-            t["batch"],
-            t["bare_batch"],
-            1 / BATCH_BAR,
-            "≤",
-        ),
+        (f"`simulate`, Situation 2 ({STEPS:,} steps)", t["simulate"], t["bare_single"]),
+        (f"`simulate_batch`, {m:,} × {STEPS:,} steps", t["batch"], t["bare_batch"]),
         (
             "the same, one core kept busy by another process",
             t["batch_loaded"],
             t["bare_batch_loaded"],
-            None,
-            "",
         ),
     ]
     lines = [
@@ -181,7 +167,7 @@ def report(t: dict[str, float], m: int) -> str:
     ]
     cells = [
         [label, f"{engine * 1e3:.3g} ms", f"{bare * 1e3:.3g} ms", f"{engine / bare:.2f}"]
-        for label, engine, bare, _, _ in rows
+        for label, engine, bare in rows
     ]
     lines += md_table(["run", "engine", "bare loop", "engine / bare"], cells, "lrrr")
     loaded = t["batch_loaded"] / t["batch"]
