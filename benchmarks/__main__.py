@@ -279,7 +279,7 @@ def _run(store: Store, matrix: Matrix, args: argparse.Namespace, full: bool) -> 
     store.complete()
     wall = time.perf_counter() - t0
     results = Results.from_rows(store.matrix_rows(keys))
-    _write_report(store, results, matrix, args.seed, wall, full and not skipped)
+    _write_report(store, results, matrix, args.seed, wall, full, skipped)
     out = store.out_dir
     failed = len(results.failed())
     saved = f"; failure QPs in {out / 'failures'}" if (out / "failures").is_dir() else ""
@@ -291,7 +291,7 @@ def _run(store: Store, matrix: Matrix, args: argparse.Namespace, full: bool) -> 
 
 
 def _write_report(
-    store: Store, results: Results, matrix: Matrix, seed: int, wall: float, full: bool
+    store: Store, results: Results, matrix: Matrix, seed: int, wall: float, full: bool, resumed: int
 ) -> None:
     """bench.md and the figures of ``results`` into the store's folder."""
     out = store.out_dir
@@ -307,7 +307,9 @@ def _write_report(
     if len(results.at("high").solved()):
         plot_clocks(results, out / "bench_clocks.png")
         figures.append("bench_clocks.png")
-    write_report(results, out / "bench.md", wall_time=wall, full=full, figures=figures)
+    write_report(
+        results, out / "bench.md", wall_time=wall, full=full, resumed=resumed, figures=figures
+    )
 
 
 if __name__ == "__main__":

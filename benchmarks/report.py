@@ -30,25 +30,11 @@ from benchmarks.summary import (
     time_shares,
 )
 from statadj.render import md_table
+from statadj.solvers.backends import high_failure
 
 __all__ = ["machine", "write_report"]
 
 PRESET_ORDER = ["default", "high", "mid", "low"]
-
-#: Why a backend fails at `high`, as measured while building the adapters (tests/test_backends.py
-#: asserts the outcomes); the report quotes these next to the failures it finds.
-KNOWN_CAUSES = {
-    "ecos": "qpsolvers hands ECOS the QP as a second-order cone program, and ECOS stops at a gap of"
-    " 1e-8 to 1e-6 near the degenerate steps (the presets only tighten ECOS: feastol = ε, abstol"
-    " and reltol = min(ε, 1e-8), its defaults);",
-    "highs": "its QP solver regularizes the Hessian by qp_regularization_value = 1e-7 (about 5e-8"
-    " off at `high`); without it, it leaves coordinates whose gradient is below about 1e-4 at"
-    " zero;",
-    "piqp": "at the first step the ramp makes every box [0, 0], and PIQP answers 1.5e-9 outside it"
-    " at eps_abs = 1e-9 (its own residuals are scaled);",
-}
-KNOWN_CAUSES["piqp.native"] = KNOWN_CAUSES["piqp"]
-KNOWN_CAUSES["highs.native"] = KNOWN_CAUSES["highs"]
 
 
 def _cpu() -> str:
@@ -134,7 +120,7 @@ def _clock_ratios(results: Results) -> list[str]:
     return lines
 
 
-def _bars(results: Results, wall_time: float | None, full: bool) -> list[str]:
+def _bars(results: Results, wall_time: float | None, full: bool, resumed: int) -> list[str]:
     paper_rows = results.of_family("paper")
     bars = e47_bars(paper_rows, "high")
     lines = [
@@ -169,19 +155,23 @@ def _bars(results: Results, wall_time: float | None, full: bool) -> list[str]:
             + "."
         )
     lines += _clock_ratios(paper_rows)
-    return lines + _wall_time(wall_time, full) + _success_at_high(results) + [""]
+    return lines + _wall_time(wall_time, full, resumed) + _success_at_high(results) + [""]
 
 
-def _wall_time(wall_time: float | None, full: bool) -> list[str]:
+def _wall_time(wall_time: float | None, full: bool, resumed: int) -> list[str]:
+    """The run's wall time against the 10-minute bar, which only a whole default run can meet."""
     if wall_time is None:
         return []
-    verdict = "meets the 10-minute bar" if wall_time <= 600 else "MISSES the 10-minute bar"
-    scope = "" if full else " (not the default matrix, so the 10-minute bar does not apply)"
-    return [
-        f"- Wall time of this `python -m benchmarks` run: {wall_time:.0f} s"
-        + (f", which {verdict}" if full else scope)
-        + "."
-    ]
+    if not full:
+        scope = " (not the default matrix, so the 10-minute bar does not apply)"
+    elif resumed:
+        scope = (
+            f" ({resumed} of its runs were already in bench.csv and were not run again, so the "
+            "10-minute bar does not apply)"
+        )
+    else:
+        scope = ", which " + ("meets" if wall_time <= 600 else "MISSES") + " the 10-minute bar"
+    return [f"- Wall time of this `python -m benchmarks` run: {wall_time:.0f} s{scope}."]
 
 
 def _success_at_high(results: Results) -> list[str]:
@@ -203,7 +193,7 @@ def _success_at_high(results: Results) -> list[str]:
         )
         for solver in failed:
             first = next(r for r in failures if r["solver"] == solver)
-            cause = KNOWN_CAUSES.get(solver, "")
+            cause = high_failure(solver)
             lines.append(
                 f"  - `{solver}`: {cause + ' ' if cause else ''}"
                 f"first failure here: {first['scenario']}: {first['failure']}"
@@ -342,9 +332,13 @@ def write_report(
     *,
     wall_time: float | None = None,
     full: bool = False,
+    resumed: int = 0,
     figures: list[str] = (),
 ) -> None:
-    """Write bench.md for ``results`` (the rows of the matrix, whichever run wrote them)."""
+    """Write bench.md for ``results`` (the rows of the matrix, whichever run wrote them).
+
+    ``full``: the default matrix; ``resumed``: how many of its runs an earlier run had done.
+    """
     presets = [p for p in PRESET_ORDER if p in results.distinct("preset")]
     solvers = sorted(results.distinct("solver"))
     scenarios = sorted(results.distinct("scenario"))
@@ -379,7 +373,7 @@ def write_report(
         "",
     ]
     lines += [f"- {k}: {v}" for k, v in machine().items()] + [""]
-    lines += _bars(results, wall_time, full)
+    lines += _bars(results, wall_time, full, resumed)
     lines += _time_table(paper_rows)
     lines += _family_rankings(results, presets, families)
     lines += _clock_rankings(paper_rows)

@@ -462,3 +462,22 @@ def test_results_read_typed_and_save_the_same_file(good_csv, tmp_path):
     assert len(results.solved()) == 1 and len(results.failed()) == 0
     results.save(tmp_path / "again.csv")
     assert (tmp_path / "again.csv").read_text() == good_csv
+
+
+@pytest.mark.parametrize(
+    ("full", "resumed", "says"),
+    [
+        (True, 0, "run: 420 s, which meets the 10-minute bar."),
+        (True, 5, "run: 420 s (5 of its runs were already in bench.csv and were not run again"),
+        (False, 0, "run: 420 s (not the default matrix, so the 10-minute bar does not apply)."),
+    ],
+)
+def test_the_wall_time_is_held_to_the_bar_only_for_a_whole_default_run(
+    tmp_path, full, resumed, says
+):
+    from benchmarks.report import write_report
+
+    rows = [_row("e47", "situation-2", "paper", 1.0)]
+    path = tmp_path / "bench.md"
+    write_report(Results.from_rows(rows), path, wall_time=420.0, full=full, resumed=resumed)
+    assert f"- Wall time of this `python -m benchmarks` {says}" in path.read_text()

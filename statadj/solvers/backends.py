@@ -13,7 +13,14 @@ from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from types import MappingProxyType
 
-__all__ = ["Backend", "BACKENDS", "STEP_TIME_LIMIT", "qpsolvers_clock", "native_class"]
+__all__ = [
+    "Backend",
+    "BACKENDS",
+    "STEP_TIME_LIMIT",
+    "high_failure",
+    "qpsolvers_clock",
+    "native_class",
+]
 
 #: Per-step time limit, s, given to every backend that takes one: 100 sampling gaps, so that a
 #: backend that stalls on one QP reports a failure of that step instead of hanging the run, while
@@ -102,6 +109,10 @@ class Backend:
         The native adapter's own clock where it is not ``clock`` ("" for none); None: ``clock``.
     qpsolvers_clock : callable or None
         Reads that clock, s, from qpsolvers' ``Solution.extras``; None when qpsolvers drops it.
+    high_failure : str
+        Why it fails statadj's checks at the ``high`` preset, as measured while building its
+        adapters (tests/test_backends.py asserts the outcomes; bench.md quotes it); "" if it
+        does not.
     """
 
     name: str
@@ -118,6 +129,7 @@ class Backend:
     qpsolvers_clock: Callable[[dict], float] | None = None
     #: Options the qpsolvers adapter always passes (to switch on the clock, to stop warnings).
     qpsolvers_options: Mapping[str, object] = field(default_factory=dict)
+    high_failure: str = ""
 
     def __post_init__(self) -> None:
         if not self.package:
@@ -190,6 +202,9 @@ BACKENDS: Mapping[str, Backend] = _table(
         tolerance=_ecos,
         clock="info timing runtime (setup + solve)",
         qpsolvers_clock=_ecos_clock,
+        high_failure="qpsolvers hands ECOS the QP as a second-order cone program, and ECOS stops"
+        " at a gap of 1e-8 to 1e-6 near the degenerate steps (the presets only tighten ECOS:"
+        " feastol = ε, abstol and reltol = min(ε, 1e-8), its defaults);",
     ),
     Backend(
         "highs",
@@ -206,6 +221,9 @@ BACKENDS: Mapping[str, Backend] = _table(
         # Not warm: HiGHS's QP solver takes as many iterations on the kept model as on a fresh
         # one (measured with highspy 1.16 on a drifting 30-variable sequence).
         clock="Highs.getRunTime() around run()",
+        high_failure="its QP solver regularizes the Hessian by qp_regularization_value = 1e-7"
+        " (about 5e-8 off at `high`); without it, it leaves coordinates whose gradient is below"
+        " about 1e-4 at zero;",
     ),
     Backend(
         "osqp",
@@ -231,6 +249,8 @@ BACKENDS: Mapping[str, Backend] = _table(
         clock="result.info.run_time (setup or update, and solve; compute_timings on)",
         qpsolvers_clock=_info_attr("run_time"),
         qpsolvers_options={"compute_timings": True},
+        high_failure="at the first step the ramp makes every box [0, 0], and PIQP answers 1.5e-9"
+        " outside it at eps_abs = 1e-9 (its own residuals are scaled);",
     ),
     Backend(
         "proxqp",
@@ -291,6 +311,12 @@ def qpsolvers_clock(backend: str, extras: dict) -> float:
         return row.qpsolvers_clock(extras)
     except (AttributeError, KeyError, TypeError, ValueError):
         return math.nan
+
+
+def high_failure(solver: str) -> str:
+    """:attr:`Backend.high_failure` of a solver's backend (its qpsolvers or native adapter)."""
+    row = BACKENDS.get(solver.removesuffix(".native"))
+    return row.high_failure if row else ""
 
 
 def native_class(backend: str) -> type:
