@@ -16,16 +16,15 @@ import numpy as np
 import statadj
 from benchmarks.replay import e47_kernel_time, recorded_qps, replay
 from benchmarks.scenarios import Scenario
-from statadj import QPResult, Solver, SolverError, paper
+from statadj import QPResult, Solver, SolverError
 from statadj.check import OPTIMALITY_SLACK, residuals
+from statadj.paper import H  # the sampling gap: the deadline each step's solve must meet
 from statadj.presets import acceptance
 from statadj.solvers import make_solver
 from statadj.solvers.backends import BACKENDS
 
-__all__ = ["H", "COLUMNS", "COLUMN_TYPES", "E47_CLOCK", "clock_of", "run_one"]
+__all__ = ["COLUMNS", "COLUMN_TYPES", "E47_CLOCK", "clock_of", "run_one"]
 
-#: The sampling gap, s (:data:`statadj.paper.H`): the deadline each step's solve must meet.
-H = paper.H
 
 #: bench.csv columns, in order, with the type each is read back as; times are in microseconds
 #: (us) or seconds (s).

@@ -10,7 +10,6 @@ from collections import defaultdict
 
 import numpy as np
 
-from benchmarks.measure import H
 from benchmarks.results import Results
 from benchmarks.scenarios import (
     BEYOND_PAPER_STEPS,
@@ -29,6 +28,7 @@ from benchmarks.summary import (
     rank_by_clock,
     time_shares,
 )
+from statadj.paper import H
 from statadj.render import md_table
 from statadj.solvers.backends import high_failure
 

@@ -16,9 +16,10 @@ import time
 from collections.abc import Sequence
 from dataclasses import dataclass, replace
 
-from benchmarks.measure import H, run_one
+from benchmarks.measure import run_one
 from benchmarks.scenarios import ACCURACY_SCENARIO, Scenario, paper_scenarios
 from benchmarks.store import Store
+from statadj.paper import H
 
 __all__ = ["Job", "Matrix", "run_matrix"]
 

@@ -7,9 +7,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from benchmarks.measure import H
 from benchmarks.results import Results
 from benchmarks.scenarios import ACCURACY_SCENARIO
+from statadj.paper import H
 
 __all__ = [
     "SHIFT_US",
