@@ -51,7 +51,7 @@ sweep: $(STAMP)
 	$(PY) -m benchmarks.sweep_scaling --out results
 
 engine: $(STAMP)
-	$(PY) -m benchmarks.engine --out results
+	$(PY) -m benchmarks.engine_speed --out results
 
 # numba's disk cache does not notice a changed callee: `make clean` drops it with the venv.
 clean:

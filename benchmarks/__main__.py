@@ -23,7 +23,7 @@ from benchmarks.scenarios import (
     family_scenarios,
 )
 from benchmarks.store import FolderLock, Store, StoreError
-from statadj.presets import PRESETS
+from statadj.qp.presets import PRESETS
 
 DEFAULT_RANDOM = 5
 #: Start/goal pairs per robot of the urdf family.

@@ -14,12 +14,12 @@ import traceback
 import numpy as np
 
 import statadj
-from benchmarks.replay import e47_kernel_time, recorded_qps, replay
 from benchmarks.scenarios import Scenario
+from benchmarks.sequence_replay import e47_kernel_time, recorded_qps, replay
 from statadj import QPResult, Solver, SolverError
-from statadj.check import OPTIMALITY_SLACK, residuals
-from statadj.paper import H  # the sampling gap: the deadline each step's solve must meet
-from statadj.presets import acceptance
+from statadj.model.paper import H  # the sampling gap: the deadline each step's solve must meet
+from statadj.qp.check import OPTIMALITY_SLACK, residuals
+from statadj.qp.presets import acceptance
 from statadj.solvers import make_solver
 from statadj.solvers.backends import BACKENDS
 
@@ -159,7 +159,7 @@ def _deviations(traj: statadj.Trajectory, scenario: Scenario) -> tuple[float, fl
 
 
 def _check_measures(qps: list, x: np.ndarray, preset: str) -> dict:
-    """statadj's own ε-KKT measures of the run's answers (:mod:`statadj.check`), worst step."""
+    """statadj's own ε-KKT measures of the run's answers (:mod:`statadj.qp.check`), worst step."""
     limit = OPTIMALITY_SLACK * acceptance(preset)
     dual = gap = 0.0
     for qp, xk in zip(qps, x, strict=True):
@@ -179,7 +179,8 @@ def run_one(
     """Run ``scenario`` with a fresh ``solver`` at ``preset``; never raises.
 
     With ``replay_repeats`` > 0, a successful run's QP sequence is then replayed that many times
-    (:func:`benchmarks.replay.replay`); E47's compiled kernel loop runs on every successful E47
+    (:func:`~.sequence_replay.replay`); E47's compiled kernel loop runs on every successful
+    E47
     run, ``max(KERNEL_REPEATS, replay_repeats)`` times. Returns the bench.csv row and, if
     ``trace`` and the run succeeded, a trace for the figures: t, per-step solve times,
     max_i |θi − θdi| and max_i |θi − θi of the exact oracle's run|.

@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 
 from benchmarks.results import Results
-from statadj.render import pyplot, save_figure
+from statadj.io.render import pyplot, save_figure
 
 __all__ = ["plot_times", "plot_accuracy", "plot_conditioning", "plot_clocks"]
 

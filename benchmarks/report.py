@@ -28,8 +28,8 @@ from benchmarks.summary import (
     rank_by_clock,
     time_shares,
 )
-from statadj.paper import H
-from statadj.render import md_table
+from statadj.io.render import md_table
+from statadj.model.paper import H
 from statadj.solvers.backends import high_failure
 
 __all__ = ["machine", "write_report"]

@@ -19,7 +19,7 @@ from dataclasses import dataclass, replace
 from benchmarks.measure import run_one
 from benchmarks.scenarios import ACCURACY_SCENARIO, Scenario, paper_scenarios
 from benchmarks.store import Store
-from statadj.paper import H
+from statadj.model.paper import H
 
 __all__ = ["Job", "Matrix", "run_matrix"]
 

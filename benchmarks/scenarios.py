@@ -16,8 +16,8 @@ import numpy as np
 import statadj
 from statadj import MDPR, Robot
 from statadj.cli.args import robot_from_spec
-from statadj.paper import LAM, RUNS, TAU
-from statadj.qp import BoundQP
+from statadj.model.paper import LAM, RUNS, TAU
+from statadj.qp.problem import BoundQP
 from statadj.solvers.exact import exact_solution
 
 __all__ = [
@@ -142,7 +142,7 @@ class Scenario:
 
 
 def paper_scenarios() -> list[Scenario]:
-    """The runs the paper reports (:data:`statadj.paper.RUNS`): Figs. 2–3, Table III, Section 5."""
+    """The runs the paper reports (:data:`~.paper.RUNS`): Figs. 2–3, Table III, Sec. 5."""
     return [
         Scenario(name, tuple(r.theta0), tuple(r.theta_d), r.lam, r.tau, r.ramp)
         for name, r in RUNS.items()

@@ -9,7 +9,7 @@ import numpy as np
 
 from benchmarks.results import Results
 from benchmarks.scenarios import ACCURACY_SCENARIO
-from statadj.paper import H
+from statadj.model.paper import H
 
 __all__ = [
     "SHIFT_US",

@@ -20,10 +20,10 @@ from pathlib import Path
 
 import numpy as np
 
-from statadj.render import md_table, pyplot, save_figure
-from statadj.sweep import local_cluster, run_chunk, sweep
-from statadj.sweep_grid import columns, make_spec
-from statadj.sweep_report import write
+from statadj.io.render import md_table, pyplot, save_figure
+from statadj.sweep.grid import columns, make_spec
+from statadj.sweep.report import write
+from statadj.sweep.run import local_cluster, run_chunk, sweep
 
 #: The swept grid: 4 λ × 3 τ (1/s, s); κ = 4 1/s.
 GRID = {"lam": [0.5, 1.0, 2.0, 4.0], "tau": [2.0, 5.0, 10.0]}

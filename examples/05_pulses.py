@@ -1,7 +1,7 @@
 """The Section 5 experiment as integer pulses per motor and 10 ms sample (Eqs. 23–24)."""
 
 import statadj
-from statadj.paper import THETA0_EXPERIMENT, THETA_D_EXPERIMENT
+from statadj.model.paper import THETA0_EXPERIMENT, THETA_D_EXPERIMENT
 
 traj = statadj.simulate(THETA0_EXPERIMENT, THETA_D_EXPERIMENT, lam=1.0, tau=10.0)
 schedule = statadj.pulse_schedule(traj)

@@ -4,7 +4,7 @@ Needs the baselines extra: pip install 'statadj[baselines]'.
 """
 
 import statadj
-from statadj.paper import THETA0_EXPERIMENT, THETA_D_EXPERIMENT
+from statadj.model.paper import THETA0_EXPERIMENT, THETA_D_EXPERIMENT
 
 theta0, theta_d = THETA0_EXPERIMENT, THETA_D_EXPERIMENT
 for name, plan in [("ruckig", statadj.ruckig_profile), ("TOPP-RA", statadj.toppra_profile)]:

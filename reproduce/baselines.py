@@ -4,7 +4,7 @@ Writes DIR/baselines.md and DIR/figures/baselines.png, DIR/figures/real_loop.png
 ``make baselines`` runs). Every method moves the MDPR from θ(0) to θd over the same T = 10 s (the
 paper's τ), on Section 4's task and on seeded random pairs drawn uniformly inside the joint limits;
 then the real loop drives the motors through whole pulses on Section 5's experiment, with the
-imperfections of :class:`statadj.motor.MotorModel`.
+imperfections of :class:`statadj.plant.motor.MotorModel`.
 """
 
 from __future__ import annotations
@@ -19,11 +19,11 @@ from pathlib import Path
 import numpy as np
 
 import statadj
-from statadj import paper
 from statadj.baselines import ruckig_profile, toppra_profile, trapezoid
-from statadj.metrics import MotionMetrics, motion_metrics
-from statadj.motor import MotorModel
-from statadj.real_loop import LoopRun, closed_loop, open_loop
+from statadj.model import paper
+from statadj.plant.motor import MotorModel
+from statadj.plant.real_loop import LoopRun, closed_loop, open_loop
+from statadj.runs.metrics import MotionMetrics, motion_metrics
 
 #: The horizon of every run, s: the paper's task duration τ (Situations 2 and 3, the experiment).
 T = paper.RUNS["situation-2"].tau

@@ -14,10 +14,10 @@ import statadj
 from reproduce.baselines import DRIVERS, SCENARIOS, TOL, Comparison, T
 from reproduce.figures import COLORS, plt
 from reproduce.sections import table
-from statadj import paper
 from statadj.baselines import A_MAX, J_MAX
-from statadj.metrics import MotionMetrics, motion_metrics
-from statadj.render import save_figure
+from statadj.io.render import save_figure
+from statadj.model import paper
+from statadj.runs.metrics import MotionMetrics, motion_metrics
 
 #: The imperfections of the real loop, in the order of :data:`~reproduce.baselines.SCENARIOS`.
 EXACT, NOISY, MISSED, STALL, DRIFT = SCENARIOS
@@ -316,12 +316,12 @@ def methods(c: Comparison) -> str:
     )
 
 
-#: What the tables' columns measure (:class:`statadj.metrics.MotionMetrics`).
+#: What the tables' columns measure (:class:`statadj.runs.metrics.MotionMetrics`).
 COLUMNS = (
     "Columns: *time to 1e-4 rad*, the first t from which every |θ_i − θd_i| ≤ 1e-4 rad to T; "
     "*final error*, max_i |θ_i(T) − θd_i|; *VJVL violation*, max(|θ̇_k| − θ̇+(θ_k)), the "
     "bound at each sample's start as the QP imposes it; *motor rate / limit*, each motor's "
-    "mean rate over a sample, |ΔP|/h from `statadj.motor`, over its limit (|v|max = 10 rev/s "
+    "mean rate over a sample, |ΔP|/h from `statadj.plant.motor`, over its limit (|v|max = 10 rev/s "
     "for the stepping motors, whose VJVL it is; 25π/24 rad/s for the servo), above 1 a "
     "violation; *peak θ̈ and jerk*, differences of the sampled velocities, from rest before "
     "t = 0; *starts from rest*, the first sample accelerates from standstill no harder than "
@@ -330,10 +330,10 @@ COLUMNS = (
 
 #: The real loop's drivers and motors.
 DRIVERS_TEXT = (
-    "Drivers: *QP closed loop*, `statadj.real_loop.closed_loop`, the scheme's QP solved every "
+    "Drivers: *QP closed loop*, `statadj.closed_loop`, the scheme's QP solved every "
     "h at the encoders' θ and sent as pulses (remainders carried); *QP plan replayed*, the "
     "pulses of `simulate()`'s ideal run sent open loop; *ruckig replayed*, ruckig's profile's "
-    "pulses sent open loop. The motors (`statadj.motor.MotorModel`) execute whole pulses; "
+    "pulses sent open loop. The motors (`statadj.plant.motor.MotorModel`) execute whole pulses; "
     "each row adds one imperfection (seeded)."
 )
 

@@ -1,7 +1,7 @@
 """The report's figures: Figs. 2–11 of the paper, regenerated from statadj's runs.
 
 Each function takes the :class:`~reproduce.runs.Runs` and the output folder, writes one PNG
-(:func:`statadj.render.save_figure`, cropped to its content) and returns its path.
+(:func:`statadj.io.render.save_figure`, cropped to its content) and returns its path.
 """
 
 from __future__ import annotations
@@ -12,8 +12,8 @@ import numpy as np
 
 from reproduce.runs import EXPERIMENT, FIG_2, FIG_3, SITUATION_2, SITUATIONS, Runs
 from statadj import MDPR, Trajectory
-from statadj.paper import TAU_TRAPEZOID
-from statadj.render import pyplot, save_figure
+from statadj.io.render import pyplot, save_figure
+from statadj.model.paper import TAU_TRAPEZOID
 
 plt = pyplot()
 #: matplotlib's default colour cycle: joint i (or method i) is drawn in COLORS[i].

@@ -13,8 +13,8 @@ from dataclasses import dataclass
 import numpy as np
 
 import statadj
-from statadj import paper
-from statadj.qp import BoundQP, QPResult, Solver, Status
+from statadj.model import paper
+from statadj.qp.problem import BoundQP, QPResult, Solver, Status
 from statadj.solvers.e47 import e47_kernel
 
 #: Stopping tolerances ε tried, on ‖E(x)‖₂ (rad/s).

@@ -8,7 +8,7 @@ import statadj
 from reproduce.figures import FIGURES
 from reproduce.runs import compute_runs
 from reproduce.sections import SECTIONS
-from statadj import paper
+from statadj.model import paper
 from statadj.solvers.e47 import DEFAULT_TOL as E47_TOL
 
 

@@ -5,8 +5,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import statadj
-from statadj import paper
 from statadj.baselines import trapezoid
+from statadj.model import paper
 
 
 @dataclass(frozen=True)
@@ -38,7 +38,7 @@ class Runs:
     trapezoid_eq16: statadj.Trajectory
 
 
-#: (λ, τ) of the paper's Section 4 runs without and with the ramp (:data:`statadj.paper.RUNS`):
+#: (λ, τ) of the paper's Section 4 runs without and with the ramp (:data:`~.paper.RUNS`):
 #: the keys of :attr:`Runs.no_ramp` and :attr:`Runs.ramp` (and of ``paper.TABLE_III``).
 NO_RAMP = [(r.lam, r.tau) for n, r in paper.RUNS.items() if n.startswith("no-ramp")]
 SITUATIONS = [(r.lam, r.tau) for n, r in paper.RUNS.items() if n.startswith("situation")]

@@ -8,9 +8,9 @@ from __future__ import annotations
 
 from reproduce import tables
 from reproduce.runs import FIG_2, FIG_3, SITUATIONS
-from statadj import paper
-from statadj.paper import TAU_TRAPEZOID
-from statadj.render import md_table
+from statadj.io.render import md_table
+from statadj.model import paper
+from statadj.model.paper import TAU_TRAPEZOID
 
 DASH = "—"
 

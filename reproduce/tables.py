@@ -21,10 +21,11 @@ from reproduce.runs import (
     SITUATION_3,
     Runs,
 )
-from statadj import MDPR, paper, pulse_schedule
+from statadj import MDPR, pulse_schedule
 from statadj.baselines import dtheta_min_plus, trapezoid
-from statadj.metrics import settle_time
-from statadj.paper import TAU_TRAPEZOID
+from statadj.model import paper
+from statadj.model.paper import TAU_TRAPEZOID
+from statadj.runs.metrics import settle_time
 from statadj.solvers.e47 import DEFAULT_TOL as E47_TOL
 
 #: The joints of Section 4's examples that Table II's late rows are checked on: (joint, t in s).
@@ -293,7 +294,7 @@ class SettleEntry(NamedTuple):
 
 @dataclass(frozen=True)
 class Settling:
-    """Settle times of Situations 2–3 (:func:`statadj.metrics.settle_time`) and Situation 2's peak.
+    """Settle times of Situations 2–3 (:func:`~.metrics.settle_time`), Situation 2's peak.
 
     ``at_paper_time``: situation → max_i |θ_i − θd_i| at the paper's time, rad. ``peak`` is
     max |θ̇| of Situation 2 (joint ``peak_joint`` at ``peak_t``, s) against the paper's "about".

@@ -9,8 +9,6 @@ True
 import logging
 
 from statadj.baselines import dtheta_min_plus, ruckig_profile, toppra_profile, trapezoid
-from statadj.batch import BatchResult, BatchSummary, simulate_batch
-from statadj.check import solve_checked
 from statadj.exceptions import (
     DependencyError,
     InputError,
@@ -20,24 +18,26 @@ from statadj.exceptions import (
     StatadjError,
     UnknownSolverError,
 )
-from statadj.export import qp_sequence
-from statadj.inertia import planar_inertia
-from statadj.metrics import MotionMetrics, motion_metrics
-from statadj.motor import MotorModel, motor_schedule
-from statadj.paper import THETA0, THETA_D
-from statadj.presets import PRESETS
-from statadj.pulses import PulseSchedule, pulse_schedule
-from statadj.qp import BoundQP, QPResult, Solver, Status
-from statadj.real_loop import LoopRun, closed_loop, open_loop
-from statadj.robot import MDPR, Robot
-from statadj.scheme import Scheme
-from statadj.simulate import simulate
+from statadj.io.export import qp_sequence
+from statadj.model.inertia import planar_inertia
+from statadj.model.paper import THETA0, THETA_D
+from statadj.model.robot import MDPR, Robot
+from statadj.model.urdf import URDFRobot, named_robot
+from statadj.plant.motor import MotorModel, motor_schedule
+from statadj.plant.pulses import PulseSchedule, pulse_schedule
+from statadj.plant.real_loop import LoopRun, closed_loop, open_loop
+from statadj.qp.check import solve_checked
+from statadj.qp.presets import PRESETS
+from statadj.qp.problem import BoundQP, QPResult, Solver, Status
+from statadj.runs.batch import BatchResult, BatchSummary, simulate_batch
+from statadj.runs.metrics import MotionMetrics, motion_metrics
+from statadj.runs.simulate import simulate
+from statadj.runs.trajectory import Trajectory
+from statadj.scheme.adjustment import Scheme
 from statadj.solvers import SolverSpec, available_solvers, make_solver, register, solver_specs
 from statadj.solvers.e47 import E47Solver
-from statadj.sweep import SweepResult, sweep
-from statadj.sweep_store import read_sweep
-from statadj.trajectory import Trajectory
-from statadj.urdf import URDFRobot, named_robot
+from statadj.sweep.run import SweepResult, sweep
+from statadj.sweep.store import read_sweep
 
 __version__ = "0.1.0"
 

@@ -10,7 +10,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 if TYPE_CHECKING:
-    from statadj.qp import BoundQP
+    from statadj.qp.problem import BoundQP
 
 __all__ = [
     "StatadjError",
@@ -178,7 +178,7 @@ class SolverError(StatadjError, RuntimeError):
 
         import numpy as np
 
-        from statadj.qp import BoundQP
+        from statadj.qp.problem import BoundQP
 
         path = Path(path)
         try:

@@ -95,7 +95,7 @@ def steps_for(duration: float, h: float, name: str = "duration") -> int:
 
 def robot_or_mdpr(robot: object):
     """``robot``, or a new MDPR when it is None; raise unless it is a :class:`Robot`."""
-    from statadj.robot import MDPR, Robot
+    from statadj.model.robot import MDPR, Robot
 
     if robot is None:
         return MDPR()

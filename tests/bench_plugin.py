@@ -10,7 +10,7 @@ import time
 
 import numpy as np
 
-from statadj.qp import QPResult, Solver, Status
+from statadj.qp.problem import QPResult, Solver, Status
 from statadj.solvers import SolverSpec, register
 
 

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 import statadj
-from statadj.paper import RUNS, THETA0, THETA_D
+from statadj.model.paper import RUNS, THETA0, THETA_D
 
 
 @functools.cache

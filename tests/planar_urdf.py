@@ -9,7 +9,7 @@ def planar_chain_urdf(
     """URDF text: revolute joints about z, link i a box l_i × w_i × t with its centre at l_i / 2.
 
     Box inertias about the centre: I_xx = m (w² + t²) / 12, I_yy = m (l² + t²) / 12,
-    I_zz = m (l² + w²) / 12 (the last is the planar I_i of statadj.inertia).
+    I_zz = m (l² + w²) / 12 (the last is the planar I_i of statadj.model.inertia).
     """
     lengths, masses, widths, lower, upper, velocity = (
         [float(v) for v in a] for a in (lengths, masses, widths, lower, upper, velocity)

@@ -9,11 +9,11 @@ import pytest
 
 import statadj
 from statadj import BoundQP, QPResult, Solver, SolverError, Status
-from statadj.check import OPTIMALITY_SLACK, residuals, solve_checked
-from statadj.paper import THETA0, THETA_D
-from statadj.presets import PRESETS, acceptance
-from statadj.robot import MDPR
-from statadj.scheme import Scheme
+from statadj.model.paper import THETA0, THETA_D
+from statadj.model.robot import MDPR
+from statadj.qp.check import OPTIMALITY_SLACK, residuals, solve_checked
+from statadj.qp.presets import PRESETS, acceptance
+from statadj.scheme.adjustment import Scheme
 from statadj.solvers.backends import BACKENDS
 from statadj.solvers.exact import exact_solution
 
@@ -101,7 +101,7 @@ def test_random_qps_solved_within_tolerance_or_reported(name, preset):
             assert err.solver == name and err.step == i and err.qp is qp
             failures.append(str(err))
             continue
-        # Checked again here, independently of statadj.check: inside the box to ε, and, by
+        # Checked again here, independently of statadj.qp.check: inside the box to ε, and, by
         # convexity, f(x) − f(x*) ≤ gᵀ(x − x*) ≤ limit · (1 + ‖x − x*‖₁) for an ε-KKT point.
         x, x_star = result.x, exact_solution(qp)
         limit = OPTIMALITY_SLACK * eps * max(1.0, np.abs(qp.z).max())
@@ -274,7 +274,7 @@ def test_a_wrong_answer_for_a_general_spd_w_is_caught_by_the_kkt_residual():
 @pytest.mark.parametrize("row", list(BACKENDS.values()), ids=list(BACKENDS))
 def test_backend_table_drives_both_adapters(row):
     """The table's time limit, tolerances and options reach the qpsolvers and native adapters."""
-    from statadj.presets import backend_options
+    from statadj.qp.presets import backend_options
     from statadj.solvers.backends import STEP_TIME_LIMIT
 
     limit = row.time_limit_options(STEP_TIME_LIMIT)

@@ -7,7 +7,7 @@ import pytest
 
 from statadj import MDPR, InputError
 from statadj.baselines import A_MAX, J_MAX, dtheta_min_plus, ruckig_profile, toppra_profile
-from statadj.paper import THETA0, THETA0_EXPERIMENT, THETA_D, THETA_D_EXPERIMENT
+from statadj.model.paper import THETA0, THETA0_EXPERIMENT, THETA_D, THETA_D_EXPERIMENT
 
 ROBOT = MDPR()
 

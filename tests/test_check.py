@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from statadj import BoundQP, SolverError
-from statadj.check import OPTIMALITY_SLACK, Residuals, measure, validate
+from statadj.qp.check import OPTIMALITY_SLACK, Residuals, measure, validate
 
 #: min ½‖x‖² + zᵀx on [-1, 1]³ with z = (0.5, -3, 2): x* = (-0.5, 1, -1), the last two on a bound.
 QP = BoundQP(np.eye(3), np.array([0.5, -3.0, 2.0]), -np.ones(3), np.ones(3))

@@ -10,7 +10,7 @@ import pytest
 import statadj as statadj_pkg
 from statadj import MDPR
 from statadj.cli import main
-from statadj.paper import THETA0, THETA_D
+from statadj.model.paper import THETA0, THETA_D
 
 THREE_LINK_URDF = Path(__file__).parent / "data" / "three_link.urdf"
 

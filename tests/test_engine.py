@@ -10,8 +10,9 @@ import numpy as np
 import pytest
 from numba import njit
 
-from statadj import MDPR, InputError, Robot, SolverError, engine, simulate, simulate_batch
-from statadj.paper import THETA0, THETA_D
+from statadj import MDPR, InputError, Robot, SolverError, simulate, simulate_batch
+from statadj.engine import loop as engine
+from statadj.model.paper import THETA0, THETA_D
 from statadj.solvers.e47 import E47Solver
 
 ROBOT = MDPR()
@@ -220,9 +221,9 @@ def test_sigint_stops_verify_with_status_130_and_no_traceback(tmp_path):
 
 
 def test_the_bare_reference_loop_of_make_engine_follows_the_engine():
-    """benchmarks.engine's bare loop is a fair measuring stick: the engine's run, unchecked."""
-    from benchmarks.engine import STEPS, _mdpr_args, bare_row
-    from statadj.paper import KAPPA, LAM, TAU, H
+    """engine_speed's bare loop is a fair measuring stick: the engine's run, unchecked."""
+    from benchmarks.engine_speed import STEPS, _mdpr_args, bare_row
+    from statadj.model.paper import KAPPA, LAM, TAU, H
 
     traj = simulate(THETA0, THETA_D)
     theta = THETA0.copy()

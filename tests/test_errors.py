@@ -7,8 +7,8 @@ import pytest
 
 from statadj import InputError, SolverError, UnknownSolverError, simulate
 from statadj.cli import main
-from statadj.paper import THETA0, THETA_D
-from statadj.qp import BoundQP, QPResult, Solver, Status
+from statadj.model.paper import THETA0, THETA_D
+from statadj.qp.problem import BoundQP, QPResult, Solver, Status
 
 BAD_CALLS = {
     "theta0 outside limits": (dict(theta0=THETA0 + [0, 0, 0, 0, 0, 1.0]), "theta0\\[5\\]"),

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from statadj import InputError
-from statadj.qp import BoundQP
+from statadj.qp.problem import BoundQP
 from statadj.solvers.exact import (
     EXACT_NOT_SPD,
     EXACT_SOLVED,

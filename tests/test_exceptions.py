@@ -7,8 +7,8 @@ import pytest
 
 from statadj import BoundQP, InputError, SolverError, simulate
 from statadj.exceptions import MissingDependencyError
+from statadj.model.paper import THETA0, THETA_D
 from statadj.optional import require
-from statadj.paper import THETA0, THETA_D
 
 
 def _failure():

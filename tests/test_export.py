@@ -11,8 +11,8 @@ import pytest
 
 from statadj import InputError, SolverError, make_solver, simulate, solve_checked
 from statadj.cli import main
-from statadj.export import qp_sequence, write_npz, write_qpbenchmark
-from statadj.paper import THETA0, THETA_D
+from statadj.io.export import qp_sequence, write_npz, write_qpbenchmark
+from statadj.model.paper import THETA0, THETA_D
 
 qpsolvers = pytest.importorskip("qpsolvers")
 ROOT = Path(__file__).resolve().parents[1]
@@ -98,7 +98,7 @@ def test_qpbenchmark_verdicts_match_statadj_s_for_daqp_and_osqp_at_high(tmp_path
 
     qpbenchmark solves each problem cold and calls it a success when the solver's own residuals
     (its duals) are under the high_accuracy tolerances; statadj's verdict on the same problem
-    is a cold solve at `high` validated by statadj.check (from x alone). On every 10th step of
+    is a cold solve at `high` validated by statadj.qp.check (from x alone). On every 10th step of
     Situation 2 (100 problems) the verdicts must agree one by one, and agree with the
     closed-loop run, which the benchmark reports.
     """

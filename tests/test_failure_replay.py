@@ -1,12 +1,12 @@
-"""statadj replay (statadj/replay.py): a saved failure re-solved and checked (issue 13)."""
+"""statadj replay (statadj/io/replay.py): a saved failure re-solved and checked (issue 13)."""
 
 import numpy as np
 import pytest
 
 from statadj import BoundQP, SolverError, simulate
 from statadj.cli import main
-from statadj.paper import THETA0, THETA_D
-from statadj.replay import replay
+from statadj.io.replay import replay
+from statadj.model.paper import THETA0, THETA_D
 
 
 @pytest.fixture

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from statadj import MDPR, InputError, Robot
-from statadj.inertia import bar_inertias, planar_inertia, planar_inertia_into
+from statadj.model.inertia import bar_inertias, planar_inertia, planar_inertia_into
 
 from .planar_urdf import planar_chain_urdf
 

@@ -5,8 +5,8 @@ import pytest
 
 import statadj
 from statadj import InputError, Trajectory
-from statadj.metrics import motion_metrics, settle_time
-from statadj.paper import THETA0, THETA_D
+from statadj.model.paper import THETA0, THETA_D
+from statadj.runs.metrics import motion_metrics, settle_time
 
 
 def made_up(theta_dot: np.ndarray, theta0: np.ndarray, h: float = 0.01) -> Trajectory:

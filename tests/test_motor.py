@@ -5,7 +5,8 @@ import pytest
 
 import statadj
 from statadj import MDPR, InputError, Robot, pulse_schedule
-from statadj.motor import (
+from statadj.model.paper import THETA0_EXPERIMENT, THETA_D_EXPERIMENT
+from statadj.plant.motor import (
     MotorModel,
     Motors,
     PulseRounder,
@@ -13,7 +14,6 @@ from statadj.motor import (
     motor_position,
     motor_schedule,
 )
-from statadj.paper import THETA0_EXPERIMENT, THETA_D_EXPERIMENT
 
 ROBOT = MDPR()
 

@@ -3,9 +3,9 @@
 import numpy as np
 import pytest
 
-from statadj.peers import PEERS, record, run_peers
-from statadj.robot import MDPR
-from statadj.scheme import Scheme
+from statadj.model.robot import MDPR
+from statadj.scheme.adjustment import Scheme
+from statadj.verify.peers import PEERS, record, run_peers
 
 ROBOT = MDPR()
 

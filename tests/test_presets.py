@@ -6,8 +6,8 @@ import pytest
 import statadj
 from statadj import InputError
 from statadj.cli import main
-from statadj.paper import THETA0, THETA_D
-from statadj.presets import PRESETS, acceptance, backend_options, check_preset
+from statadj.model.paper import THETA0, THETA_D
+from statadj.qp.presets import PRESETS, acceptance, backend_options, check_preset
 from statadj.solvers.backends import BACKENDS, ECOS_DEFAULT_GAP
 
 

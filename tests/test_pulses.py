@@ -7,7 +7,7 @@ from hypothesis import strategies as st
 
 from statadj import MDPR, InputError, Robot, pulse_schedule, simulate, trapezoid
 from statadj.cli import main
-from statadj.paper import THETA0, THETA_D
+from statadj.model.paper import THETA0, THETA_D
 
 from .conftest import paper_run
 

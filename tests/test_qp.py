@@ -7,10 +7,10 @@ qpsolvers = pytest.importorskip("qpsolvers")
 spa = pytest.importorskip("scipy.sparse")
 
 from statadj import BoundQP, InputError, QPResult, Status  # noqa: E402
-from statadj.check import residuals  # noqa: E402
-from statadj.paper import THETA0, THETA_D  # noqa: E402
-from statadj.robot import MDPR  # noqa: E402
-from statadj.scheme import Scheme  # noqa: E402
+from statadj.model.paper import THETA0, THETA_D  # noqa: E402
+from statadj.model.robot import MDPR  # noqa: E402
+from statadj.qp.check import residuals  # noqa: E402
+from statadj.scheme.adjustment import Scheme  # noqa: E402
 
 
 def _qp(rng, n=6, dense=True):

@@ -16,12 +16,14 @@ def layout_rows() -> list[tuple[str, str]]:
 
 
 def named_paths() -> set[str]:
-    """Every module the table names: a path in a first cell, or ``dir/`` with its stems."""
+    """Every module the table names: a path in a first cell, or ``dir/`` and its lowercase stems."""
     names = set()
     for first, second in layout_rows():
         for path in re.findall(r"`([^`]+)`", first):
             if path.endswith("/"):
-                names |= {path + stem + ".py" for stem in re.findall(r"`(\w+)`", second)}
+                names |= {
+                    path + stem + ".py" for stem in re.findall(r"`([a-z_][a-z0-9_]*)`", second)
+                }
             names.add(path)
     return names
 

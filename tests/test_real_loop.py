@@ -5,9 +5,9 @@ import pytest
 
 import statadj
 from statadj.baselines import ruckig_profile
-from statadj.motor import MotorModel, joint_angles, motor_position
-from statadj.paper import THETA0, THETA0_EXPERIMENT, THETA_D, THETA_D_EXPERIMENT
-from statadj.real_loop import closed_loop, open_loop
+from statadj.model.paper import THETA0, THETA0_EXPERIMENT, THETA_D, THETA_D_EXPERIMENT
+from statadj.plant.motor import MotorModel, joint_angles, motor_position
+from statadj.plant.real_loop import closed_loop, open_loop
 
 IDEAL = MotorModel(integer_pulses=False)
 TASKS = [(THETA0_EXPERIMENT, THETA_D_EXPERIMENT), (THETA0, THETA_D)]

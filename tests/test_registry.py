@@ -5,7 +5,7 @@ import pytest
 import statadj
 from statadj import SolverNotInstalledError, UnknownSolverError
 from statadj.cli import main
-from statadj.paper import THETA0, THETA_D
+from statadj.model.paper import THETA0, THETA_D
 from statadj.solvers import SolverSpec, register, solver_specs
 
 QPSOLVERS_NAMES = [
@@ -124,7 +124,7 @@ import sys
 for m in {blocked!r}:
     sys.modules[m] = None
 import statadj
-from statadj.paper import THETA0, THETA_D
+from statadj.model.paper import THETA0, THETA_D
 assert statadj.available_solvers() == ["e47", "exact"], statadj.available_solvers()
 statadj.simulate(THETA0, THETA_D, duration=0.5, preset="high")
 for name, extra in [("daqp", "daqp"), ("osqp.native", "osqp")]:

@@ -1,8 +1,8 @@
-"""statadj.render: the Markdown tables and figure files shared by every report."""
+"""statadj.io.render: the Markdown tables and figure files shared by every report."""
 
 import pytest
 
-from statadj.render import md_table, pyplot, save_figure
+from statadj.io.render import md_table, pyplot, save_figure
 
 
 def test_md_table_header_rule_and_rows():

@@ -10,7 +10,7 @@ from reproduce import sections, tables
 from reproduce.floor import TOLERANCES
 from reproduce.report import write_report
 from reproduce.runs import compute_runs
-from statadj import paper
+from statadj.model import paper
 
 #: The section headings paper.md must contain (each with paper / statadj / difference columns).
 HEADINGS = [

@@ -5,9 +5,9 @@ import pytest
 
 import statadj
 from statadj import BoundQP, InputError, Robot, SolverError, make_solver, simulate
-from statadj.check import solve_checked, validate
 from statadj.cli import main
-from statadj.paper import THETA0, THETA_D
+from statadj.model.paper import THETA0, THETA_D
+from statadj.qp.check import solve_checked, validate
 from statadj.solvers.e47 import E47Solver
 from statadj.verify import verify
 

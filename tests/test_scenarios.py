@@ -14,7 +14,7 @@ from benchmarks.scenarios import (
     weighted_scenarios,
 )
 from statadj import MDPR, Trajectory
-from statadj.scheme import Scheme
+from statadj.scheme.adjustment import Scheme
 
 
 def test_paper_family_is_todays_runs_with_w_identity():

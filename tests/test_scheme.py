@@ -2,7 +2,7 @@ import numpy as np
 import pytest
 
 from statadj import MDPR, InputError, Robot, Scheme
-from statadj.paper import THETA0, THETA_D
+from statadj.model.paper import THETA0, THETA_D
 
 
 def test_eta_combines_joint_and_velocity_limits():

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from statadj import MDPR
-from statadj.paper import (
+from statadj.model.paper import (
     DELTA_PERCENT,
     DTHETA_HI_THETA0,
     TABLE_II,

@@ -14,9 +14,9 @@ import pytest
 
 from statadj import DependencyError, InputError, simulate_batch
 from statadj.cli import main
-from statadj.sweep import local_cluster, sweep
-from statadj.sweep_grid import columns, pair
-from statadj.sweep_store import read_sweep
+from statadj.sweep.grid import columns, pair
+from statadj.sweep.run import local_cluster, sweep
+from statadj.sweep.store import read_sweep
 
 distributed = pytest.importorskip("distributed")
 psutil = pytest.importorskip("psutil")

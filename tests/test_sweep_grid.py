@@ -1,4 +1,4 @@
-"""statadj.sweep_grid: the grid's points, rows, chunks, settings and seeded pairs."""
+"""statadj.sweep.grid: the grid's points, rows, chunks, settings and seeded pairs."""
 
 import json
 
@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from statadj import MDPR, InputError
-from statadj.sweep_grid import GRID_AXES, SweepSpec, make_spec, pair
+from statadj.sweep.grid import GRID_AXES, SweepSpec, make_spec, pair
 
 
 def test_points_rows_and_chunks():

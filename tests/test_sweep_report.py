@@ -1,4 +1,4 @@
-"""statadj.sweep_report: sweep.md and sweep.png per grid point."""
+"""statadj.sweep.report: sweep.md and sweep.png per grid point."""
 
 import shlex
 from types import SimpleNamespace
@@ -7,10 +7,10 @@ import pandas as pd
 import pytest
 
 from statadj.cli import build_parser
-from statadj.sweep import sweep
-from statadj.sweep_grid import make_spec
-from statadj.sweep_report import _command, per_point, write
-from statadj.sweep_store import iter_chunks, read_sweep
+from statadj.sweep.grid import make_spec
+from statadj.sweep.report import _command, per_point, write
+from statadj.sweep.run import sweep
+from statadj.sweep.store import iter_chunks, read_sweep
 
 pytest.importorskip("pyarrow")
 

@@ -1,10 +1,10 @@
-"""statadj.sweep_store: a sweep's folder, its manifest and its chunk files."""
+"""statadj.sweep.store: a sweep's folder, its manifest and its chunk files."""
 
 import pytest
 
 from statadj import InputError
-from statadj.sweep import sweep
-from statadj.sweep_store import read_sweep
+from statadj.sweep.run import sweep
+from statadj.sweep.store import read_sweep
 
 pytest.importorskip("pyarrow")
 

@@ -2,7 +2,7 @@ import numpy as np
 import pytest
 
 from statadj import simulate
-from statadj.paper import THETA0, THETA_D
+from statadj.model.paper import THETA0, THETA_D
 
 
 @pytest.fixture(scope="module")

@@ -7,7 +7,7 @@ from hypothesis import strategies as st
 
 from statadj import MDPR, InputError
 from statadj.baselines import dtheta_min_plus, trapezoid
-from statadj.paper import (
+from statadj.model.paper import (
     DTHETA_MIN_PLUS,
     T1_INC,
     THETA0,

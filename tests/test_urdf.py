@@ -6,13 +6,13 @@ import numpy as np
 import pytest
 
 from statadj import InputError, Robot
-from statadj.inertia import planar_inertia
+from statadj.model.inertia import planar_inertia
 
 from .planar_urdf import THREE_LINK, planar_chain_urdf
 
 pytest.importorskip("pinocchio")
 
-from statadj.urdf import NAMED_ROBOTS, URDFRobot, named_robot  # noqa: E402
+from statadj.model.urdf import NAMED_ROBOTS, URDFRobot, named_robot  # noqa: E402
 
 THREE = Path(__file__).parent / "data" / "three_link.urdf"
 

@@ -6,8 +6,8 @@ import importlib.util
 import numpy as np
 
 from statadj.cli import main
-from statadj.peers import PEERS
 from statadj.verify import find_violations, verify
+from statadj.verify.peers import PEERS
 from statadj.verify.report import to_markdown, write
 
 

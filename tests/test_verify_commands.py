@@ -7,7 +7,7 @@ import pytest
 
 from statadj.cli import build_parser
 from statadj.cli.command import command_line, command_options, options
-from statadj.paper import KAPPA, H
+from statadj.model.paper import KAPPA, H
 from statadj.solvers.e47 import DEFAULT_TOL
 from statadj.verify import replay_command, tol_flag, verify
 from statadj.verify.commands import preset_for, replay_note

@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 from statadj import MDPR, simulate, simulate_batch
-from statadj.batch import step_checks
 from statadj.cli import build_parser, main
+from statadj.runs.batch import step_checks
 from statadj.verify import checks, find_violations
 
 ROBOT = MDPR()

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from statadj import InputError
-from statadj.robot import MDPR
+from statadj.model.robot import MDPR
 from statadj.verify.sampling import choices, draw
 
 ROBOT = MDPR()

@@ -4,8 +4,8 @@ import numpy as np
 import pytest
 
 from statadj import MDPR, E47Solver, InputError, Robot, simulate, simulate_batch
-from statadj.paper import THETA0, THETA_D
-from statadj.weight import resolve_weight
+from statadj.model.paper import THETA0, THETA_D
+from statadj.scheme.weight import resolve_weight
 
 ROBOT = MDPR()
 

@@ -13,9 +13,9 @@ import numpy as np
 from statadj.baselines.sampled import A_MAX, J_MAX, check_pair, limit_vector, sampled_trajectory
 from statadj.baselines.trapezoid import dtheta_min_plus
 from statadj.exceptions import InputError
-from statadj.paper import H
-from statadj.robot import Robot
-from statadj.trajectory import Trajectory
+from statadj.model.paper import H
+from statadj.model.robot import Robot
+from statadj.runs.trajectory import Trajectory
 from statadj.validation import robot_or_mdpr
 
 __all__ = ["ruckig_profile"]

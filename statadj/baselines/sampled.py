@@ -14,8 +14,8 @@ from collections.abc import Callable
 import numpy as np
 
 from statadj.exceptions import InputError
-from statadj.robot import Robot
-from statadj.trajectory import Trajectory
+from statadj.model.robot import Robot
+from statadj.runs.trajectory import Trajectory
 from statadj.validation import positive, steps_for, vector, within
 
 __all__ = ["A_MAX", "J_MAX", "sampled_trajectory", "check_pair", "limit_vector"]

@@ -12,9 +12,9 @@ import numpy as np
 
 from statadj.baselines.sampled import A_MAX, check_pair, limit_vector, sampled_trajectory
 from statadj.exceptions import InputError
-from statadj.paper import H
-from statadj.robot import Robot
-from statadj.trajectory import Trajectory
+from statadj.model.paper import H
+from statadj.model.robot import Robot
+from statadj.runs.trajectory import Trajectory
 from statadj.validation import count, positive, robot_or_mdpr
 
 __all__ = ["toppra_profile"]

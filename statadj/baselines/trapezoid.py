@@ -11,9 +11,9 @@ from __future__ import annotations
 import numpy as np
 
 from statadj.exceptions import InputError
-from statadj.paper import TAU_TRAPEZOID, H
-from statadj.robot import Robot
-from statadj.trajectory import Trajectory
+from statadj.model.paper import TAU_TRAPEZOID, H
+from statadj.model.robot import Robot
+from statadj.runs.trajectory import Trajectory
 from statadj.validation import positive, robot_or_mdpr, steps_for, vector, within
 
 __all__ = ["dtheta_min_plus", "trapezoid"]
@@ -62,7 +62,7 @@ def trapezoid(
         Sampling gap, s (the paper's 0.01 s).
     dtheta_min : array_like, shape (n,), optional
         θ̇min+, the cruise-speed limit, rad/s, every entry > 0; defaults to
-        :func:`dtheta_min_plus` of the robot. Pass ``statadj.paper.DTHETA_MIN_PLUS`` for the
+        :func:`dtheta_min_plus` of the robot. Pass ``statadj.model.paper.DTHETA_MIN_PLUS`` for the
         paper's printed (rounded) values.
     round_t_inc : bool
         Round t_inc to the nearest multiple of h, as the paper does; else keep the exact t_inc.

@@ -8,11 +8,11 @@ import inspect
 import numpy as np
 
 from statadj.exceptions import InputError
-from statadj.paper import KAPPA, LAM, TAU, THETA0, THETA_D, H
-from statadj.robot import MDPR, Robot
-from statadj.simulate import simulate
+from statadj.model.paper import KAPPA, LAM, TAU, THETA0, THETA_D, H
+from statadj.model.robot import MDPR, Robot
+from statadj.runs.simulate import simulate
+from statadj.runs.trajectory import Trajectory
 from statadj.solvers.e47 import DEFAULT_TOL
-from statadj.trajectory import Trajectory
 
 #: What ``--robot`` accepts, and what ``--weight`` accepts (the name of the W it selects).
 ROBOT_SPECS = "mdpr, panda, ur5, iiwa or urdf:PATH"
@@ -25,7 +25,7 @@ def robot_from_spec(text: str) -> Robot:
     Raises :class:`InputError` saying what is allowed, or why the robot cannot be loaded (no
     pinocchio, a model example-robot-data does not ship, a URDF without finite limits).
     """
-    from statadj.urdf import NAMED_ROBOTS, load_urdf, named_robot
+    from statadj.model.urdf import NAMED_ROBOTS, load_urdf, named_robot
 
     if text == "mdpr":
         return MDPR()

@@ -13,8 +13,8 @@ import argparse
 
 from statadj.cli.args import add_command, add_task_options, default_states
 from statadj.exceptions import InputError
-from statadj.export import qp_sequence, write_npz, write_qpbenchmark
-from statadj.paper import RUNS
+from statadj.io.export import qp_sequence, write_npz, write_qpbenchmark
+from statadj.model.paper import RUNS
 
 
 def add_parser(sub) -> None:

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from statadj.cli.args import add_command, add_run_options, require_mdpr, run_simulation
-from statadj.pulses import pulse_schedule
+from statadj.plant.pulses import pulse_schedule
 
 
 def add_parser(sub) -> None:

@@ -8,7 +8,7 @@ of the answer. Exit status 0 when it passes, 1 when it fails.
 from __future__ import annotations
 
 from statadj.cli.args import add_command, add_preset_option
-from statadj.replay import replay
+from statadj.io.replay import replay
 
 
 def add_parser(sub) -> None:

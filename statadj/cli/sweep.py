@@ -10,9 +10,9 @@ import sys
 from statadj.cli.args import add_command, add_step_options, add_tol_option, default_of, keywords
 from statadj.exceptions import InputError
 from statadj.solvers.e47 import DEFAULT_MAX_ITER
-from statadj.sweep import sweep
-from statadj.sweep_grid import GRID_AXES
-from statadj.sweep_report import write
+from statadj.sweep.grid import GRID_AXES
+from statadj.sweep.report import write
+from statadj.sweep.run import sweep
 
 
 def add_parser(sub) -> None:

@@ -13,8 +13,8 @@ from statadj.cli.args import (
     default_of,
     keywords,
 )
+from statadj.model.paper import LAM, TAU
 from statadj.optional import require
-from statadj.paper import LAM, TAU
 from statadj.verify import verify
 from statadj.verify.report import write
 

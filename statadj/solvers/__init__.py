@@ -17,8 +17,8 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 from statadj.exceptions import InputError, SolverNotInstalledError, UnknownSolverError
-from statadj.presets import PRESETS, check_preset
-from statadj.qp import Solver
+from statadj.qp.presets import PRESETS, check_preset
+from statadj.qp.problem import Solver
 
 log = logging.getLogger(__name__)
 
@@ -120,7 +120,7 @@ def make_solver(name: str, preset: str = "default", **options) -> Solver:
         Registry name (:func:`available_solvers`).
     preset : str
         ``default`` (the solver's own defaults), ``high`` (1e-9), ``mid`` (1e-6) or ``low`` (1e-3),
-        mapped to the solver's own tolerance options (:mod:`statadj.presets`); the instance's
+        mapped to the solver's own tolerance options (:mod:`statadj.qp.presets`); the instance's
         ``preset`` attribute records it, and its answers are validated against it.
     **options
         Solver options (E47's ``tol``, ``max_iter``; a backend's own settings); they override

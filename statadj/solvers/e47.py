@@ -14,7 +14,7 @@ import numpy as np
 from numba import njit
 
 from statadj.exceptions import InputError
-from statadj.qp import BoundQP, QPResult, Solver, Status
+from statadj.qp.problem import BoundQP, QPResult, Solver, Status
 from statadj.validation import count, positive
 
 __all__ = ["E47Solver", "e47_kernel", "e47_identity", "DEFAULT_TOL", "DEFAULT_MAX_ITER"]

@@ -14,7 +14,7 @@ import numpy as np
 from numba import njit
 
 from statadj.exceptions import InputError, SolverError
-from statadj.qp import BoundQP, QPResult, Solver, Status, project
+from statadj.qp.problem import BoundQP, QPResult, Solver, Status, project
 
 __all__ = [
     "ExactSolver",

@@ -1,6 +1,6 @@
 """The residuals of an answer and the solver's *own* box multipliers, as qpsolvers defines them.
 
-statadj's checks (:mod:`statadj.check`) judge x alone, with the best multipliers x admits; these
+statadj's checks (:mod:`statadj.qp.check`) judge x alone, with the best multipliers x admits; these
 judge the pair (x, z_box) the solver returned, as qpbenchmark does, so that the two can be read
 side by side. One compiled pass (about a microsecond), since it runs on every step of every
 benchmark run.
@@ -11,7 +11,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from statadj.qp import BoundQP
+from statadj.qp.problem import BoundQP
 
 __all__ = ["own_residuals"]
 

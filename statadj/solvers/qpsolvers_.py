@@ -15,8 +15,8 @@ import time
 import numpy as np
 
 from statadj.exceptions import InputError
-from statadj.presets import backend_options
-from statadj.qp import BoundQP, QPResult, Solver, Status
+from statadj.qp.presets import backend_options
+from statadj.qp.problem import BoundQP, QPResult, Solver, Status
 from statadj.solvers.backends import BACKENDS, STEP_TIME_LIMIT, qpsolvers_clock
 from statadj.solvers.own_residuals import own_residuals
 
@@ -31,7 +31,7 @@ class QpsolversSolver(Solver):
     backend : str
         The backend's qpsolvers name (``"daqp"``, ``"osqp"``, …); also the registry name.
     preset : str
-        Accuracy preset (:mod:`statadj.presets`), mapped to the backend's own tolerance options.
+        Accuracy preset (:mod:`statadj.qp.presets`), mapped to the backend's own tolerance options.
     **options
         Further backend options, forwarded to ``solve_problem``; they override the preset's.
     """

@@ -9,8 +9,8 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from statadj.paper import KAPPA, H
-from statadj.presets import PRESETS
+from statadj.model.paper import KAPPA, H
+from statadj.qp.presets import PRESETS
 from statadj.solvers.e47 import DEFAULT_TOL
 
 if TYPE_CHECKING:

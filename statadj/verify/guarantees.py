@@ -11,7 +11,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from statadj.batch import BatchResult
+from statadj.runs.batch import BatchResult
 from statadj.verify.commands import replay_command, replay_note
 
 __all__ = ["Check", "checks", "Violation", "find_violations"]

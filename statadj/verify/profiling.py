@@ -10,9 +10,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from statadj.batch import BatchResult, simulate_batch
-from statadj.peers import Peers, record, run_peers
-from statadj.robot import Robot
+from statadj.model.robot import Robot
+from statadj.runs.batch import BatchResult, simulate_batch
+from statadj.verify.peers import Peers, record, run_peers
 
 __all__ = ["Profile", "profile", "peak_rss", "compare_peers"]
 
@@ -57,7 +57,7 @@ def peak_rss() -> float:
 
 def compare_peers(batch: BatchResult, rows: np.ndarray, robot: Robot) -> Peers:
     """Run ``rows`` of ``batch`` again: batched with E47 (each row for its τ, as the batch did),
-    and by each peer of :mod:`statadj.peers` on their recorded QPs."""
+    and by each peer of :mod:`statadj.verify.peers` on their recorded QPs."""
     args = (batch.theta0[rows], batch.theta_d[rows])
     options = dict(kappa=batch.kappa, h=batch.h, ramp=batch.ramp, robot=robot)
     start = time.perf_counter()

@@ -10,9 +10,9 @@ from pathlib import Path
 import numba
 import numpy as np
 
-from statadj.batch import CONVERGED_BELOW
+from statadj.io.render import md_table, pyplot, save_figure
 from statadj.optional import require
-from statadj.render import md_table, pyplot, save_figure
+from statadj.runs.batch import CONVERGED_BELOW
 from statadj.verify.guarantees import checks
 from statadj.verify.run import VerifyResult
 
@@ -130,7 +130,7 @@ def _peer_lines(result: VerifyResult) -> list[str]:
         "## Batched peers",
         "",
         f"The first {p.scenarios} scenarios, run again batched with E47 (`simulate_batch`:"
-        " bounds, E47, Euler step and checks) and solved by each peer (`statadj.peers`) on their"
+        " bounds, E47, Euler step and checks) and solved by each peer (`verify.peers`) on their"
         " recorded QPs, stepped by the exact optimum. A peer's time is its solves alone (for"
         " proxsuite with the per-row updates it needs), so each ratio flatters the peer. Ratio:"
         " E47's QPs per second over the peer's; below 1, the peer is faster.",

@@ -7,14 +7,14 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from statadj.batch import BatchResult, simulate_batch
-from statadj.paper import KAPPA, LAM, TAU, H
-from statadj.peers import Peers
-from statadj.robot import Robot
+from statadj.model.paper import KAPPA, LAM, TAU, H
+from statadj.model.robot import Robot
+from statadj.runs.batch import BatchResult, simulate_batch
 from statadj.solvers.e47 import DEFAULT_TOL
 from statadj.validation import count, robot_or_mdpr
 from statadj.verify.commands import verify_command
 from statadj.verify.guarantees import Violation, find_violations
+from statadj.verify.peers import Peers
 from statadj.verify.profiling import compare_peers, profile
 from statadj.verify.sampling import draw
 
@@ -113,7 +113,8 @@ def verify(
         E47 tolerance on ‖E‖₂ (default 1e-10, as everywhere); also the slack of the checks.
     compare : int
         Scenarios of the sample run again batched with E47 and with each batched peer
-        (:mod:`statadj.peers`) for the speed ratios; 0 skips it. A peer whose package is missing
+        (:mod:`~statadj.verify.peers`) for the speed ratios; 0 skips it. A peer whose package is
+        missing
         is skipped with a note.
     progress : bool
         Show a progress bar with an ETA on stderr for the timed run.

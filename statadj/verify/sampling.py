@@ -8,7 +8,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from statadj.exceptions import InputError
-from statadj.robot import Robot
+from statadj.model.robot import Robot
 from statadj.validation import count, positive
 
 __all__ = ["Scenarios", "draw", "choices"]

@@ -16,8 +16,8 @@ from typing import NamedTuple
 
 import numpy as np
 
-from statadj.presets import backend_options
-from statadj.qp import BoundQP, QPResult, Solver, Status
+from statadj.qp.presets import backend_options
+from statadj.qp.problem import BoundQP, QPResult, Solver, Status
 from statadj.solvers.backends import BACKENDS, STEP_TIME_LIMIT
 from statadj.solvers.own_residuals import own_residuals
 
@@ -52,7 +52,7 @@ class NativeSolver(Solver):
     Parameters
     ----------
     preset : str
-        Accuracy preset (:mod:`statadj.presets`), mapped to the backend's own tolerance options.
+        Accuracy preset (:mod:`statadj.qp.presets`), mapped to the backend's own tolerance options.
     **settings
         Further backend settings; they override the preset's, the per-step time limit
         (:data:`~statadj.solvers.backends.STEP_TIME_LIMIT`, where the backend offers one) and the

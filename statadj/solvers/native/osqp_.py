@@ -8,7 +8,7 @@ and polish).
 
 from __future__ import annotations
 
-from statadj.qp import BoundQP
+from statadj.qp.problem import BoundQP
 from statadj.solvers.native.base import Answer, NativeSolver
 
 __all__ = ["OSQPNative"]

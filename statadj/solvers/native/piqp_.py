@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from statadj.qp import BoundQP
+from statadj.qp.problem import BoundQP
 from statadj.solvers.native.base import Answer, NativeSolver
 
 __all__ = ["PIQPNative"]

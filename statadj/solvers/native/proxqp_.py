@@ -2,7 +2,7 @@
 
 Built and ``init`` once (keyword arguments, empty blocks), then ``update(g=, l_box=, u_box=)``
 each step, warm-started from the previous x passed explicitly (never
-``WARM_START_WITH_PREVIOUS_RESULT``); an answer that fails :mod:`statadj.check` is solved again
+``WARM_START_WITH_PREVIOUS_RESULT``); an answer that fails :mod:`statadj.qp.check` is solved again
 cold. Own clock: ``results.info.run_time``. See README, *How each part works: Solvers and
 adapters* (proxsuite 0.8's pitfalls).
 """
@@ -11,8 +11,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from statadj.check import OPTIMALITY_SLACK, residuals
-from statadj.qp import BoundQP
+from statadj.qp.check import OPTIMALITY_SLACK, residuals
+from statadj.qp.problem import BoundQP
 from statadj.solvers.native.base import Answer, NativeSolver
 
 __all__ = ["ProxQPNative"]

@@ -12,7 +12,7 @@ import math
 
 import numpy as np
 
-from statadj.qp import BoundQP
+from statadj.qp.problem import BoundQP
 from statadj.solvers.native.base import Answer, NativeSolver
 
 __all__ = ["QuadprogNative"]

@@ -7,10 +7,10 @@ from pathlib import Path
 
 import numpy as np
 
-from statadj.check import measure, validate
 from statadj.exceptions import SolverError, StatadjError
-from statadj.presets import acceptance, check_preset
-from statadj.qp import QPResult
+from statadj.qp.check import measure, validate
+from statadj.qp.presets import acceptance, check_preset
+from statadj.qp.problem import QPResult
 from statadj.solvers import make_solver
 
 __all__ = ["Replay", "replay"]
@@ -18,7 +18,7 @@ __all__ = ["Replay", "replay"]
 
 @dataclass(frozen=True)
 class Replay:
-    """One re-solve of a saved QP and :mod:`statadj.check`'s measures of its answer.
+    """One re-solve of a saved QP and :mod:`statadj.qp.check`'s measures of its answer.
 
     Attributes
     ----------
@@ -32,7 +32,7 @@ class Replay:
         Why the answer fails the checks ("" when it passes).
     measures : dict
         ``violation``, ``dual``, ``gap``, ``kkt``, ``distance`` (−1 for a non-diagonal W) and
-        ``limit``, as :func:`statadj.check.measure` computes them at ε = ``tolerance``.
+        ``limit``, as :func:`statadj.qp.check.measure` computes them at ε = ``tolerance``.
     tolerance : float
         ε of the preset.
     """

@@ -1,7 +1,7 @@
 """Many adjustments at once: :func:`simulate_batch`, the engine over m rows, and its results.
 
 Row p is exactly ``simulate(theta0[p], theta_d[p], lam=lam[p], tau=tau[p], ...)`` with E47: both
-are :func:`statadj.engine.run`, so they agree bit for bit. With ``duration=None`` each row runs
+are :func:`statadj.engine.loop.run`, so they agree bit for bit. With ``duration=None`` each row runs
 for its own τ; trajectory arrays are NaN-padded after a row's end.
 """
 
@@ -11,15 +11,15 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from statadj import engine
-from statadj.engine import CONVERGED_BELOW
+from statadj.engine import loop as engine
+from statadj.engine.loop import CONVERGED_BELOW
 from statadj.exceptions import InputError
-from statadj.paper import KAPPA, LAM, TAU, H
-from statadj.presets import DEFAULT_ACCEPTANCE
-from statadj.robot import Robot
-from statadj.scheme import Scheme
+from statadj.model.paper import KAPPA, LAM, TAU, H
+from statadj.model.robot import Robot
+from statadj.qp.presets import DEFAULT_ACCEPTANCE
+from statadj.runs.trajectory import Trajectory
+from statadj.scheme.adjustment import Scheme
 from statadj.solvers.e47 import DEFAULT_MAX_ITER, DEFAULT_TOL
-from statadj.trajectory import Trajectory
 from statadj.validation import (
     count,
     kappa_h,
@@ -180,7 +180,7 @@ class BatchResult:
         Step k's share of the run's wall time (in proportion to the rows it ran), s: the compiled
         loop has no clock per step.
     weight : str
-        The kind of W (:mod:`statadj.weight`).
+        The kind of W (:mod:`statadj.scheme.weight`).
     compiled : bool
         Whether the whole time loop ran in compiled code (else the robot's limits or W were
         evaluated in Python once per step).
@@ -296,7 +296,7 @@ def simulate_batch(
     tol : float
         E47 stopping tolerance on ‖E(x)‖₂, per row (default 1e-10, as ``simulate``'s).
     eps : float, optional
-        ε of the independent check of every answer (:mod:`statadj.check`): default
+        ε of the independent check of every answer (:mod:`statadj.qp.check`): default
         ``max(tol, DEFAULT_ACCEPTANCE)`` (1e-6).
     max_iter : int
         E47 iteration cap per row and step.
@@ -321,8 +321,8 @@ def simulate_batch(
         A bad argument; for a bad row of theta0, theta_d, lam or tau the message names the row.
         A robot's velocity limits that are faulty at a state a row reaches (NaN, crossed, or
         excluding standing still) raise it too, naming the robot, the joint, θ and the values;
-        so does a run that would need more memory than :data:`statadj.engine.MEMORY_SHARE` of
-        what is available, or more than :data:`statadj.engine.MAX_STEPS` steps.
+        so does a run that would need more memory than :data:`statadj.engine.loop.MEMORY_SHARE` of
+        what is available, or more than :data:`statadj.engine.loop.MAX_STEPS` steps.
     SolverError
         With ``on_failure="raise"``, a row's E47 solve did not converge or its answer failed the
         check; ``details["rows"]`` lists the rows and ``step`` the step; ``qp`` is the first
@@ -388,7 +388,7 @@ def _row_steps(scheme: Scheme, duration, h: float) -> tuple[np.ndarray, np.ndarr
 
 
 def _result(run, scheme: Scheme, theta0, durations, n_steps) -> BatchResult:
-    """The engine's :class:`~statadj.engine.Run` as a :class:`BatchResult`."""
+    """The engine's :class:`~statadj.engine.loop.Run` as a :class:`BatchResult`."""
     n_max = int(n_steps.max())
     active = (n_steps[None, :] > np.arange(n_max)[:, None]).sum(axis=1)
     solves = int(n_steps.sum())

@@ -18,11 +18,13 @@ import numba
 import numpy as np
 from numba import njit, prange
 
-from statadj import check, inertia, robot, scheme
-from statadj.check import OPTIMALITY_SLACK
+from statadj.engine.progress import Progress
 from statadj.exceptions import InputError, SolverError
-from statadj.progress import Progress
-from statadj.scheme import Scheme, bad_limits_message
+from statadj.model import inertia, robot
+from statadj.qp import check
+from statadj.qp.check import OPTIMALITY_SLACK
+from statadj.scheme import adjustment as scheme
+from statadj.scheme.adjustment import Scheme, bad_limits_message
 from statadj.solvers import e47
 
 __all__ = ["run", "raise_failure", "Run", "CONVERGED_BELOW", "MEMORY_SHARE", "MAX_STEPS"]
@@ -329,7 +331,7 @@ def guard(m: int, n: int, n_steps: np.ndarray, h: float, record: bool) -> None:
     if longest > MAX_STEPS:
         raise InputError(
             f"h = {h!r} s makes {longest:.3g} steps per run, more than the {MAX_STEPS:.0e} allowed "
-            "(statadj.engine.MAX_STEPS): use a larger h or a shorter duration"
+            "(statadj.engine.loop.MAX_STEPS): use a larger h or a shorter duration"
         )
     need = 8 * m * n * 24  # per-row state, buffers and summary
     if record:
@@ -340,7 +342,7 @@ def guard(m: int, n: int, n_steps: np.ndarray, h: float, record: bool) -> None:
         raise InputError(
             f"this run of {m} row(s) x {longest} steps needs {need / 2**30:.3g} GiB, more than "
             f"{MEMORY_SHARE:.0%} of the {avail / 2**30:.3g} GiB available: use {hint}fewer rows or "
-            "a larger h (or raise statadj.engine.MEMORY_SHARE)"
+            "a larger h (or raise statadj.engine.loop.MEMORY_SHARE)"
         )
 
 
@@ -371,7 +373,7 @@ def run(
         Steps per row.
     h, tol, max_iter, eps, warm
         Sampling gap (s), E47's stopping tolerance and iteration cap, the ε of the answer check
-        (:mod:`statadj.check`), and whether E47 starts from the previous step's x.
+        (:mod:`statadj.qp.check`), and whether E47 starts from the previous step's x.
     record, mark
         Keep every sample; count failed solves and go on instead of stopping the row.
     compiled : bool or None

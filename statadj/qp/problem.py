@@ -185,7 +185,7 @@ class QPResult:
     def to_solution(self, qp: BoundQP) -> qpsolvers.Solution:
         """This result as a ``qpsolvers.Solution`` of ``qp.to_qpsolvers()``.
 
-        The box multipliers are the best ones x admits, as :mod:`statadj.check` reasons: with the
+        The box multipliers are the best ones x admits, as :mod:`statadj.qp.check` reasons: with the
         gradient g = W x + z, stationarity W x + z + z_box = 0 (qpsolvers' sign convention:
         z_box < 0 on an active lower bound, > 0 on an upper one) gives z_box_i = −g_i wherever the
         bound g pushes x_i towards (the lower one for g_i > 0, the upper one for g_i < 0) exists,
@@ -215,7 +215,7 @@ class Solver(ABC):
 
     Subclasses set ``name`` (the registry name) and ``warm_starts`` (whether a solve uses what the
     previous one left), and implement :meth:`solve`; those that keep state override :meth:`reset`.
-    ``preset`` names the accuracy preset (:mod:`statadj.presets`) the instance was built for;
+    ``preset`` names the accuracy preset (:mod:`statadj.qp.presets`) the instance was built for;
     :func:`statadj.solvers.make_solver` sets it, and answers are validated against it.
     """
 

@@ -18,10 +18,10 @@ from typing import Any
 
 import numpy as np
 
-from statadj.batch import BatchSummary
 from statadj.exceptions import InputError
-from statadj.paper import KAPPA, LAM, TAU, H
-from statadj.robot import MDPR
+from statadj.model.paper import KAPPA, LAM, TAU, H
+from statadj.model.robot import MDPR
+from statadj.runs.batch import BatchSummary
 from statadj.solvers.e47 import DEFAULT_MAX_ITER, DEFAULT_TOL
 from statadj.validation import count, kappa_h, positive, steps_for
 

@@ -1,6 +1,6 @@
 """Parameter sweeps: a grid of λ, τ, κ × N seeded random start/goal pairs, in chunks.
 
-Row r is grid point ``r // N`` (:data:`statadj.sweep_grid.GRID_AXES`) on pair ``r % N``, pair j
+Row r is grid point ``r // N`` (:data:`statadj.sweep.grid.GRID_AXES`) on pair ``r % N``, pair j
 drawn by ``numpy.random.default_rng([seed, j])`` alone, so a row's results depend on nothing but
 (seed, its grid values, j): not on the chunking, the cluster or the order chunks run in. Each
 chunk (:func:`run_chunk`) becomes one Parquet file, written once; a rerun skips the chunks on
@@ -24,13 +24,13 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from statadj.batch import BatchSummary, simulate_batch
 from statadj.exceptions import DependencyError, InputError, StatadjError
-from statadj.paper import H
-from statadj.robot import MDPR
+from statadj.model.paper import H
+from statadj.model.robot import MDPR
+from statadj.runs.batch import BatchSummary, simulate_batch
 from statadj.solvers.e47 import DEFAULT_MAX_ITER, DEFAULT_TOL
-from statadj.sweep_grid import GRID_AXES, SweepSpec, make_spec, pair, vector_columns
-from statadj.sweep_store import SweepFolder, read_sweep
+from statadj.sweep.grid import GRID_AXES, SweepSpec, make_spec, pair, vector_columns
+from statadj.sweep.store import SweepFolder, read_sweep
 from statadj.validation import count
 
 if TYPE_CHECKING:
@@ -63,7 +63,7 @@ def run_chunk(
     -------
     dict
         ``columns``: name → ndarray of the chunk's rows (the columns of
-        :func:`statadj.sweep_grid.columns`); ``solves``: QPs solved; ``compute_time``: s spent
+        :func:`statadj.sweep.grid.columns`); ``solves``: QPs solved; ``compute_time``: s spent
         in the engine; ``worker``: host and pid.
     """
     s = SweepSpec.from_dict(spec)

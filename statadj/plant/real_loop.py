@@ -2,7 +2,7 @@
 
 :func:`closed_loop` solves the scheme's QP (Eqs. 13–14) at the measured θ every h and sends its
 motion as pulses, so the scheme corrects what the motors did not do; :func:`open_loop` sends a
-plan's pulses (:func:`~statadj.motor.motor_schedule`) whatever the motors do. Each returns a
+plan's pulses (:func:`~statadj.plant.motor.motor_schedule`) whatever the motors do. Each returns a
 :class:`LoopRun`. See README, *How each part works: Pulses and motors*.
 """
 
@@ -12,14 +12,21 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from statadj.check import solve_checked
-from statadj.motor import MotorModel, Motors, PulseRounder, as_mdpr, motor_position, motor_schedule
-from statadj.paper import KAPPA, LAM, TAU, H
-from statadj.presets import acceptance, check_preset
-from statadj.robot import Robot
-from statadj.scheme import Scheme
+from statadj.model.paper import KAPPA, LAM, TAU, H
+from statadj.model.robot import Robot
+from statadj.plant.motor import (
+    MotorModel,
+    Motors,
+    PulseRounder,
+    as_mdpr,
+    motor_position,
+    motor_schedule,
+)
+from statadj.qp.check import solve_checked
+from statadj.qp.presets import acceptance, check_preset
+from statadj.runs.trajectory import Trajectory
+from statadj.scheme.adjustment import Scheme
 from statadj.solvers import make_solver
-from statadj.trajectory import Trajectory
 from statadj.validation import kappa_h, positive, steps_for, vector, within
 
 __all__ = ["LoopRun", "closed_loop", "open_loop"]
@@ -86,8 +93,8 @@ def closed_loop(
     """Drive the motors with the QP scheme, closed loop on the measured θ.
 
     At t_k: θ_meas = the encoders' reading; x_k = the optimum of ``Scheme.qp(t_k, θ_meas)``
-    (validated by :func:`statadj.check.solve_checked`); the pulses P(θ_meas + h x_k) − P(θ_meas)
-    (:mod:`statadj.motor`) are rounded with the remainders carried and sent. With
+    (validated by :func:`statadj.qp.check.solve_checked`); the pulses P(θ_meas + h x_k) − P(θ_meas)
+    (:mod:`statadj.plant.motor`) are rounded with the remainders carried and sent. With
     ``MotorModel(integer_pulses=False)`` (every imperfection off) the motors execute θ_meas + h x_k
     to rounding error, and the run is :func:`statadj.simulate`'s.
 
@@ -174,7 +181,7 @@ def closed_loop(
 
 
 def open_loop(plan: Trajectory, motor: MotorModel | None = None, robot: Robot | None = None):
-    """Replay a plan's pulses (:func:`~statadj.motor.motor_schedule`) open loop, from its θ(0).
+    """Replay a plan's pulses (:func:`~.motor.motor_schedule`) open loop, from its θ(0).
 
     The measurements are recorded but never used. With ``integer_pulses=False`` the plan's exact
     real-valued pulses P(θ_{k+1}) − P(θ_k) are sent instead of the rounded schedule.

@@ -10,11 +10,11 @@ from types import SimpleNamespace
 
 import numpy as np
 
-from statadj.batch import CONVERGED_BELOW
-from statadj.render import md_table, pyplot, save_figure
-from statadj.sweep import SweepResult
-from statadj.sweep_grid import GRID_AXES, SweepSpec
-from statadj.sweep_store import iter_chunks
+from statadj.io.render import md_table, pyplot, save_figure
+from statadj.runs.batch import CONVERGED_BELOW
+from statadj.sweep.grid import GRID_AXES, SweepSpec
+from statadj.sweep.run import SweepResult
+from statadj.sweep.store import iter_chunks
 from statadj.verify import checks
 
 __all__ = ["per_point", "to_markdown", "plot", "write"]
@@ -46,7 +46,7 @@ def per_point(frames, spec: SweepSpec):
     """One row per grid point: its values and the statistics of its rows (a DataFrame).
 
     ``frames`` is a DataFrame of rows, or an iterable of them in row order
-    (:func:`statadj.sweep_store.iter_chunks`): a grid point's rows are consecutive (row r is
+    (:func:`statadj.sweep.store.iter_chunks`): a grid point's rows are consecutive (row r is
     point r // n), so each point is summarised as soon as its last row is read, and memory holds
     one point's rows and one chunk, however large the sweep.
 

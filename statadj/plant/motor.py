@@ -13,9 +13,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from statadj.exceptions import InputError
-from statadj.pulses import PulseSchedule
-from statadj.robot import MDPR, Robot
-from statadj.trajectory import Trajectory
+from statadj.model.robot import MDPR, Robot
+from statadj.plant.pulses import PulseSchedule
+from statadj.runs.trajectory import Trajectory
 from statadj.validation import vector
 
 __all__ = [
@@ -70,7 +70,8 @@ def joint_angles(p: np.ndarray, robot: Robot | None = None) -> np.ndarray:
 def motor_schedule(traj: Trajectory, robot: Robot | None = None) -> PulseSchedule:
     """The integer pulses that drive ``traj``: P(θ_{k+1}) − P(θ_k) per sample, remainders carried.
 
-    Returns a :class:`~statadj.pulses.PulseSchedule` whose counts sum, per motor, to the motor's
+    Returns a :class:`~statadj.plant.pulses.PulseSchedule` whose counts sum, per motor, to the
+    motor's
     travel P(θ_N) − P(θ_0) within half a pulse.
     """
     robot = as_mdpr(robot)

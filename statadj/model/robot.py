@@ -2,7 +2,8 @@
 
 A :class:`Robot` is all the scheme needs: θ± (Eq. 2), θ̇±(θ) (Eq. 3) and, for a weighted scheme,
 M(θ). :class:`MDPR` is the paper's six-link push-rod arm (Table I, Eqs. 15–16, 23–24); URDF arms
-come from :meth:`Robot.from_urdf` (:mod:`statadj.urdf`). Limits given as a joint table run in the
+come from :meth:`Robot.from_urdf` (:mod:`~statadj.model.urdf`). Limits given as a joint table run in
+the
 compiled engine (:func:`joint_velocity_limits`; see :meth:`Robot.compiled_limits`). See README,
 *The MDPR model* and *The engine*.
 """
@@ -15,19 +16,19 @@ import numpy as np
 from numba import njit
 
 from statadj.exceptions import InputError
-from statadj.inertia import chain_params, planar_chain_inertia, planar_inertia_into
+from statadj.model.inertia import chain_params, planar_chain_inertia, planar_inertia_into
 
-__all__ = ["Robot", "MDPR", "joint_velocity_limits", "limit_fault", "CONSTANT", "PUSH_ROD"]
+__all__ = ["Robot", "MDPR", "joint_velocity_limits", "limit_fault", "CONSTANT_LIMIT", "PUSH_ROD"]
 
 #: Joint models of a joint table (column 0 of each row; see :func:`joint_velocity_limits`).
-CONSTANT, PUSH_ROD = 0.0, 1.0
+CONSTANT_LIMIT, PUSH_ROD = 0.0, 1.0
 
 
 @njit(cache=True)
 def joint_velocity_limits(theta, table, lo, hi):
     """θ̇±(θ) of one state θ (n,) into ``lo``, ``hi`` (n,), rad/s, from a joint table (n, 5).
 
-    Row i is ``(CONSTANT, θ̇−, θ̇+, 0, 0)`` for a constant limit, or ``(PUSH_ROD, a² + b², ab,
+    Row i is ``(CONSTANT_LIMIT, θ̇−, θ̇+, 0, 0)`` for a constant limit, or ``(PUSH_ROD, a² + b², ab,
     v−·s, v+·s)`` for a joint driven through a push rod, Eqs. (15)–(16):
     θ̇± = v±·s·√(a² + b² + 2ab sin θ) / (ab cos θ).
     """
@@ -121,7 +122,7 @@ class Robot:
             raise InputError("every joint-velocity limit dtheta_hi must be > 0")
         #: The joint table of :func:`joint_velocity_limits`, shape (n, 5).
         self.joint_table = np.zeros((n, 5))
-        self.joint_table[:, 0] = CONSTANT
+        self.joint_table[:, 0] = CONSTANT_LIMIT
         self.joint_table[:, 1] = -dhi
         self.joint_table[:, 2] = dhi
 
@@ -129,10 +130,11 @@ class Robot:
     def from_urdf(cls, path, *, lock=(), lock_at=None, name=None) -> Robot:
         """The arm of a URDF file via pinocchio: limits from its ``<limit>`` tags, M(θ) by CRBA.
 
-        See :func:`statadj.urdf.load_urdf` (needs the ``robots`` extra); ``lock`` names joints to
-        hold fixed. Returns a :class:`statadj.urdf.URDFRobot`, whose kinematics are 3-D.
+        See :func:`~.urdf.load_urdf` (needs the ``robots`` extra); ``lock`` names joints
+        to
+        hold fixed. Returns a :class:`statadj.model.urdf.URDFRobot`, whose kinematics are 3-D.
         """
-        from statadj.urdf import load_urdf
+        from statadj.model.urdf import load_urdf
 
         return load_urdf(path, lock=lock, lock_at=lock_at, name=name)
 
@@ -156,7 +158,7 @@ class Robot:
 
         ``fn`` is an ``@numba.njit`` function ``fn(theta, params, out)`` writing M(θ) (n, n) of
         one state θ (n,) into ``out``; :class:`MDPR` returns
-        :func:`statadj.inertia.planar_chain_inertia` and its link table.
+        :func:`statadj.model.inertia.planar_chain_inertia` and its link table.
         """
         return None
 
@@ -266,7 +268,8 @@ class MDPR(Robot):
     (π/90 = 0.034907), and the paper's own θ(0) of Section 4 starts joint 5 at 0.0349, which the
     printed limit would reject; the smaller value makes the paper's start admissible.
 
-    Inertia (:meth:`inertia`, :mod:`statadj.inertia`): the paper states only that the links are
+    Inertia (:meth:`inertia`, :mod:`~statadj.model.inertia`): the paper states only that the links
+    are
     aluminium alloy (Section 2) and gives no masses, so each link is modelled as a uniform solid
     aluminium bar (ρ = 2700 kg/m³, 6061) of Table I's length and a 30 mm (in-plane) × 10 mm
     cross-section: an assumed flat-bar section of a light arm of this size (the paper gives no
@@ -318,14 +321,14 @@ class MDPR(Robot):
         if link_masses is None:
             link_masses = self.DENSITY * self.WIDTH * self.THICKNESS * self.link_lengths
         widths = self.WIDTH if link_widths is None else link_widths
-        #: (6, 3) table of :func:`statadj.inertia.planar_chain_inertia`: l_i (m), m_i (kg), I_i.
+        #: (6, 3) table of :func:`~statadj.model.inertia.planar_chain_inertia`: l_i, m_i, I_i (SI).
         self.inertia_params = chain_params(self.LINKS, link_masses, widths)
         self.link_masses = self.inertia_params[:, 1].copy()
         self.link_inertias = self.inertia_params[:, 2].copy()
         self.link_widths = np.broadcast_to(np.array(widths, dtype=np.float64), (self.n,)).copy()
 
     def inertia(self, theta) -> np.ndarray:
-        """M(θ) of the planar chain, Eqs. (I1)–(I3) of :mod:`statadj.inertia`, kg·m².
+        """M(θ) of the planar chain, Eqs. (I1)–(I3) of :mod:`statadj.model.inertia`, kg·m².
 
         Shape (6, 6) for θ (6,), (m, 6, 6) for θ (m, 6). Compiled: see :meth:`compiled_inertia`.
         """

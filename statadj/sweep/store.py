@@ -17,7 +17,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from statadj.exceptions import DependencyError, InputError
-from statadj.sweep_grid import SweepSpec
+from statadj.sweep.grid import SweepSpec
 
 if TYPE_CHECKING:
     import pandas as pd
@@ -149,7 +149,7 @@ def read_sweep(out: str | Path, columns: Sequence[str] | None = None) -> pd.Data
     """The rows of the sweep in folder ``out`` as a pandas DataFrame sorted by ``row``.
 
     ``columns`` reads only those (``row`` is always read); default: every column
-    (:func:`statadj.sweep_grid.columns`).
+    (:func:`statadj.sweep.grid.columns`).
     """
     pa, pq = _pyarrow()
     files = _chunk_files(Path(out))

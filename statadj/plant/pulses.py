@@ -14,8 +14,8 @@ from pathlib import Path
 import numpy as np
 
 from statadj.exceptions import InputError
-from statadj.robot import MDPR, Robot
-from statadj.trajectory import Trajectory
+from statadj.model.robot import MDPR, Robot
+from statadj.runs.trajectory import Trajectory
 
 __all__ = ["PulseSchedule", "pulse_schedule"]
 

@@ -17,9 +17,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from statadj.qp import BoundQP
-from statadj.robot import Robot
-from statadj.scheme import Scheme
+from statadj.model.robot import Robot
+from statadj.qp.problem import BoundQP
+from statadj.scheme.adjustment import Scheme
 from statadj.solvers import make_solver
 from statadj.validation import steps_for
 

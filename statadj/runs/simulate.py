@@ -4,17 +4,17 @@ from __future__ import annotations
 
 import numpy as np
 
-from statadj import engine
-from statadj.check import solve_checked
+from statadj.engine import loop as engine
 from statadj.exceptions import InputError
-from statadj.paper import KAPPA, LAM, TAU, H
-from statadj.presets import acceptance, check_preset
-from statadj.qp import Solver
-from statadj.robot import Robot
-from statadj.scheme import Scheme
+from statadj.model.paper import KAPPA, LAM, TAU, H
+from statadj.model.robot import Robot
+from statadj.qp.check import solve_checked
+from statadj.qp.presets import acceptance, check_preset
+from statadj.qp.problem import Solver
+from statadj.runs.trajectory import Trajectory
+from statadj.scheme.adjustment import Scheme
 from statadj.solvers import make_solver
 from statadj.solvers.e47 import E47Solver
-from statadj.trajectory import Trajectory
 from statadj.validation import (
     kappa_h,
     one_of,
@@ -63,11 +63,11 @@ def simulate(
     solver : str or Solver
         A registry name (see ``statadj.available_solvers()``) or a solver instance.
     preset : str
-        Accuracy preset (``statadj.presets.PRESETS``): ``default``, ``high``, ``mid``, ``low``. A
+        Accuracy preset (``statadj.qp.presets.PRESETS``): ``default``, ``high``, ``mid``, ``low``. A
         name is built with it, ``make_solver(solver, preset=preset)``. An instance keeps the
         settings it was built with: ``preset`` must then be ``"default"`` or the instance's own
         ``preset``. Every step's answer is validated against the instance's preset
-        (``statadj.check``).
+        (``statadj.qp.check``).
     robot : Robot, optional
         Defaults to :class:`MDPR`.
     duration : float, optional
@@ -93,7 +93,7 @@ def simulate(
         A bad argument; the message says which and what is allowed.
     SolverError
         The solver failed at a step: it raised, did not converge, or returned an answer that fails
-        the independent validation of ``statadj.check``.
+        the independent validation of ``statadj.qp.check``.
     """
     robot = robot_or_mdpr(robot)
     theta0 = vector("theta0", theta0, robot.n)
@@ -143,7 +143,7 @@ def simulate(
 
 
 def _engine_run(scheme, theta0, n_steps, h, solver: E47Solver, eps, compiled, params) -> Trajectory:
-    """E47 in the engine (:func:`statadj.engine.run`), m = 1; failures raised as a step would."""
+    """E47 in the engine (:func:`~.loop.run`), m = 1; failures raised as a step would."""
     run = engine.run(
         scheme,
         theta0[None, :],

@@ -13,11 +13,11 @@ import numpy as np
 from numba import njit
 
 from statadj.exceptions import InputError
-from statadj.paper import KAPPA, LAM, TAU
-from statadj.qp import BoundQP
-from statadj.robot import Robot, limit_fault
+from statadj.model.paper import KAPPA, LAM, TAU
+from statadj.model.robot import Robot, limit_fault
+from statadj.qp.problem import BoundQP
+from statadj.scheme.weight import Weight, resolve_weight
 from statadj.validation import flag, per_row, positive, states
-from statadj.weight import Weight, resolve_weight
 
 __all__ = ["Scheme", "ramp_factor", "ramped_eta", "linear_term"]
 
@@ -103,7 +103,7 @@ class Scheme:
         Impose the ramp of Eqs. (13)–(14); without it the QP is Eqs. (11)–(12).
     weight : None, str, array_like or callable
         W of Eq. (11): None (the identity), an (n, n) SPD array, a callable θ ↦ W(θ), or
-        ``"inertia"`` (the robot's M(θ)); see :func:`statadj.weight.resolve_weight`.
+        ``"inertia"`` (the robot's M(θ)); see :func:`statadj.scheme.weight.resolve_weight`.
     """
 
     def __init__(
@@ -141,7 +141,7 @@ class Scheme:
         """The robot's θ̇±(θ) for θ (n,) or (m, n), as new C-contiguous float64 arrays, rad/s.
 
         Checked where they enter the engine: a wrong shape, or a faulty limit (NaN, θ̇+ < θ̇−, or
-        one that excludes standing still, :func:`statadj.robot.limit_fault`) raises
+        one that excludes standing still, :func:`statadj.model.robot.limit_fault`) raises
         :class:`InputError` naming the robot, the joint, θ and the values.
         """
         r = self.robot

@@ -4,10 +4,10 @@ import numpy as np
 import pytest
 
 import statadj
-from benchmarks.replay import _e47_sequence, e47_kernel_time, recorded_qps, replay
-from statadj.paper import THETA0, THETA_D
-from statadj.robot import MDPR
-from statadj.scheme import Scheme
+from benchmarks.sequence_replay import _e47_sequence, e47_kernel_time, recorded_qps, replay
+from statadj.model.paper import THETA0, THETA_D
+from statadj.model.robot import MDPR
+from statadj.scheme.adjustment import Scheme
 
 
 @pytest.fixture(scope="module")

@@ -4,7 +4,7 @@ A preset sets each backend's own tolerance options to one absolute tolerance ε 
 tolerance, following qpbenchmark's settings table (``default``, ``high_accuracy`` 1e-9,
 ``mid_accuracy`` 1e-6, ``low_accuracy`` 1e-3), and sets E47's tol to ε. ``default`` leaves every
 solver at its own defaults. The same ε is what every answer is then validated against
-(:mod:`statadj.check`); ``default`` is validated against :data:`DEFAULT_ACCEPTANCE`.
+(:mod:`statadj.qp.check`); ``default`` is validated against :data:`DEFAULT_ACCEPTANCE`.
 """
 
 from __future__ import annotations
@@ -35,7 +35,7 @@ def check_preset(preset: object) -> str:
 
 
 def acceptance(preset: str) -> float:
-    """The ε that answers solved at ``preset`` must meet (see :mod:`statadj.check`)."""
+    """The ε that answers solved at ``preset`` must meet (see :mod:`statadj.qp.check`)."""
     eps = PRESETS[check_preset(preset)]
     return DEFAULT_ACCEPTANCE if eps is None else eps
 

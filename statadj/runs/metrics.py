@@ -11,8 +11,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from statadj.robot import MDPR, Robot
-from statadj.trajectory import Trajectory
+from statadj.model.robot import MDPR, Robot
+from statadj.runs.trajectory import Trajectory
 from statadj.validation import positive, robot_or_mdpr
 
 __all__ = ["MotionMetrics", "motion_metrics", "settle_time"]
@@ -35,7 +35,8 @@ class MotionMetrics:
         sample, as the QP imposes it, rad/s.
     motor_rate : float
         MDPR only (NaN otherwise): the peak of each motor's mean rate over a sample, |P(θ_{k+1}) −
-        P(θ_k)| / h (:mod:`statadj.motor`), over its limit (|v|max for the stepping motors, whose
+        P(θ_k)| / h (:mod:`~statadj.plant.motor`), over its limit (|v|max for the stepping motors,
+        whose
         VJVL it is, and 25π/24 rad/s for the servo). Above 1 a motor was asked to exceed its rate.
     joint_violation : float
         max (θ− − θ_k, θ_k − θ+), floored at 0, rad.
@@ -71,7 +72,7 @@ def settle_time(traj: Trajectory, tol: float) -> float:
 
 
 def _motor_rate(traj: Trajectory, robot: Robot) -> float:
-    from statadj.motor import motor_position
+    from statadj.plant.motor import motor_position
 
     h = np.diff(traj.t)[:, None]
     rate = np.abs(np.diff(motor_position(traj.theta, robot), axis=0)) / h

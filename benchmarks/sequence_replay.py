@@ -20,7 +20,7 @@ from statadj import BoundQP
 from statadj.solvers import make_solver
 from statadj.solvers.e47 import e47_kernel
 
-__all__ = ["recorded_qps", "Replay", "replay", "e47_kernel_time"]
+__all__ = ["recorded_qps", "SequenceReplay", "replay", "e47_kernel_time"]
 
 
 def recorded_qps(traj: statadj.Trajectory, lam: float) -> list[BoundQP]:
@@ -31,7 +31,7 @@ def recorded_qps(traj: statadj.Trajectory, lam: float) -> list[BoundQP]:
 
 
 @dataclass(frozen=True)
-class Replay:
+class SequenceReplay:
     """Per-QP minima over the repeats of one solver's replay.
 
     Attributes
@@ -53,7 +53,7 @@ class Replay:
     repeats: int
 
 
-def replay(solver: str, preset: str, qps: list[BoundQP], repeats: int) -> Replay:
+def replay(solver: str, preset: str, qps: list[BoundQP], repeats: int) -> SequenceReplay:
     """Solve ``qps`` in order with a fresh ``solver`` at ``preset``, ``repeats`` times."""
     s = make_solver(solver, preset=preset)
     wall = np.full(len(qps), np.inf)
@@ -67,7 +67,7 @@ def replay(solver: str, preset: str, qps: list[BoundQP], repeats: int) -> Replay
             failures += not r.success
             wall[k] = min(wall[k], r.solve_time)
             own[k] = min(own[k], r.backend_time)  # a NaN clock never wins: inf, then NaN
-    return Replay(wall, np.where(np.isinf(own), np.nan, own), failures, repeats)
+    return SequenceReplay(wall, np.where(np.isinf(own), np.nan, own), failures, repeats)
 
 
 @njit(cache=True)

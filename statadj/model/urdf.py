@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 
 from statadj.exceptions import InputError
-from statadj.robot import Robot
+from statadj.model.robot import Robot
 
 __all__ = ["URDFRobot", "load_urdf", "named_robot", "NAMED_ROBOTS"]
 

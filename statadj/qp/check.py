@@ -15,8 +15,8 @@ import numpy as np
 from numba import njit
 
 from statadj.exceptions import InputError, SolverError, StatadjError
-from statadj.presets import acceptance
-from statadj.qp import BoundQP, QPResult, Solver
+from statadj.qp.presets import acceptance
+from statadj.qp.problem import BoundQP, QPResult, Solver
 
 __all__ = ["Residuals", "measure", "residuals", "solve_checked", "validate", "OPTIMALITY_SLACK"]
 
@@ -157,7 +157,7 @@ def solve_checked(
     qp : BoundQP
         The instance.
     eps : float, optional
-        Tolerance ε of the checks (default: :func:`statadj.presets.acceptance` of
+        Tolerance ε of the checks (default: :func:`statadj.qp.presets.acceptance` of
         ``solver.preset``).
     step : int, optional
         Control-step index, carried by the error.

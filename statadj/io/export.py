@@ -17,12 +17,12 @@ from pathlib import Path
 import numpy as np
 
 from statadj.exceptions import InputError
+from statadj.model.paper import KAPPA, LAM, TAU, H
+from statadj.model.robot import Robot
 from statadj.optional import require
-from statadj.paper import KAPPA, LAM, TAU, H
-from statadj.qp import BoundQP
-from statadj.robot import Robot
-from statadj.scheme import Scheme
-from statadj.simulate import simulate
+from statadj.qp.problem import BoundQP
+from statadj.runs.simulate import simulate
+from statadj.scheme.adjustment import Scheme
 from statadj.validation import robot_or_mdpr
 
 __all__ = ["QPSequence", "qp_sequence", "write_npz", "write_qpbenchmark", "problem_name"]

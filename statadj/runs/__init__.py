@@ -1,0 +1,5 @@
+"""What a user runs and gets back: one adjustment, many at once, and what a motion did.
+
+:mod:`~statadj.runs.simulate`, :mod:`~statadj.runs.batch`, :mod:`~statadj.runs.trajectory` and
+:mod:`~statadj.runs.metrics`.
+"""
