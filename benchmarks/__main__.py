@@ -90,9 +90,9 @@ def _count_option(p: argparse.ArgumentParser, flag: str, default: int, help: str
     p.add_argument(flag, type=_count(0), default=default, metavar=metavar, help=help)
 
 
+# long: one call per option, in --help's order; a list of options reads best as one list.
 def _parser() -> _Parser:
-    """The options of ``python -m benchmarks``: one call per option, in ``--help``'s order (a
-    list of options reads best as one list)."""
+    """The options of ``python -m benchmarks``, in ``--help``'s order."""
     p = _Parser(
         prog="python -m benchmarks",
         description=__doc__
