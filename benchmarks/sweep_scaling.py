@@ -21,9 +21,11 @@ from pathlib import Path
 import numpy as np
 
 from statadj.io.render import md_table, pyplot, save_figure
+from statadj.sweep.chunks import run_chunk
+from statadj.sweep.dask_ import local_cluster
 from statadj.sweep.grid import columns, make_spec
 from statadj.sweep.report import write
-from statadj.sweep.run import local_cluster, run_chunk, sweep
+from statadj.sweep.run import sweep
 
 #: The swept grid: 4 λ × 3 τ (1/s, s); κ = 4 1/s.
 GRID = {"lam": [0.5, 1.0, 2.0, 4.0], "tau": [2.0, 5.0, 10.0]}

@@ -8,7 +8,7 @@ from benchmarks.results import Results
 from benchmarks.runner import Matrix
 from benchmarks.scenarios import paper_scenarios
 from benchmarks.store import Store
-from statadj.sweep.run import local_cluster
+from statadj.sweep.dask_ import local_cluster
 
 distributed = pytest.importorskip("distributed")
 

@@ -14,8 +14,9 @@ import pytest
 
 from statadj import DependencyError, InputError, simulate_batch
 from statadj.cli import main
+from statadj.sweep.dask_ import local_cluster
 from statadj.sweep.grid import columns, pair
-from statadj.sweep.run import local_cluster, sweep
+from statadj.sweep.run import sweep
 from statadj.sweep.store import read_sweep
 
 distributed = pytest.importorskip("distributed")
