@@ -47,6 +47,11 @@ def _body(node: ast.FunctionDef | ast.AsyncFunctionDef) -> list[ast.stmt]:
     return node.body[1:] if docstring and isinstance(first.value.value, str) else node.body
 
 
+def _shown_path(path: Path) -> str:
+    """``path`` relative to the repository where it is in it."""
+    return str(path.relative_to(ROOT)) if path.is_relative_to(ROOT) else str(path)
+
+
 def long_functions(path: Path, limit: int = MAX_BODY_LINES) -> list[Long]:
     """Every function or method of ``path`` whose body is over ``limit`` lines."""
     source = path.read_text(encoding="utf-8")
@@ -63,14 +68,14 @@ def long_functions(path: Path, limit: int = MAX_BODY_LINES) -> list[Long]:
             continue
         top = min([node.lineno, *(d.lineno for d in node.decorator_list)])
         marked = any(top - 1 == m or node.lineno <= m <= end for m in markers)
-        found.append(Long(str(path), node.lineno, node.name, end - start + 1, marked))
+        found.append(Long(_shown_path(path), node.lineno, node.name, end - start + 1, marked))
     return found
 
 
 def long_module(path: Path, limit: int = MAX_MODULE_LINES) -> Long | None:
     """``path`` if it is over ``limit`` lines (a module has no marker: split it)."""
     lines = len(path.read_text(encoding="utf-8").splitlines())
-    return Long(str(path), 1, path.stem, lines, False) if lines > limit else None
+    return Long(_shown_path(path), 1, path.stem, lines, False) if lines > limit else None
 
 
 def modules(root: Path = ROOT) -> list[Path]:
