@@ -15,9 +15,9 @@ import numpy as np
 
 import statadj
 from statadj import MDPR, Robot
-from statadj.cli.args import robot_from_spec
 from statadj.model.paper import LAM, RUNS, TAU
 from statadj.qp.problem import BoundQP
+from statadj.runs.options import robot_from_spec
 from statadj.solvers.exact import exact_solution
 
 __all__ = [
@@ -69,7 +69,7 @@ def _robot(spec: str) -> Robot:
 class Scenario:
     """One adjustment task: θ(0) → θd with λ (1/s), τ (s), the ramp on or off, a robot and a W.
 
-    ``robot`` is a ``--robot`` spec (:func:`statadj.cli.args.robot_from_spec`); ``weight`` is
+    ``robot`` is a ``--robot`` spec (:func:`statadj.runs.options.robot_from_spec`); ``weight`` is
     None (W = I), ``"inertia"`` (W = M(θ)) or a constant SPD W as a tuple of rows; ``cond`` is
     cond(W) for the conditioned family (else None); ``steps`` caps the run's steps (else τ/h).
     """

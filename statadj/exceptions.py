@@ -9,6 +9,8 @@ from __future__ import annotations
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+from statadj.atomic import atomic_write
+
 if TYPE_CHECKING:
     from statadj.qp.problem import BoundQP
 
@@ -24,7 +26,7 @@ __all__ = [
 ]
 
 #: Prefix of the metadata entries a saved failure adds to qpsolvers' Problem.save keys.
-_META = "statadj_"
+SAVED_PREFIX = "statadj_"
 
 
 class StatadjError(Exception):
@@ -131,8 +133,9 @@ class SolverError(StatadjError, RuntimeError):
         The file is in qpsolvers' ``Problem.save`` format (P = W, q = z, lb = lower, ub = upper;
         G, h, A, b unset), so ``qpsolvers.Problem.load(path)`` reads it, plus ``statadj_*``
         entries: the solver, step (−1 when unknown), status, message, the numeric details and
-        any string ``metadata`` given (the benchmark adds ``preset`` and ``scenario``).
-        :meth:`load` reads it back; ``statadj replay FILE`` re-solves it.
+        any string ``metadata`` given (the benchmark adds ``preset`` and ``scenario``). The file is
+        written atomically (:mod:`statadj.atomic`). :func:`statadj.io.replay.load_failure` reads
+        it back; ``statadj replay FILE`` re-solves it.
 
         Raises
         ------
@@ -158,78 +161,11 @@ class SolverError(StatadjError, RuntimeError):
             "b": none,
             "lb": np.asarray(self.qp.lower, dtype=np.float64),
             "ub": np.asarray(self.qp.upper, dtype=np.float64),
-            f"{_META}step": np.array(-1 if self.step is None else int(self.step)),
+            f"{SAVED_PREFIX}step": np.array(-1 if self.step is None else int(self.step)),
         }
-        arrays.update({f"{_META}{k}": np.array(v) for k, v in meta.items()})
-        arrays.update({f"{_META}detail_{k}": np.array(v) for k, v in numbers.items()})
+        arrays.update({f"{SAVED_PREFIX}{k}": np.array(v) for k, v in meta.items()})
+        arrays.update({f"{SAVED_PREFIX}detail_{k}": np.array(v) for k, v in numbers.items()})
         path = Path(path)
-        with path.open("wb") as f:  # an open file: numpy appends no second ".npz"
+        with atomic_write(path, "wb") as f:  # an open file: numpy appends no second ".npz"
             np.savez(f, **arrays)
         return path
-
-    @classmethod
-    def load(cls, path: str | Path) -> SolverError:
-        """Read a file written by :meth:`save` (or by ``qpsolvers.Problem.save``) back.
-
-        A plain qpsolvers problem file gives an error with solver ``"unknown"``; one with linear
-        constraints, or that is not such a file at all, raises :class:`InputError`.
-        """
-        import zipfile
-
-        import numpy as np
-
-        from statadj.qp.problem import BoundQP
-
-        path = Path(path)
-        try:
-            data = np.load(path, allow_pickle=False)
-        except FileNotFoundError:
-            raise InputError(f"{path}: no such file") from None
-        except (OSError, ValueError, zipfile.BadZipFile):
-            raise InputError(
-                f"{path} is not a saved QP (an .npz file in qpsolvers' Problem.save format)"
-            ) from None
-        with data:
-
-            def entry(key):
-                try:
-                    return data[key] if key in data.files else None
-                except ValueError:  # a pickled None: an unset matrix or vector
-                    return None
-
-            missing = [k for k in ("P", "q") if entry(k) is None]
-            if missing:
-                raise InputError(f"{path} holds no QP: entries {missing} are missing")
-            linear = [k for k in ("G", "h", "A", "b") if entry(k) is not None]
-            if linear:
-                raise InputError(
-                    f"{path} has linear constraints ({', '.join(linear)}); a BoundQP has box "
-                    "constraints only"
-                )
-            q = np.asarray(entry("q"), dtype=np.float64).reshape(-1)
-            lb, ub = entry("lb"), entry("ub")
-            qp = BoundQP(
-                np.asarray(entry("P"), dtype=np.float64),
-                q,
-                np.full(q.shape, -np.inf) if lb is None else np.asarray(lb, dtype=np.float64),
-                np.full(q.shape, np.inf) if ub is None else np.asarray(ub, dtype=np.float64),
-            ).check()
-            meta = {
-                k[len(_META) :]: entry(k).item()
-                for k in data.files
-                if k.startswith(_META) and not k.startswith(f"{_META}detail_")
-            }
-            details = {
-                k[len(_META) + 7 :]: float(entry(k))
-                for k in data.files
-                if k.startswith(f"{_META}detail_")
-            }
-        step = int(meta.pop("step", -1))
-        err = cls.__new__(cls)
-        Exception.__init__(err, meta.pop("message", f"a QP loaded from {path}"))
-        err.solver = str(meta.pop("solver", "unknown"))
-        err.step = None if step < 0 else step
-        err.qp = qp
-        err.status = str(meta.pop("status", "unknown"))
-        err.details = {**details, **meta}
-        return err

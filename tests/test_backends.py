@@ -274,8 +274,7 @@ def test_a_wrong_answer_for_a_general_spd_w_is_caught_by_the_kkt_residual():
 @pytest.mark.parametrize("row", list(BACKENDS.values()), ids=list(BACKENDS))
 def test_backend_table_drives_both_adapters(row):
     """The table's time limit, tolerances and options reach the qpsolvers and native adapters."""
-    from statadj.qp.presets import backend_options
-    from statadj.solvers.backends import STEP_TIME_LIMIT
+    from statadj.solvers.backends import STEP_TIME_LIMIT, backend_options
 
     limit = row.time_limit_options(STEP_TIME_LIMIT)
     tolerances = backend_options(row.name, "high")

@@ -330,8 +330,8 @@ def test_no_wait_refuses_a_busy_folder_in_one_line(tmp_path, capsys):
 
 
 def test_failed_run_saves_its_qp_for_replay(tmp_path):
-    from statadj import SolverError
     from statadj.cli import main as statadj_main
+    from statadj.io.replay import load_failure
 
     args = ["--plugin", "tests.bench_plugin", "--solvers", "wrong,e47", *SMOKE]
     assert main([*args, "--out", str(tmp_path)]) == 0
@@ -340,7 +340,7 @@ def test_failed_run_saves_its_qp_for_replay(tmp_path):
     assert wrong["success"] is False and wrong["failed_step"] == 1
     saved = tmp_path / "failures" / "wrong@high@situation-2@50.npz"
     assert sorted(p.name for p in (tmp_path / "failures").iterdir()) == [saved.name]
-    err = SolverError.load(saved)
+    err = load_failure(saved)
     assert (err.solver, err.step, err.status) == ("wrong", 1, "invalid")
     assert err.details["preset"] == "high" and err.details["scenario"] == "situation-2"
     assert statadj_main(["replay", str(saved), "--solver", "e47"]) == 0  # at the saved preset

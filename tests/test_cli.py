@@ -120,7 +120,8 @@ def test_uninstalled_solver_is_a_missing_dependency_exit_3():
 
 
 def test_robot_and_weight_specs_parse():
-    from statadj.cli.args import default_states, robot_from_spec, weight_from_spec
+    from statadj.cli.args import default_states
+    from statadj.runs.options import robot_from_spec, weight_from_spec
 
     assert isinstance(robot_from_spec("mdpr"), MDPR)
     assert weight_from_spec("identity") is None and weight_from_spec("inertia") == "inertia"
@@ -131,7 +132,8 @@ def test_robot_and_weight_specs_parse():
 
 def test_robot_urdf_path_parses(tmp_path):
     pytest.importorskip("pinocchio")
-    from statadj.cli.args import default_states, robot_from_spec
+    from statadj.cli.args import default_states
+    from statadj.runs.options import robot_from_spec
 
     r = robot_from_spec(f"urdf:{THREE_LINK_URDF}")
     assert r.n == 3 and r.name == "three_link"

@@ -1,4 +1,4 @@
-"""SolverError.save / load (replayable failures) and MissingDependencyError (issue 13)."""
+"""SolverError.save, io.replay.load_failure (replayable failures), MissingDependencyError (#13)."""
 
 import pickle
 
@@ -7,6 +7,7 @@ import pytest
 
 from statadj import BoundQP, InputError, SolverError, simulate
 from statadj.exceptions import MissingDependencyError
+from statadj.io.replay import load_failure
 from statadj.model.paper import THETA0, THETA_D
 from statadj.optional import require
 
@@ -25,7 +26,7 @@ def test_saved_failure_loads_back_with_its_metadata(tmp_path):
     assert err.step == 1 and err.status == "invalid" and err.qp is not None
     path = err.save(tmp_path / "f.npz", preset="high", scenario="situation-2")
     assert path == tmp_path / "f.npz" and path.exists()
-    back = SolverError.load(path)
+    back = load_failure(path)
     assert (back.solver, back.step, back.status, str(back)) == (
         "wrong",
         1,
@@ -47,7 +48,7 @@ def test_saved_failure_is_a_qpsolvers_problem_file(tmp_path):
     np.testing.assert_array_equal(problem.lb, err.qp.lower)
     # ... and a file qpsolvers saved loads as a failure of an unknown solver.
     problem.save(str(tmp_path / "p.npz"))
-    loaded = SolverError.load(tmp_path / "p.npz")
+    loaded = load_failure(tmp_path / "p.npz")
     assert loaded.solver == "unknown" and loaded.step is None
     np.testing.assert_array_equal(loaded.qp.z, err.qp.z)
 
@@ -63,16 +64,16 @@ def test_save_without_a_qp_and_bad_files_are_input_errors(tmp_path):
     with pytest.raises(InputError, match="carries no QP"):
         SolverError("x", solver="s").save(tmp_path / "x.npz")
     with pytest.raises(InputError, match="no such file"):
-        SolverError.load(tmp_path / "absent.npz")
+        load_failure(tmp_path / "absent.npz")
     (tmp_path / "text.npz").write_text("not a zip")
     with pytest.raises(InputError, match="is not a saved QP"):
-        SolverError.load(tmp_path / "text.npz")
+        load_failure(tmp_path / "text.npz")
     np.savez(tmp_path / "other.npz", a=np.ones(2))
     with pytest.raises(InputError, match="holds no QP"):
-        SolverError.load(tmp_path / "other.npz")
+        load_failure(tmp_path / "other.npz")
     np.savez(tmp_path / "lin.npz", P=np.eye(2), q=np.ones(2), G=np.eye(2), h=np.ones(2))
     with pytest.raises(InputError, match="linear constraints"):
-        SolverError.load(tmp_path / "lin.npz")
+        load_failure(tmp_path / "lin.npz")
 
 
 def test_require_names_the_extra():

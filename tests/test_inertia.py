@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from statadj import MDPR, InputError, Robot
+from statadj import MDPR, InputError, Robot, URDFRobot
 from statadj.model.inertia import bar_inertias, planar_inertia, planar_inertia_into
 
 from .planar_urdf import planar_chain_urdf
@@ -129,7 +129,7 @@ def test_mdpr_inertia_matches_pinocchio_crba_on_an_equivalent_urdf(tmp_path):
         r.velocity_limits(np.zeros(6))[1],
     )
     path.write_text(text)
-    u = Robot.from_urdf(path)
+    u = URDFRobot.from_urdf(path)
     rng = np.random.default_rng(2)
     theta = rng.uniform(r.theta_lo, r.theta_hi, size=(20, 6))
     np.testing.assert_allclose(u.inertia(theta), r.inertia(theta), rtol=1e-12, atol=1e-15)

@@ -7,8 +7,8 @@ import statadj
 from statadj import InputError
 from statadj.cli import main
 from statadj.model.paper import THETA0, THETA_D
-from statadj.qp.presets import PRESETS, acceptance, backend_options, check_preset
-from statadj.solvers.backends import BACKENDS, ECOS_DEFAULT_GAP
+from statadj.qp.presets import PRESETS, acceptance, check_preset
+from statadj.solvers.backends import BACKENDS, ECOS_DEFAULT_GAP, backend_options
 
 
 def test_preset_table():

@@ -1,14 +1,14 @@
 """statadj.sweep.report: sweep.md and sweep.png per grid point."""
 
 import shlex
-from types import SimpleNamespace
 
 import pandas as pd
 import pytest
 
 from statadj.cli import build_parser
 from statadj.sweep.grid import make_spec
-from statadj.sweep.report import _command, per_point, write
+from statadj.sweep.options import sweep_command
+from statadj.sweep.report import per_point, write
 from statadj.sweep.run import sweep
 from statadj.sweep.store import iter_chunks, read_sweep
 
@@ -49,7 +49,7 @@ def test_per_point_streams_chunks_to_the_same_table(tmp_path):
 )
 def test_the_reported_command_parses_back_to_the_sweep(settings, where):
     spec = make_spec(**settings)
-    words = shlex.split(_command(spec, SimpleNamespace(where=where)))
+    words = shlex.split(sweep_command(spec, where))
     assert words[:2] == ["statadj", "sweep"]
     args = build_parser().parse_args(words[1:])
     grid = {name: getattr(args, name) for name, _ in spec.grid}

@@ -5,7 +5,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from statadj import InputError, Robot
+from statadj import InputError
 from statadj.model.inertia import planar_inertia
 
 from .planar_urdf import THREE_LINK, planar_chain_urdf
@@ -18,7 +18,7 @@ THREE = Path(__file__).parent / "data" / "three_link.urdf"
 
 
 def test_reads_the_shipped_urdf_limits_exactly():
-    r = Robot.from_urdf(THREE)
+    r = URDFRobot.from_urdf(THREE)
     assert isinstance(r, URDFRobot) and r.n == 3 and r.name == "three_link"
     assert r.joint_names == ("joint1", "joint2", "joint3")
     np.testing.assert_array_equal(r.theta_lo, THREE_LINK["lower"])
@@ -33,7 +33,7 @@ def test_the_shipped_file_is_what_the_generator_writes():
 
 
 def test_crba_inertia_is_the_planar_chain_and_symmetric():
-    r = Robot.from_urdf(THREE)
+    r = URDFRobot.from_urdf(THREE)
     rng = np.random.default_rng(0)
     theta = rng.uniform(r.theta_lo, r.theta_hi, size=(10, 3))
     m = r.inertia(theta)
@@ -47,7 +47,7 @@ def test_crba_inertia_is_the_planar_chain_and_symmetric():
 
 
 def test_forward_kinematics_of_the_planar_urdf():
-    r = Robot.from_urdf(THREE)
+    r = URDFRobot.from_urdf(THREE)
     theta = np.array([0.3, -0.2, 1.0])
     p = r.forward_kinematics(theta)
     assert p.shape == (4, 3)
@@ -66,9 +66,9 @@ def test_continuous_joint_is_refused_with_its_name(tmp_path):
     path = tmp_path / "continuous.urdf"
     path.write_text(text)
     with pytest.raises(InputError, match="joint 'joint2' is .*continuous.*lock it"):
-        Robot.from_urdf(path)
+        URDFRobot.from_urdf(path)
     # locked, it is gone from θ and its link still counts
-    r = Robot.from_urdf(path, lock=["joint2"])
+    r = URDFRobot.from_urdf(path, lock=["joint2"])
     assert r.joint_names == ("joint1", "joint3") and r.n == 2
 
 
@@ -76,27 +76,27 @@ def test_zero_velocity_limit_is_refused(tmp_path):
     path = tmp_path / "slow.urdf"
     path.write_text(THREE.read_text().replace('velocity="2.25"', 'velocity="0"'))
     with pytest.raises(InputError, match="joint 'joint2' has velocity limit 0"):
-        Robot.from_urdf(path)
+        URDFRobot.from_urdf(path)
 
 
 def test_missing_file_and_unknown_lock(tmp_path):
     with pytest.raises(InputError, match="no URDF file"):
-        Robot.from_urdf(tmp_path / "none.urdf")
+        URDFRobot.from_urdf(tmp_path / "none.urdf")
     with pytest.raises(InputError, match="no joint named 'elbow' to lock"):
-        Robot.from_urdf(THREE, lock=["elbow"])
+        URDFRobot.from_urdf(THREE, lock=["elbow"])
     bad = tmp_path / "bad.urdf"
     bad.write_text("<robot name='x'><link name='a'/>")
     with pytest.raises(InputError, match="bad.urdf"):
-        Robot.from_urdf(bad)
+        URDFRobot.from_urdf(bad)
 
 
 def test_lock_at_a_position(tmp_path):
-    r0 = Robot.from_urdf(THREE, lock=["joint3"], lock_at=[0.125])
-    r1 = Robot.from_urdf(THREE, lock=["joint3"], lock_at=[2.0])
+    r0 = URDFRobot.from_urdf(THREE, lock=["joint3"], lock_at=[0.125])
+    r1 = URDFRobot.from_urdf(THREE, lock=["joint3"], lock_at=[2.0])
     assert r0.n == 2
     assert not np.allclose(r0.inertia(np.zeros(2)), r1.inertia(np.zeros(2)))
     with pytest.raises(InputError, match="one value per locked joint"):
-        Robot.from_urdf(THREE, lock=["joint3"], lock_at=[0.1, 0.2])
+        URDFRobot.from_urdf(THREE, lock=["joint3"], lock_at=[0.1, 0.2])
 
 
 @pytest.mark.parametrize("name, n", [("panda", 7), ("ur5", 6)])

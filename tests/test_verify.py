@@ -7,6 +7,7 @@ import numpy as np
 
 from statadj.cli import main
 from statadj.verify import find_violations, verify
+from statadj.verify.options import verify_command
 from statadj.verify.peers import PEERS
 from statadj.verify.report import to_markdown, write
 
@@ -68,7 +69,7 @@ def test_report_lists_violations(tmp_path):
 def test_verify_with_the_inertia_weight(tmp_path):
     result = verify(20, tau=(0.5,), weight="inertia", compare=5)
     assert result.passed and result.batch.weight == "inertia" and result.peers is None
-    assert result.command().endswith("--weight inertia")
+    assert verify_command(result).endswith("--weight inertia")
     assert main(["verify", "--n", "5", "--tau", "0.2", "--weight", "inertia", "--out",
                  str(tmp_path), "--no-progress"]) == 0  # fmt: skip
     assert "W = inertia" in (tmp_path / "verify.md").read_text(encoding="utf-8")

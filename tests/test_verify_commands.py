@@ -1,16 +1,31 @@
-"""The commands of a verification run, written from the CLI parser: they parse back exactly."""
+"""The commands of a verification run and of a sweep, written from the options the library declares
+and the CLI attaches: they parse back exactly, and the CLI's options are the library's."""
 
+import argparse
 import dataclasses
 
 import numpy as np
 import pytest
 
 from statadj.cli import build_parser
-from statadj.cli.command import command_line, command_options, options
+from statadj.command import command_line, command_options, options
 from statadj.model.paper import KAPPA, H
+from statadj.runs import options as run_options
 from statadj.solvers.e47 import DEFAULT_TOL
+from statadj.sweep import options as sweep_options
+from statadj.verify import options as verify_options
 from statadj.verify import replay_command, tol_flag, verify
 from statadj.verify.commands import preset_for, replay_note
+from statadj.verify.options import verify_command
+
+#: The parser of each command whose command lines the library writes.
+LIBRARY = {"simulate": run_options, "verify": verify_options, "sweep": sweep_options}
+
+
+def cli_parser(command: str) -> argparse.ArgumentParser:
+    """The CLI's own subparser of ``statadj COMMAND``."""
+    sub = next(a for a in build_parser()._actions if isinstance(a, argparse._SubParsersAction))
+    return sub.choices[command]
 
 
 def parse(command: str):
@@ -50,8 +65,8 @@ def test_replay_note_says_when_no_option_gives_the_tol():
 
 def test_verify_command_keeps_its_text_and_round_trips():
     res = verify(3, tau=[0.2], compare=0)
-    assert res.command() == "statadj verify --n 3 --seed 0 --lam 1.0 --tau 0.2"
-    args = parse(res.command())
+    assert verify_command(res) == "statadj verify --n 3 --seed 0 --lam 1.0 --tau 0.2"
+    args = parse(verify_command(res))
     assert (args.n, args.seed, args.lam, args.tau) == (3, 0, [1.0], [0.2])
     assert (args.kappa, args.h, args.ramp, args.tol) == (KAPPA, H, True, DEFAULT_TOL)
     other = dataclasses.replace(
@@ -60,27 +75,41 @@ def test_verify_command_keeps_its_text_and_round_trips():
         lam_values=(1.0, 2.5),
         batch=dataclasses.replace(res.batch, kappa=2.0, h=0.02, ramp=False, tol=1e-8),
     )
-    args = parse(other.command())
+    args = parse(verify_command(other))
     assert (args.seed, args.lam, args.kappa, args.h) == (5, [1.0, 2.5], 2.0, 0.02)
     assert (args.ramp, args.tol) == (False, 1e-8)
-    urdf = dataclasses.replace(res, robot="three_link").command()
+    urdf = verify_command(dataclasses.replace(res, robot="three_link"))
     assert urdf.endswith("--robot <three_link>")  # a URDF's path is the user's to give
 
 
+@pytest.mark.parametrize("command", sorted(LIBRARY))
+def test_the_cli_attaches_the_options_the_library_declares(command):
+    def table(parser):
+        return {
+            dest: (a.option_strings, a.default, a.nargs, a.type, a.required, a.help)
+            for dest, a in options(parser).items()
+        }
+
+    mine = table(LIBRARY[command].parser())
+    assert mine and table(cli_parser(command)) == mine
+    assert LIBRARY[command].parser().prog == cli_parser(command).prog == f"statadj {command}"
+
+
 def test_command_options_follow_the_parser():
+    parser = verify_options.parser()
     defaults = vars(build_parser().parse_args(["verify"]))
     at_defaults = {dest: defaults[dest] for dest in ("kappa", "h", "ramp", "tol", "compare")}
-    assert command_options("verify", at_defaults) == []  # nothing at its default is written
-    assert command_options("verify", {"kappa": 2.0}, always=["n"]) == ["--kappa", "2.0"]
-    assert command_options("verify", {"n": 10_000}, always=["n"]) == ["--n", "10000"]
-    assert command_options("verify", {"ramp": False}) == ["--no-ramp"]
-    assert command_options("verify", {"kappa": -1.0}) == ["--kappa=-1.0"]
-    for dest, action in options("verify").items():  # every flag written is the parser's own
+    assert command_options(parser, at_defaults) == []  # nothing at its default is written
+    assert command_options(parser, {"kappa": 2.0}, always=["n"]) == ["--kappa", "2.0"]
+    assert command_options(parser, {"n": 10_000}, always=["n"]) == ["--n", "10000"]
+    assert command_options(parser, {"ramp": False}) == ["--no-ramp"]
+    assert command_options(parser, {"kappa": -1.0}) == ["--kappa=-1.0"]
+    for dest, action in options(parser).items():  # every flag written is the parser's own
         if action.nargs != 0:
-            words = command_options("verify", {dest: "x"})
+            words = command_options(parser, {dest: "x"})
             assert words[0].split("=")[0] in action.option_strings, (dest, words)
     with pytest.raises(KeyError, match="statadj verify has no option for 'theta0'"):
-        command_line("verify", {"theta0": np.zeros(6)})
+        command_line(parser, {"theta0": np.zeros(6)})
 
 
 @pytest.mark.parametrize("command", ["simulate", "verify", "sweep", "export"])
@@ -88,7 +117,8 @@ def test_every_option_given_round_trips(command):
     """Each option set off its default, written and parsed again, gives back its value."""
     off = {float: 0.125, int: 7, None: None}
     values = {}
-    for dest, action in options(command).items():
+    parser = cli_parser(command)
+    for dest, action in options(parser).items():
         if action.nargs == 0 and action.default in (True, False):
             values[dest] = not action.default
         elif action.type in (float, int):
@@ -96,5 +126,5 @@ def test_every_option_given_round_trips(command):
             values[dest] = [one, 2 * one] if action.nargs == "+" else one
         elif action.required:  # --out
             values[dest] = "some/folder"
-    args = parse(command_line(command, values))
+    args = parse(command_line(parser, values))
     assert {dest: getattr(args, dest) for dest in values} == values

@@ -11,10 +11,11 @@ from __future__ import annotations
 
 import argparse
 
-from statadj.cli.args import add_command, add_task_options, default_states
+from statadj.cli.args import add_command, default_states
 from statadj.exceptions import InputError
 from statadj.io.export import qp_sequence, write_npz, write_qpbenchmark
 from statadj.model.paper import RUNS
+from statadj.runs.options import add_task_options
 
 
 def add_parser(sub) -> None:

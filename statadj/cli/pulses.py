@@ -2,8 +2,9 @@
 
 from __future__ import annotations
 
-from statadj.cli.args import add_command, add_run_options, require_mdpr, run_simulation
+from statadj.cli.args import add_command, require_mdpr, run_simulation
 from statadj.plant.pulses import pulse_schedule
+from statadj.runs.options import add_run_options
 
 
 def add_parser(sub) -> None:

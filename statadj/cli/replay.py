@@ -7,8 +7,9 @@ of the answer. Exit status 0 when it passes, 1 when it fails.
 
 from __future__ import annotations
 
-from statadj.cli.args import add_command, add_preset_option
+from statadj.cli.args import add_command
 from statadj.io.replay import replay
+from statadj.runs.options import add_preset_option
 
 
 def add_parser(sub) -> None:

@@ -2,13 +2,12 @@
 
 from __future__ import annotations
 
-from statadj.cli.args import add_command, add_run_options, run_simulation
+from statadj.cli.args import add_command, run_simulation
+from statadj.runs.options import add_options
 
 
 def add_parser(sub) -> None:
-    p = add_command(sub, "simulate", __doc__, run)
-    add_run_options(p)
-    p.add_argument("--out", default=None, help="write the trajectory as CSV to this path")
+    add_options(add_command(sub, "simulate", __doc__, run))
 
 
 def run(args) -> int:

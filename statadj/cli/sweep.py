@@ -4,66 +4,17 @@ on Dask), write Parquet and sweep.md.
 
 from __future__ import annotations
 
-import argparse
 import sys
 
-from statadj.cli.args import add_command, add_step_options, add_tol_option, default_of, keywords
+from statadj.cli.args import add_command, keywords
 from statadj.exceptions import InputError
-from statadj.solvers.e47 import DEFAULT_MAX_ITER
-from statadj.sweep.grid import GRID_AXES
+from statadj.sweep.options import add_options
 from statadj.sweep.report import write
 from statadj.sweep.run import sweep
 
 
 def add_parser(sub) -> None:
-    p = add_command(sub, "sweep", __doc__, run)
-    p.add_argument("--n", type=int, required=True, help="random start/goal pairs per grid point")
-    for axis in GRID_AXES:
-        p.add_argument(
-            f"--{axis.name}",
-            type=float,
-            nargs="+",
-            default=None,
-            metavar="V",
-            help=f"values of {axis.name}, {axis.unit} ({' '.join(f'{v:g}' for v in axis.default)})",
-        )
-    seed, chunk = default_of(sweep, "seed"), default_of(sweep, "chunk")
-    p.add_argument("--seed", type=int, default=seed, help=f"seed of the random pairs ({seed})")
-    p.add_argument("--chunk", type=int, default=chunk, help=f"rows per chunk and file ({chunk})")
-    add_step_options(p, kappa=False)  # κ is an axis of the grid
-    add_tol_option(p)
-    p.add_argument(
-        "--max-iter", type=int, default=DEFAULT_MAX_ITER, help="E47 iterations per step, at most"
-    )
-    p.add_argument(
-        "--threads",
-        type=_threads,
-        default=1,
-        metavar="N|auto",
-        help="numba threads per chunk (1); auto: every core, shared among a machine's workers",
-    )
-    where = p.add_mutually_exclusive_group()
-    where.add_argument(
-        "--cluster",
-        metavar="local[:K]",
-        help="start a Dask LocalCluster of K worker processes (default K: CPU count)",
-    )
-    where.add_argument(
-        "--scheduler", metavar="ADDRESS", help="use the Dask cluster at ADDRESS (tcp://HOST:PORT)"
-    )
-    p.add_argument("--out", required=True, help="folder of the Parquet chunks (resumable)")
-    p.add_argument(
-        "--report", default=None, help="folder for sweep.md and sweep.png (default: --out)"
-    )
-
-
-def _threads(text: str) -> int | None:
-    if text == "auto":
-        return None
-    try:
-        return int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected an integer or auto, got {text!r}") from None
+    add_options(add_command(sub, "sweep", __doc__, run))
 
 
 def run(args) -> int:

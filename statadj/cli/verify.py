@@ -4,48 +4,15 @@ step.
 
 from __future__ import annotations
 
-from statadj.cli.args import (
-    add_command,
-    add_off_switch,
-    add_robot_options,
-    add_step_options,
-    add_tol_option,
-    default_of,
-    keywords,
-)
-from statadj.model.paper import LAM, TAU
+from statadj.cli.args import add_command, keywords
 from statadj.optional import require
 from statadj.verify import verify
+from statadj.verify.options import add_options
 from statadj.verify.report import write
 
 
 def add_parser(sub) -> None:
-    p = add_command(sub, "verify", __doc__, run)
-    n, seed = default_of(verify, "n"), default_of(verify, "seed")
-    p.add_argument("--n", type=int, default=n, help=f"number of scenarios ({n})")
-    p.add_argument("--seed", type=int, default=seed, help=f"seed of the random draws ({seed})")
-    p.add_argument(
-        "--lam", type=float, nargs="+", default=[LAM], help=f"λ values to draw from, 1/s ({LAM:g})"
-    )
-    p.add_argument(
-        "--tau",
-        type=float,
-        nargs="+",
-        default=[TAU],
-        help=f"τ values to draw from, s; each run lasts its τ ({TAU:g})",
-    )
-    add_step_options(p)
-    add_robot_options(p)
-    add_tol_option(p)
-    p.add_argument(
-        "--compare",
-        type=int,
-        default=default_of(verify, "compare"),
-        help="scenarios re-run batched by E47 and by its batched peers for the speed ratios;"
-        f" 0 skips ({default_of(verify, 'compare')})",
-    )
-    p.add_argument("--out", default="results", help="directory for verify.md and verify.png")
-    add_off_switch(p, "progress", "no progress bar on stderr")
+    add_options(add_command(sub, "verify", __doc__, run))
 
 
 def run(args) -> int:

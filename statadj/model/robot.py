@@ -2,7 +2,7 @@
 
 A :class:`Robot` is all the scheme needs: θ± (Eq. 2), θ̇±(θ) (Eq. 3) and, for a weighted scheme,
 M(θ). :class:`MDPR` is the paper's six-link push-rod arm (Table I, Eqs. 15–16, 23–24); URDF arms
-come from :meth:`Robot.from_urdf` (:mod:`~statadj.model.urdf`). Limits given as a joint table run in
+come from :meth:`URDFRobot.from_urdf` (:mod:`~statadj.model.urdf`). Limits given as a joint table run in
 the
 compiled engine (:func:`joint_velocity_limits`; see :meth:`Robot.compiled_limits`). See README,
 *The MDPR model* and *The engine*.
@@ -125,18 +125,6 @@ class Robot:
         self.joint_table[:, 0] = CONSTANT_LIMIT
         self.joint_table[:, 1] = -dhi
         self.joint_table[:, 2] = dhi
-
-    @classmethod
-    def from_urdf(cls, path, *, lock=(), lock_at=None, name=None) -> Robot:
-        """The arm of a URDF file via pinocchio: limits from its ``<limit>`` tags, M(θ) by CRBA.
-
-        See :func:`~.urdf.load_urdf` (needs the ``robots`` extra); ``lock`` names joints
-        to
-        hold fixed. Returns a :class:`statadj.model.urdf.URDFRobot`, whose kinematics are 3-D.
-        """
-        from statadj.model.urdf import load_urdf
-
-        return load_urdf(path, lock=lock, lock_at=lock_at, name=name)
 
     @property
     def n(self) -> int:

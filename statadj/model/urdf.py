@@ -58,6 +58,11 @@ class URDFRobot(Robot):
         The URDF file.
     """
 
+    @classmethod
+    def from_urdf(cls, path, *, lock=(), lock_at=None, name=None) -> URDFRobot:
+        """The arm of a URDF file: :func:`load_urdf` (needs the ``robots`` extra)."""
+        return load_urdf(path, lock=lock, lock_at=lock_at, name=name)
+
     def __init__(self, model, path: Path, name: str) -> None:
         self._name = name
         self.model = model
@@ -202,6 +207,6 @@ def named_robot(name: str) -> URDFRobot:
         version = importlib.metadata.version("example-robot-data")
         raise InputError(
             f"example-robot-data {version} ships no {rel}: {name} is not available; load its "
-            "URDF with statadj.Robot.from_urdf(path) or --robot urdf:PATH"
+            "URDF with statadj.URDFRobot.from_urdf(path) or --robot urdf:PATH"
         )
     return load_urdf(path, lock=lock, name=name)

@@ -1,10 +1,11 @@
 """Accuracy presets: one name per accuracy level, applied uniformly to every solver.
 
-A preset sets each backend's own tolerance options to one absolute tolerance ε with zero relative
-tolerance, following qpbenchmark's settings table (``default``, ``high_accuracy`` 1e-9,
-``mid_accuracy`` 1e-6, ``low_accuracy`` 1e-3), and sets E47's tol to ε. ``default`` leaves every
-solver at its own defaults. The same ε is what every answer is then validated against
-(:mod:`statadj.qp.check`); ``default`` is validated against :data:`DEFAULT_ACCEPTANCE`.
+A preset names one absolute tolerance ε, following qpbenchmark's settings table (``default``,
+``high_accuracy`` 1e-9, ``mid_accuracy`` 1e-6, ``low_accuracy`` 1e-3): each backend's own options
+for it are in its row of the backend table (:func:`statadj.solvers.backends.backend_options`),
+E47's tol is ε, and ``default`` leaves every solver at its own defaults. The same ε is what every
+answer is then validated against (:mod:`statadj.qp.check`); ``default`` is validated against
+:data:`DEFAULT_ACCEPTANCE`.
 """
 
 from __future__ import annotations
@@ -14,7 +15,7 @@ from types import MappingProxyType
 
 from statadj.exceptions import InputError
 
-__all__ = ["PRESETS", "DEFAULT_ACCEPTANCE", "check_preset", "acceptance", "backend_options"]
+__all__ = ["PRESETS", "DEFAULT_ACCEPTANCE", "check_preset", "acceptance"]
 
 #: Preset name → absolute tolerance ε it asks of the solver (None: the solver's own defaults);
 #: read-only, as every solver shares it.
@@ -38,22 +39,3 @@ def acceptance(preset: str) -> float:
     """The ε that answers solved at ``preset`` must meet (see :mod:`statadj.qp.check`)."""
     eps = PRESETS[check_preset(preset)]
     return DEFAULT_ACCEPTANCE if eps is None else eps
-
-
-def backend_options(backend: str, preset: str) -> dict[str, float]:
-    """The options that apply ``preset`` to ``backend`` (a qpsolvers name); {} at ``default``.
-
-    The option names are the backend's own, from the ``tolerance`` column of
-    :data:`statadj.solvers.backends.BACKENDS` (qpbenchmark's table: absolute tolerance ε, zero
-    relative tolerance; ProxQP and PIQP also get ``check_duality_gap``, without which their gap
-    tolerances have no effect; ECOS's abstol/reltol are only ever tightened from its 1e-8
-    defaults). A backend statadj has no row for gets {} at every preset; its answers are still
-    validated against the preset's tolerance.
-    """
-    # Imported here: the solvers package imports this module.
-    from statadj.solvers.backends import BACKENDS
-
-    eps = PRESETS[check_preset(preset)]
-    if eps is None or backend not in BACKENDS:
-        return {}
-    return BACKENDS[backend].tolerance(eps)

@@ -13,10 +13,13 @@ from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from types import MappingProxyType
 
+from statadj.qp.presets import PRESETS, check_preset
+
 __all__ = [
     "Backend",
     "BACKENDS",
     "STEP_TIME_LIMIT",
+    "backend_options",
     "high_failure",
     "qpsolvers_clock",
     "native_class",
@@ -300,6 +303,21 @@ BACKENDS: Mapping[str, Backend] = _table(
         qpsolvers_clock=_dict_keys("setup_time", "solve_time", scale=1e-3),
     ),
 )
+
+
+def backend_options(backend: str, preset: str) -> dict[str, float]:
+    """The options that apply ``preset`` to ``backend`` (a qpsolvers name); {} at ``default``.
+
+    The option names are the backend's own, from its row's :attr:`Backend.tolerance`
+    (qpbenchmark's table: absolute tolerance ε, zero relative tolerance; ProxQP and PIQP also get
+    ``check_duality_gap``, without which their gap tolerances have no effect; ECOS's abstol/reltol
+    are only ever tightened from its 1e-8 defaults). A backend statadj has no row for gets {} at
+    every preset; its answers are still validated against the preset's tolerance.
+    """
+    eps = PRESETS[check_preset(preset)]
+    if eps is None or backend not in BACKENDS:
+        return {}
+    return BACKENDS[backend].tolerance(eps)
 
 
 def qpsolvers_clock(backend: str, extras: dict) -> float:

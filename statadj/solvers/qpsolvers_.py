@@ -15,9 +15,13 @@ import time
 import numpy as np
 
 from statadj.exceptions import InputError
-from statadj.qp.presets import backend_options
 from statadj.qp.problem import BoundQP, QPResult, Solver, Status
-from statadj.solvers.backends import BACKENDS, STEP_TIME_LIMIT, qpsolvers_clock
+from statadj.solvers.backends import (
+    BACKENDS,
+    STEP_TIME_LIMIT,
+    backend_options,
+    qpsolvers_clock,
+)
 from statadj.solvers.own_residuals import own_residuals
 
 __all__ = ["QpsolversSolver"]

@@ -1,49 +1,21 @@
-"""The commands that reproduce a verification run and replay one of its scenarios.
+"""The command that replays one scenario of a verification run, and the preset that gives a tol.
 
-Both are written by :func:`statadj.cli.command.command_line` from the CLI parser's own options.
+It is written by :func:`statadj.command.command_line` from ``statadj simulate``'s own options
+(:mod:`statadj.runs.options`); the command that reproduces the whole run is
+:func:`statadj.verify.options.verify_command`.
 """
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
-
 import numpy as np
 
+from statadj.command import command_line, command_options
 from statadj.model.paper import KAPPA, H
 from statadj.qp.presets import PRESETS
+from statadj.runs import options
 from statadj.solvers.e47 import DEFAULT_TOL
 
-if TYPE_CHECKING:
-    from statadj.verify.run import VerifyResult
-
-__all__ = ["replay_command", "replay_note", "tol_flag", "verify_command", "preset_for"]
-
-
-def _cli():
-    # Imported on use: statadj.cli imports statadj.cli.verify, which imports this package.
-    from statadj.cli import command
-
-    return command
-
-
-def verify_command(result: VerifyResult) -> str:
-    """The ``statadj verify`` command that reproduces ``result``."""
-    b = result.batch
-    values = dict(
-        n=b.m,
-        seed=result.seed,
-        lam=list(result.lam_values),
-        tau=list(result.tau_values),
-        kappa=b.kappa,
-        h=b.h,
-        ramp=b.ramp,
-        tol=b.tol,
-        robot="mdpr"
-        if result.robot == "MDPR"
-        else f"<{result.robot}>",  # a URDF's spec: the user's
-        weight=b.weight,
-    )
-    return _cli().command_line("verify", values, always=("n", "seed", "lam", "tau"))
+__all__ = ["replay_command", "replay_note", "tol_flag", "preset_for"]
 
 
 def replay_command(
@@ -76,7 +48,7 @@ def replay_command(
     preset = preset_for(tol)
     if preset is not None:
         values["preset"] = preset
-    return _cli().command_line("simulate", values, always=("theta0", "theta_d", "lam", "tau"))
+    return command_line(options.parser(), values, always=("theta0", "theta_d", "lam", "tau"))
 
 
 def preset_for(tol: float) -> str | None:
@@ -92,7 +64,7 @@ def tol_flag(tol: float) -> str | None:
     preset = preset_for(tol)
     if preset is None:
         return None
-    return " ".join(_cli().command_options("simulate", {"preset": preset}))
+    return " ".join(command_options(options.parser(), {"preset": preset}))
 
 
 def replay_note(tol: float) -> str:

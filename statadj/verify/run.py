@@ -12,7 +12,6 @@ from statadj.model.robot import Robot
 from statadj.runs.batch import BatchResult, simulate_batch
 from statadj.solvers.e47 import DEFAULT_TOL
 from statadj.validation import count, robot_or_mdpr
-from statadj.verify.commands import verify_command
 from statadj.verify.guarantees import Violation, find_violations
 from statadj.verify.peers import Peers
 from statadj.verify.profiling import compare_peers, profile
@@ -75,10 +74,6 @@ class VerifyResult:
     def solves_per_second(self) -> float:
         """QPs solved per second by the batched run (bounds, E47, step and checks included)."""
         return self.batch.solves / self.wall_time
-
-    def command(self) -> str:
-        """The ``statadj verify`` command that reproduces this run."""
-        return verify_command(self)
 
 
 def verify(

@@ -16,9 +16,8 @@ from typing import NamedTuple
 
 import numpy as np
 
-from statadj.qp.presets import backend_options
 from statadj.qp.problem import BoundQP, QPResult, Solver, Status
-from statadj.solvers.backends import BACKENDS, STEP_TIME_LIMIT
+from statadj.solvers.backends import BACKENDS, STEP_TIME_LIMIT, backend_options
 from statadj.solvers.own_residuals import own_residuals
 
 __all__ = ["Answer", "NativeSolver", "finite_rows"]

@@ -1,50 +1,57 @@
-"""Command lines built from the parser itself: each option in its own spelling, against its default.
+"""Command lines written from an argparse parser's own options, against its defaults.
 
-:func:`command_line` writes the ``statadj`` command that gives chosen values, so a renamed flag or
-a changed default in the subcommand's ``add_parser`` can never leave a printed command stale.
+The library says how to reproduce what it computed (a violation's replay, a verification run, a
+sweep) as the ``statadj`` command that does it. Each package that a command runs declares that
+command's options (``statadj.runs.options``, ``statadj.verify.options``,
+``statadj.sweep.options``); the CLI attaches them to its subcommands, and :func:`command_line`
+writes a command from the same parser, so a renamed flag or a changed default can never leave a
+printed command stale, and the library never imports the CLI.
 """
 
 from __future__ import annotations
 
 import argparse
-import functools
+import inspect
 from collections.abc import Collection, Mapping
 
 import numpy as np
 
-__all__ = ["command_line", "command_options", "options"]
+__all__ = ["command_line", "command_options", "options", "default_of"]
 
 
-@functools.cache
-def options(command: str) -> dict[str, argparse.Action]:
-    """The options of ``statadj COMMAND``, by destination (the namespace attribute)."""
-    from statadj.cli import build_parser  # here: statadj.cli imports the modules that use this
-
-    sub = next(a for a in build_parser()._actions if isinstance(a, argparse._SubParsersAction))
-    return {a.dest: a for a in sub.choices[command]._actions if a.option_strings}
+def options(parser: argparse.ArgumentParser) -> dict[str, argparse.Action]:
+    """The options (not the positionals) of ``parser``, by destination (namespace attribute)."""
+    return {a.dest: a for a in parser._actions if a.option_strings and a.dest != "help"}
 
 
-def command_line(command: str, values: Mapping[str, object], always: Collection[str] = ()) -> str:
-    """``statadj COMMAND`` followed by :func:`command_options`."""
-    return " ".join(["statadj", command, *command_options(command, values, always)])
+def command_line(
+    parser: argparse.ArgumentParser, values: Mapping[str, object], always: Collection[str] = ()
+) -> str:
+    """``parser.prog`` (``statadj COMMAND``) followed by :func:`command_options`."""
+    return " ".join([parser.prog, *command_options(parser, values, always)])
 
 
 def command_options(
-    command: str, values: Mapping[str, object], always: Collection[str] = ()
+    parser: argparse.ArgumentParser, values: Mapping[str, object], always: Collection[str] = ()
 ) -> list[str]:
-    """The words of ``statadj COMMAND`` for each of ``values`` (dest → value) off its default.
+    """The words of ``parser``'s command for each of ``values`` (dest → value) off its default.
 
     Options come in the order of ``values``, spelled as the parser spells them (its first long
     flag); a dest of ``always`` is written even at its default. Values are written at full
     precision (``repr`` of floats), so parsing the words gives them back: a list as one word
     each, an array as ``--flag=v1,v2,...``, a flag without argument when its value is not its
     default. Text values (``--robot``, ``--preset``) are passed as the command line spells them.
+
+    Raises
+    ------
+    KeyError
+        A dest of ``values`` has no option.
     """
     words = []
-    known = options(command)
+    known = options(parser)
     for dest, value in values.items():
         if dest not in known:
-            raise KeyError(f"statadj {command} has no option for {dest!r}")
+            raise KeyError(f"{parser.prog} has no option for {dest!r}")
         action = known[dest]
         flag = next(s for s in action.option_strings if s.startswith("--"))
         tokens = _tokens(value)
@@ -57,6 +64,11 @@ def command_options(
         else:
             words += [flag, *tokens]
     return words
+
+
+def default_of(function, name: str):
+    """The default of ``function``'s parameter ``name``: an option's default, defined once."""
+    return inspect.signature(function).parameters[name].default
 
 
 def _tokens(value: object) -> list[str]:

@@ -1,0 +1,252 @@
+"""The layers hold: nothing in the library imports the CLI, no import cycle, no upward import.
+
+Every module of ``statadj/`` is parsed with :mod:`ast`: its imports at the top and inside
+functions, and its ``importlib.import_module("literal")`` calls; imports under
+``if TYPE_CHECKING:`` are never run and are left out. Relative imports are resolved;
+``from P import n`` is an import of module ``P.n`` when there is one, else of ``P``. Importing
+``P.Q.R`` runs the ``__init__`` of each package it is in, so it also imports each of those the
+importer is not itself inside (``statadj.qp.presets`` importing ``statadj.solvers.backends``
+imports ``statadj.solvers``, whose ``__init__`` imports ``statadj.qp.presets``: a cycle).
+"""
+
+from __future__ import annotations
+
+import ast
+import textwrap
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+
+#: The README's layer order (its Layout section states it): a module may import its own layer and
+#: the ones before it, never one after it. A top-level module of the package is its own entry
+#: (``exceptions``, ``optional``, ``atomic``, ``command``: the base; ``validation`` checks a robot
+#: argument, so it sits on the model); ``statadj`` is the package's ``__init__`` (the public
+#: names); ``io`` is files in and out of the runs (export, replay) that the reports also draw with.
+LAYERS = (
+    ("exceptions", "optional", "atomic", "command"),
+    ("model",),
+    ("validation",),
+    ("qp",),
+    ("scheme",),
+    ("solvers",),
+    ("engine",),
+    ("runs",),
+    ("plant", "baselines", "io"),
+    ("verify", "sweep"),
+    ("statadj",),
+    ("cli",),
+)
+
+
+def modules(root: Path, package: str) -> dict[str, Path]:
+    """Every module of the package folder ``root`` (named ``package``), by dotted name."""
+    found = {}
+    for path in sorted(root.rglob("*.py")):
+        parts = [package, *path.relative_to(root).with_suffix("").parts]
+        if parts[-1] == "__init__":
+            parts.pop()
+        found[".".join(parts)] = path
+    return found
+
+
+def _resolve(name: str, known: dict[str, Path]) -> str | None:
+    """``name`` if it is a module of the package, else its longest known prefix, else None."""
+    while name and name not in known:
+        name = name.rpartition(".")[0]
+    return name or None
+
+
+def imports(name: str, path: Path, known: dict[str, Path]) -> dict[str, int]:
+    """The modules of the package that module ``name`` imports, with the line of the first."""
+    tree = ast.parse(path.read_text(encoding="utf-8"), str(path))
+    is_package = path.name == "__init__.py"
+    found: dict[str, int] = {}
+
+    def add(target: str | None, line: int) -> None:
+        target = _resolve(target, known) if target else None
+        if target is None:
+            return
+        parts = target.split(".")
+        for i in range(2, len(parts) + 1):  # the package's own __init__ is everyone's
+            enclosing = ".".join(parts[:i])
+            if enclosing != name and not name.startswith(enclosing + "."):
+                found.setdefault(enclosing, line)
+
+    skipped = {
+        id(inner)
+        for node in ast.walk(tree)
+        if isinstance(node, ast.If) and "TYPE_CHECKING" in ast.unparse(node.test)
+        for stmt in node.body
+        for inner in ast.walk(stmt)
+    }
+    for node in ast.walk(tree):
+        if id(node) in skipped:
+            continue
+        if isinstance(node, ast.Import):
+            for alias in node.names:
+                add(alias.name, node.lineno)
+        elif isinstance(node, ast.ImportFrom):
+            base = node.module or ""
+            if node.level:
+                here = name.split(".") if is_package else name.split(".")[:-1]
+                here = here[: len(here) - (node.level - 1)]
+                base = ".".join([*here, base] if base else here)
+            for alias in node.names:
+                sub = f"{base}.{alias.name}"
+                add(sub if sub in known else base, node.lineno)
+        elif (
+            isinstance(node, ast.Call)
+            and isinstance(node.func, ast.Attribute)
+            and node.func.attr == "import_module"
+            and node.args
+            and isinstance(node.args[0], ast.Constant)
+            and isinstance(node.args[0].value, str)
+        ):
+            add(node.args[0].value, node.lineno)
+    return found
+
+
+def graph(root: Path, package: str) -> dict[str, dict[str, int]]:
+    """Module → {imported module of the same package: line}."""
+    known = modules(root, package)
+    return {name: imports(name, path, known) for name, path in known.items()}
+
+
+def cycles(edges: dict[str, dict[str, int]]) -> list[list[str]]:
+    """One cycle per strongly connected component of more than one module (Tarjan's)."""
+    index: dict[str, int] = {}
+    low: dict[str, int] = {}
+    stack: list[str] = []
+    on_stack: set[str] = set()
+    components = []
+
+    def visit(v: str) -> None:
+        index[v] = low[v] = len(index)
+        stack.append(v)
+        on_stack.add(v)
+        for w in edges.get(v, {}):
+            if w not in index:
+                visit(w)
+                low[v] = min(low[v], low[w])
+            elif w in on_stack:
+                low[v] = min(low[v], index[w])
+        if low[v] == index[v]:
+            component = []
+            while True:
+                w = stack.pop()
+                on_stack.discard(w)
+                component.append(w)
+                if w == v:
+                    break
+            if len(component) > 1:
+                components.append(set(component))
+
+    for v in sorted(edges):
+        if v not in index:
+            visit(v)
+    return [_cycle_in(c, edges) for c in components]
+
+
+def _cycle_in(component: set[str], edges: dict[str, dict[str, int]]) -> list[str]:
+    """A path a → … → a through ``component`` (breadth first, so a short one)."""
+    start = min(component)
+    paths = {start: [start]}
+    frontier = [start]
+    while frontier:
+        nxt = []
+        for v in frontier:
+            for w in sorted(edges[v]):
+                if w == start:
+                    return [*paths[v], start]
+                if w in component and w not in paths:
+                    paths[w] = [*paths[v], w]
+                    nxt.append(w)
+        frontier = nxt
+    raise AssertionError(f"{component} is not strongly connected")  # pragma: no cover
+
+
+def layer_of(module: str, packages: set[str]) -> str:
+    """The layer of a module: its subpackage or, for a top-level module, its own name; the
+    package's own name for its ``__init__``."""
+    parts = module.split(".")
+    if len(parts) == 1:
+        return parts[0]
+    return parts[1]
+
+
+def problems(root: Path, package: str, layers=LAYERS, cli: str = "cli") -> list[str]:
+    """Every broken rule in the package at ``root``: an import of the CLI from outside it (the
+    ``__main__`` entry point may), an import cycle, an import of a later layer."""
+    known = modules(root, package)
+    packages = {n for n, p in known.items() if p.name == "__init__.py"}
+    edges = graph(root, package)
+    rank = {name: i for i, names in enumerate(layers) for name in names}
+    found = []
+    for module, targets in sorted(edges.items()):
+        mine = layer_of(module, packages)
+        for target, line in sorted(targets.items()):
+            theirs = layer_of(target, packages)
+            where = f"{known[module].relative_to(root.parent)}:{line}"
+            if theirs == cli and mine not in (cli, "__main__"):
+                found.append(f"{where}: {module} imports the CLI ({target})")
+            elif mine in rank and theirs in rank and rank[theirs] > rank[mine]:
+                found.append(f"{where}: {module} ({mine}) imports {target} ({theirs}), above it")
+            elif mine not in rank and mine != "__main__":
+                found.append(f"{where}: {module} is in no layer; add {mine!r} to LAYERS")
+    for cycle in cycles(edges):
+        found.append("import cycle: " + " -> ".join(cycle))
+    return found
+
+
+def test_the_library_keeps_its_layers():
+    assert problems(ROOT / "statadj", "statadj") == []
+
+
+def test_every_subpackage_has_a_layer():
+    subpackages = {p.parent.name for p in (ROOT / "statadj").glob("*/__init__.py")}
+    named = {name for names in LAYERS for name in names}
+    assert subpackages <= named, subpackages - named
+
+
+def test_the_readme_states_the_same_layer_order():
+    readme = (ROOT / "README.md").read_text(encoding="utf-8")
+    order = " < ".join(", ".join(names) for names in LAYERS)
+    assert f"`{order}`" in readme
+
+
+def _write(root: Path, files: dict[str, str]) -> None:
+    for rel, text in files.items():
+        path = root / rel
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.write_text(textwrap.dedent(text), encoding="utf-8")
+
+
+def test_the_checks_can_fail(tmp_path):
+    """A cycle through a local import, an upward import, an ``import_module`` of the CLI and a
+    relative import of it: each is reported."""
+    root = tmp_path / "pkg"
+    _write(
+        root,
+        {
+            "__init__.py": "",
+            "__main__.py": "from pkg.cli import main\n",
+            "base.py": "",
+            "low/__init__.py": "",
+            "low/a.py": "def f():\n    from pkg.low import b\n",
+            "low/b.py": "from . import a\n",
+            "low/c.py": "from ..high.d import x\n",
+            "high/__init__.py": "",
+            "high/d.py": "import importlib\nimportlib.import_module('pkg.cli')\nx = 1\n",
+            "high/e.py": "from ..cli import main\n",
+            "cli/__init__.py": "from pkg.high import d\nmain = 1\n",
+        },
+    )
+    layers = (("base",), ("low",), ("high",), ("pkg",), ("cli",))
+    found = problems(root, "pkg", layers)
+    assert sorted(found) == [
+        "import cycle: pkg.cli -> pkg.high.d -> pkg.cli",
+        "import cycle: pkg.low.a -> pkg.low.b -> pkg.low.a",
+        "pkg/high/d.py:2: pkg.high.d imports the CLI (pkg.cli)",
+        "pkg/high/e.py:1: pkg.high.e imports the CLI (pkg.cli)",
+        "pkg/low/c.py:1: pkg.low.c (low) imports pkg.high.d (high), above it",
+    ]
