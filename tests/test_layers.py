@@ -4,9 +4,10 @@ Every module of ``statadj/`` is parsed with :mod:`ast`: its imports at the top a
 functions, and its ``importlib.import_module("literal")`` calls; imports under
 ``if TYPE_CHECKING:`` are never run and are left out. Relative imports are resolved;
 ``from P import n`` is an import of module ``P.n`` when there is one, else of ``P``. Importing
-``P.Q.R`` runs the ``__init__`` of each package it is in, so it also imports each of those the
-importer is not itself inside (``statadj.qp.presets`` importing ``statadj.solvers.backends``
-imports ``statadj.solvers``, whose ``__init__`` imports ``statadj.qp.presets``: a cycle).
+``P.Q.R`` runs ``P/Q/__init__`` first, so for the cycles it also imports ``P.Q`` unless the
+importer is inside it (``statadj.qp.presets`` importing ``statadj.solvers.backends`` imported
+``statadj.solvers``, whose ``__init__`` imports ``statadj.qp.presets``: a cycle); the top
+package's ``__init__`` runs before any of its modules, whoever imports them.
 """
 
 from __future__ import annotations
@@ -64,13 +65,8 @@ def imports(name: str, path: Path, known: dict[str, Path]) -> dict[str, int]:
 
     def add(target: str | None, line: int) -> None:
         target = _resolve(target, known) if target else None
-        if target is None:
-            return
-        parts = target.split(".")
-        for i in range(2, len(parts) + 1):  # the package's own __init__ is everyone's
-            enclosing = ".".join(parts[:i])
-            if enclosing != name and not name.startswith(enclosing + "."):
-                found.setdefault(enclosing, line)
+        if target is not None and target != name:
+            found.setdefault(target, line)
 
     skipped = {
         id(inner)
@@ -110,6 +106,22 @@ def graph(root: Path, package: str) -> dict[str, dict[str, int]]:
     """Module → {imported module of the same package: line}."""
     known = modules(root, package)
     return {name: imports(name, path, known) for name, path in known.items()}
+
+
+def runs(edges: dict[str, dict[str, int]]) -> dict[str, dict[str, int]]:
+    """``edges`` and, for each imported module, the subpackage ``__init__`` files importing it
+    runs: those the importer is not inside itself (the top package's runs first for everyone)."""
+    out = {}
+    for name, targets in edges.items():
+        mine = dict(targets)
+        for target, line in targets.items():
+            parts = target.split(".")
+            for i in range(2, len(parts)):
+                enclosing = ".".join(parts[:i])
+                if enclosing != name and not name.startswith(enclosing + "."):
+                    mine.setdefault(enclosing, line)
+        out[name] = mine
+    return out
 
 
 def cycles(edges: dict[str, dict[str, int]]) -> list[list[str]]:
@@ -165,27 +177,24 @@ def _cycle_in(component: set[str], edges: dict[str, dict[str, int]]) -> list[str
     raise AssertionError(f"{component} is not strongly connected")  # pragma: no cover
 
 
-def layer_of(module: str, packages: set[str]) -> str:
+def layer_of(module: str) -> str:
     """The layer of a module: its subpackage or, for a top-level module, its own name; the
     package's own name for its ``__init__``."""
     parts = module.split(".")
-    if len(parts) == 1:
-        return parts[0]
-    return parts[1]
+    return parts[0] if len(parts) == 1 else parts[1]
 
 
 def problems(root: Path, package: str, layers=LAYERS, cli: str = "cli") -> list[str]:
     """Every broken rule in the package at ``root``: an import of the CLI from outside it (the
     ``__main__`` entry point may), an import cycle, an import of a later layer."""
     known = modules(root, package)
-    packages = {n for n, p in known.items() if p.name == "__init__.py"}
     edges = graph(root, package)
     rank = {name: i for i, names in enumerate(layers) for name in names}
     found = []
     for module, targets in sorted(edges.items()):
-        mine = layer_of(module, packages)
+        mine = layer_of(module)
         for target, line in sorted(targets.items()):
-            theirs = layer_of(target, packages)
+            theirs = layer_of(target)
             where = f"{known[module].relative_to(root.parent)}:{line}"
             if theirs == cli and mine not in (cli, "__main__"):
                 found.append(f"{where}: {module} imports the CLI ({target})")
@@ -193,7 +202,7 @@ def problems(root: Path, package: str, layers=LAYERS, cli: str = "cli") -> list[
                 found.append(f"{where}: {module} ({mine}) imports {target} ({theirs}), above it")
             elif mine not in rank and mine != "__main__":
                 found.append(f"{where}: {module} is in no layer; add {mine!r} to LAYERS")
-    for cycle in cycles(edges):
+    for cycle in cycles(runs(edges)):
         found.append("import cycle: " + " -> ".join(cycle))
     return found
 
@@ -222,8 +231,8 @@ def _write(root: Path, files: dict[str, str]) -> None:
 
 
 def test_the_checks_can_fail(tmp_path):
-    """A cycle through a local import, an upward import, an ``import_module`` of the CLI and a
-    relative import of it: each is reported."""
+    """A cycle through a local import, one through a package's ``__init__``, an upward import,
+    an ``import_module`` of the CLI and a relative import of it: each is reported."""
     root = tmp_path / "pkg"
     _write(
         root,
@@ -235,17 +244,21 @@ def test_the_checks_can_fail(tmp_path):
             "low/a.py": "def f():\n    from pkg.low import b\n",
             "low/b.py": "from . import a\n",
             "low/c.py": "from ..high.d import x\n",
+            "low/q.py": "def f():\n    from pkg.side.r import g\n",
+            "side/__init__.py": "from pkg.low.q import f\n",
+            "side/r.py": "g = 1\n",
             "high/__init__.py": "",
             "high/d.py": "import importlib\nimportlib.import_module('pkg.cli')\nx = 1\n",
             "high/e.py": "from ..cli import main\n",
             "cli/__init__.py": "from pkg.high import d\nmain = 1\n",
         },
     )
-    layers = (("base",), ("low",), ("high",), ("pkg",), ("cli",))
+    layers = (("base",), ("low", "side"), ("high",), ("pkg",), ("cli",))
     found = problems(root, "pkg", layers)
     assert sorted(found) == [
         "import cycle: pkg.cli -> pkg.high.d -> pkg.cli",
         "import cycle: pkg.low.a -> pkg.low.b -> pkg.low.a",
+        "import cycle: pkg.low.q -> pkg.side -> pkg.low.q",
         "pkg/high/d.py:2: pkg.high.d imports the CLI (pkg.cli)",
         "pkg/high/e.py:1: pkg.high.e imports the CLI (pkg.cli)",
         "pkg/low/c.py:1: pkg.low.c (low) imports pkg.high.d (high), above it",

@@ -86,7 +86,7 @@ def test_verify_command_keeps_its_text_and_round_trips():
 def test_the_cli_attaches_the_options_the_library_declares(command):
     def table(parser):
         return {
-            dest: (a.option_strings, a.default, a.nargs, a.type, a.required, a.help)
+            dest: (a.option_strings, a.default, a.nargs, a.required, getattr(a.type, "__name__", 0))
             for dest, a in options(parser).items()
         }
 

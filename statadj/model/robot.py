@@ -2,10 +2,9 @@
 
 A :class:`Robot` is all the scheme needs: θ± (Eq. 2), θ̇±(θ) (Eq. 3) and, for a weighted scheme,
 M(θ). :class:`MDPR` is the paper's six-link push-rod arm (Table I, Eqs. 15–16, 23–24); URDF arms
-come from :meth:`URDFRobot.from_urdf` (:mod:`~statadj.model.urdf`). Limits given as a joint table run in
-the
-compiled engine (:func:`joint_velocity_limits`; see :meth:`Robot.compiled_limits`). See README,
-*The MDPR model* and *The engine*.
+come from :meth:`URDFRobot.from_urdf` (:mod:`~statadj.model.urdf`). Limits given as a joint table
+run in the compiled engine (:func:`joint_velocity_limits`; see :meth:`Robot.compiled_limits`).
+See README, *The MDPR model* and *The engine*.
 """
 
 from __future__ import annotations
@@ -345,3 +344,21 @@ class MDPR(Robot):
         _, hi = self.velocity_limits(theta)
         pps[..., 1:] = per_rot * self.V_MAX * theta_dot[..., 1:] / hi[..., 1:]
         return pps
+
+    @property
+    def pulses_per_metre(self) -> float:
+        """Stepping-motor pulses per metre of push rod: 2π/(step angle/subdivision) per lead s."""
+        return 2 * np.pi / (self.STEP_ANGLE / self.SUBDIVISION) / self.S
+
+    def motor_position(self, theta: np.ndarray) -> np.ndarray:
+        """Motor positions P(θ), pulses, whose rates are :meth:`pulse_rates`; shape of ``theta``.
+
+        P_1 = γθ_1/2π (Eq. 23) for the servo; P_{i+1} = c_{i+1}(θ) pulses-per-metre (Eq. 24),
+        c_{i+1} = √(a² + b² + 2ab sin θ_{i+1}) the push rod's length.
+        """
+        theta = np.asarray(theta, dtype=np.float64)
+        p = np.empty_like(theta)
+        p[..., 0] = self.GAMMA * theta[..., 0] / (2 * np.pi)
+        rod = np.sqrt(self.a**2 + self.b**2 + 2 * self.a * self.b * np.sin(theta[..., 1:]))
+        p[..., 1:] = self.pulses_per_metre * rod
+        return p

@@ -40,20 +40,10 @@ def as_mdpr(robot: Robot | None) -> MDPR:
     return robot
 
 
-def _per_metre(robot: MDPR) -> float:
-    """Stepping-motor pulses per metre of push rod: 2π/(step angle/subdivision) per lead s."""
-    return 2 * np.pi / (robot.STEP_ANGLE / robot.SUBDIVISION) / robot.S
-
-
 def motor_position(theta: np.ndarray, robot: Robot | None = None) -> np.ndarray:
-    """Motor positions P(θ) of the module doc, pulses; shape of ``theta``, (n,) or (m, n)."""
-    robot = as_mdpr(robot)
-    theta = np.asarray(theta, dtype=np.float64)
-    p = np.empty_like(theta)
-    p[..., 0] = robot.GAMMA * theta[..., 0] / (2 * np.pi)
-    rod = np.sqrt(robot.a**2 + robot.b**2 + 2 * robot.a * robot.b * np.sin(theta[..., 1:]))
-    p[..., 1:] = _per_metre(robot) * rod
-    return p
+    """Motor positions P(θ) of the module doc (:meth:`MDPR.motor_position`), pulses; shape of
+    ``theta``, (n,) or (m, n)."""
+    return as_mdpr(robot).motor_position(theta)
 
 
 def joint_angles(p: np.ndarray, robot: Robot | None = None) -> np.ndarray:
@@ -62,7 +52,7 @@ def joint_angles(p: np.ndarray, robot: Robot | None = None) -> np.ndarray:
     p = np.asarray(p, dtype=np.float64)
     theta = np.empty_like(p)
     theta[..., 0] = 2 * np.pi * p[..., 0] / robot.GAMMA
-    rod = p[..., 1:] / _per_metre(robot)
+    rod = p[..., 1:] / robot.pulses_per_metre
     theta[..., 1:] = np.arcsin((rod**2 - robot.a**2 - robot.b**2) / (2 * robot.a * robot.b))
     return theta
 

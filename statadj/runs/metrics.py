@@ -71,11 +71,9 @@ def settle_time(traj: Trajectory, tol: float) -> float:
     return float(traj.t[outside[-1] + 1]) if outside[-1] + 1 < traj.t.size else float("inf")
 
 
-def _motor_rate(traj: Trajectory, robot: Robot) -> float:
-    from statadj.plant.motor import motor_position
-
+def _motor_rate(traj: Trajectory, robot: MDPR) -> float:
     h = np.diff(traj.t)[:, None]
-    rate = np.abs(np.diff(motor_position(traj.theta, robot), axis=0)) / h
+    rate = np.abs(np.diff(robot.motor_position(traj.theta), axis=0)) / h
     limit = np.empty(robot.n)
     limit[0] = robot.GAMMA * robot.DTHETA1_MAX / (2 * np.pi)
     limit[1:] = 2 * np.pi / (robot.STEP_ANGLE / robot.SUBDIVISION) * robot.V_MAX
