@@ -20,6 +20,7 @@ import numpy as np
 from numba import njit, prange
 
 import statadj
+from statadj.atomic import atomic_write_text
 from statadj.io.render import md_table
 from statadj.model.paper import KAPPA, LAM, TAU, THETA0, THETA_D, H
 
@@ -205,7 +206,7 @@ def main(argv: list[str] | None = None) -> int:
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     text = report(times, args.rows)
-    (out / "engine.md").write_text(text, encoding="utf-8")
+    atomic_write_text(out / "engine.md", text)
     print(text)
     return 0
 

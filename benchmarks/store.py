@@ -15,19 +15,19 @@ import io
 import json
 import os
 import re
-import tempfile
 from pathlib import Path
 
 import numpy as np
 
 from benchmarks.measure import COLUMN_TYPES, COLUMNS
 from statadj import SolverError
+from statadj.atomic import atomic_write, atomic_write_text
 
 __all__ = [
     "Store",
     "StoreError",
     "FolderLock",
-    "atomic_write_text",
+    "atomic_write_text",  # statadj.atomic's, for benchmarks.report
     "failure_path",
     "read_rows",
     "write_rows",
@@ -46,21 +46,6 @@ _RUN_ID = re.compile(r"\d{8}T\d{6}\.\d{6}Z\Z")
 
 class StoreError(Exception):
     """A results file that cannot be used; the message names it and says how to recover."""
-
-
-def atomic_write_text(path: Path, text: str) -> None:
-    """Write ``text`` to ``path`` through a temporary file and a rename: never half a file."""
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "w", newline="") as f:
-            f.write(text)
-            f.flush()
-            os.fsync(f.fileno())
-        os.chmod(tmp, 0o644)  # mkstemp's 0600 would hide the results from other users
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
 
 
 def _key(row: dict) -> tuple[str, str, str, int]:
@@ -145,7 +130,7 @@ def write_rows(path: Path, rows) -> None:
     writer.writeheader()
     for row in sorted(rows, key=_key):
         writer.writerow({c: _format(row.get(c, "")) for c in COLUMNS})
-    atomic_write_text(path, buf.getvalue())
+    atomic_write_text(path, buf.getvalue(), newline="")
 
 
 class FolderLock:
@@ -310,11 +295,9 @@ class Store:
         if trace:
             self.trace_dir.mkdir(exist_ok=True)
             path = self.trace_dir / f"{row['solver']}@{row['preset']}.npz"
-            tmp = self.trace_dir / f".{path.name}.tmp"  # outside traces()'s glob until renamed
             arrays = {k: np.asarray(v, dtype=np.float32) for k, v in trace.items()}
-            with tmp.open("wb") as f:
+            with atomic_write(path, "wb") as f:  # its temporary file is outside traces()'s glob
                 np.savez_compressed(f, run_id=np.array(self.run_id), **arrays)
-            os.replace(tmp, path)
         # What is kept in memory is what bench.csv holds: the same rounding, the same types.
         row["run_id"] = self.run_id
         self.rows[key] = {c: _parse(c, _format(row.get(c, ""))) for c in COLUMNS}

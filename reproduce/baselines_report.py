@@ -14,6 +14,7 @@ import statadj
 from reproduce.baselines import DRIVERS, SCENARIOS, TOL, Comparison, T
 from reproduce.figures import COLORS, plt
 from reproduce.sections import table
+from statadj.atomic import atomic_write_text
 from statadj.baselines import A_MAX, J_MAX
 from statadj.io.render import save_figure
 from statadj.model import paper
@@ -213,7 +214,7 @@ def write_report(c: Comparison, out: Path) -> list[Path]:
     metrics = real_metrics(c)
     pngs = [figure_methods(c, figures), figure_real(c, metrics, figures)]
     md = out / "baselines.md"
-    md.write_text(render(c, metrics), encoding="utf-8")
+    atomic_write_text(md, render(c, metrics))
     return [md, *pngs]
 
 

@@ -8,6 +8,7 @@ import statadj
 from reproduce.figures import FIGURES
 from reproduce.runs import compute_runs
 from reproduce.sections import SECTIONS
+from statadj.atomic import atomic_write_text
 from statadj.model import paper
 from statadj.solvers.e47 import DEFAULT_TOL as E47_TOL
 
@@ -43,5 +44,5 @@ def write_report(out: Path) -> list[Path]:
     parts += [markdown(compute(runs)) for compute, markdown in SECTIONS]
     parts.append("## Figures\n\n" + gallery)
     md = out / "paper.md"
-    md.write_text("\n\n".join(parts) + "\n", encoding="utf-8")
+    atomic_write_text(md, "\n\n".join(parts) + "\n")
     return [md, *pngs]

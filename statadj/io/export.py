@@ -16,6 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
+from statadj.atomic import atomic_write, atomic_write_text
 from statadj.exceptions import InputError
 from statadj.model.paper import KAPPA, LAM, TAU, H
 from statadj.model.robot import Robot
@@ -119,7 +120,7 @@ def write_npz(sequences: Sequence[QPSequence], directory: str | Path) -> list[Pa
         folder.mkdir(parents=True, exist_ok=True)
         for qp, k in zip(seq.qps, seq.steps, strict=True):
             path = folder / f"{problem_name(seq, k)}.npz"
-            with path.open("wb") as f:  # an open file: no second ".npz" appended
+            with atomic_write(path, "wb") as f:  # an open file: no second ".npz" appended
                 qp.to_qpsolvers().save(f)
             out.append(path)
     log.info("wrote %d QPs as .npz under %s", len(out), directory)
@@ -180,9 +181,10 @@ def write_qpbenchmark(
     directory = Path(directory)
     (directory / "results").mkdir(parents=True, exist_ok=True)  # qpbenchmark does not create it
     parquet = directory / f"{set_name}.parquet"
-    pd.DataFrame(columns).to_parquet(parquet, engine="pyarrow", index=False)
+    with atomic_write(parquet, "wb") as f:
+        pd.DataFrame(columns).to_parquet(f, engine="pyarrow", index=False)
     module = directory / f"{set_name}.py"
-    module.write_text(_module_source(set_name, sequences, description or {}))
+    atomic_write_text(module, _module_source(set_name, sequences, description or {}))
     log.info("wrote qpbenchmark test set %s (%d problems)", module, len(columns["name"]))
     return parquet, module
 

@@ -10,6 +10,8 @@ from __future__ import annotations
 from collections.abc import Iterable, Sequence
 from pathlib import Path
 
+from statadj.atomic import atomic_write
+
 #: Resolution of every figure in ``results/``.
 DPI = 110
 
@@ -49,6 +51,9 @@ def pyplot():
 def save_figure(fig, path: str | Path, *, tight: bool = False) -> Path:
     """Write ``fig`` to ``path`` at :data:`DPI`, cropped to its content if ``tight``; close it."""
     path = Path(path)
-    fig.savefig(path, dpi=DPI, **({"bbox_inches": "tight"} if tight else {}))
+    with atomic_write(path, "wb") as f:  # a file object: the format is the name's suffix
+        fig.savefig(
+            f, format=path.suffix[1:] or None, dpi=DPI, **({"bbox_inches": "tight"} if tight else {})
+        )
     pyplot().close(fig)
     return path

@@ -13,6 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
+from statadj.atomic import atomic_write
 from statadj.exceptions import InputError
 from statadj.model.robot import MDPR, Robot
 from statadj.runs.trajectory import Trajectory
@@ -46,9 +47,10 @@ class PulseSchedule:
         n = self.counts.shape[1]
         header = ",".join(["t"] + [f"pulses_{i + 1}" for i in range(n)])
         data = np.column_stack([self.t, self.counts])
-        np.savetxt(
-            path, data, delimiter=",", header=header, comments="", fmt=["%.10g"] + ["%d"] * n
-        )
+        with atomic_write(path) as f:
+            np.savetxt(
+                f, data, delimiter=",", header=header, comments="", fmt=["%.10g"] + ["%d"] * n
+            )
         return path
 
 

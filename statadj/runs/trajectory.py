@@ -7,6 +7,7 @@ from pathlib import Path
 
 import numpy as np
 
+from statadj.atomic import atomic_write
 from statadj.exceptions import InputError
 
 __all__ = ["Trajectory"]
@@ -101,7 +102,8 @@ class Trajectory:
         cols = self._columns()
         path = Path(path)
         data = np.column_stack(list(cols.values()))
-        np.savetxt(path, data, delimiter=",", header=",".join(cols), comments="", fmt="%.17g")
+        with atomic_write(path) as f:
+            np.savetxt(f, data, delimiter=",", header=",".join(cols), comments="", fmt="%.17g")
         return path
 
     def _columns(self) -> dict[str, np.ndarray]:

@@ -10,6 +10,7 @@ from types import SimpleNamespace
 
 import numpy as np
 
+from statadj.atomic import atomic_write_text
 from statadj.io.render import md_table, pyplot, save_figure
 from statadj.runs.batch import CONVERGED_BELOW
 from statadj.sweep.grid import GRID_AXES, SweepSpec
@@ -241,5 +242,5 @@ def write(
     points = per_point(iter_chunks(result.out, columns=_NEEDED), result.spec)
     png = plot(points, result.spec, out / "sweep.png")
     md = out / "sweep.md"
-    md.write_text(to_markdown(result, points, png.name, extra, command), encoding="utf-8")
+    atomic_write_text(md, to_markdown(result, points, png.name, extra, command))
     return md, png

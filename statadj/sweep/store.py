@@ -8,7 +8,6 @@ can tell its own finished chunks from damaged or foreign files.
 from __future__ import annotations
 
 import json
-import os
 import re
 from collections.abc import Iterator, Sequence
 from pathlib import Path
@@ -16,6 +15,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from statadj.atomic import atomic_write, atomic_write_bytes
 from statadj.exceptions import DependencyError, InputError
 from statadj.sweep.grid import SweepSpec
 
@@ -64,7 +64,7 @@ class SweepFolder:
         else:
             out.mkdir(parents=True, exist_ok=True)
             record = {"format": FORMAT, "key": spec.key, "spec": spec.to_dict()}
-            _atomic_write(self.manifest, json.dumps(record, indent=1).encode())
+            atomic_write_bytes(self.manifest, json.dumps(record, indent=1).encode())
         for path in sorted(out.iterdir()):
             if path.name.startswith(".chunk-") and path.name.endswith(".tmp"):
                 path.unlink()  # half a write of an interrupted run: never renamed, redo it
@@ -111,27 +111,14 @@ class SweepFolder:
         raise InputError(f"{path} is corrupt ({why}); delete it and rerun to recompute it")
 
     def write(self, c: int, cols: dict[str, np.ndarray]) -> None:
-        """Write chunk c atomically (temporary file, fsync, rename)."""
+        """Write chunk c atomically (:func:`statadj.atomic.atomic_write`)."""
         table = self._pa.table(cols)
         stamp = json.dumps({"format": FORMAT, "key": self.spec.key, "chunk": c})
         table = table.replace_schema_metadata({"statadj.sweep": stamp})
         path = self.out / f"chunk-{c:06d}.parquet"
-        tmp = self.out / f".{path.name}.{os.getpid()}.tmp"
-        try:
-            self._pq.write_table(table, tmp)
-            with open(tmp, "rb") as f:
-                os.fsync(f.fileno())
-            os.replace(tmp, path)
-        except BaseException:
-            tmp.unlink(missing_ok=True)
-            raise
+        with atomic_write(path, "wb") as f:
+            self._pq.write_table(table, f)
         self.done.add(c)
-
-
-def _atomic_write(path: Path, data: bytes) -> None:
-    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
-    tmp.write_bytes(data)
-    os.replace(tmp, path)
 
 
 def _chunk_files(out: Path) -> list[Path]:

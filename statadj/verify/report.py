@@ -10,6 +10,7 @@ from pathlib import Path
 import numba
 import numpy as np
 
+from statadj.atomic import atomic_write_text
 from statadj.io.render import md_table, pyplot, save_figure
 from statadj.optional import require
 from statadj.runs.batch import CONVERGED_BELOW
@@ -159,7 +160,7 @@ def write(result: VerifyResult, out: str | Path) -> tuple[Path, Path]:
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     md = out / "verify.md"
-    md.write_text(to_markdown(result), encoding="utf-8")
+    atomic_write_text(md, to_markdown(result))
     return md, plot(result, out / "verify.png")
 
 
