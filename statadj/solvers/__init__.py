@@ -19,6 +19,7 @@ from dataclasses import dataclass
 from statadj.exceptions import InputError, SolverNotInstalledError, UnknownSolverError
 from statadj.qp.presets import PRESETS, check_preset
 from statadj.qp.problem import Solver
+from statadj.solvers.e47 import DEFAULT_MAX_ITER, DEFAULT_TOL
 
 log = logging.getLogger(__name__)
 
@@ -52,7 +53,8 @@ class SolverSpec:
     warm_starts : bool
         Whether it uses the previous step's solution.
     description : str
-        One line for ``statadj solvers``.
+        What it is, in one line: the one description of the solver, which ``statadj solvers``
+        prints and the README's solver table repeats (a test holds them equal).
     requires : tuple of str
         Further modules it needs (``("qpsolvers",)`` for the qpsolvers backends).
     """
@@ -189,14 +191,33 @@ def discover_qpsolvers_backends() -> list[str]:
                 backend,
                 "qpsolvers",
                 extra="backends",
-                description="qpsolvers.solve_problem, rebuilt every step (no preset table)",
+                description=qpsolvers_description(warm=False) + " (no preset table)",
             )
         )
     return added
 
 
+#: The descriptions of the two solvers statadj implements (the backends' come from their rows).
+E47_DESCRIPTION = (
+    "the paper's E47 projection iteration, Eqs. (18)–(21), compiled with numba; any SPD W; stops "
+    f"when ‖E(x)‖₂ ≤ tol ({DEFAULT_TOL:g}, or the preset's ε), runs on the Jacobi-scaled QP "
+    "(the same optimum; for W = I the printed iteration bit for bit) and reports failure after "
+    f"{DEFAULT_MAX_ITER:,} iterations (max_iter); warm-starts from the previous step"
+)
+EXACT_DESCRIPTION = (
+    "the exact optimum, the ground-truth oracle: the clip P_Ω(−W⁻¹z) for a diagonal W, a finite "
+    "dual active-set method for any other SPD W; exact at every preset"
+)
+
+
+def qpsolvers_description(warm: bool) -> str:
+    """The description of a backend through qpsolvers; ``warm``: it gets the previous x."""
+    what = "that backend through qpsolvers.solve_problem (the box as lb/ub), set up anew every step"
+    return what + ("; the previous x as initvals" if warm else "")
+
+
 def _e47(preset: str = "default", **options) -> Solver:
-    from statadj.solvers.e47 import DEFAULT_TOL, E47Solver
+    from statadj.solvers.e47 import E47Solver
 
     eps = PRESETS[preset]
     options.setdefault("tol", DEFAULT_TOL if eps is None else eps)
@@ -217,7 +238,7 @@ def _register_all() -> None:
             "statadj",
             "numba",
             warm_starts=True,
-            description="native E47 projection iteration, Eqs. (18)-(21), numba kernel",
+            description=E47_DESCRIPTION,
         )
     )
     register(
@@ -226,7 +247,7 @@ def _register_all() -> None:
             _exact,
             "statadj",
             "numpy",
-            description="closed-form projection oracle (diagonal W only)",
+            description=EXACT_DESCRIPTION,
         )
     )
     from statadj.solvers.backends import BACKENDS
@@ -234,13 +255,12 @@ def _register_all() -> None:
 
     # Every qpsolvers adapter first, then the natives: the order of `statadj solvers`.
     for row in BACKENDS.values():
-        warm = ", initvals = previous x" if row.qpsolvers_warm else ""
-        description = f"qpsolvers.solve_problem, rebuilt every step{warm}"
+        description = qpsolvers_description(row.qpsolvers_warm)
         factory = functools.partial(QpsolversSolver, row.name)
         _register_backend(row, row.name, factory, row.qpsolvers_warm, description, ("qpsolvers",))
     for row in (row for row in BACKENDS.values() if row.native):
         factory = functools.partial(_native, row.name)
-        description = f"native: {row.native_what}"
+        description = row.native_what
         _register_backend(row, row.native_name, factory, row.native_warm, description)
 
 

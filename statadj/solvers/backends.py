@@ -103,7 +103,7 @@ class Backend:
     native : str
         ``"module:Class"`` of its native adapter under :mod:`statadj.solvers.native`, or "".
     native_what : str
-        One line on what the native adapter does (for ``statadj solvers``).
+        What the native adapter does: its registry description (``statadj solvers``, README).
     native_warm : bool
         Whether the native adapter starts each solve from what the previous one left.
     clock : str
@@ -193,8 +193,8 @@ BACKENDS: Mapping[str, Backend] = _table(
         tolerance=lambda eps: {"primal_tol": eps, "dual_tol": eps},
         time_limit="time_limit",
         native="daqp_:DAQPNative",
-        native_what="daqp.Model set up once, update(f, bupper, blower), hot-started from the"
-        " previous active set",
+        native_what="daqp.Model set up once (the box as simple bounds), update(f, bupper, blower), "
+        "hot-started from the previous active set",
         native_warm=True,
         clock="info setup_time + solve_time",
     ),
@@ -220,7 +220,8 @@ BACKENDS: Mapping[str, Backend] = _table(
         },
         time_limit="time_limit",
         native="highs_:HiGHSNative",
-        native_what="highspy.Highs model kept, changeColsCost/changeColsBounds, run() again",
+        native_what="one highspy.Highs model, changeColsCost/changeColsBounds, run() again "
+        "(this saves the model building, not iterations: HiGHS's QP solver does not hot-start)",
         # Not warm: HiGHS's QP solver takes as many iterations on the kept model as on a fresh
         # one (measured with highspy 1.16 on a drifting 30-variable sequence).
         clock="Highs.getRunTime() around run()",
@@ -235,7 +236,7 @@ BACKENDS: Mapping[str, Backend] = _table(
         tolerance=_eps_abs_rel,
         time_limit="time_limit",
         native="osqp_:OSQPNative",
-        native_what="osqp.OSQP set up once, update(q, l, u), warm",
+        native_what="osqp.OSQP set up once, update(q, l, u) each step, warm-started",
         native_warm=True,
         clock="info.run_time (setup or update, solve and polish)",
         qpsolvers_clock=_info_attr("run_time"),
@@ -262,7 +263,8 @@ BACKENDS: Mapping[str, Backend] = _table(
         sparse=False,
         tolerance=_with_gap,
         native="proxqp_:ProxQPNative",
-        native_what="proxqp.dense.QP, native box, init once, update, warm from previous x",
+        native_what="proxsuite.proxqp.dense.QP with native box constraints, init once, update, "
+        "warm-started from the previous x (re-solved cold if that answer fails the checks)",
         native_warm=True,
         clock="results.info.run_time (setup or update, and solve; compute_timings on; µs)",
         qpsolvers_clock=_info_attr("run_time", scale=1e-6),
@@ -277,7 +279,8 @@ BACKENDS: Mapping[str, Backend] = _table(
         tolerance=_eps_abs_rel,
         time_limit="time_limit",
         native="qpalm_:QPALMNative",
-        native_what="qpalm.Solver set up once, update_q/update_bounds, warm from previous x, y",
+        native_what="qpalm.Solver set up once, update_q/update_bounds, warm-started from the "
+        "previous x and y",
         native_warm=True,
         clock="info.run_time (setup or update, plus solve)",
         qpsolvers_clock=_info_attr("run_time"),
@@ -288,7 +291,8 @@ BACKENDS: Mapping[str, Backend] = _table(
         sparse=False,
         tolerance=lambda eps: {},  # no tolerance to set: an exact active-set method
         native="quadprog_:QuadprogNative",
-        native_what="quadprog.solve_qp called directly on the finite bounds",
+        native_what="quadprog.solve_qp called directly on the finite bounds (a fixed coordinate as "
+        "one equality), no qpsolvers layer",
     ),
     Backend(
         "scs",
@@ -297,7 +301,7 @@ BACKENDS: Mapping[str, Backend] = _table(
         tolerance=_eps_abs_rel,
         time_limit="time_limit_secs",
         native="scs_:SCSNative",
-        native_what="scs.SCS set up once, update(b, c), warm from previous x, y, s",
+        native_what="scs.SCS set up once, update(b, c), warm-started from the previous x, y and s",
         native_warm=True,
         clock="info setup_time + solve_time (ms)",
         qpsolvers_clock=_dict_keys("setup_time", "solve_time", scale=1e-3),
