@@ -51,9 +51,8 @@ def pyplot():
 def save_figure(fig, path: str | Path, *, tight: bool = False) -> Path:
     """Write ``fig`` to ``path`` at :data:`DPI`, cropped to its content if ``tight``; close it."""
     path = Path(path)
+    crop = {"bbox_inches": "tight"} if tight else {}
     with atomic_write(path, "wb") as f:  # a file object: the format is the name's suffix
-        fig.savefig(
-            f, format=path.suffix[1:] or None, dpi=DPI, **({"bbox_inches": "tight"} if tight else {})
-        )
+        fig.savefig(f, format=path.suffix[1:] or None, dpi=DPI, **crop)
     pyplot().close(fig)
     return path
