@@ -40,7 +40,7 @@ def _warm(seed_dir: Path, cluster) -> None:
     shutil.rmtree(seed_dir)
 
 
-def measure(n: int, chunk: int, repeat: int, tmp: Path, grid: dict = GRID):
+def measure_workers(n: int, chunk: int, repeat: int, tmp: Path, grid: dict = GRID):
     """Run the sweep ``repeat`` times per configuration; returns {config: [SweepResult, ...]}."""
     import distributed
 
@@ -265,7 +265,7 @@ def main(argv: list[str] | None = None) -> int:
     out.mkdir(parents=True, exist_ok=True)
     load0 = os.getloadavg()[0]
     with tempfile.TemporaryDirectory(prefix="statadj-sweep-") as tmp:
-        runs, startup = measure(args.n, args.chunk, args.repeat, Path(tmp), grid)
+        runs, startup = measure_workers(args.n, args.chunk, args.repeat, Path(tmp), grid)
         threads = measure_threads(args.n, args.chunk, args.repeat, grid)
         load1 = os.getloadavg()[0]
         png = plot(runs, Estimate.of(runs), (load0, load1), out / "sweep_scaling.png")
