@@ -1,5 +1,9 @@
 """The ``statadj`` command line: one module per subcommand, each with ``add_parser`` and ``run``.
 
+The options are declared by the packages the subcommands run (``statadj.runs.options``,
+``statadj.verify.options``, ``statadj.sweep.options``), so that the library can write the command
+lines that reproduce its results without importing this package.
+
 Errors a user can cause print one line, ``statadj: error: …``, and exit with status 2; a missing
 optional package prints one line naming the extra that installs it and exits with status
 :data:`EXIT_MISSING` (3). Status 1 means a check failed (``verify``, ``replay``). Ctrl-C prints

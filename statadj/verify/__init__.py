@@ -3,7 +3,8 @@
 :func:`verify` draws the scenarios (:mod:`.sampling`), runs them with
 :func:`statadj.simulate_batch` in summary mode, checks every guarantee at every step
 (:mod:`.guarantees`), times it and compares it with its batched peers (:mod:`.profiling`);
-:mod:`.commands` writes the commands that reproduce it, :mod:`.report` ``verify.md`` and ``.png``.
+:mod:`.commands` writes the command that replays a scenario, :mod:`.options` ``statadj verify``'s
+options and the command that reproduces the run, :mod:`.report` ``verify.md`` and ``.png``.
 """
 
 from statadj.verify.commands import replay_command, tol_flag
