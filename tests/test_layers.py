@@ -211,6 +211,16 @@ def test_the_library_keeps_its_layers():
     assert problems(ROOT / "statadj", "statadj") == []
 
 
+def test_the_benchmark_and_the_reproduction_use_the_library_not_its_cli():
+    known = modules(ROOT / "statadj", "statadj")
+    found = []
+    for top in ("benchmarks", "reproduce"):
+        for name, path in modules(ROOT / top, top).items():
+            cli = [t for t in imports(name, path, known) if layer_of(t) == "cli"]
+            found += [f"{name} imports {t}" for t in cli]
+    assert found == []
+
+
 def test_every_subpackage_has_a_layer():
     subpackages = {p.parent.name for p in (ROOT / "statadj").glob("*/__init__.py")}
     named = {name for names in LAYERS for name in names}
