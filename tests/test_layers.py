@@ -92,8 +92,8 @@ def imports(name: str, path: Path, known: dict[str, Path]) -> dict[str, int]:
                 add(sub if sub in known else base, node.lineno)
         elif (
             isinstance(node, ast.Call)
-            and isinstance(node.func, ast.Attribute)
-            and node.func.attr == "import_module"
+            and "import_module"
+            in (getattr(node.func, "attr", None), getattr(node.func, "id", None))
             and node.args
             and isinstance(node.args[0], ast.Constant)
             and isinstance(node.args[0].value, str)
@@ -260,6 +260,7 @@ def test_the_checks_can_fail(tmp_path):
             "high/__init__.py": "",
             "high/d.py": "import importlib\nimportlib.import_module('pkg.cli')\nx = 1\n",
             "high/e.py": "from ..cli import main\n",
+            "high/f.py": "from importlib import import_module\nimport_module('pkg.cli')\n",
             "cli/__init__.py": "from pkg.high import d\nmain = 1\n",
         },
     )
@@ -271,5 +272,6 @@ def test_the_checks_can_fail(tmp_path):
         "import cycle: pkg.low.q -> pkg.side -> pkg.low.q",
         "pkg/high/d.py:2: pkg.high.d imports the CLI (pkg.cli)",
         "pkg/high/e.py:1: pkg.high.e imports the CLI (pkg.cli)",
+        "pkg/high/f.py:2: pkg.high.f imports the CLI (pkg.cli)",
         "pkg/low/c.py:1: pkg.low.c (low) imports pkg.high.d (high), above it",
     ]
