@@ -200,8 +200,8 @@ def problems(root: Path, package: str, layers=LAYERS, cli: str = "cli") -> list[
                 found.append(f"{where}: {module} imports the CLI ({target})")
             elif mine in rank and theirs in rank and rank[theirs] > rank[mine]:
                 found.append(f"{where}: {module} ({mine}) imports {target} ({theirs}), above it")
-            elif mine not in rank and mine != "__main__":
-                found.append(f"{where}: {module} is in no layer; add {mine!r} to LAYERS")
+    unplaced = {layer_of(m) for m in known} - set(rank) - {"__main__"}
+    found += [f"{name!r} is in no layer: place it in LAYERS" for name in sorted(unplaced)]
     for cycle in cycles(runs(edges)):
         found.append("import cycle: " + " -> ".join(cycle))
     return found
@@ -221,12 +221,6 @@ def test_the_benchmark_and_the_reproduction_use_the_library_not_its_cli():
     assert found == []
 
 
-def test_every_subpackage_has_a_layer():
-    subpackages = {p.parent.name for p in (ROOT / "statadj").glob("*/__init__.py")}
-    named = {name for names in LAYERS for name in names}
-    assert subpackages <= named, subpackages - named
-
-
 def test_the_readme_states_the_same_layer_order():
     readme = (ROOT / "README.md").read_text(encoding="utf-8")
     order = " < ".join(", ".join(names) for names in LAYERS)
@@ -242,7 +236,8 @@ def _write(root: Path, files: dict[str, str]) -> None:
 
 def test_the_checks_can_fail(tmp_path):
     """A cycle through a local import, one through a package's ``__init__``, an upward import,
-    an ``import_module`` of the CLI and a relative import of it: each is reported."""
+    an ``import_module`` of the CLI, a relative import of it and a module in no layer: each is
+    reported."""
     root = tmp_path / "pkg"
     _write(
         root,
@@ -250,6 +245,7 @@ def test_the_checks_can_fail(tmp_path):
             "__init__.py": "",
             "__main__.py": "from pkg.cli import main\n",
             "base.py": "",
+            "stray.py": "",
             "low/__init__.py": "",
             "low/a.py": "def f():\n    from pkg.low import b\n",
             "low/b.py": "from . import a\n",
@@ -267,6 +263,7 @@ def test_the_checks_can_fail(tmp_path):
     layers = (("base",), ("low", "side"), ("high",), ("pkg",), ("cli",))
     found = problems(root, "pkg", layers)
     assert sorted(found) == [
+        "'stray' is in no layer: place it in LAYERS",
         "import cycle: pkg.cli -> pkg.high.d -> pkg.cli",
         "import cycle: pkg.low.a -> pkg.low.b -> pkg.low.a",
         "import cycle: pkg.low.q -> pkg.side -> pkg.low.q",
