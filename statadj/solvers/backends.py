@@ -13,10 +13,13 @@ from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from types import MappingProxyType
 
+from statadj.qp.presets import PRESETS, check_preset
+
 __all__ = [
     "Backend",
     "BACKENDS",
     "STEP_TIME_LIMIT",
+    "backend_options",
     "high_failure",
     "qpsolvers_clock",
     "native_class",
@@ -100,7 +103,7 @@ class Backend:
     native : str
         ``"module:Class"`` of its native adapter under :mod:`statadj.solvers.native`, or "".
     native_what : str
-        One line on what the native adapter does (for ``statadj solvers``).
+        What the native adapter does: its registry description (``statadj solvers``, README).
     native_warm : bool
         Whether the native adapter starts each solve from what the previous one left.
     clock : str
@@ -190,8 +193,8 @@ BACKENDS: Mapping[str, Backend] = _table(
         tolerance=lambda eps: {"primal_tol": eps, "dual_tol": eps},
         time_limit="time_limit",
         native="daqp_:DAQPNative",
-        native_what="daqp.Model set up once, update(f, bupper, blower), hot-started from the"
-        " previous active set",
+        native_what="daqp.Model set up once (the box as simple bounds), update(f, bupper, blower), "
+        "hot-started from the previous active set",
         native_warm=True,
         clock="info setup_time + solve_time",
     ),
@@ -217,7 +220,8 @@ BACKENDS: Mapping[str, Backend] = _table(
         },
         time_limit="time_limit",
         native="highs_:HiGHSNative",
-        native_what="highspy.Highs model kept, changeColsCost/changeColsBounds, run() again",
+        native_what="one highspy.Highs model, changeColsCost/changeColsBounds, run() again "
+        "(this saves the model building, not iterations: HiGHS's QP solver does not hot-start)",
         # Not warm: HiGHS's QP solver takes as many iterations on the kept model as on a fresh
         # one (measured with highspy 1.16 on a drifting 30-variable sequence).
         clock="Highs.getRunTime() around run()",
@@ -232,7 +236,7 @@ BACKENDS: Mapping[str, Backend] = _table(
         tolerance=_eps_abs_rel,
         time_limit="time_limit",
         native="osqp_:OSQPNative",
-        native_what="osqp.OSQP set up once, update(q, l, u), warm",
+        native_what="osqp.OSQP set up once, update(q, l, u) each step, warm-started",
         native_warm=True,
         clock="info.run_time (setup or update, solve and polish)",
         qpsolvers_clock=_info_attr("run_time"),
@@ -259,7 +263,8 @@ BACKENDS: Mapping[str, Backend] = _table(
         sparse=False,
         tolerance=_with_gap,
         native="proxqp_:ProxQPNative",
-        native_what="proxqp.dense.QP, native box, init once, update, warm from previous x",
+        native_what="proxsuite.proxqp.dense.QP with native box constraints, init once, update, "
+        "warm-started from the previous x (re-solved cold if that answer fails the checks)",
         native_warm=True,
         clock="results.info.run_time (setup or update, and solve; compute_timings on; µs)",
         qpsolvers_clock=_info_attr("run_time", scale=1e-6),
@@ -274,7 +279,8 @@ BACKENDS: Mapping[str, Backend] = _table(
         tolerance=_eps_abs_rel,
         time_limit="time_limit",
         native="qpalm_:QPALMNative",
-        native_what="qpalm.Solver set up once, update_q/update_bounds, warm from previous x, y",
+        native_what="qpalm.Solver set up once, update_q/update_bounds, warm-started from the "
+        "previous x and y",
         native_warm=True,
         clock="info.run_time (setup or update, plus solve)",
         qpsolvers_clock=_info_attr("run_time"),
@@ -285,7 +291,8 @@ BACKENDS: Mapping[str, Backend] = _table(
         sparse=False,
         tolerance=lambda eps: {},  # no tolerance to set: an exact active-set method
         native="quadprog_:QuadprogNative",
-        native_what="quadprog.solve_qp called directly on the finite bounds",
+        native_what="quadprog.solve_qp called directly on the finite bounds (a fixed coordinate as "
+        "one equality), no qpsolvers layer",
     ),
     Backend(
         "scs",
@@ -294,12 +301,27 @@ BACKENDS: Mapping[str, Backend] = _table(
         tolerance=_eps_abs_rel,
         time_limit="time_limit_secs",
         native="scs_:SCSNative",
-        native_what="scs.SCS set up once, update(b, c), warm from previous x, y, s",
+        native_what="scs.SCS set up once, update(b, c), warm-started from the previous x, y and s",
         native_warm=True,
         clock="info setup_time + solve_time (ms)",
         qpsolvers_clock=_dict_keys("setup_time", "solve_time", scale=1e-3),
     ),
 )
+
+
+def backend_options(backend: str, preset: str) -> dict[str, float]:
+    """The options that apply ``preset`` to ``backend`` (a qpsolvers name); {} at ``default``.
+
+    The option names are the backend's own, from its row's :attr:`Backend.tolerance`
+    (qpbenchmark's table: absolute tolerance ε, zero relative tolerance; ProxQP and PIQP also get
+    ``check_duality_gap``, without which their gap tolerances have no effect; ECOS's abstol/reltol
+    are only ever tightened from its 1e-8 defaults). A backend statadj has no row for gets {} at
+    every preset; its answers are still validated against the preset's tolerance.
+    """
+    eps = PRESETS[check_preset(preset)]
+    if eps is None or backend not in BACKENDS:
+        return {}
+    return BACKENDS[backend].tolerance(eps)
 
 
 def qpsolvers_clock(backend: str, extras: dict) -> float:

@@ -1,0 +1,274 @@
+"""The layers hold: nothing in the library imports the CLI, no import cycle, no upward import.
+
+Every module of ``statadj/`` is parsed with :mod:`ast`: its imports at the top and inside
+functions, and its ``importlib.import_module("literal")`` calls; imports under
+``if TYPE_CHECKING:`` are never run and are left out. Relative imports are resolved;
+``from P import n`` is an import of module ``P.n`` when there is one, else of ``P``. Importing
+``P.Q.R`` runs ``P/Q/__init__`` first, so for the cycles it also imports ``P.Q`` unless the
+importer is inside it (``statadj.qp.presets`` importing ``statadj.solvers.backends`` imported
+``statadj.solvers``, whose ``__init__`` imports ``statadj.qp.presets``: a cycle); the top
+package's ``__init__`` runs before any of its modules, whoever imports them.
+"""
+
+from __future__ import annotations
+
+import ast
+import textwrap
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+
+#: The README's layer order (its Layout section states it): a module may import its own layer and
+#: the ones before it, never one after it. A top-level module of the package is its own entry
+#: (``exceptions``, ``optional``, ``atomic``, ``command``: the base; ``validation`` checks a robot
+#: argument, so it sits on the model); ``statadj`` is the package's ``__init__`` (the public
+#: names); ``io`` is files in and out of the runs (export, replay) that the reports also draw with.
+LAYERS = (
+    ("exceptions", "optional", "atomic", "command"),
+    ("model",),
+    ("validation",),
+    ("qp",),
+    ("scheme",),
+    ("solvers",),
+    ("engine",),
+    ("runs",),
+    ("plant", "baselines", "io"),
+    ("verify", "sweep"),
+    ("statadj",),
+    ("cli",),
+)
+
+
+def modules(root: Path, package: str) -> dict[str, Path]:
+    """Every module of the package folder ``root`` (named ``package``), by dotted name."""
+    found = {}
+    for path in sorted(root.rglob("*.py")):
+        parts = [package, *path.relative_to(root).with_suffix("").parts]
+        if parts[-1] == "__init__":
+            parts.pop()
+        found[".".join(parts)] = path
+    return found
+
+
+def _resolve(name: str, known: dict[str, Path]) -> str | None:
+    """``name`` if it is a module of the package, else its longest known prefix, else None."""
+    while name and name not in known:
+        name = name.rpartition(".")[0]
+    return name or None
+
+
+def imports(name: str, path: Path, known: dict[str, Path]) -> dict[str, int]:
+    """The modules of the package that module ``name`` imports, with the line of the first."""
+    tree = ast.parse(path.read_text(encoding="utf-8"), str(path))
+    is_package = path.name == "__init__.py"
+    found: dict[str, int] = {}
+
+    def add(target: str | None, line: int) -> None:
+        target = _resolve(target, known) if target else None
+        if target is not None and target != name:
+            found.setdefault(target, line)
+
+    skipped = {
+        id(inner)
+        for node in ast.walk(tree)
+        if isinstance(node, ast.If) and "TYPE_CHECKING" in ast.unparse(node.test)
+        for stmt in node.body
+        for inner in ast.walk(stmt)
+    }
+    for node in ast.walk(tree):
+        if id(node) in skipped:
+            continue
+        if isinstance(node, ast.Import):
+            for alias in node.names:
+                add(alias.name, node.lineno)
+        elif isinstance(node, ast.ImportFrom):
+            base = node.module or ""
+            if node.level:
+                here = name.split(".") if is_package else name.split(".")[:-1]
+                here = here[: len(here) - (node.level - 1)]
+                base = ".".join([*here, base] if base else here)
+            for alias in node.names:
+                sub = f"{base}.{alias.name}"
+                add(sub if sub in known else base, node.lineno)
+        elif (
+            isinstance(node, ast.Call)
+            and "import_module"
+            in (getattr(node.func, "attr", None), getattr(node.func, "id", None))
+            and node.args
+            and isinstance(node.args[0], ast.Constant)
+            and isinstance(node.args[0].value, str)
+        ):
+            add(node.args[0].value, node.lineno)
+    return found
+
+
+def graph(root: Path, package: str) -> dict[str, dict[str, int]]:
+    """Module → {imported module of the same package: line}."""
+    known = modules(root, package)
+    return {name: imports(name, path, known) for name, path in known.items()}
+
+
+def runs(edges: dict[str, dict[str, int]]) -> dict[str, dict[str, int]]:
+    """``edges`` and, for each imported module, the subpackage ``__init__`` files importing it
+    runs: those the importer is not inside itself (the top package's runs first for everyone)."""
+    out = {}
+    for name, targets in edges.items():
+        mine = dict(targets)
+        for target, line in targets.items():
+            parts = target.split(".")
+            for i in range(2, len(parts)):
+                enclosing = ".".join(parts[:i])
+                if enclosing != name and not name.startswith(enclosing + "."):
+                    mine.setdefault(enclosing, line)
+        out[name] = mine
+    return out
+
+
+def cycles(edges: dict[str, dict[str, int]]) -> list[list[str]]:
+    """One cycle per strongly connected component of more than one module (Tarjan's)."""
+    index: dict[str, int] = {}
+    low: dict[str, int] = {}
+    stack: list[str] = []
+    on_stack: set[str] = set()
+    components = []
+
+    def visit(v: str) -> None:
+        index[v] = low[v] = len(index)
+        stack.append(v)
+        on_stack.add(v)
+        for w in edges.get(v, {}):
+            if w not in index:
+                visit(w)
+                low[v] = min(low[v], low[w])
+            elif w in on_stack:
+                low[v] = min(low[v], index[w])
+        if low[v] == index[v]:
+            component = []
+            while True:
+                w = stack.pop()
+                on_stack.discard(w)
+                component.append(w)
+                if w == v:
+                    break
+            if len(component) > 1:
+                components.append(set(component))
+
+    for v in sorted(edges):
+        if v not in index:
+            visit(v)
+    return [_cycle_in(c, edges) for c in components]
+
+
+def _cycle_in(component: set[str], edges: dict[str, dict[str, int]]) -> list[str]:
+    """A path a → … → a through ``component`` (breadth first, so a short one)."""
+    start = min(component)
+    paths = {start: [start]}
+    frontier = [start]
+    while frontier:
+        nxt = []
+        for v in frontier:
+            for w in sorted(edges[v]):
+                if w == start:
+                    return [*paths[v], start]
+                if w in component and w not in paths:
+                    paths[w] = [*paths[v], w]
+                    nxt.append(w)
+        frontier = nxt
+    raise AssertionError(f"{component} is not strongly connected")  # pragma: no cover
+
+
+def layer_of(module: str) -> str:
+    """The layer of a module: its subpackage or, for a top-level module, its own name; the
+    package's own name for its ``__init__``."""
+    parts = module.split(".")
+    return parts[0] if len(parts) == 1 else parts[1]
+
+
+def problems(root: Path, package: str, layers=LAYERS, cli: str = "cli") -> list[str]:
+    """Every broken rule in the package at ``root``: an import of the CLI from outside it (the
+    ``__main__`` entry point may), an import cycle, an import of a later layer."""
+    known = modules(root, package)
+    edges = graph(root, package)
+    rank = {name: i for i, names in enumerate(layers) for name in names}
+    found = []
+    for module, targets in sorted(edges.items()):
+        mine = layer_of(module)
+        for target, line in sorted(targets.items()):
+            theirs = layer_of(target)
+            where = f"{known[module].relative_to(root.parent)}:{line}"
+            if theirs == cli and mine not in (cli, "__main__"):
+                found.append(f"{where}: {module} imports the CLI ({target})")
+            elif mine in rank and theirs in rank and rank[theirs] > rank[mine]:
+                found.append(f"{where}: {module} ({mine}) imports {target} ({theirs}), above it")
+    unplaced = {layer_of(m) for m in known} - set(rank) - {"__main__"}
+    found += [f"{name!r} is in no layer: place it in LAYERS" for name in sorted(unplaced)]
+    for cycle in cycles(runs(edges)):
+        found.append("import cycle: " + " -> ".join(cycle))
+    return found
+
+
+def test_the_library_keeps_its_layers():
+    assert problems(ROOT / "statadj", "statadj") == []
+
+
+def test_the_benchmark_and_the_reproduction_use_the_library_not_its_cli():
+    known = modules(ROOT / "statadj", "statadj")
+    found = []
+    for top in ("benchmarks", "reproduce"):
+        for name, path in modules(ROOT / top, top).items():
+            cli = [t for t in imports(name, path, known) if layer_of(t) == "cli"]
+            found += [f"{name} imports {t}" for t in cli]
+    assert found == []
+
+
+def test_the_readme_states_the_same_layer_order():
+    readme = (ROOT / "README.md").read_text(encoding="utf-8")
+    order = " < ".join(", ".join(names) for names in LAYERS)
+    assert f"`{order}`" in readme
+
+
+def _write(root: Path, files: dict[str, str]) -> None:
+    for rel, text in files.items():
+        path = root / rel
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.write_text(textwrap.dedent(text), encoding="utf-8")
+
+
+def test_the_checks_can_fail(tmp_path):
+    """A cycle through a local import, one through a package's ``__init__``, an upward import,
+    an ``import_module`` of the CLI, a relative import of it and a module in no layer: each is
+    reported."""
+    root = tmp_path / "pkg"
+    _write(
+        root,
+        {
+            "__init__.py": "",
+            "__main__.py": "from pkg.cli import main\n",
+            "base.py": "",
+            "stray.py": "",
+            "low/__init__.py": "",
+            "low/a.py": "def f():\n    from pkg.low import b\n",
+            "low/b.py": "from . import a\n",
+            "low/c.py": "from ..high.d import x\n",
+            "low/q.py": "def f():\n    from pkg.side.r import g\n",
+            "side/__init__.py": "from pkg.low.q import f\n",
+            "side/r.py": "g = 1\n",
+            "high/__init__.py": "",
+            "high/d.py": "import importlib\nimportlib.import_module('pkg.cli')\nx = 1\n",
+            "high/e.py": "from ..cli import main\n",
+            "high/f.py": "from importlib import import_module\nimport_module('pkg.cli')\n",
+            "cli/__init__.py": "from pkg.high import d\nmain = 1\n",
+        },
+    )
+    layers = (("base",), ("low", "side"), ("high",), ("pkg",), ("cli",))
+    found = problems(root, "pkg", layers)
+    assert sorted(found) == [
+        "'stray' is in no layer: place it in LAYERS",
+        "import cycle: pkg.cli -> pkg.high.d -> pkg.cli",
+        "import cycle: pkg.low.a -> pkg.low.b -> pkg.low.a",
+        "import cycle: pkg.low.q -> pkg.side -> pkg.low.q",
+        "pkg/high/d.py:2: pkg.high.d imports the CLI (pkg.cli)",
+        "pkg/high/e.py:1: pkg.high.e imports the CLI (pkg.cli)",
+        "pkg/high/f.py:2: pkg.high.f imports the CLI (pkg.cli)",
+        "pkg/low/c.py:1: pkg.low.c (low) imports pkg.high.d (high), above it",
+    ]
