@@ -17,9 +17,10 @@ from pathlib import Path
 
 import numba
 import numpy as np
-from numba import njit, prange
+from numba import prange
 
 import statadj
+from statadj.compiled import compiled
 from statadj.io.render import md_table
 from statadj.model.paper import KAPPA, LAM, TAU, THETA0, THETA_D, H
 
@@ -30,7 +31,7 @@ SINGLE_BAR, BATCH_BAR, LOADED_BAR = 3.0, 0.8, 2.0
 STEPS = round(TAU / H)
 
 
-@njit(cache=True)
+@compiled
 def bare_row(
     theta, theta_d, lam, tau, kappa, h, n_steps, theta_lo, theta_hi, a2b2, ab, vs, d1, tol
 ):
@@ -77,7 +78,7 @@ def bare_row(
     return total
 
 
-@njit(parallel=True, cache=True)
+@compiled(parallel=True)
 def bare_batch(
     theta, theta_d, lam, tau, kappa, h, n_steps, theta_lo, theta_hi, a2b2, ab, vs, d1, tol
 ):

@@ -9,8 +9,8 @@ can call it every step. See README, *How each part works: Inertia of a planar ch
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
 
+from statadj.compiled import compiled
 from statadj.exceptions import InputError
 
 __all__ = [
@@ -79,7 +79,7 @@ def chain_params(lengths, masses, widths=0.0) -> np.ndarray:
     )
 
 
-@njit(cache=True)
+@compiled
 def planar_chain_inertia(theta, params, out):
     """Write M(θ) of Eqs. (I1)–(I3) for one state θ (n,) into ``out`` (n, n), kg·m².
 
@@ -125,7 +125,7 @@ def planar_chain_inertia(theta, params, out):
             out[j, jj] = out[jj, j]
 
 
-@njit(cache=True)
+@compiled
 def planar_inertia_into(theta, params, out):
     """:func:`planar_chain_inertia` for each row of θ (m, n) into ``out`` (m, n, n)."""
     for r in range(theta.shape[0]):

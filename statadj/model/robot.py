@@ -15,6 +15,7 @@ from collections.abc import Callable
 import numpy as np
 from numba import njit
 
+from statadj.compiled import compiled
 from statadj.exceptions import InputError
 from statadj.model.inertia import chain_params, planar_chain_inertia, planar_inertia_into
 
@@ -24,7 +25,7 @@ __all__ = ["Robot", "MDPR", "joint_velocity_limits", "limit_fault", "CONSTANT_LI
 CONSTANT_LIMIT, PUSH_ROD = 0.0, 1.0
 
 
-@njit(cache=True)
+@compiled
 def joint_velocity_limits(theta, table, lo, hi):
     """θ̇±(θ) of one state θ (n,) into ``lo``, ``hi`` (n,), rad/s, from a joint table (n, 5).
 
@@ -44,13 +45,13 @@ def joint_velocity_limits(theta, table, lo, hi):
             hi[i] = table[i, 2]
 
 
-@njit(cache=True)
+@compiled
 def _table_rows(table, theta, lo, hi):
     for r in range(theta.shape[0]):
         joint_velocity_limits(theta[r], table, lo[r], hi[r])
 
 
-@njit(cache=True)
+@compiled
 def limit_fault(lo, hi):
     """The first joint whose limits (θ̇−, θ̇+) (n,) cannot bound a velocity, or −1.
 

@@ -12,8 +12,8 @@ from __future__ import annotations
 from typing import NamedTuple
 
 import numpy as np
-from numba import njit
 
+from statadj.compiled import compiled
 from statadj.exceptions import InputError, SolverError, StatadjError
 from statadj.qp.presets import acceptance
 from statadj.qp.problem import BoundQP, QPResult, Solver
@@ -25,7 +25,7 @@ OPTIMALITY_SLACK = 10.0
 _FLOAT64 = np.dtype(np.float64)
 
 
-@njit(cache=True)
+@compiled
 def residuals(W, z, lower, upper, x, tol, identity=False, verdict_only=False):
     """The measures of the module doc, in one pass, for the optimality tolerance ``tol``.
 

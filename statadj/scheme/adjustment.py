@@ -10,8 +10,8 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
 
+from statadj.compiled import compiled
 from statadj.exceptions import InputError
 from statadj.model.paper import KAPPA, LAM, TAU
 from statadj.model.robot import Robot, limit_fault
@@ -22,7 +22,7 @@ from statadj.validation import flag, per_row, positive, states
 __all__ = ["Scheme", "ramp_factor", "ramped_eta", "linear_term"]
 
 
-@njit(cache=True)
+@compiled
 def ramp_factor(t, tau, ramp):
     """s(t) = sin(πt / 2τ) of Eq. (14) for time t and duration τ (s), held at 1 for t ≥ τ.
 
@@ -33,7 +33,7 @@ def ramp_factor(t, tau, ramp):
     return math.sin(math.pi * t / (2.0 * tau))
 
 
-@njit(cache=True)
+@compiled
 def ramped_eta(theta, dlo, dhi, theta_lo, theta_hi, kappa, s, lo, hi):
     """lo ← s·max(θ̇−, κ(θ− − θ)), hi ← s·min(θ̇+, κ(θ+ − θ)), Eqs. (10) and (14); all (n,).
 
@@ -48,7 +48,7 @@ def ramped_eta(theta, dlo, dhi, theta_lo, theta_hi, kappa, s, lo, hi):
             hi[i] = s * min(dhi[i], kappa * (theta_hi[i] - theta[i]))
 
 
-@njit(cache=True)
+@compiled
 def linear_term(lam, W, identity, theta, theta_d, z):
     """z ← λW(θ − θd) (Eq. 11 with the W-norm of Eq. 1); λ(θ − θd) exactly when ``identity``."""
     n = theta.shape[0]
@@ -63,7 +63,7 @@ def linear_term(lam, W, identity, theta, theta_d, z):
         z[i] = lam * acc
 
 
-@njit(cache=True)
+@compiled
 def _first_fault(lo, hi):
     """(row, joint) of the first faulty limit in (m, n) limits (:func:`limit_fault`), or (−1, −1).
 
@@ -76,7 +76,7 @@ def _first_fault(lo, hi):
     return -1, -1
 
 
-@njit(cache=True)
+@compiled
 def _rows(theta, dlo, dhi, theta_lo, theta_hi, kappa, s, lam, W, identity, theta_d, lo, hi, z):
     """:func:`ramped_eta` and :func:`linear_term` for every row p of θ (m, n), ramp s[p]."""
     for p in range(theta.shape[0]):

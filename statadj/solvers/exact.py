@@ -11,8 +11,8 @@ from __future__ import annotations
 import time
 
 import numpy as np
-from numba import njit
 
+from statadj.compiled import compiled
 from statadj.exceptions import InputError, SolverError
 from statadj.qp.problem import BoundQP, QPResult, Solver, Status, project
 
@@ -104,7 +104,7 @@ class ExactSolver(Solver):
         return QPResult(x, iterations, Status.SOLVED, time.perf_counter() - t0)
 
 
-@njit(cache=True)
+@compiled
 def _cholesky_solve_free(W, free, nf, idx, rhs, L, out):
     """Solve W_FF out_F = rhs_F for the free set F (``idx[:nf]``) by Cholesky; False if not PD.
 
@@ -136,7 +136,7 @@ def _cholesky_solve_free(W, free, nf, idx, rhs, L, out):
     return True
 
 
-@njit(cache=True)
+@compiled
 def _free_indices(side, idx):
     """Fill ``idx`` with the free variables (side == 0) first; return how many are free."""
     nf = 0
@@ -147,7 +147,7 @@ def _free_indices(side, idx):
     return nf
 
 
-@njit(cache=True)
+@compiled
 def _subspace_optimum(W, z, lo, hi, side, idx, L, rhs, x, u):
     """x on the active bounds, x_F = W_FF⁻¹(−z_F − W_FA x_A), u_j = ±(Wx + z)_j; False if not PD."""
     n = z.shape[0]
@@ -177,7 +177,7 @@ def _subspace_optimum(W, z, lo, hi, side, idx, L, rhs, x, u):
     return True
 
 
-@njit(cache=True)
+@compiled
 def _most_violated(x, lo, hi, side):
     """(index, side) of the most violated free variable's bound beyond rounding, or (−1, 0).
 
@@ -203,7 +203,7 @@ def _most_violated(x, lo, hi, side):
     return best, sign
 
 
-@njit(cache=True)
+@compiled
 def _partial_step(W, side, nf, idx, dx, u, du):
     """du_j = ν_j (W dx)_j on the active set, into ``du``; returns (the longest step t that keeps
     every active multiplier u_j + t du_j ≥ 0, the bound that reaches 0 there) or (inf, −1)."""
@@ -224,7 +224,7 @@ def _partial_step(W, side, nf, idx, dx, u, du):
     return t_part, drop
 
 
-@njit(cache=True)
+@compiled
 def box_qp_active_set(W, z, lo, hi, x):
     """Minimize ½ xᵀWx + zᵀx on lo ≤ x ≤ hi for SPD W (n, n): Goldfarb–Idnani on bounds.
 

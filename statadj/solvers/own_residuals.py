@@ -9,14 +9,14 @@ benchmark run.
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
 
+from statadj.compiled import compiled
 from statadj.qp.problem import BoundQP
 
 __all__ = ["own_residuals"]
 
 
-@njit(cache=True)
+@compiled
 def _kernel(W, z, lower, upper, x, z_box):
     n = z.shape[0]
     primal = 0.0
