@@ -53,7 +53,10 @@ sweep: $(STAMP)
 engine: $(STAMP)
 	$(PY) -m benchmarks.engine_speed --out results
 
-# numba's disk cache does not notice a changed callee: `make clean` drops it with the venv.
+# The kernels' disk cache is keyed on the sources (statadj/compiled.py), so no edit needs a clean;
+# `make clean` still drops it (<package>/__pycache__/compiled) with the venv, and any cache numba
+# wrote itself. A cache in $NUMBA_CACHE_DIR, ~/.cache/statadj or the temp folder stays.
 clean:
 	rm -rf $(VENV) build *.egg-info .pytest_cache
-	find statadj benchmarks -name '*.nbi' -delete -o -name '*.nbc' -delete
+	find statadj benchmarks tests -type d -path '*/__pycache__/compiled' -prune -exec rm -rf {} +
+	find statadj benchmarks tests -name '*.nbi' -delete -o -name '*.nbc' -delete
