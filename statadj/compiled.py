@@ -7,7 +7,9 @@ a kernel that calls or inlines a compiled function of another module keeps runni
 after that module is edited. Here the key is a hash of every ``.py`` file of statadj and of the
 top-level package (or script) that defines the kernel, e.g. ``benchmarks``, with numba's version:
 an edit anywhere in them gives a fresh cache, and a cached kernel never runs code that is no longer
-its source. numba's own cache of the user's functions is left as it is.
+its source. A cached kernel must therefore compile only code of those (the engine's kernels built
+around a robot's own functions are not cached). numba's own cache of the user's functions is left
+as it is.
 
 The cache of a package lives in the first usable of:
 
@@ -128,7 +130,7 @@ def _user() -> str:
 
 
 def _private_dir(path: Path) -> Path | None:
-    """``path`` created mode 0700, or None if it exists and another user could write in it.
+    """``path``, created mode 0700; None if it cannot be, or another user owns or can write it.
 
     The temp dir is shared: a folder there that someone else owns or can write could hand this
     process compiled code to run.
@@ -161,7 +163,11 @@ def _location(package: Path | None) -> tuple[Path, str] | None:
     """The cache folder and key of the kernels of ``package``, or None: compile in memory."""
     if package is None:
         return None
-    key = source_key(tuple(dict.fromkeys((_STATADJ, package))))
+    try:
+        key = source_key(tuple(dict.fromkeys((_STATADJ, package))))
+    except OSError as exc:  # an unreadable source: no key, so no cache
+        _log.debug("no cache key for %s (%s): compiling in memory", package, exc)
+        return None
     bases = _bases(package)
     for base in bases:
         folder = base / key

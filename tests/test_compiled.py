@@ -141,6 +141,11 @@ def test_fall_back_order(tmp_path, monkeypatch, places, caplog):
     assert "compiling in memory" in caplog.text
 
 
+def test_unreadable_source_compiles_in_memory(places):
+    (places / "gone.py").symlink_to(places / "missing.py")
+    assert cache._location.__wrapped__(places) is None
+
+
 def test_numba_cache_dir_unset_starts_in_the_package(places, monkeypatch):
     monkeypatch.setattr(numba.config, "CACHE_DIR", "")
     assert cache._bases(places)[0] == places / "__pycache__" / "compiled"
@@ -234,13 +239,8 @@ def test_edited_callee_is_recompiled(tmp_path):
     assert (cold["fault"], cold["hits"], cold["misses"]) == ([-1, -1], 0, 1)
     first = Path(cold["path"])
     assert first.parent == site / "statadj" / "__pycache__" / "compiled"
-    warm = _run(FIRST_FAULT, site, **home)
-    assert (warm["fault"], warm["hits"], warm["misses"], warm["path"]) == (
-        [-1, -1],
-        1,
-        0,
-        cold["path"],
-    )
+    assert len(list(first.glob("statadj.scheme.adjustment._first_fault-*.nbc"))) == 1
+    assert _run(FIRST_FAULT, site, **home) == {**cold, "hits": 1, "misses": 0}  # loaded
 
     robot = site / "statadj" / "model" / "robot.py"
     source = robot.read_text()
