@@ -12,6 +12,7 @@ from pathlib import Path
 
 import statadj
 from benchmarks import cluster
+from benchmarks.measure import E47_ENGINE
 from benchmarks.plots import plot_accuracy, plot_clocks, plot_conditioning, plot_times
 from benchmarks.report import PRESET_ORDER, write_report
 from benchmarks.results import Results
@@ -80,9 +81,18 @@ def _out_dir(text: str) -> Path:
     return path
 
 
+def bench_solvers() -> list[str]:
+    """The solver rows a run may ask for: the installed solvers and, after ``e47``, E47 in the
+    compiled engine (:data:`~benchmarks.measure.E47_ENGINE`)."""
+    out = []
+    for name in statadj.available_solvers():
+        out += [name, E47_ENGINE] if name == "e47" else [name]
+    return out
+
+
 def default_solvers() -> list[str]:
-    """Every installed solver but the `exact` oracle, which the runs are measured against."""
-    return [s for s in statadj.available_solvers() if s != "exact"]
+    """Every solver row but the `exact` oracle, which the runs are measured against."""
+    return [s for s in bench_solvers() if s != "exact"]
 
 
 def _count_option(p: argparse.ArgumentParser, flag: str, default: int, help: str, metavar="N"):
@@ -99,7 +109,12 @@ def _parser() -> _Parser:
         + " By default every (solver, preset, scenario, steps) that bench.csv already holds is "
         "skipped and only the missing ones run; --rerun runs them all again.",
     )
-    p.add_argument("--solvers", type=_names, help="comma-separated names (default: installed)")
+    p.add_argument(
+        "--solvers",
+        type=_names,
+        help="comma-separated names (default: installed, and e47.engine: E47 in the compiled"
+        " engine beside e47 through Solver.solve)",
+    )
     p.add_argument("--presets", type=_names, help="comma-separated presets (default: all)")
     p.add_argument("--scenarios", type=_names, help="comma-separated scenario names (default: all)")
     _count_option(
@@ -177,7 +192,7 @@ def _matrix(p: _Parser, args: argparse.Namespace) -> Matrix:
         args.scenarios = [ACCURACY_SCENARIO] + [s.name for s in scenarios if "random" in s.name]
     by_name = {s.name: s for s in scenarios}
     for what, given, allowed in [
-        ("solver", solvers, statadj.available_solvers()),
+        ("solver", solvers, bench_solvers()),
         ("preset", presets, list(PRESETS)),
         ("scenario", args.scenarios or [], list(by_name)),
     ]:

@@ -1,9 +1,13 @@
 """One benchmark run: a full adjustment with one solver at one preset, and what it measures.
 
-Three clocks per step: statadj's interface wall time (``QPResult.solve_time``), the backend's own
-clock where it keeps one (``QPResult.backend_time``) and, for qpsolvers rows, qpsolvers' own
-``build_time``/``solve_time``; E47's own cost is its kernel timed in a compiled loop over the
-run's QPs. Each answer's residuals from the solver's own multipliers are kept beside statadj's.
+Every registry solver, E47 included, runs step by step through ``Solver.solve``; three clocks per
+step: statadj's interface wall time (``QPResult.solve_time``), the backend's own clock where it
+keeps one (``QPResult.backend_time``) and, for qpsolvers rows, qpsolvers' own
+``build_time``/``solve_time``. One more row, :data:`E47_ENGINE`, runs E47 in the compiled engine
+as ``statadj.simulate`` does by default; the engine keeps no clock per step, so its step time is
+the whole run's wall time over its steps. E47's own clock, on both its rows, is the kernel the
+engine runs for the run's W, timed in a compiled loop over the run's QPs. Each answer's residuals
+from the solver's own multipliers are kept beside statadj's.
 """
 
 from __future__ import annotations
@@ -15,7 +19,7 @@ import numpy as np
 
 import statadj
 from benchmarks.scenarios import Scenario
-from benchmarks.sequence_replay import e47_kernel_time, recorded_qps, replay
+from benchmarks.sequence_replay import e47_kernel_time, replay
 from statadj import QPResult, Solver, SolverError
 from statadj.model.paper import H  # the sampling gap: the deadline each step's solve must meet
 from statadj.qp.check import OPTIMALITY_SLACK, residuals
@@ -23,7 +27,16 @@ from statadj.qp.presets import acceptance
 from statadj.solvers import make_solver
 from statadj.solvers.backends import BACKENDS
 
-__all__ = ["COLUMNS", "COLUMN_TYPES", "E47_CLOCK", "clock_of", "run_one"]
+__all__ = [
+    "COLUMNS",
+    "COLUMN_TYPES",
+    "E47_ENGINE",
+    "E47_CLOCK",
+    "E47_ENGINE_CLOCK",
+    "registry_name",
+    "clock_of",
+    "run_one",
+]
 
 
 #: bench.csv columns, in order, with the type each is read back as; times are in microseconds
@@ -78,14 +91,33 @@ COLUMNS = list(COLUMN_TYPES)
 #: run lasts tens of µs, and one preemption on a shared machine would inflate a single one.
 KERNEL_REPEATS = 3
 
-#: What E47's own clock is.
-E47_CLOCK = "E47 kernel in a compiled loop over the run's QPs (mean per QP)"
+#: The bench row of E47 in the compiled engine (``statadj.simulate``'s default for E47), beside
+#: ``e47`` (E47 through ``Solver.solve`` per step, like every other solver); not a registry name.
+E47_ENGINE = "e47.engine"
+
+#: What E47's own clock is, on both its rows.
+E47_CLOCK = (
+    "E47's kernel for this W as the engine runs it (W = I: e47_identity; else e47_kernel),"
+    " in a compiled loop over the run's QPs (mean per QP)"
+)
+#: What the E47_ENGINE row's times are: its step time is no per-call time.
+E47_ENGINE_CLOCK = (
+    "step time: the compiled engine's whole-run wall time / steps (no clock per step);"
+    f" own: {E47_CLOCK}"
+)
+
+
+def registry_name(solver: str) -> str:
+    """The registry solver behind the bench row ``solver`` (``e47`` for :data:`E47_ENGINE`)."""
+    return "e47" if solver == E47_ENGINE else solver
 
 
 def clock_of(solver: str) -> str:
     """Which own clock ``solver``'s rows carry ("" for none), from the backend table."""
     if solver == "e47":
         return E47_CLOCK
+    if solver == E47_ENGINE:
+        return E47_ENGINE_CLOCK
     backend = solver.removesuffix(".native")
     row = BACKENDS.get(backend)
     if row is None:
@@ -178,14 +210,16 @@ def run_one(
 ) -> tuple[dict, dict | None]:
     """Run ``scenario`` with a fresh ``solver`` at ``preset``; never raises.
 
-    With ``replay_repeats`` > 0, a successful run's QP sequence is then replayed that many times
-    (:func:`~.sequence_replay.replay`); E47's compiled kernel loop runs on every successful
-    E47
-    run, ``max(KERNEL_REPEATS, replay_repeats)`` times. Returns the bench.csv row and, if
-    ``trace`` and the run succeeded, a trace for the figures: t, per-step solve times,
+    ``solver`` is a registry name, run step by step through ``Solver.solve``, or
+    :data:`E47_ENGINE`, E47 in the compiled engine. With ``replay_repeats`` > 0, a successful
+    per-call run's QP sequence is then replayed that many times
+    (:func:`~.sequence_replay.replay`); E47's compiled kernel loop runs on every successful run of
+    either E47 row, ``max(KERNEL_REPEATS, replay_repeats)`` times. Returns the bench.csv row and,
+    if ``trace`` and the run succeeded, a trace for the figures: t, per-step solve times,
     max_i |θi − θdi| and max_i |θi − θi of the exact oracle's run|.
     """
-    spec = {s.name: s for s in statadj.solver_specs()}[solver]
+    name = registry_name(solver)
+    spec = {s.name: s for s in statadj.solver_specs()}[name]
     n_steps = scenario.n_steps(H, max_steps)
     row: dict = {
         "solver": solver,
@@ -202,13 +236,16 @@ def run_one(
         "clock": clock_of(solver),
         "claimed_but_invalid": False,
     }
+    engine = solver == E47_ENGINE
     try:
-        qp_solver = make_solver(solver, preset=preset)
-        # E47 is run as it is (its own clock is the compiled loop below); any other solver is
+        qp_solver = make_solver(name, preset=preset)
+        # The engine is run as it is (it has no clock per step); every solver step by step is
         # wrapped to keep its answers' clocks, a Python call and an append outside those clocks.
-        recorder = None if solver == "e47" else _Recorder(qp_solver)
+        recorder = None if engine else _Recorder(qp_solver)
         t0 = time.perf_counter()
-        traj = scenario.simulate(recorder or qp_solver, n_steps, H)
+        traj = scenario.simulate(
+            recorder or qp_solver, n_steps, H, compiled=None if engine else False
+        )
         run_time = time.perf_counter() - t0
     except SolverError as exc:
         row["failure"] = str(exc)
@@ -224,15 +261,23 @@ def run_one(
     row.update(_run_measures(traj, scenario, run_time))
     if recorder is not None:
         row.update(_clocks(recorder.results, traj.solve_time))
-    qps = recorded_qps(traj, scenario.lam)
+    qps = scenario.recorded_qps(traj)
     row.update(_check_measures(qps, traj.theta_dot, preset))
-    if solver == "e47":
-        row["kernel_time_us"] = 1e6 * e47_kernel_time(
-            qps, qp_solver.tol, qp_solver.max_iter, max(KERNEL_REPEATS, replay_repeats)
-        )
-    if replay_repeats > 0:
-        row.update(_replay_measures(solver, preset, qps, replay_repeats))
+    if name == "e47":
+        row.update(_kernel_measures(qps, traj, qp_solver, max(KERNEL_REPEATS, replay_repeats)))
+    if replay_repeats > 0 and not engine:  # the engine has no per-QP call to replay
+        row.update(_replay_measures(name, preset, qps, replay_repeats))
     return row, (_trace(traj, scenario, n_steps) if trace else None)
+
+
+def _kernel_measures(qps: list, traj: statadj.Trajectory, solver, repeats: int) -> dict:
+    """E47's own clock: the kernel the engine runs for the run's W over its QPs, and the share of
+    the step time outside it (the Python call around it, or the rest of the engine's step)."""
+    kernel = e47_kernel_time(qps, traj.params["weight"], solver.tol, solver.max_iter, repeats)
+    return {
+        "kernel_time_us": 1e6 * kernel,
+        "overhead_share": float(1.0 - kernel * len(qps) / traj.solve_time.sum()),
+    }
 
 
 def _run_measures(traj: statadj.Trajectory, scenario: Scenario, run_time: float) -> dict:

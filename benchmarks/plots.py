@@ -9,6 +9,7 @@ from pathlib import Path
 import numpy as np
 
 from benchmarks.results import Results
+from benchmarks.summary import E47_ROWS, time_shares
 from statadj.io.render import pyplot, save_figure
 
 __all__ = ["plot_times", "plot_accuracy", "plot_conditioning", "plot_clocks"]
@@ -27,7 +28,7 @@ def plot_times(traces: dict, path: Path, presets: list[str]) -> None:
         ax.boxplot([v for _, v in items], whis=(1, 99), showfliers=False)
         ax.set_xticks(range(1, len(items) + 1), [s for s, _ in items], rotation=30, ha="right")
         ax.set_yscale("log")
-        ax.set_ylabel("per-step solve time (µs)")
+        ax.set_ylabel("per-step solve time (µs)\n(e47.engine: whole run / steps)")
         ax.set_title(f"preset {preset}: Situation 2 (λ = 1, τ = 10 s), whiskers p1–p99")
         ax.grid(True, which="both", axis="y", alpha=0.3)
     fig.tight_layout()
@@ -43,7 +44,7 @@ def plot_accuracy(traces: dict, path: Path, preset: str = "high") -> None:
     for (solver, p), tr in sorted(traces.items()):
         if p != preset:
             continue
-        style = {"label": solver, "lw": 2.5 if solver == "e47" else 1.0}
+        style = {"label": solver, "lw": 2.5 if solver in E47_ROWS else 1.0}
         top.semilogy(tr["t"], np.maximum(tr["error"], 1e-16), **style)
         if "deviation" in tr:
             bottom.semilogy(tr["t"], np.maximum(tr["deviation"], 1e-17), **style)
@@ -97,14 +98,15 @@ def plot_conditioning(results: Results, path: Path, conds: dict[str, float]) -> 
 
 
 def plot_clocks(results: Results, path: Path, preset: str = "high") -> None:
-    """Per solver at ``preset``: median interface wall time and own clock per step (log scale)."""
-    from benchmarks.summary import time_shares
+    """Per solver row at ``preset``: median step time (the interface wall time; for e47.engine
+    the whole run's time over its steps) and own clock per step (log scale)."""
 
     plt = pyplot()
     shares = sorted(time_shares(results, preset), key=lambda t: t.wall_us)
     y = np.arange(len(shares))
     fig, ax = plt.subplots(figsize=(9, 0.32 * len(shares) + 1.5))
-    ax.barh(y + 0.2, [t.wall_us for t in shares], height=0.4, label="interface wall time")
+    step = "step time: interface wall time (e47.engine: whole run / steps)"
+    ax.barh(y + 0.2, [t.wall_us for t in shares], height=0.4, label=step)
     ax.barh(y - 0.2, [t.own_us for t in shares], height=0.4, label="own clock (E47: its kernel)")
     ax.set_yticks(y, [t.solver for t in shares])
     ax.set_xscale("log")

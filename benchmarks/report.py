@@ -10,6 +10,7 @@ from collections import defaultdict
 
 import numpy as np
 
+from benchmarks.measure import E47_ENGINE
 from benchmarks.results import Results
 from benchmarks.scenarios import (
     BEYOND_PAPER_STEPS,
@@ -110,52 +111,60 @@ def _clock_ratios(results: Results) -> list[str]:
     for _, r in daqp:
         lines.append(
             f"- E47's kernel time per QP against DAQP's own clock (`{r.rival}`): {r.e47_us:.3g} µs"
-            f" against {r.rival_us:.3g} µs, so E47's kernel is "
+            f" against {r.rival_us:.3g} µs, so E47's kernel (the one the engine runs for W = I)"
+            " is "
             + (
                 f"{r.rival_us / r.e47_us:.3g}× faster."
                 if r.ratio < 1
-                else f"{r.ratio:.3g}× slower: the interface-time lead is Python overhead saved."
+                else f"{r.ratio:.3g}× slower."
             )
         )
     return lines
 
 
+#: What each of E47's rows is, as the bars name it.
+_E47_ROW_NAMES = {"e47": "through `Solver.solve`", E47_ENGINE: "in the compiled engine"}
+
+
 def _bars(results: Results, wall_time: float | None, full: bool, resumed: int) -> list[str]:
     paper_rows = results.of_family("paper")
-    bars = e47_bars(paper_rows, "high")
     lines = [
         "## Bars",
         "",
         "Measured in this run, at the `high` preset, on the `paper` family: the fastest solver of"
         " a kind is the one with the lowest shifted geometric mean (see the rankings), and the"
-        " ratios are taken on the scenarios it and E47 both solved. The first two bars compare"
-        " interface wall times: E47's compiled kernel called from Python against a backend with"
-        " statadj's (and, for the qpsolvers rows, qpsolvers') Python layer around it; the"
-        " clock-by-clock ratios after them compare like with like.",
+        " ratios are taken on the scenarios it and the E47 row both solved. Each of E47's two rows"
+        " is set against it: `e47` runs through `Solver.solve` at every step as every other row"
+        " does, so its per-step ratio compares per-call interface times; `e47.engine` is the"
+        " compiled engine, `statadj.simulate`'s default for E47, which keeps no clock per step:"
+        " its per-step time is its whole run's wall time over the steps (the scheme, the check of"
+        " every answer and the Euler step included), against the rival's per-call time. The"
+        " clock-by-clock ratios after them compare `e47` with like.",
         "",
     ]
     names = {"qpsolvers": "fastest qpsolvers backend", "native": "fastest native adapter"}
-    for family, bar in bars.items():
-        if bar is None:
-            lines.append(
-                f"- E47 vs the {names[family]}: not measured (no successful runs of both)."
-            )
-            continue
-        step_ok = "meets" if bar.step_ratio <= 0.25 else "MISSES"
-        lines.append(
-            f"- E47 vs the {names[family]} (`{bar.rival}`, {bar.scenarios} scenarios): median "
-            f"per-step time ratio **{bar.step_ratio:.3f}**"
-            + (f" ({step_ok} the bar ≤ 0.25)" if family == "qpsolvers" else "")
-            + f"; whole `simulate()` time ratio **{bar.run_ratio:.3f}**"
-            + (
-                (" (meets the bar ≤ 0.5)" if bar.run_ratio <= 0.5 else " (MISSES the bar ≤ 0.5)")
-                if family == "qpsolvers"
-                else ""
-            )
-            + "."
-        )
+    for e47, how in _E47_ROW_NAMES.items():
+        for family, bar in e47_bars(paper_rows, "high", e47).items():
+            lines.append(f"- `{e47}` (E47 {how}) vs the {names[family]}" + _bar(family, bar))
     lines += _clock_ratios(paper_rows)
     return lines + _wall_time(wall_time, full, resumed) + _success_at_high(results) + [""]
+
+
+def _bar(family: str, bar) -> str:
+    """The rest of one bar's line, after who is compared."""
+    if bar is None:
+        return ": not measured (no successful runs of both)."
+    held = family == "qpsolvers"  # the bars are set against the fastest qpsolvers backend
+    step_ok = "meets" if bar.step_ratio <= 0.25 else "MISSES"
+    run_ok = "meets" if bar.run_ratio <= 0.5 else "MISSES"
+    return (
+        f" (`{bar.rival}`, {bar.scenarios} scenarios): median per-step time ratio"
+        f" **{bar.step_ratio:.3f}**"
+        + (f" ({step_ok} the bar ≤ 0.25)" if held else "")
+        + f"; whole `simulate()` time ratio **{bar.run_ratio:.3f}**"
+        + (f" ({run_ok} the bar ≤ 0.5)" if held else "")
+        + "."
+    )
 
 
 def _wall_time(wall_time: float | None, full: bool, resumed: int) -> list[str]:
@@ -208,16 +217,21 @@ def _time_table(results: Results, preset: str = "high") -> list[str]:
     lines = [
         f"## Where the time goes (at `{preset}`)",
         "",
-        "Per solver, medians over its solved runs of each run's median per-step time: statadj's"
-        " interface wall time (the adapter's whole call), the solver's own clock (which one in the"
-        " last column; E47's is its kernel in a compiled loop over the run's QPs, a mean per QP),"
-        " the overhead share (the part of the interface time outside the own clock, from each"
-        " run's totals), qpsolvers' own build_time and solve_time for the qpsolvers rows, and the"
-        " replay's per-QP minima (paper scenarios, warm-started in order). Fastest own clock"
-        " first; solvers without an own clock last.",
+        "Per solver row, medians over its solved runs of each run's median per-step time: the"
+        " step time (statadj's interface wall time, the whole `Solver.solve` call; for"
+        " `e47.engine`, the compiled engine's whole-run wall time over its steps, not a per-call"
+        " time), the solver's own clock (which one in the last column; E47's, on both its rows,"
+        " is the kernel the engine runs for the run's W in a compiled loop over the run's QPs, a"
+        " mean per QP), the overhead share (the part of the step time outside the own clock, from"
+        " each run's totals: for `e47`, what its `E47Solver.solve` call costs beyond that kernel;"
+        " for `e47.engine`, the rest of the engine's step: the bounds, z, the check of every"
+        " answer, the Euler step), qpsolvers' own build_time and solve_time for the qpsolvers"
+        " rows, and the replay's per-QP minima (paper scenarios, warm-started in order; the"
+        " engine has no per-QP call to replay). Fastest own clock first; solvers without an own"
+        " clock last.",
         "",
     ]
-    header = ["solver", "interface (µs)", "own clock (µs)", "overhead", "qpsolvers build (µs)"]
+    header = ["solver", "step time (µs)", "own clock (µs)", "overhead", "qpsolvers build (µs)"]
     header += ["qpsolvers solve (µs)", "replay interface (µs)", "replay own (µs)", "own clock"]
     cells = [
         [f"`{t.solver}`", _fmt(t.wall_us), _fmt(t.own_us)]
@@ -315,9 +329,11 @@ def _family_rankings(results: Results, presets: list[str], families: set[str]) -
                 "",
                 f"Family `{fam}`: {FAMILY_DESCRIPTIONS[fam]}. Solvers by success rate, then by"
                 f" sgm ratio: the shifted geometric mean (shift {SHIFT_US:g} µs) of each run's"
-                f" median per-step interface wall time, failures counted at h = {H * 1e3:g} ms,"
-                " relative to the best solver of this family at this preset. Median and p99"
-                " step: medians over the solved runs of each run's median and p99; max"
+                " median per-step interface wall time (for `e47.engine`, its whole run's wall"
+                " time over its steps, one value per step), failures counted at"
+                f" h = {H * 1e3:g} ms, relative to the best solver of this family at this"
+                " preset. Median and p99 step: medians over the solved runs of each run's"
+                " median and p99; max"
                 " ‖x − x*‖∞: the largest per-step distance to the exact optimum over the solved"
                 " runs; deadline misses: steps whose solve took longer than h.",
                 "",
@@ -361,8 +377,13 @@ def write_report(
         " interface wall time, which for a qpsolvers row includes building the qpsolvers Problem"
         " and qpsolvers' Python layer, and for a native row the update and solve calls and"
         " reading the answer back; the solver's own clock where it keeps one; and, for the"
-        " qpsolvers rows, qpsolvers' build_time and solve_time. E47's own time is its kernel run"
-        " in a compiled loop over the run's recorded QPs. The rankings per preset use the"
+        " qpsolvers rows, qpsolvers' build_time and solve_time. E47 has two rows: `e47` runs"
+        " through `Solver.solve` at every step like every other solver, timed per call;"
+        " `e47.engine` is the compiled engine (`statadj.simulate`'s default for E47), which has"
+        " no clock per step, so its step time is its whole run's wall time over its steps, the"
+        " bounds, the checks and the integration included. E47's own clock, on both rows, is the"
+        " kernel the engine runs for the run's W (`e47_identity` for W = I, `e47_kernel` for any"
+        " other) in a compiled loop over the run's recorded QPs. The rankings per preset use the"
         " interface wall time; the tables after them the other clocks.",
         "",
         "To keep `make bench` within 10 minutes, the families beyond `paper` run the first"

@@ -16,7 +16,7 @@ import time
 from collections.abc import Sequence
 from dataclasses import dataclass, replace
 
-from benchmarks.measure import run_one
+from benchmarks.measure import registry_name, run_one
 from benchmarks.scenarios import ACCURACY_SCENARIO, Scenario, paper_scenarios
 from benchmarks.store import Store
 from statadj.model.paper import H
@@ -103,7 +103,7 @@ def _worker(solver: str, jobs: Sequence[Job], matrix: Matrix, out: mp.Queue) -> 
 def _failure_row(solver: str, preset: str, scenario: Scenario, matrix: Matrix, why: str) -> dict:
     import statadj
 
-    spec = {s.name: s for s in statadj.solver_specs()}[solver]
+    spec = {s.name: s for s in statadj.solver_specs()}[registry_name(solver)]
     return {
         "solver": solver,
         "preset": preset,

@@ -105,22 +105,42 @@ class Scenario:
             return self.make_robot().inertia(theta)
         return np.broadcast_to(np.array(self.weight), (theta.shape[0], n, n))
 
-    def exact_velocities(self, traj: statadj.Trajectory) -> np.ndarray:
-        """x*_k of every step's QP (W_k, z_k = λW_k(θ_k − θd), the recorded bounds), rad/s.
+    def recorded_qps(self, traj: statadj.Trajectory) -> list[BoundQP]:
+        """The QPs a run of this task posed, step by step: W_k, z_k = λW_k(θk − θd), the box.
 
-        The clip for W = I; the exact oracle (:mod:`statadj.solvers.exact`) for any other W.
+        W as the scheme passes it: one array for every step when W is I or constant (a native
+        adapter sets up once for it), M(θk) per step for W = M(θ). For W = I the QPs are the
+        run's bit for bit; for W ≠ I, equal up to the rounding of W and of W(θk − θd).
         """
         theta = traj.theta[:-1]
-        if self.weight is None:
-            return np.clip(-self.lam * (theta - traj.theta_d), traj.lower, traj.upper)
-        out = np.empty_like(theta)
-        for k, W in enumerate(self.weights(theta)):
-            z = self.lam * W @ (theta[k] - traj.theta_d)
-            out[k] = exact_solution(BoundQP(W, z, traj.lower[k], traj.upper[k]))
-        return out
+        d = theta - traj.theta_d
+        if self.weight == "inertia":
+            Ws = self.weights(theta)
+            z = self.lam * np.einsum("kij,kj->ki", Ws, d)
+        else:
+            W = np.eye(traj.n) if self.weight is None else np.array(self.weight)
+            z = self.lam * (d if self.weight is None else d @ W.T)
+            Ws = [W] * theta.shape[0]
+        return [BoundQP(Ws[k], z[k], traj.lower[k], traj.upper[k]) for k in range(z.shape[0])]
 
-    def simulate(self, solver, n_steps: int, h: float) -> statadj.Trajectory:
-        """Run this task for ``n_steps`` steps of ``h`` s with ``solver`` (a name or a Solver)."""
+    def exact_velocities(self, traj: statadj.Trajectory) -> np.ndarray:
+        """x*_k of every step's QP (:meth:`recorded_qps`), rad/s.
+
+        The clip of −z_k for W = I; the exact oracle (:mod:`statadj.solvers.exact`) for any other W.
+        """
+        if self.weight is None:
+            theta = traj.theta[:-1]
+            return np.clip(-self.lam * (theta - traj.theta_d), traj.lower, traj.upper)
+        return np.array([exact_solution(qp) for qp in self.recorded_qps(traj)])
+
+    def simulate(
+        self, solver, n_steps: int, h: float, compiled: bool | None = None
+    ) -> statadj.Trajectory:
+        """Run this task for ``n_steps`` steps of ``h`` s with ``solver`` (a name or a Solver).
+
+        ``compiled`` as :func:`statadj.simulate`'s: None runs E47 in the engine, False runs any
+        solver step by step through ``Solver.solve``.
+        """
         weight = {} if self.weight is None else {"weight": self.weight_spec()}
         return statadj.simulate(
             self.theta0,
@@ -132,6 +152,7 @@ class Scenario:
             duration=n_steps * h,
             h=h,
             robot=self.make_robot(),
+            compiled=compiled,
             **weight,
         )
 

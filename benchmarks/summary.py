@@ -7,12 +7,14 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from benchmarks.measure import E47_ENGINE
 from benchmarks.results import Results
 from benchmarks.scenarios import ACCURACY_SCENARIO
 from statadj.model.paper import H
 
 __all__ = [
     "SHIFT_US",
+    "E47_ROWS",
     "CLOCKS",
     "Ranking",
     "rank",
@@ -31,13 +33,15 @@ __all__ = [
 SHIFT_US = 10.0
 #: A failed run counts at the deadline h = 10 ms, as qpbenchmark counts failures at its time limit.
 FAIL_US = H * 1e6
+#: E47's two rows: through ``Solver.solve`` per step, and in the compiled engine.
+E47_ROWS = ("e47", E47_ENGINE)
 
 
 def kind(solver: str) -> str:
-    """'native' for persistent adapters, 'core' for e47/exact, else 'qpsolvers'."""
+    """'native' for persistent adapters, 'core' for E47's rows and exact, else 'qpsolvers'."""
     if solver.endswith(".native"):
         return "native"
-    return "core" if solver in ("e47", "exact") else "qpsolvers"
+    return "core" if solver in (*E47_ROWS, "exact") else "qpsolvers"
 
 
 def sgm(values_us: list[float], shift: float = SHIFT_US) -> float:
@@ -96,7 +100,8 @@ def rank(results: Results, preset: str) -> list[Ranking]:
 
 @dataclass
 class Bar:
-    """E47 against the fastest solver of one kind at one preset, on the scenarios both solved."""
+    """One E47 row against the fastest solver of one kind at one preset, on the scenarios both
+    solved."""
 
     rival: str
     step_ratio: float  # E47's median per-step time / the rival's
@@ -104,30 +109,31 @@ class Bar:
     scenarios: int
 
 
-def e47_bars(results: Results, preset: str = "high") -> dict[str, Bar | None]:
-    """The bench.md bars: E47 vs the fastest qpsolvers backend and the fastest native adapter."""
+def e47_bars(results: Results, preset: str = "high", e47: str = "e47") -> dict[str, Bar | None]:
+    """The bench.md bars: the E47 row ``e47`` (one of :data:`E47_ROWS`) vs the fastest qpsolvers
+    backend and the fastest native adapter."""
     runs = results.at(preset).solved().by_scenario()
-    e47 = runs.get("e47", {})
+    mine = runs.get(e47, {})
     # "Fastest" as the ranking has it: the lowest shifted geometric mean, failures counted at h,
     # so that a backend that solved only a few easy scenarios is not picked.
     sgm_of = {r.solver: r.sgm_us for r in rank(results, preset)}
     out: dict[str, Bar | None] = {}
     for family in ("qpsolvers", "native"):
         rivals = {s: v for s, v in runs.items() if kind(s) == family}
-        if not e47 or not rivals:
+        if not mine or not rivals:
             out[family] = None
             continue
         rival = min(rivals, key=sgm_of.__getitem__)
-        common = sorted(set(e47) & set(rivals[rival]))
+        common = sorted(set(mine) & set(rivals[rival]))
         if not common:
             out[family] = None
             continue
 
         out[family] = Bar(
             rival,
-            _median(e47, common, "step_time_median_us")
+            _median(mine, common, "step_time_median_us")
             / _median(rivals[rival], common, "step_time_median_us"),
-            _total(e47, common) / _total(rivals[rival], common),
+            _total(mine, common) / _total(rivals[rival], common),
             len(common),
         )
     return out
@@ -144,7 +150,7 @@ def _total(runs: dict[str, dict], scenarios: list[str]) -> float:
 #: The clocks bench.md ranks by: bench.csv column of each run's per-QP time → what it measures.
 CLOCKS = {
     "step_time_median_us": "interface wall time, closed loop (median step)",
-    "own_time_us": "the solver's own clock, closed loop (median step; E47: its compiled kernel)",
+    "own_time_us": "the solver's own clock, closed loop (median step; E47: its kernel for the W)",
     "replay_wall_median_us": "interface wall time, replay (median of per-QP minima)",
     "replay_own_us": "the solver's own clock, replay (median of per-QP minima; E47: its kernel)",
 }
@@ -161,8 +167,10 @@ def clock_values(results: Results, clock: str):
     """Each run's per-QP time on ``clock`` (a key of :data:`CLOCKS`), µs, NaN where it has none
     (a Series in row order).
 
-    E47 keeps no clock of its own per step: its own time is the compiled kernel loop over the
-    run's QPs (``kernel_time_us``, a mean per QP), in the closed loop and the replay alike.
+    E47 keeps no clock of its own per step: on both its rows (:data:`E47_ROWS`) its own time is
+    the kernel the engine runs for the run's W in a compiled loop over the run's QPs
+    (``kernel_time_us``, a mean per QP), in the closed loop and the replay alike (only the
+    ``e47`` row is replayed).
     """
     df = results.df
     values = df[_CLOCK_COLUMN.get(clock, clock)].astype(float)
@@ -170,7 +178,7 @@ def clock_values(results: Results, clock: str):
     if clock == "replay_own_us":
         kernel = kernel.where(df["replay_wall_median_us"].notna())
     if clock in _CLOCK_COLUMN:
-        values = values.where(df["solver"] != "e47", kernel)
+        values = values.where(~df["solver"].isin(E47_ROWS), kernel)
     return values
 
 
@@ -193,7 +201,7 @@ class TimeShare:
     clock: str
     wall_us: float
     own_us: float
-    overhead: float  # share of the interface wall time outside the own clock (run totals)
+    overhead: float  # share of the step time outside the own clock (run totals)
     build_us: float  # qpsolvers' build_time
     qps_solve_us: float  # qpsolvers' solve_time
     replay_wall_us: float
@@ -211,15 +219,13 @@ def time_shares(results: Results, preset: str) -> list[TimeShare]:
     for solver, runs in results.at(preset).solved().by_solver():
         wall = _median_of(runs.values("step_time_median_us"))
         own = _median_of(clock_values(runs, "own_time_us"))
-        # Each run's share from its totals; E47 has no per-step own clock: its kernel's share.
-        overhead = _median_of(runs.values("overhead_share")) if solver != "e47" else 1 - own / wall
         out.append(
             TimeShare(
                 solver,
                 runs.values("clock")[0],
                 wall,
                 own,
-                overhead,
+                _median_of(runs.values("overhead_share")),  # each run's, from its totals
                 _median_of(runs.values("qpsolvers_build_median_us")),
                 _median_of(runs.values("qpsolvers_solve_median_us")),
                 _median_of(runs.values("replay_wall_median_us")),
@@ -245,15 +251,17 @@ class ClockRatio:
 
 
 def e47_ratios(results: Results, preset: str = "high") -> dict[str, ClockRatio | None]:
-    """Per clock of :data:`CLOCKS`: E47 / the fastest solver on it (lowest sgm, failures at h).
+    """Per clock of :data:`CLOCKS`: E47 through ``Solver.solve`` (the ``e47`` row) / the fastest
+    solver on it (lowest sgm, failures at h).
 
-    The exact oracle is no rival: it is the reference every answer is measured against.
+    The exact oracle is no rival: it is the reference every answer is measured against; nor is
+    E47 in the compiled engine, whose step time is no per-call time.
     """
     solved = results.at(preset).solved()
     out: dict[str, ClockRatio | None] = {}
     for clock in CLOCKS:
-        ranking = [r for r in rank_by_clock(results, preset, clock) if r.solver not in ("exact",)]
-        rivals = [r.solver for r in ranking if r.solver != "e47" and r.successes]
+        ranking = rank_by_clock(results, preset, clock)
+        rivals = [r.solver for r in ranking if r.solver not in (*E47_ROWS, "exact") and r.successes]
         runs: dict[str, dict[str, float]] = {}
         for solver, scenario, v in zip(
             solved.values("solver"),
