@@ -11,7 +11,7 @@ from pathlib import Path
 import pytest
 
 from benchmarks.__main__ import main
-from benchmarks.measure import COLUMNS
+from benchmarks.measure import COLUMNS, E47_CLOCK, E47_ENGINE, E47_ENGINE_CLOCK
 from benchmarks.results import Results
 from benchmarks.store import write_rows
 
@@ -175,6 +175,7 @@ def _bad_out_dir(tmp_path):
     ("bad", "says"),
     [
         (["--solvers", "nosuch"], "unknown solver 'nosuch'"),
+        (["--solvers", "daqp.engine"], "unknown solver 'daqp.engine'"),  # E47's engine only
         (["--presets", "ultra"], "unknown preset 'ultra'"),
         (["--scenarios", "situation-9"], "unknown scenario 'situation-9'"),
         (["--max-steps", "0"], "--max-steps: must be >= 1"),
@@ -365,6 +366,37 @@ def test_random_scenarios_and_quick(tmp_path):
     _, rows = _rows(tmp_path)
     assert sorted(r["scenario"] for r in rows) == ["random-0-000", "random-0-001", "situation-2"]
     assert {r["n_steps"] for r in rows} == {100}
+
+
+def test_both_e47_rows_in_a_quick_runs_csv_and_report(tmp_path):
+    from benchmarks.__main__ import default_solvers
+
+    solvers = default_solvers()
+    assert solvers[solvers.index("e47") + 1] == E47_ENGINE  # the default matrix has both rows
+    argv = ["--quick", "--solvers", f"e47,{E47_ENGINE},daqp.native", "--presets", "high"]
+    assert main([*argv, "--out", str(tmp_path)]) == 0
+    _, rows = _rows(tmp_path)
+    by = {(r["solver"], r["scenario"]): r for r in rows}
+    for scenario in ("situation-2", "random-0-000", "random-0-001"):
+        call, engine = by[("e47", scenario)], by[(E47_ENGINE, scenario)]
+        assert call["success"] is True and engine["success"] is True
+        assert call["clock"] == E47_CLOCK and engine["clock"] == E47_ENGINE_CLOCK
+        assert call["kernel_time_us"] > 0 and engine["kernel_time_us"] > 0
+        assert call["step_time_p99_us"] > call["step_time_median_us"]  # one time per call
+        assert engine["step_time_p99_us"] == engine["step_time_median_us"]  # one share per run
+        assert engine["replay_repeats"] == ""  # the engine has no per-QP call to replay
+    assert by[("e47", "situation-2")]["replay_repeats"] == 2
+    report = (tmp_path / "bench.md").read_text()
+    for line in (
+        "- `e47` (E47 through `Solver.solve`) vs the fastest native adapter (`daqp.native`",
+        f"- `{E47_ENGINE}` (E47 in the compiled engine) vs the fastest native adapter",
+        f"| `{E47_ENGINE}` | ",
+        "| `e47` | ",
+    ):
+        assert line in report, line
+    times = report.split("## Where the time goes")[1].split("## ")[0]
+    assert f"`{E47_ENGINE}`" in times and "whole-run wall time / steps" in times
+    assert "called from Python" not in report
 
 
 def _row(solver, scenario, family, step_us, iterations=None):

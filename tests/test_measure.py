@@ -1,17 +1,27 @@
-"""One benchmark run's columns: three clocks, own residuals, the correct-rate flag (issue 10)."""
+"""One benchmark run's columns: three clocks, own residuals, the correct-rate flag (issue 10);
+E47 through Solver.solve and in the compiled engine, timed as each runs (issue 19)."""
 
 import numpy as np
 import pytest
 
 import statadj
-from benchmarks.measure import COLUMNS, E47_CLOCK, clock_of, run_one
-from benchmarks.scenarios import paper_scenarios
+from benchmarks.measure import (
+    COLUMNS,
+    E47_CLOCK,
+    E47_ENGINE,
+    E47_ENGINE_CLOCK,
+    clock_of,
+    registry_name,
+    run_one,
+)
+from benchmarks.scenarios import conditioned_scenarios, paper_scenarios
 from statadj import BoundQP, QPResult, Solver, Status
 from statadj.solvers import SolverSpec
 from statadj.solvers.backends import BACKENDS
+from statadj.solvers.e47 import E47Solver
 
 SITUATION_2 = {s.name: s for s in paper_scenarios()}["situation-2"]
-SOLVERS = [s for s in statadj.available_solvers() if s != "exact"]
+SOLVERS = [s for s in statadj.available_solvers() if s != "exact"] + [E47_ENGINE]
 
 
 def _has_own_clock(name: str) -> bool:
@@ -29,8 +39,12 @@ def test_each_backends_own_clock_is_read(name):
     assert set(row) <= set(COLUMNS)
     assert row["clock"] == clock_of(name)
     own = row.get("backend_time_median_us")
-    if name == "e47":
-        assert row["clock"] == E47_CLOCK and 0 < row["kernel_time_us"] < row["step_time_median_us"]
+    if registry_name(name) == "e47":
+        assert row["clock"] == (E47_CLOCK if name == "e47" else E47_ENGINE_CLOCK)
+        assert 0 < row["kernel_time_us"] < row["step_time_median_us"] and own is None
+        # The share of the step time outside the kernel, from the totals as for every own clock.
+        outside = 1 - row["kernel_time_us"] * 30 / (row["solve_time_total_s"] * 1e6)
+        assert row["overhead_share"] == pytest.approx(outside) and 0 < outside < 1
     elif _has_own_clock(name):
         assert row["clock"] and own is not None, "the backend keeps a clock, the column shows it"
         # Its own clock runs inside the interface's: the overhead share is in [0, 1].
@@ -38,7 +52,7 @@ def test_each_backends_own_clock_is_read(name):
         assert 0.0 <= row["overhead_share"] <= 1.0
     else:
         assert own is None and row["overhead_share"] is None
-    qpsolvers_row = name in BACKENDS
+    qpsolvers_row = name in BACKENDS  # E47_ENGINE is no registry name, so no qpsolvers row
     assert (row.get("qpsolvers_build_median_us") is not None) == qpsolvers_row
     assert (row.get("qpsolvers_solve_median_us") is not None) == qpsolvers_row
 
@@ -53,6 +67,65 @@ def test_own_multipliers_give_small_residuals_at_high(name):
         assert 0.0 <= row[col] < 1e-7, col
     # statadj's measures of the same answers sit beside them, within the checks' limit.
     assert 0.0 <= row["check_dual_residual_max"] <= 1e-8 and 0.0 <= row["check_gap_max"] <= 1e-8
+
+
+class _Calls:
+    """Wraps E47Solver.solve to keep the solve_time of each call."""
+
+    def __init__(self, monkeypatch):
+        self.times = []
+        solve = E47Solver.solve
+
+        def spy(solver, qp):
+            result = solve(solver, qp)
+            self.times.append(result.solve_time)
+            return result
+
+        monkeypatch.setattr(E47Solver, "solve", spy)
+
+
+def test_e47s_per_call_row_is_timed_by_each_solver_solve_call(monkeypatch):
+    calls = _Calls(monkeypatch)
+    row, trace = run_one("e47", "high", SITUATION_2, 40, trace=True)
+    assert row["success"], row["failure"]
+    # The step times are the Solver.solve calls' own solve_time, one per step, as in the solver
+    # loop of every other row; not a share of a run's time.
+    np.testing.assert_array_equal(trace["solve_time"], calls.times)
+    assert len(calls.times) == 40 and len(set(calls.times)) > 1
+    assert row["step_time_median_us"] == pytest.approx(1e6 * np.median(calls.times))
+
+
+def test_e47_engine_row_is_a_share_of_the_compiled_run(monkeypatch):
+    calls = _Calls(monkeypatch)
+    row, trace = run_one(E47_ENGINE, "high", SITUATION_2, 40, trace=True, replay_repeats=2)
+    assert row["success"], row["failure"]
+    assert calls.times == []  # the engine never goes through Solver.solve
+    share = trace["solve_time"]
+    assert (share == share[0]).all() and share.shape == (40,)  # the run's wall time / steps
+    assert row["step_time_median_us"] == row["step_time_p99_us"] == row["step_time_max_us"]
+    assert row["clock"] == E47_ENGINE_CLOCK and "whole-run wall time / steps" in row["clock"]
+    assert row["package"] == "statadj" and row["kernel_time_us"] > 0
+    assert "replay_wall_median_us" not in row  # no per-QP call to replay
+
+
+def test_e47_kernel_time_is_on_the_runs_w(monkeypatch):
+    import benchmarks.measure as measure
+
+    seen = []
+
+    def kernel_time(qps, kind, tol, max_iter, repeats):
+        seen.append((kind, qps[0].W))
+        return 1e-7
+
+    monkeypatch.setattr(measure, "e47_kernel_time", kernel_time)
+    cond = conditioned_scenarios()[0]
+    for solver in ("e47", E47_ENGINE):
+        for scenario, kind in ((SITUATION_2, "identity"), (cond, "constant")):
+            row, _ = run_one(solver, "high", scenario, 20)
+            assert row["success"] and row["kernel_time_us"] == pytest.approx(0.1)
+            assert seen[-1][0] == kind
+            W = np.eye(6) if scenario.weight is None else np.array(scenario.weight)
+            np.testing.assert_array_equal(seen[-1][1], W)
 
 
 def test_replay_columns_only_when_asked():

@@ -4,20 +4,39 @@ import numpy as np
 import pytest
 
 import statadj
-from benchmarks.sequence_replay import _e47_sequence, e47_kernel_time, recorded_qps, replay
-from statadj.model.paper import THETA0, THETA_D
-from statadj.model.robot import MDPR
+from benchmarks import sequence_replay
+from benchmarks.scenarios import conditioned_scenarios, paper_scenarios, weighted_scenarios
+from benchmarks.sequence_replay import e47_kernel_time, engine_sequence, replay
+from statadj.model.paper import H
 from statadj.scheme.adjustment import Scheme
+
+SITUATION_2 = {s.name: s for s in paper_scenarios()}["situation-2"]
+CONDITIONED = conditioned_scenarios()[2]  # cond(W) = 1e3
+WEIGHTED = weighted_scenarios()[3]
+
+
+def _run(scenario, steps, compiled=None):
+    return scenario.simulate(statadj.make_solver("e47", preset="high"), steps, H, compiled)
 
 
 @pytest.fixture(scope="module")
 def run():
-    return statadj.simulate(THETA0, THETA_D, lam=1.0, tau=10.0, duration=2.0, preset="high")
+    return _run(SITUATION_2, 200)
+
+
+def _arrays(qps):
+    return tuple(np.stack([getattr(q, f) for q in qps]) for f in ("z", "lower", "upper"))
+
+
+def _scheme(scenario):
+    weight = {} if scenario.weight is None else {"weight": scenario.weight_spec()}
+    robot = scenario.make_robot()
+    return Scheme(robot, scenario.theta_d, lam=scenario.lam, tau=scenario.tau, **weight)
 
 
 def test_recorded_qps_are_the_runs_qps_bit_for_bit(run):
-    scheme = Scheme(MDPR(), THETA_D, lam=1.0, tau=10.0)
-    qps = recorded_qps(run, 1.0)
+    scheme = _scheme(SITUATION_2)
+    qps = SITUATION_2.recorded_qps(run)
     assert len(qps) == run.theta_dot.shape[0]
     assert all(q.W is qps[0].W for q in qps)  # one W array, as the scheme passes it
     for k in (0, 1, 57, len(qps) - 1):
@@ -26,24 +45,83 @@ def test_recorded_qps_are_the_runs_qps_bit_for_bit(run):
             np.testing.assert_array_equal(a, b)
 
 
-def test_e47_compiled_loop_gives_the_runs_answers(run):
-    qps = recorded_qps(run, 1.0)
-    z = np.stack([q.z for q in qps])
-    lower = np.stack([q.lower for q in qps])
-    upper = np.stack([q.upper for q in qps])
+@pytest.mark.parametrize("scenario", [CONDITIONED, WEIGHTED], ids=["constant W", "W = M(θ)"])
+def test_recorded_qps_carry_the_runs_w(scenario):
+    # Not W = I: the kernel time and the checks of a weighted run are on its own QPs.
+    traj = _run(scenario, 60)
+    scheme = _scheme(scenario)
+    qps = scenario.recorded_qps(traj)
+    assert all(q.W is qps[0].W for q in qps) == (scenario.weight != "inertia")
+    for k in (0, 1, 30, 59):
+        ref = scheme.qp(traj.t[k], traj.theta[k])
+        np.testing.assert_allclose(qps[k].W, ref.W, rtol=1e-14, atol=0)
+        np.testing.assert_allclose(qps[k].z, ref.z, rtol=1e-12, atol=1e-15)
+        np.testing.assert_array_equal(qps[k].lower, ref.lower)
+        np.testing.assert_array_equal(qps[k].upper, ref.upper)
+
+
+def test_the_engines_kernel_is_chosen_by_the_kind_of_w():
+    # As statadj.engine.loop chooses: e47_identity for W = I, e47_kernel for any other kind.
+    assert engine_sequence("identity") is sequence_replay._identity_sequence
+    for kind in ("constant", "state", "inertia"):
+        assert engine_sequence(kind) is sequence_replay._general_sequence
+    with pytest.raises(statadj.InputError, match="unknown W kind 'diagonal'"):
+        engine_sequence("diagonal")
+
+
+def test_both_kernels_give_the_runs_answers_on_w_identity(run):
+    qps = SITUATION_2.recorded_qps(run)
     solver = statadj.make_solver("e47", preset="high")
-    x = _e47_sequence(qps[0].W, z, lower, upper, solver.tol, solver.max_iter)
-    np.testing.assert_array_equal(x, run.theta_dot)  # the same kernel from the same warm starts
-    per_qp = e47_kernel_time(qps, solver.tol, solver.max_iter, repeats=2)
+    args = (qps[0].W[None], *_arrays(qps), solver.tol, solver.max_iter)
+    identity = sequence_replay._identity_sequence(*args)
+    general = sequence_replay._general_sequence(*args)
+    np.testing.assert_array_equal(identity, general)  # the same iterates, bit for bit
+    np.testing.assert_array_equal(identity, run.theta_dot)  # the engine's, from the same starts
+    looped = _run(SITUATION_2, 200, compiled=False)  # E47Solver.solve step by step
+    np.testing.assert_array_equal(general, looped.theta_dot)
+
+
+def test_general_kernel_on_a_weighted_runs_qps_gives_its_answers():
+    traj = _run(WEIGHTED, 60)
+    qps = WEIGHTED.recorded_qps(traj)
+    solver = statadj.make_solver("e47", preset="high")
+    W = np.stack([q.W for q in qps])  # one W per step
+    x = sequence_replay._general_sequence(W, *_arrays(qps), solver.tol, solver.max_iter)
+    np.testing.assert_allclose(x, traj.theta_dot, rtol=0, atol=1e-9)
+
+
+@pytest.mark.parametrize(
+    ("scenario", "kind", "loop"),
+    [
+        (SITUATION_2, "identity", "_identity_sequence"),
+        (CONDITIONED, "constant", "_general_sequence"),
+    ],
+)
+def test_kernel_time_runs_the_selected_loop_on_the_runs_qps(monkeypatch, scenario, kind, loop):
+    traj = _run(scenario, 40)
+    assert traj.params["weight"] == kind  # what the bench passes as the kind
+    qps = scenario.recorded_qps(traj)
+    calls = []
+    inner = getattr(sequence_replay, loop)
+
+    def spy(W, z, lower, upper, tol, max_iter):
+        calls.append((W, z.shape[0]))
+        return inner(W, z, lower, upper, tol, max_iter)
+
+    monkeypatch.setattr(sequence_replay, loop, spy)
+    solver = statadj.make_solver("e47", preset="high")
+    per_qp = e47_kernel_time(qps, kind, solver.tol, solver.max_iter, repeats=2)
     assert 0 < per_qp < 1e-3
-    assert np.isnan(e47_kernel_time([], solver.tol, solver.max_iter, repeats=2))
+    assert [n for _, n in calls] == [1, 40, 40]  # compiled first, then the two timed loops
+    np.testing.assert_array_equal(calls[-1][0], qps[0].W[None])  # the run's own (one) W
+    assert np.isnan(e47_kernel_time([], kind, solver.tol, solver.max_iter, repeats=2))
 
 
 @pytest.mark.parametrize("name", ["daqp.native", "quadprog.native", "exact"])
 def test_replay_keeps_per_qp_minima_of_each_clock(run, name):
     if name not in statadj.available_solvers():
         pytest.skip(f"{name} is not installed")
-    qps = recorded_qps(run, 1.0)[:50]
+    qps = SITUATION_2.recorded_qps(run)[:50]
     rep = replay(name, "high", qps, repeats=3)
     assert rep.repeats == 3 and rep.failures == 0
     assert rep.wall.shape == (50,) and (rep.wall > 0).all() and np.isfinite(rep.wall).all()

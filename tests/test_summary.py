@@ -4,13 +4,17 @@ import math
 
 import pytest
 
+from benchmarks.measure import E47_ENGINE
 from benchmarks.report import write_report
 from benchmarks.results import Results
 from benchmarks.summary import (
     CLOCKS,
     claimed_but_invalid,
     clock_values,
+    e47_bars,
     e47_ratios,
+    kind,
+    rank,
     rank_by_clock,
     time_shares,
 )
@@ -50,7 +54,9 @@ def rows():
     out = []
     for sc in ("situation-2", "experiment"):
         out += [
-            _row("e47", sc, 1.6, kernel=0.8, replay=1.5),
+            _row("e47", sc, 1.6, kernel=0.8, replay=1.5, share=0.5),
+            # E47 in the compiled engine: its whole run's time per step, the same kernel.
+            _row(E47_ENGINE, sc, 1.0, kernel=0.8, share=0.2),
             _row("daqp.native", sc, 4.4, 0.2, replay=4.2, replay_own=0.16, share=0.95),
             _row("daqp", sc, 14.0),
             _row("osqp", sc, 300.0, 18.0, share=0.94),
@@ -67,7 +73,7 @@ def rows():
 def test_results_have_the_column_types(rows):
     assert rows.df["success"].dtype == "boolean" and rows.df["n_steps"].dtype == "Int64"
     assert rows.df["final_error"].dtype == "float64"
-    assert rows.df["kernel_time_us"].isna().sum() == len(rows) - 2  # blank: NaN
+    assert rows.df["kernel_time_us"].isna().sum() == len(rows) - 4  # blank: NaN
 
 
 def test_e47s_own_clock_is_its_kernel_and_the_replay_only_where_replayed(rows):
@@ -75,13 +81,15 @@ def test_e47s_own_clock_is_its_kernel_and_the_replay_only_where_replayed(rows):
     assert own[0] == 0.8 and replay[0] == 0.8  # rows[0]: e47 on situation-2
     unreplayed = Results.from_rows([{**rows.records()[0], "replay_wall_median_us": None}])
     assert math.isnan(clock_values(unreplayed, "replay_own_us")[0])
-    assert math.isnan(own[2])  # qpsolvers' daqp: no clock kept
+    assert own[1] == 0.8 and math.isnan(replay[1])  # the engine row: its kernel, no replay
+    assert math.isnan(own[3])  # qpsolvers' daqp: no clock kept
 
 
 def test_e47_ratio_per_clock_against_the_fastest_on_that_clock(rows):
     ratios = e47_ratios(rows)
     assert set(ratios) == set(CLOCKS)
     wall = ratios["step_time_median_us"]
+    # E47 per call against the fastest other: the engine row is neither E47's value nor a rival.
     assert wall.rival == "daqp.native" and wall.ratio == pytest.approx(1.6 / 4.4)
     own = ratios["own_time_us"]
     assert own.rival == "daqp.native" and own.ratio == pytest.approx(0.8 / 0.2)
@@ -90,16 +98,32 @@ def test_e47_ratio_per_clock_against_the_fastest_on_that_clock(rows):
 
 def test_rank_by_clock_leaves_out_solvers_without_it(rows):
     names = [r.solver for r in rank_by_clock(rows, "high", "own_time_us")]
-    assert names[:3] == ["daqp.native", "e47", "osqp"] and "daqp" not in names
+    assert names[:4] == ["daqp.native", "e47", E47_ENGINE, "osqp"] and "daqp" not in names
+    replayed = [r.solver for r in rank_by_clock(rows, "high", "replay_own_us")]
+    assert "e47" in replayed and E47_ENGINE not in replayed
     assert names[-1] == "scs"  # 1 of 3 solved: ranked by success rate first
 
 
 def test_where_the_time_goes(rows):
     shares = {t.solver: t for t in time_shares(rows, "high")}
     assert shares["daqp.native"].overhead == pytest.approx(0.95)
-    assert shares["e47"].overhead == pytest.approx(1 - 0.8 / 1.6)
+    # E47's rows: the share of the step time outside the kernel, from each run's totals as for
+    # every own clock (measure.py), never from medians of other columns.
+    assert shares["e47"].overhead == pytest.approx(0.5)
+    assert shares[E47_ENGINE].overhead == pytest.approx(0.2)
     assert math.isnan(shares["daqp"].own_us) and math.isnan(shares["daqp"].overhead)
     assert list(shares)[-1] == "daqp"  # no own clock: last
+
+
+def test_both_e47_rows_are_ranked_and_barred_as_core_rows(rows):
+    assert kind("e47") == kind(E47_ENGINE) == kind("exact") == "core"
+    ranked = [r.solver for r in rank(rows, "high")]
+    assert ranked[:2] == [E47_ENGINE, "e47"]  # the interface ranking has both rows
+    per_call = e47_bars(rows, "high")["native"]
+    engine = e47_bars(rows, "high", E47_ENGINE)["native"]
+    assert per_call.rival == engine.rival == "daqp.native"
+    assert per_call.step_ratio == pytest.approx(1.6 / 4.4)
+    assert engine.step_ratio == pytest.approx(1.0 / 4.4)
 
 
 def test_correct_rate_counts_claimed_but_rejected_runs(rows):
@@ -117,4 +141,9 @@ def test_report_has_every_clock_section(rows, tmp_path):
         assert f"## Ranking at `high` by {what}" in text
     assert "E47's kernel time per QP against DAQP's own clock (`daqp.native`)" in text
     assert "4× slower" in text
+    for e47, how in (("e47", "through `Solver.solve`"), (E47_ENGINE, "in the compiled engine")):
+        assert f"- `{e47}` (E47 {how}) vs the fastest native adapter (`daqp.native`" in text
+    # Each E47 row's overhead as measure.py computed it, neither negative nor re-derived.
+    assert f"| `{E47_ENGINE}` | 1 | 0.8 | 20 % |" in text and "| `e47` | 1.6 | 0.8 | 50 % |" in text
+    assert "called from Python" not in text
     assert "| `scs` | 1 | 2 | 50 % |" in text
