@@ -97,7 +97,7 @@ E47_ENGINE = "e47.engine"
 
 #: What E47's own clock is, on both its rows.
 E47_CLOCK = (
-    "E47's kernel for this W as the engine runs it (W = I: e47_identity; else e47_kernel),"
+    "E47's kernel for this W as the engine runs it (W = I: e47_identity; else e47_kernel)"
     " in a compiled loop over the run's QPs (mean per QP)"
 )
 #: What the E47_ENGINE row's times are: its step time is no per-call time.

@@ -126,6 +126,31 @@ def _clock_ratios(results: Results) -> list[str]:
 _E47_ROW_NAMES = {"e47": "through `Solver.solve`", E47_ENGINE: "in the compiled engine"}
 
 
+def _e47_rows(results: Results) -> list[str]:
+    """E47's rows (of :data:`_E47_ROW_NAMES`) that ``results`` has, in that order."""
+    return [e for e in _E47_ROW_NAMES if e in results.distinct("solver")]
+
+
+def _e47_note(results: Results) -> str:
+    """What E47's rows in ``results`` time ("" without any)."""
+    rows = _e47_rows(results)
+    if not rows:
+        return ""
+    what = {
+        "e47": "`e47` runs through `Solver.solve` at every step like every other solver, timed"
+        " per call",
+        E47_ENGINE: f"`{E47_ENGINE}` is the compiled engine (`statadj.simulate`'s default for"
+        " E47), which has no clock per step, so its step time is its whole run's wall time over"
+        " its steps, the bounds, the checks and the integration included",
+    }
+    return (
+        f" E47 has {'two rows' if len(rows) == 2 else 'one row here'}: "
+        + "; ".join(what[e] for e in rows)
+        + ". E47's own clock is the kernel the engine runs for the run's W (`e47_identity` for"
+        " W = I, `e47_kernel` for any other) in a compiled loop over the run's recorded QPs."
+    )
+
+
 def _bars(results: Results, wall_time: float | None, full: bool, resumed: int) -> list[str]:
     paper_rows = results.of_family("paper")
     lines = [
@@ -133,19 +158,22 @@ def _bars(results: Results, wall_time: float | None, full: bool, resumed: int) -
         "",
         "Measured in this run, at the `high` preset, on the `paper` family: the fastest solver of"
         " a kind is the one with the lowest shifted geometric mean (see the rankings), and the"
-        " ratios are taken on the scenarios it and the E47 row both solved. Each of E47's two rows"
-        " is set against it: `e47` runs through `Solver.solve` at every step as every other row"
-        " does, so its per-step ratio compares per-call interface times; `e47.engine` is the"
-        " compiled engine, `statadj.simulate`'s default for E47, which keeps no clock per step:"
-        " its per-step time is its whole run's wall time over the steps (the scheme, the check of"
-        " every answer and the Euler step included), against the rival's per-call time. The"
-        " clock-by-clock ratios after them compare `e47` with like.",
+        " ratios are taken on the scenarios it and the E47 row both solved. Each of E47's rows is"
+        " set against it: the row through `Solver.solve` compares per-call interface times; the"
+        " compiled engine's row sets its whole run's wall time per step (the scheme, the check of"
+        " every answer and the Euler step included) against the rival's per-call time. The"
+        " clock-by-clock ratios after them compare E47 through `Solver.solve` with like.",
         "",
     ]
     names = {"qpsolvers": "fastest qpsolvers backend", "native": "fastest native adapter"}
-    for e47, how in _E47_ROW_NAMES.items():
+    rows = _e47_rows(results)
+    for e47 in rows:
         for family, bar in e47_bars(paper_rows, "high", e47).items():
-            lines.append(f"- `{e47}` (E47 {how}) vs the {names[family]}" + _bar(family, bar))
+            lines.append(
+                f"- `{e47}` (E47 {_E47_ROW_NAMES[e47]}) vs the {names[family]}" + _bar(family, bar)
+            )
+    if not rows:
+        lines.append("- E47: not measured (no E47 runs).")
     lines += _clock_ratios(paper_rows)
     return lines + _wall_time(wall_time, full, resumed) + _success_at_high(results) + [""]
 
@@ -218,17 +246,17 @@ def _time_table(results: Results, preset: str = "high") -> list[str]:
         f"## Where the time goes (at `{preset}`)",
         "",
         "Per solver row, medians over its solved runs of each run's median per-step time: the"
-        " step time (statadj's interface wall time, the whole `Solver.solve` call; for"
-        " `e47.engine`, the compiled engine's whole-run wall time over its steps, not a per-call"
-        " time), the solver's own clock (which one in the last column; E47's, on both its rows,"
-        " is the kernel the engine runs for the run's W in a compiled loop over the run's QPs, a"
-        " mean per QP), the overhead share (the part of the step time outside the own clock, from"
-        " each run's totals: for `e47`, what its `E47Solver.solve` call costs beyond that kernel;"
-        " for `e47.engine`, the rest of the engine's step: the bounds, z, the check of every"
-        " answer, the Euler step), qpsolvers' own build_time and solve_time for the qpsolvers"
-        " rows, and the replay's per-QP minima (paper scenarios, warm-started in order; the"
-        " engine has no per-QP call to replay). Fastest own clock first; solvers without an own"
-        " clock last.",
+        " step time (statadj's interface wall time, the whole `Solver.solve` call; for E47 in"
+        " the compiled engine, its whole run's wall time over its steps, not a per-call time),"
+        " the solver's own clock (which one in the last column; E47's is the kernel the engine"
+        " runs for the run's W in a compiled loop over the run's QPs, a mean per QP), the"
+        " overhead share (the part of the step time outside the own clock, from each run's"
+        " totals: for E47 through `Solver.solve`, what its `E47Solver.solve` call costs beyond"
+        " that kernel; for E47 in the compiled engine, the rest of the engine's step: the bounds,"
+        " z, the check of every answer, the Euler step), qpsolvers' own build_time and"
+        " solve_time for the qpsolvers rows, and the replay's per-QP minima (paper scenarios,"
+        " warm-started in order; the engine has no per-QP call to replay). Fastest own clock"
+        " first; solvers without an own clock last.",
         "",
     ]
     header = ["solver", "step time (µs)", "own clock (µs)", "overhead", "qpsolvers build (µs)"]
@@ -329,8 +357,8 @@ def _family_rankings(results: Results, presets: list[str], families: set[str]) -
                 "",
                 f"Family `{fam}`: {FAMILY_DESCRIPTIONS[fam]}. Solvers by success rate, then by"
                 f" sgm ratio: the shifted geometric mean (shift {SHIFT_US:g} µs) of each run's"
-                " median per-step interface wall time (for `e47.engine`, its whole run's wall"
-                " time over its steps, one value per step), failures counted at"
+                " median per-step interface wall time (for E47 in the compiled engine, its whole"
+                " run's wall time over its steps, one value per step), failures counted at"
                 f" h = {H * 1e3:g} ms, relative to the best solver of this family at this"
                 " preset. Median and p99 step: medians over the solved runs of each run's"
                 " median and p99; max"
@@ -377,14 +405,10 @@ def write_report(
         " interface wall time, which for a qpsolvers row includes building the qpsolvers Problem"
         " and qpsolvers' Python layer, and for a native row the update and solve calls and"
         " reading the answer back; the solver's own clock where it keeps one; and, for the"
-        " qpsolvers rows, qpsolvers' build_time and solve_time. E47 has two rows: `e47` runs"
-        " through `Solver.solve` at every step like every other solver, timed per call;"
-        " `e47.engine` is the compiled engine (`statadj.simulate`'s default for E47), which has"
-        " no clock per step, so its step time is its whole run's wall time over its steps, the"
-        " bounds, the checks and the integration included. E47's own clock, on both rows, is the"
-        " kernel the engine runs for the run's W (`e47_identity` for W = I, `e47_kernel` for any"
-        " other) in a compiled loop over the run's recorded QPs. The rankings per preset use the"
-        " interface wall time; the tables after them the other clocks.",
+        " qpsolvers rows, qpsolvers' build_time and solve_time."
+        + _e47_note(results)
+        + " The rankings per preset use the interface wall time; the tables after them the other"
+        " clocks.",
         "",
         "To keep `make bench` within 10 minutes, the families beyond `paper` run the first"
         f" {BEYOND_PAPER_STEPS} steps of each task (the ramp and the steps where the bounds bind,"

@@ -66,6 +66,7 @@ def replay(solver: str, preset: str, qps: list[BoundQP], repeats: int) -> Sequen
 
 
 # Not cached on disk: a cached loop would keep the E47 kernel it inlined when that kernel changes.
+# Compiling costs about 2 s once per process, which the harness's discarded warm-up run pays.
 @njit
 def _identity_sequence(W, z, lower, upper, tol, max_iter):
     """:func:`~statadj.solvers.e47.e47_identity` over the sequence (W = I, not read), each QP

@@ -83,18 +83,20 @@ def test_hanging_solver_times_out_once_and_its_other_runs_are_skipped(tmp_path):
         "--presets",
         "high",
         "--timeout",
-        "6",  # e47's worker must start within it on a loaded machine too
+        # e47's worker must start, warm up and compile its kernel loop (not cached on disk:
+        # benchmarks.sequence_replay) within it on a loaded machine too
+        "10",
         "--out",
         str(tmp_path),
     ]
     t0 = time.monotonic()
     assert main(args) == 0
-    assert time.monotonic() - t0 < 60  # one timeout of 6 s, not one per run
+    assert time.monotonic() - t0 < 60  # one timeout of 10 s, not one per run
     _, rows = _rows(tmp_path)
     hang = {r["scenario"]: r["failure"] for r in rows if r["solver"] == "hang"}
     assert hang == {
-        "situation-2": "timed out after 6 s",
-        "situation-3": "skipped: hang hung on high:situation-2 (timed out after 6 s)",
+        "situation-2": "timed out after 10 s",
+        "situation-3": "skipped: hang hung on high:situation-2 (timed out after 10 s)",
     }
     assert all(r["success"] is True for r in rows if r["solver"] == "e47")
 
