@@ -401,11 +401,11 @@ def write_report(
         "Every step's QP is validated independently of the solver (bound violation, KKT residual,"
         " distance to the exact optimum); a run succeeds when every step is solved and"
         " validated. Each solver runs in its own process, one run at a time, after a discarded"
-        " warm-up run. Three clocks are kept per step (bench.csv has them all): statadj's"
-        " interface wall time, which for a qpsolvers row includes building the qpsolvers Problem"
-        " and qpsolvers' Python layer, and for a native row the update and solve calls and"
-        " reading the answer back; the solver's own clock where it keeps one; and, for the"
-        " qpsolvers rows, qpsolvers' build_time and solve_time."
+        " warm-up run per preset, robot and kind of W. Three clocks are kept per step (bench.csv"
+        " has them all): statadj's interface wall time, which for a qpsolvers row includes"
+        " building the qpsolvers Problem and qpsolvers' Python layer, and for a native row the"
+        " update and solve calls and reading the answer back; the solver's own clock where it"
+        " keeps one; and, for the qpsolvers rows, qpsolvers' build_time and solve_time."
         + _e47_note(results)
         + " The rankings per preset use the interface wall time; the tables after them the other"
         " clocks.",

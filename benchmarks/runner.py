@@ -25,7 +25,7 @@ __all__ = ["Job", "Matrix", "run_matrix"]
 
 Job = tuple[str, Scenario]  # (preset, scenario) of one solver
 
-#: Steps of the discarded warm-up run before a (solver, preset)'s timed runs.
+#: Steps of the discarded warm-up run before a (solver, preset, robot, kind of W)'s timed runs.
 WARMUP_STEPS = 100
 #: Default repeats of the replay of each paper scenario's QP sequence (min per QP is kept).
 REPLAY_REPEATS = 2
@@ -89,11 +89,14 @@ def _worker(solver: str, jobs: Sequence[Job], matrix: Matrix, out: mp.Queue) -> 
     for name in matrix.plugins:
         importlib.import_module(name)
     paper = {s.name for s in paper_scenarios()}
-    warmed: set[str] = set()
+    warmed: set[tuple[str, str, str]] = set()
     for preset, scenario in jobs:
-        if preset not in warmed:  # JIT, caches and first-call set-up stay out of the timings
+        # JIT, caches and first-call set-up stay out of the timings; what they compile depends on
+        # the robot and the kind of W (the engine's kernels for a URDF robot's M(θ), say).
+        warm = (preset, scenario.robot, scenario.weight_kind)
+        if warm not in warmed:
             run_one(solver, preset, scenario, WARMUP_STEPS)
-            warmed.add(preset)
+            warmed.add(warm)
         replayed = scenario.name in paper and preset == REPLAY_PRESET
         repeats = matrix.replay_repeats if replayed else 0
         trace = scenario.name == ACCURACY_SCENARIO

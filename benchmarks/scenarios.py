@@ -18,6 +18,7 @@ from statadj import MDPR, Robot
 from statadj.cli.args import robot_from_spec
 from statadj.model.paper import LAM, RUNS, TAU
 from statadj.qp.problem import BoundQP
+from statadj.scheme.weight import CONSTANT, IDENTITY, INERTIA
 from statadj.solvers.exact import exact_solution
 
 __all__ = [
@@ -89,6 +90,13 @@ class Scenario:
     def make_robot(self) -> Robot:
         """The scenario's robot (cached per process)."""
         return _robot(self.robot)
+
+    @property
+    def weight_kind(self) -> str:
+        """The kind of W, as :mod:`statadj.scheme.weight` names it: identity, inertia, constant."""
+        if self.weight is None:
+            return IDENTITY
+        return INERTIA if self.weight == "inertia" else CONSTANT
 
     def weight_spec(self):
         """``weight=`` for simulate(): None, ``"inertia"`` or an (n, n) array."""

@@ -515,3 +515,26 @@ def test_the_wall_time_is_held_to_the_bar_only_for_a_whole_default_run(
     path = tmp_path / "bench.md"
     write_report(Results.from_rows(rows), path, wall_time=420.0, full=full, resumed=resumed)
     assert f"- Wall time of this `python -m benchmarks` {says}" in path.read_text()
+
+
+def test_a_warm_up_run_precedes_each_new_preset_robot_and_kind_of_w(monkeypatch):
+    # What a warm-up compiles depends on the robot and the kind of W (the engine's kernels for
+    # them), so a run of a new (preset, robot, kind of W) never pays for it in its timings.
+    from benchmarks import runner
+    from benchmarks.scenarios import conditioned_scenarios, paper_scenarios, weighted_scenarios
+
+    calls = []
+    monkeypatch.setattr(runner, "run_one", lambda *args: calls.append(args) or ({}, None))
+    paper, inertia, cond = paper_scenarios()[3:5], weighted_scenarios()[3], conditioned_scenarios()
+    jobs = [("high", paper[0]), ("high", paper[1]), ("high", inertia), ("high", cond[0])]
+    jobs += [("high", cond[1]), ("mid", paper[0])]
+    matrix = runner.Matrix(("e47",), ("high", "mid"), (), replay_repeats=0)
+    runner._worker("e47", jobs, matrix, type("Out", (), {"put": lambda self, item: None})())
+    warm = [(a[1], a[2].name) for a in calls if a[3] == runner.WARMUP_STEPS]
+    assert warm == [
+        ("high", paper[0].name),
+        ("high", inertia.name),
+        ("high", cond[0].name),
+        ("mid", paper[0].name),
+    ]
+    assert len(calls) == len(jobs) + len(warm)
