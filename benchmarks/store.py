@@ -27,7 +27,6 @@ __all__ = [
     "Store",
     "StoreError",
     "FolderLock",
-    "atomic_write_text",  # statadj.atomic's, for benchmarks.report
     "failure_path",
     "read_rows",
     "write_rows",

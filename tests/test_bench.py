@@ -11,7 +11,7 @@ from pathlib import Path
 import pytest
 
 from benchmarks.__main__ import main
-from benchmarks.measure import COLUMNS
+from benchmarks.measure import COLUMNS, E47_CLOCK, E47_ENGINE, E47_ENGINE_CLOCK
 from benchmarks.results import Results
 from benchmarks.store import write_rows
 
@@ -83,18 +83,20 @@ def test_hanging_solver_times_out_once_and_its_other_runs_are_skipped(tmp_path):
         "--presets",
         "high",
         "--timeout",
-        "6",  # e47's worker must start within it on a loaded machine too
+        # e47's worker must start, warm up and compile its kernel loop (not cached on disk:
+        # benchmarks.sequence_replay) within it on a loaded machine too
+        "10",
         "--out",
         str(tmp_path),
     ]
     t0 = time.monotonic()
     assert main(args) == 0
-    assert time.monotonic() - t0 < 60  # one timeout of 6 s, not one per run
+    assert time.monotonic() - t0 < 60  # one timeout of 10 s, not one per run
     _, rows = _rows(tmp_path)
     hang = {r["scenario"]: r["failure"] for r in rows if r["solver"] == "hang"}
     assert hang == {
-        "situation-2": "timed out after 6 s",
-        "situation-3": "skipped: hang hung on high:situation-2 (timed out after 6 s)",
+        "situation-2": "timed out after 10 s",
+        "situation-3": "skipped: hang hung on high:situation-2 (timed out after 10 s)",
     }
     assert all(r["success"] is True for r in rows if r["solver"] == "e47")
 
@@ -175,6 +177,7 @@ def _bad_out_dir(tmp_path):
     ("bad", "says"),
     [
         (["--solvers", "nosuch"], "unknown solver 'nosuch'"),
+        (["--solvers", "daqp.engine"], "unknown solver 'daqp.engine'"),  # E47's engine only
         (["--presets", "ultra"], "unknown preset 'ultra'"),
         (["--scenarios", "situation-9"], "unknown scenario 'situation-9'"),
         (["--max-steps", "0"], "--max-steps: must be >= 1"),
@@ -367,6 +370,37 @@ def test_random_scenarios_and_quick(tmp_path):
     assert {r["n_steps"] for r in rows} == {100}
 
 
+def test_both_e47_rows_in_a_quick_runs_csv_and_report(tmp_path):
+    from benchmarks.__main__ import default_solvers
+
+    solvers = default_solvers()
+    assert solvers[solvers.index("e47") + 1] == E47_ENGINE  # the default matrix has both rows
+    argv = ["--quick", "--solvers", f"e47,{E47_ENGINE},daqp.native", "--presets", "high"]
+    assert main([*argv, "--out", str(tmp_path)]) == 0
+    _, rows = _rows(tmp_path)
+    by = {(r["solver"], r["scenario"]): r for r in rows}
+    for scenario in ("situation-2", "random-0-000", "random-0-001"):
+        call, engine = by[("e47", scenario)], by[(E47_ENGINE, scenario)]
+        assert call["success"] is True and engine["success"] is True
+        assert call["clock"] == E47_CLOCK and engine["clock"] == E47_ENGINE_CLOCK
+        assert call["kernel_time_us"] > 0 and engine["kernel_time_us"] > 0
+        assert call["step_time_p99_us"] > call["step_time_median_us"]  # one time per call
+        assert engine["step_time_p99_us"] == engine["step_time_median_us"]  # one share per run
+        assert engine["replay_repeats"] == ""  # the engine has no per-QP call to replay
+    assert by[("e47", "situation-2")]["replay_repeats"] == 2
+    report = (tmp_path / "bench.md").read_text()
+    for line in (
+        "- `e47` (E47 through `Solver.solve`) vs the fastest native adapter (`daqp.native`",
+        f"- `{E47_ENGINE}` (E47 in the compiled engine) vs the fastest native adapter",
+        f"| `{E47_ENGINE}` | ",
+        "| `e47` | ",
+    ):
+        assert line in report, line
+    times = report.split("## Where the time goes")[1].split("## ")[0]
+    assert f"`{E47_ENGINE}`" in times and "whole-run wall time / steps" in times
+    assert "called from Python" not in report
+
+
 def _row(solver, scenario, family, step_us, iterations=None):
     """A successful bench.csv row with the columns the report reads (the others blank)."""
     return {
@@ -481,3 +515,26 @@ def test_the_wall_time_is_held_to_the_bar_only_for_a_whole_default_run(
     path = tmp_path / "bench.md"
     write_report(Results.from_rows(rows), path, wall_time=420.0, full=full, resumed=resumed)
     assert f"- Wall time of this `python -m benchmarks` {says}" in path.read_text()
+
+
+def test_a_warm_up_run_precedes_each_new_preset_robot_and_kind_of_w(monkeypatch):
+    # What a warm-up compiles depends on the robot and the kind of W (the engine's kernels for
+    # them), so a run of a new (preset, robot, kind of W) never pays for it in its timings.
+    from benchmarks import runner
+    from benchmarks.scenarios import conditioned_scenarios, paper_scenarios, weighted_scenarios
+
+    calls = []
+    monkeypatch.setattr(runner, "run_one", lambda *args: calls.append(args) or ({}, None))
+    paper, inertia, cond = paper_scenarios()[3:5], weighted_scenarios()[3], conditioned_scenarios()
+    jobs = [("high", paper[0]), ("high", paper[1]), ("high", inertia), ("high", cond[0])]
+    jobs += [("high", cond[1]), ("mid", paper[0])]
+    matrix = runner.Matrix(("e47",), ("high", "mid"), (), replay_repeats=0)
+    runner._worker("e47", jobs, matrix, type("Out", (), {"put": lambda self, item: None})())
+    warm = [(a[1], a[2].name) for a in calls if a[3] == runner.WARMUP_STEPS]
+    assert warm == [
+        ("high", paper[0].name),
+        ("high", inertia.name),
+        ("high", cond[0].name),
+        ("mid", paper[0].name),
+    ]
+    assert len(calls) == len(jobs) + len(warm)
