@@ -1,8 +1,10 @@
 """The engine against a bare compiled loop: ``python -m benchmarks.engine_speed``, engine.md.
 
 The bare loop does the arithmetic of an adjustment and nothing else (the MDPR's VJVL, Eq. 10, the
-ramp, E47 to tol, the Euler step): no checks, no validation, no record. Every ratio is taken in
-one run on one machine; medians of repeats.
+ramp, E47 to tol, the Euler step): no checks, no validation, no record. E47's kernel (the one the
+engine runs for W = I, :func:`statadj.solvers.e47.engine_kernel`) is replayed on Situation 2's
+recorded QPs against a bare loop doing the printed iteration. Every ratio is taken in one run on
+one machine; medians of repeats; every run at tol :data:`TOL`.
 """
 
 from __future__ import annotations
@@ -22,12 +24,17 @@ from numba import njit, prange
 import statadj
 from statadj.io.render import md_table
 from statadj.model.paper import KAPPA, LAM, TAU, THETA0, THETA_D, H
+from statadj.solvers.e47 import engine_kernel
 
-#: The bars of the engine issue: simulate within 3× the bare loop, the batch at 0.8× its
-#: throughput, and at most 2× slower with one core kept busy by another process.
-SINGLE_BAR, BATCH_BAR, LOADED_BAR = 3.0, 0.8, 2.0
+#: The bars of issue 19: simulate within 3× the bare loop, the batch at 0.6× its throughput,
+#: and at most 2× slower with one core kept busy by another process; E47's kernel at most
+#: 0.30 µs per QP and within 1.5× of the bare iteration.
+SINGLE_BAR, BATCH_BAR, LOADED_BAR = 3.0, 0.6, 2.0
+KERNEL_BAR_US, KERNEL_RATIO_BAR = 0.30, 1.5
 #: Steps of every run measured: τ = 10 s at h = 10 ms, each row's own duration.
 STEPS = round(TAU / H)
+#: E47's tolerance in every run measured.
+TOL = 1e-9
 
 
 @njit(cache=True)
@@ -89,6 +96,54 @@ def bare_batch(
         )  # fmt: skip
 
 
+@njit(cache=True)
+def bare_replay(z, lower, upper, tol):
+    """Eqs. (18)–(21) for W = I, hand-written, on QPs k = 0, 1, … (rows of z, lower, upper),
+    each warm-started from the previous answer; returns the iterations."""
+    n = z.shape[1]
+    x, r, e = np.zeros(n), np.empty(n), np.empty(n)
+    total = 0
+    for k in range(z.shape[0]):
+        lo, hi, zk = lower[k], upper[k], z[k]
+        for i in range(n):
+            x[i] = min(max(x[i], lo[i]), hi[i])
+        while True:
+            ee = 0.0
+            for i in range(n):
+                r[i] = zk[i] + x[i]
+                e[i] = x[i] - min(max(x[i] - r[i], lo[i]), hi[i])
+                ee += e[i] * e[i]
+            if ee <= tol * tol:
+                break
+            dd = 0.0
+            for i in range(n):
+                dd += 4.0 * e[i] * e[i]
+                r[i] += e[i]
+            rho = ee / dd
+            for i in range(n):
+                x[i] = min(max(x[i] - rho * r[i], lo[i]), hi[i])
+            total += 1
+    return total
+
+
+@njit
+def kernel_replay(kernel, W, z, lower, upper, tol, scratch):
+    """``kernel`` (an E47 kernel, :func:`statadj.solvers.e47.engine_kernel`) on the same QPs."""
+    x = np.zeros(z.shape[1])
+    total = 0
+    for k in range(z.shape[0]):
+        its, _ = kernel(W, z[k], lower[k], upper[k], x, tol, 100_000, scratch)
+        total += its
+    return total
+
+
+def situation2_qps() -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(z, lower, upper), (N, 6) each: the QPs of Situation 2 at tol :data:`TOL`."""
+    traj = statadj.simulate(THETA0, THETA_D, solver=statadj.E47Solver(tol=TOL))
+    z = LAM * (traj.theta[:-1] - THETA_D)
+    return np.ascontiguousarray(z), traj.lower.copy(), traj.upper.copy()
+
+
 def _mdpr_args() -> tuple:
     r = statadj.MDPR()
     a2b2, ab = r.a**2 + r.b**2, r.a * r.b
@@ -105,17 +160,37 @@ def _median(fn, repeats: int) -> float:
     return float(np.median(times))
 
 
+def measure_kernel(repeats: int) -> dict[str, float]:
+    """E47's kernel and the bare iteration on Situation 2's QPs: seconds per QP, iterations."""
+    z, lower, upper = situation2_qps()
+    kernel, scratch = engine_kernel(np.eye(z.shape[1]))
+    W = np.eye(z.shape[1])
+    n_qps = z.shape[0]
+    # Each timing replays the sequence several times: one replay (~0.3 ms) is near the clock's
+    # resolution on a busy machine.
+    times = {}
+    for name, fn in (
+        ("kernel", lambda: kernel_replay(kernel, W, z, lower, upper, TOL, scratch)),
+        ("bare_kernel", lambda: bare_replay(z, lower, upper, TOL)),
+    ):
+        times[name + "_its"] = float(fn())
+        times[name] = _median(lambda fn=fn: [fn() for _ in range(10)], 20 * repeats) / (10 * n_qps)
+    return times
+
+
 def measure(m: int, repeats: int) -> dict[str, float]:
     """The engine's times and the bare loop's, in this process."""
     mdpr = _mdpr_args()
-    tol1, tol_batch = statadj.E47Solver().tol, 1e-9
+    tol1 = tol_batch = TOL
+    solver = statadj.E47Solver(tol=TOL)
     single = {
-        "simulate": _median(lambda: statadj.simulate(THETA0, THETA_D), 4 * repeats),
+        "simulate": _median(lambda: statadj.simulate(THETA0, THETA_D, solver=solver), 4 * repeats),
         "bare_single": _median(
             lambda: bare_row(THETA0.copy(), THETA_D, LAM, TAU, KAPPA, H, STEPS, *mdpr, tol1),
             4 * repeats,
         ),
     }
+    single.update(measure_kernel(repeats))
     rng = np.random.default_rng(0)
     robot = statadj.MDPR()
     theta0 = robot.random_states(rng, m)
@@ -158,7 +233,8 @@ def report(t: dict[str, float], m: int) -> str:
         "Generated by `python -m benchmarks.engine_speed`. Machine: "
         f"{platform.processor() or platform.machine()}, {numba.config.NUMBA_NUM_THREADS} numba "
         f"threads ({numba.threading_layer()} layer), Python {platform.python_version()}, numba "
-        f"{numba.__version__}, numpy {np.__version__}. Medians of repeats, in one process.",
+        f"{numba.__version__}, numpy {np.__version__}. Medians of repeats, in one process; "
+        f"E47 at tol {TOL:g} throughout.",
         "",
         "The bare loop does the arithmetic alone (VJVL, Eq. 10, the ramp, E47, the Euler step); "
         "the engine adds the ε-KKT check of every answer, the guarantees, the record and the "
@@ -169,26 +245,54 @@ def report(t: dict[str, float], m: int) -> str:
         [label, f"{engine * 1e3:.3g} ms", f"{bare * 1e3:.3g} ms", f"{engine / bare:.2f}"]
         for label, engine, bare in rows
     ]
+    kernel_us, bare_us = 1e6 * t["kernel"], 1e6 * t["bare_kernel"]
+    cells.append(
+        [
+            "E47's kernel (`engine_kernel`, W = I), per QP of Situation 2, warm-started",
+            f"{kernel_us:.3g} µs",
+            f"{bare_us:.3g} µs",
+            f"{kernel_us / bare_us:.2f}",
+        ]
+    )
     lines += md_table(["run", "engine", "bare loop", "engine / bare"], cells, "lrrr")
+    lines += [
+        "",
+        f"Iterations over Situation 2's {STEPS:,} QPs: kernel {t['kernel_its']:.0f}, bare loop "
+        f"{t['bare_kernel_its']:.0f}.",
+        "",
+    ]
     loaded = t["batch_loaded"] / t["batch"]
-    checks = [
+    bars = [
+        (
+            f"E47's kernel ≤ {KERNEL_BAR_US:g} µs per QP",
+            f"{kernel_us:.3g} µs",
+            kernel_us <= KERNEL_BAR_US,
+        ),
+        (
+            f"E47's kernel ≤ {KERNEL_RATIO_BAR:g} × the bare iteration",
+            f"{kernel_us / bare_us:.2f} ×",
+            kernel_us / bare_us <= KERNEL_RATIO_BAR,
+        ),
         (
             f"`simulate` ≤ {SINGLE_BAR:g} × the bare loop",
+            f"{t['simulate'] / t['bare_single']:.2f} ×",
             t["simulate"] / t["bare_single"] <= SINGLE_BAR,
         ),
         (
-            f"`simulate_batch` ≥ {BATCH_BAR:g} × the bare loop's throughput "
-            f"({solves / t['batch']:.3g} against {solves / t['bare_batch']:.3g} solves/s)",
+            f"`simulate_batch` ≥ {BATCH_BAR:g} × the bare loop's throughput",
+            f"{t['bare_batch'] / t['batch']:.2f} × ({solves / t['batch']:.3g} against "
+            f"{solves / t['bare_batch']:.3g} solves/s)",
             t["bare_batch"] / t["batch"] >= BATCH_BAR,
         ),
         (
-            f"`simulate_batch` with a core busy ≤ {LOADED_BAR:g} × its idle time ({loaded:.2f} ×; "
-            f"the bare loop: {t['bare_batch_loaded'] / t['bare_batch']:.2f} ×)",
+            f"`simulate_batch` with a core busy ≤ {LOADED_BAR:g} × its idle time",
+            f"{loaded:.2f} × (the bare loop: {t['bare_batch_loaded'] / t['bare_batch']:.2f} ×)",
             loaded <= LOADED_BAR,
         ),
     ]
-    lines += [""] + md_table(
-        ["bar", "met"], [[label, "yes" if ok else "**no**"] for label, ok in checks]
+    lines += md_table(
+        ["bar", "measured", "met"],
+        [[label, value, "met" if ok else "**missed**"] for label, value, ok in bars],
     )
     return "\n".join(lines) + "\n"
 

@@ -1,4 +1,4 @@
-"""The batch engine: batched E47 kernels, simulate_batch against simulate, guarantees, bad input."""
+"""The batch engine: its E47 kernels, simulate_batch against simulate, guarantees, bad input."""
 
 import dataclasses
 
@@ -8,8 +8,14 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from statadj import MDPR, InputError, Robot, SolverError, simulate, simulate_batch
-from statadj.solvers.e47 import E47Solver, e47_kernel
-from statadj.solvers.e47_batch import e47_batch
+from statadj.solvers.e47 import (
+    E47Solver,
+    e47_identity,
+    e47_kernel,
+    e47_prescaled,
+    e47_scratch,
+    jacobi_scale,
+)
 
 from .reference import enumerate_active_sets, random_box_qp
 
@@ -20,62 +26,56 @@ def random_states(rng, m):
     return rng.uniform(ROBOT.theta_lo, ROBOT.theta_hi, size=(m, ROBOT.n))
 
 
-# --- the batched kernels ---------------------------------------------------------------------
+# --- the E47 kernels the engine runs -----------------------------------------------------------
 
 
 @pytest.mark.parametrize("max_iter", [10_000, 12])
-@pytest.mark.parametrize("general_w", [False, True])
-def test_batched_kernel_is_the_single_kernel_row_by_row(general_w, max_iter):
+def test_the_three_kernels_agree_qp_by_qp(max_iter):
+    """W = I: e47_identity, e47_kernel and e47_prescaled give the same iterates bit for bit."""
     rng = np.random.default_rng(11)
-    m, n = 700, 6  # > 256 chunks, so that chunks hold two or three rows (iterated in pairs)
+    m, n = 300, 6
     z = rng.normal(scale=3.0, size=(m, n))
     lower = rng.uniform(-2, 0.5, size=(m, n))
     upper = lower + rng.uniform(0, 2, size=(m, n))
-    W = np.eye(n) if general_w else None
-    x, its, conv = e47_batch(z, lower, upper, W=W, tol=1e-10, max_iter=max_iter)
+    eye, scratch = np.eye(n), e47_scratch(n)
+    found = []
     for p in range(m):
-        xp = np.zeros(n)
-        k, ok = e47_kernel(np.eye(n), z[p], lower[p], upper[p], xp, 1e-10, max_iter)
-        assert conv[p] == ok and its[p] == k  # each row stops on its own test and count
-        np.testing.assert_array_equal(x[p], xp)  # W = I path: bit-identical to the printed one
+        answers = []
+        for kernel in (e47_identity, e47_kernel, e47_prescaled):
+            if kernel is e47_prescaled:
+                jacobi_scale(eye, scratch)
+            x = np.zeros(n)
+            answers.append((x, *kernel(eye, z[p], lower[p], upper[p], x, 1e-10, max_iter, scratch)))
+        for x, k, ok in answers[1:]:
+            np.testing.assert_array_equal(x, answers[0][0])
+            assert (k, ok) == answers[0][1:]
+        found.append(answers[0][1:])
+    its, conv = np.array([k for k, _ in found]), np.array([ok for _, ok in found])
     assert its.min() < its.max()
     assert conv.all() if max_iter == 10_000 else 0 < conv.sum() < m
 
 
-def test_batched_kernel_general_w_matches_reference():
+def test_the_general_kernels_match_the_reference():
     rng = np.random.default_rng(5)
     n = 4
-    qps = [random_box_qp(rng, n, spd=True) for _ in range(6)]
-    W = qps[0].W  # one W shared by the batch
-    z = np.array([q.z for q in qps])
-    lower = np.array([q.lower for q in qps])
-    upper = np.array([q.upper for q in qps])
-    x, _, conv = e47_batch(z, lower, upper, W=W, tol=1e-12, max_iter=200_000)
-    assert conv.all()
-    for p, q in enumerate(qps):
-        ref = enumerate_active_sets(dataclasses.replace(q, W=W))
-        np.testing.assert_allclose(x[p], ref, atol=1e-8, rtol=0)
+    for q in [random_box_qp(rng, n, spd=True) for _ in range(6)]:
+        ref = enumerate_active_sets(q)
+        for kernel, varies in ((e47_kernel, True), (e47_prescaled, False)):
+            scratch = e47_scratch(n)
+            if not varies:
+                jacobi_scale(q.W, scratch)
+            x = np.zeros(n)
+            _, ok = kernel(q.W, q.z, q.lower, q.upper, x, 1e-12, 200_000, scratch)
+            assert ok
+            np.testing.assert_allclose(x, ref, atol=1e-8, rtol=0)
 
 
-def test_batched_kernel_reports_each_row_that_hits_the_cap():
-    z = np.array([[0.0, 0.0], [0.3, -0.2], [0.0, 0.0]])  # row 1: interior optimum, slow
-    box = np.ones((3, 2))
-    _, its, conv = e47_batch(z, -box, box, max_iter=2)
-    assert conv.tolist() == [True, False, True]
-    assert its.tolist() == [0, 2, 0]
-
-
-def test_batched_kernel_names_the_bad_row():
-    z = np.zeros((4, 3))
-    lo, hi = -np.ones((4, 3)), np.ones((4, 3))
-    z[2, 1] = np.nan
-    with pytest.raises(InputError, match="row 2"):
-        e47_batch(z, lo, hi)
-    lo[3, 0] = 2.0
-    with pytest.raises(InputError, match="row 3.*lower > upper"):
-        e47_batch(np.zeros((4, 3)), lo, hi)
-    with pytest.raises(InputError, match="shape"):
-        e47_batch(np.zeros((4, 3)), lo[:3], hi)
+def test_a_kernel_reports_the_cap():
+    box = np.ones(2)
+    for z, expected in (([0.0, 0.0], (0, True)), ([0.3, -0.2], (2, False))):
+        x = np.zeros(2)
+        got = e47_identity(None, np.array(z), -box, box, x, 1e-10, 2, e47_scratch(2))
+        assert got == expected
 
 
 # --- simulate_batch against simulate ---------------------------------------------------------

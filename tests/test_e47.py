@@ -2,7 +2,7 @@ import numpy as np
 import pytest
 
 from statadj import BoundQP, InputError, Status, make_solver
-from statadj.solvers.e47 import E47Solver, e47_kernel
+from statadj.solvers.e47 import E47Solver, e47_kernel, e47_scratch
 from statadj.solvers.exact import ExactSolver, exact_solution
 
 from .reference import enumerate_active_sets, random_box_qp
@@ -63,7 +63,9 @@ def test_failed_solve_is_not_kept_for_warm_start():
 
 def test_kernel_counts_updates():
     x = np.zeros(2)
-    k, ok = e47_kernel(np.eye(2), np.array([-0.5, 0.5]), -np.ones(2), np.ones(2), x, 1e-12, 100)
+    k, ok = e47_kernel(
+        np.eye(2), np.array([-0.5, 0.5]), -np.ones(2), np.ones(2), x, 1e-12, 100, e47_scratch(2)
+    )
     assert ok and 30 < k < 50
     np.testing.assert_allclose(x, [0.5, -0.5], atol=1e-12)
 

@@ -11,7 +11,7 @@ import pytest
 from numba import njit
 
 from statadj import MDPR, InputError, Robot, SolverError, simulate, simulate_batch
-from statadj.engine import loop as engine
+from statadj.engine import resources
 from statadj.model.paper import THETA0, THETA_D
 from statadj.solvers.e47 import E47Solver
 
@@ -185,7 +185,7 @@ def test_absurd_step_counts_are_refused_at_once():
 
 
 def test_a_run_that_would_not_fit_in_memory_is_refused(monkeypatch):
-    monkeypatch.setattr(engine, "MEMORY_SHARE", 1e-9)
+    monkeypatch.setattr(resources, "MEMORY_SHARE", 1e-9)
     with pytest.raises(InputError, match=r'needs .* GiB.*keep="summary", fewer rows or a larger h'):
         simulate_batch(np.tile(THETA0, (2, 1)), np.tile(THETA_D, (2, 1)))
     with pytest.raises(InputError, match="GiB"):

@@ -1,5 +1,25 @@
-"""The time loop, once: θ_{k+1} = θ_k + h·x_k for m rows, compiled where it can be.
+"""The time loop, once: θ_{k+1} = θ_k + h x_k, x_k the E47 optimum of the scheme's QP, for m rows.
 
-:mod:`~statadj.engine.loop` (the kernels, the per-step path, the resource guards) and
-:mod:`~statadj.engine.progress` (the progress line on stderr).
+By what each module computes: :mod:`~statadj.engine.state` (the arrays every kernel takes, each
+field named once), :mod:`~statadj.engine.kernels` (one step of a row: QP, E47, check, Euler step,
+guarantees, record), :mod:`~statadj.engine.compiled` (every row's whole loop compiled, rows in
+parallel), :mod:`~statadj.engine.stepwise` (the robot's limits or W in Python, then one compiled
+step of all rows), :mod:`~statadj.engine.resources` (memory and step-count guards),
+:mod:`~statadj.engine.runner` (choosing the path, :func:`run` and :func:`raise_failure`) and
+:mod:`~statadj.engine.progress` (the progress line on stderr). See README, *The engine*.
 """
+
+from statadj.engine.resources import MAX_STEPS, MEMORY_SHARE, guard
+from statadj.engine.runner import Run, raise_failure, run
+from statadj.engine.state import CONVERGED_BELOW, GUARANTEES
+
+__all__ = [
+    "run",
+    "raise_failure",
+    "Run",
+    "guard",
+    "CONVERGED_BELOW",
+    "GUARANTEES",
+    "MEMORY_SHARE",
+    "MAX_STEPS",
+]

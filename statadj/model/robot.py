@@ -24,7 +24,7 @@ __all__ = ["Robot", "MDPR", "joint_velocity_limits", "limit_fault", "CONSTANT_LI
 CONSTANT_LIMIT, PUSH_ROD = 0.0, 1.0
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def joint_velocity_limits(theta, table, lo, hi):
     """θ̇±(θ) of one state θ (n,) into ``lo``, ``hi`` (n,), rad/s, from a joint table (n, 5).
 
@@ -50,7 +50,7 @@ def _table_rows(table, theta, lo, hi):
         joint_velocity_limits(theta[r], table, lo[r], hi[r])
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def limit_fault(lo, hi):
     """The first joint whose limits (θ̇−, θ̇+) (n,) cannot bound a velocity, or −1.
 

@@ -25,13 +25,13 @@ OPTIMALITY_SLACK = 10.0
 _FLOAT64 = np.dtype(np.float64)
 
 
-@njit(cache=True)
-def residuals(W, z, lower, upper, x, tol, identity=False, verdict_only=False):
+@njit(cache=True, error_model="numpy")
+def residuals(W, z, lower, upper, x, tol, verdict_only=False):
     """The measures of the module doc, in one pass, for the optimality tolerance ``tol``.
 
-    ``identity`` says that W = I, which skips the product Wx (the result is the same);
-    ``verdict_only`` skips the two measures that judge nothing (kkt is then 0, distance −1), for
-    the engine's check of every step.
+    W None is W = I, which skips the product Wx (the result is the same; None is a type to
+    numba, so the identity is a kernel of its own); ``verdict_only`` skips the two measures that
+    judge nothing (kkt is then 0, distance −1), for the engine's check of every step.
 
     Returns ``(violation, dual, gap, kkt, distance, limit)`` with ``limit`` = tol · max(1, ‖z‖∞),
     the bound that ``dual`` and ``gap`` are judged by; ``distance`` is −1 when W is not diagonal
@@ -51,7 +51,7 @@ def residuals(W, z, lower, upper, x, tol, identity=False, verdict_only=False):
             return np.inf, np.inf, np.inf, np.inf, np.inf, limit
         zi = z[i]
         g = zi
-        if identity:
+        if W is None:
             g += xi
         else:
             for j in range(n):
@@ -74,7 +74,7 @@ def residuals(W, z, lower, upper, x, tol, identity=False, verdict_only=False):
             diagonal = False
             continue
         kkt = max(kkt, abs(xi - min(max(xi - g, lo), up)))
-        wii = W[i, i]
+        wii = 1.0 if W is None else W[i, i]
         if wii > 0.0:
             distance = max(distance, abs(xi - min(max(-zi / wii, lo), up)))
         else:

@@ -1,7 +1,7 @@
 """Many adjustments at once: :func:`simulate_batch`, the engine over m rows, and its results.
 
 Row p is exactly ``simulate(theta0[p], theta_d[p], lam=lam[p], tau=tau[p], ...)`` with E47: both
-are :func:`statadj.engine.loop.run`, so they agree bit for bit. With ``duration=None`` each row runs
+are :func:`statadj.engine.run`, so they agree bit for bit. With ``duration=None`` each row runs
 for its own τ; trajectory arrays are NaN-padded after a row's end.
 """
 
@@ -11,8 +11,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from statadj.engine import loop as engine
-from statadj.engine.loop import CONVERGED_BELOW
+from statadj import engine
+from statadj.engine import CONVERGED_BELOW, GUARANTEES
 from statadj.exceptions import InputError
 from statadj.model.paper import KAPPA, LAM, TAU, H
 from statadj.model.robot import Robot
@@ -321,8 +321,8 @@ def simulate_batch(
         A bad argument; for a bad row of theta0, theta_d, lam or tau the message names the row.
         A robot's velocity limits that are faulty at a state a row reaches (NaN, crossed, or
         excluding standing still) raise it too, naming the robot, the joint, θ and the values;
-        so does a run that would need more memory than :data:`statadj.engine.loop.MEMORY_SHARE` of
-        what is available, or more than :data:`statadj.engine.loop.MAX_STEPS` steps.
+        so does a run that would need more memory than :data:`statadj.engine.MEMORY_SHARE` of
+        what is available, or more than :data:`statadj.engine.MAX_STEPS` steps.
     SolverError
         With ``on_failure="raise"``, a row's E47 solve did not converge or its answer failed the
         check; ``details["rows"]`` lists the rows and ``step`` the step; ``qp`` is the first
@@ -388,23 +388,14 @@ def _row_steps(scheme: Scheme, duration, h: float) -> tuple[np.ndarray, np.ndarr
 
 
 def _result(run, scheme: Scheme, theta0, durations, n_steps) -> BatchResult:
-    """The engine's :class:`~statadj.engine.loop.Run` as a :class:`BatchResult`."""
+    """The engine's :class:`~statadj.engine.Run` as a :class:`BatchResult`."""
     n_max = int(n_steps.max())
     active = (n_steps[None, :] > np.arange(n_max)[:, None]).sum(axis=1)
     solves = int(n_steps.sum())
     summary = BatchSummary(
         final_theta=run.final_theta,
-        final_error=run.final_error,
-        convergence_time=run.convergence_time,
-        joint_violation=run.worst[:, 0].copy(),
-        velocity_violation=run.worst[:, 1].copy(),
-        bound_violation=run.worst[:, 2].copy(),
-        initial_speed=run.initial_speed,
-        iterations=run.iterations,
-        max_iterations=run.max_iterations,
-        failures=run.failures,
-        first_failure=run.first_failure,
         n_steps=n_steps,
+        **{name: run.summary[name].copy() for name in GUARANTEES},
     )
     result = dict(
         theta0=theta0,

@@ -1,10 +1,17 @@
-"""One adjustment: :func:`simulate`, the m = 1 case of the engine, or any solver step by step."""
+"""One adjustment: :func:`simulate`, the m = 1 case of the engine, or any solver step by step.
+
+Both report the engine's guarantees (:data:`statadj.engine.GUARANTEES`) in
+``Trajectory.summary``: the solver loop accounts each step with the engine's own
+:func:`~statadj.engine.kernels.account`.
+"""
 
 from __future__ import annotations
 
 import numpy as np
 
-from statadj.engine import loop as engine
+from statadj import engine
+from statadj.engine import state
+from statadj.engine.kernels import account
 from statadj.exceptions import InputError
 from statadj.model.paper import KAPPA, LAM, TAU, H
 from statadj.model.robot import Robot
@@ -170,13 +177,26 @@ def _engine_run(scheme, theta0, n_steps, h, solver: E47Solver, eps, compiled, pa
         solve_time,
         scheme.theta_d.copy(),
         params,
+        summary=_guarantees(run.summary[0]),
     )
 
 
+def _guarantees(row: np.void) -> dict:
+    """A summary row's :data:`~statadj.engine.GUARANTEES` as Python numbers, by name."""
+    return {name: row[name].item() for name in state.GUARANTEES}
+
+
 def _solver_loop(scheme, theta0, n_steps, h, qp_solver: Solver, eps, params) -> Trajectory:
-    """Any solver through the common interface, one validated solve per step."""
+    """Any solver through the common interface, one validated solve per step.
+
+    Each step is accounted as the engine does (:func:`~statadj.engine.kernels.account`).
+    """
     qp_solver.reset()
-    n = scheme.robot.n
+    robot = scheme.robot
+    n = robot.n
+    box = np.stack((robot.theta_lo, robot.theta_hi))
+    buf = np.zeros((len(state.BUFFERS), n))
+    summary = state.summary(theta0[None], scheme.theta_d[None])
     t = np.arange(n_steps + 1) * h
     theta = np.empty((n_steps + 1, n))
     theta_dot = np.empty((n_steps, n))
@@ -193,8 +213,14 @@ def _solver_loop(scheme, theta0, n_steps, h, qp_solver: Solver, eps, params) -> 
         upper[k] = qp.upper
         iterations[k] = result.iterations
         solve_time[k] = result.solve_time
-        theta[k + 1] = theta[k] + h * result.x
+        buf[state.DLO], buf[state.DHI] = scheme.velocity_limits(theta[k])
+        buf[state.LO], buf[state.HI] = qp.lower, qp.upper
+        theta[k + 1] = theta[k]
+        x = np.ascontiguousarray(result.x, dtype=np.float64)
+        account(k, h, x, int(result.iterations), box, buf, theta[k + 1], scheme.theta_d,
+                summary, 0)  # fmt: skip
     params["engine"] = "solver loop"
     return Trajectory(
-        t, theta, theta_dot, lower, upper, iterations, solve_time, scheme.theta_d.copy(), params
-    )
+        t, theta, theta_dot, lower, upper, iterations, solve_time, scheme.theta_d.copy(), params,
+        summary=_guarantees(summary[0]),
+    )  # fmt: skip

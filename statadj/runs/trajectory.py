@@ -34,6 +34,10 @@ class Trajectory:
         Desired configuration θd, rad.
     params : dict
         The run's settings: lam, tau, kappa, h, ramp, solver, duration, and any a planner adds.
+    summary : dict
+        The guarantees :func:`statadj.simulate` measured as it ran, by the names of
+        :data:`statadj.engine.GUARANTEES` (worst joint, velocity and bound violations, E47
+        iterations, initial speed, convergence time, final error); empty for other planners.
     """
 
     t: np.ndarray
@@ -45,6 +49,7 @@ class Trajectory:
     solve_time: np.ndarray
     theta_d: np.ndarray
     params: dict = field(default_factory=dict)
+    summary: dict = field(default_factory=dict)
 
     @property
     def n(self) -> int:

@@ -22,7 +22,7 @@ from statadj.validation import flag, per_row, positive, states
 __all__ = ["Scheme", "ramp_factor", "ramped_eta", "linear_term"]
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def ramp_factor(t, tau, ramp):
     """s(t) = sin(πt / 2τ) of Eq. (14) for time t and duration τ (s), held at 1 for t ≥ τ.
 
@@ -33,7 +33,7 @@ def ramp_factor(t, tau, ramp):
     return math.sin(math.pi * t / (2.0 * tau))
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def ramped_eta(theta, dlo, dhi, theta_lo, theta_hi, kappa, s, lo, hi):
     """lo ← s·max(θ̇−, κ(θ− − θ)), hi ← s·min(θ̇+, κ(θ+ − θ)), Eqs. (10) and (14); all (n,).
 
@@ -48,11 +48,14 @@ def ramped_eta(theta, dlo, dhi, theta_lo, theta_hi, kappa, s, lo, hi):
             hi[i] = s * min(dhi[i], kappa * (theta_hi[i] - theta[i]))
 
 
-@njit(cache=True)
-def linear_term(lam, W, identity, theta, theta_d, z):
-    """z ← λW(θ − θd) (Eq. 11 with the W-norm of Eq. 1); λ(θ − θd) exactly when ``identity``."""
+@njit(cache=True, error_model="numpy")
+def linear_term(lam, W, theta, theta_d, z):
+    """z ← λW(θ − θd) (Eq. 11 with the W-norm of Eq. 1); W None is W = I: exactly λ(θ − θd).
+
+    None is a type to numba: the identity is a kernel of its own, chosen when it is compiled.
+    """
     n = theta.shape[0]
-    if identity:
+    if W is None:
         for i in range(n):
             z[i] = lam * (theta[i] - theta_d[i])
         return
@@ -76,12 +79,18 @@ def _first_fault(lo, hi):
     return -1, -1
 
 
-@njit(cache=True)
-def _rows(theta, dlo, dhi, theta_lo, theta_hi, kappa, s, lam, W, identity, theta_d, lo, hi, z):
-    """:func:`ramped_eta` and :func:`linear_term` for every row p of θ (m, n), ramp s[p]."""
+@njit(cache=True, error_model="numpy")
+def _rows(theta, dlo, dhi, box, kappa, s, lam, W, theta_d, lo, hi, z):
+    """:func:`ramped_eta` and :func:`linear_term` for every row p of θ (m, n), ramp s[p].
+
+    ``box`` (2, n) is (θ−, θ+); W is None (the identity) or (m, n, n) or (1, n, n).
+    """
     for p in range(theta.shape[0]):
-        ramped_eta(theta[p], dlo[p], dhi[p], theta_lo, theta_hi, kappa, s[p], lo[p], hi[p])
-        linear_term(lam[p], W[p if W.shape[0] > 1 else 0], identity, theta[p], theta_d[p], z[p])
+        ramped_eta(theta[p], dlo[p], dhi[p], box[0], box[1], kappa, s[p], lo[p], hi[p])
+        if W is None:
+            linear_term(lam[p], None, theta[p], theta_d[p], z[p])
+        else:
+            linear_term(lam[p], W[p if W.shape[0] > 1 else 0], theta[p], theta_d[p], z[p])
 
 
 class Scheme:
@@ -194,12 +203,13 @@ class Scheme:
         dlo, dhi = self.velocity_limits(theta)
         s = np.array([ramp_factor(t, tau, self.ramp) for tau in self.rows_tau])
         lo, hi, z = (np.empty_like(theta) for _ in range(3))
-        W = np.ascontiguousarray(
-            self.weight.rows(theta) if self.weight.matrix is None else self.weight.matrix[None]
-        )
-        r = self.robot
-        _rows(theta, dlo, dhi, r.theta_lo, r.theta_hi, self.kappa, s, self.rows_lam, W,
-              self.weight.identity, self.rows_theta_d, lo, hi, z)  # fmt: skip
+        weight, W = self.weight, None
+        if weight.matrix is None:
+            W = np.ascontiguousarray(weight.rows(theta))
+        elif not weight.identity:
+            W = weight.matrix[None]
+        box = np.stack((self.robot.theta_lo, self.robot.theta_hi))
+        _rows(theta, dlo, dhi, box, self.kappa, s, self.rows_lam, W, self.rows_theta_d, lo, hi, z)
         return lo, hi, z
 
     def qp(self, t: float, theta: np.ndarray, row: int = 0) -> BoundQP:
@@ -211,7 +221,8 @@ class Scheme:
         lower, upper = self._bounds(theta, self.ramp_factor(t, row))
         W = self.weight.at(theta)
         z = np.empty_like(theta)
-        linear_term(self.rows_lam[row], W, self.weight.identity, theta, self.rows_theta_d[row], z)
+        Wz = None if self.weight.identity else W
+        linear_term(self.rows_lam[row], Wz, theta, self.rows_theta_d[row], z)
         return BoundQP(W, z, lower, upper)
 
 

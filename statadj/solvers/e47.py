@@ -3,12 +3,20 @@
 For the box Ω = {x− ≤ x ≤ x+} and the residual E(x) = x − P_Ω[x − (Wx + z)] (Eq. 18), each
 iteration takes the direction g = WᵀE + (Wx + z) (Eq. 19), the step ρ = ‖E‖² / ‖(Wᵀ + I)E‖²
 (Eq. 21) and sets x ← P_Ω[x − ρg] (Eq. 20). It converges globally and linearly for any symmetric
-positive-definite W (Lemma, Eq. 22). The kernel is compiled by numba.
+positive-definite W (Lemma, Eq. 22).
+
+Three compiled kernels share one signature, ``kernel(W, z, lower, upper, x, tol, max_iter,
+scratch) -> (iterations, converged)``, and allocate nothing: ``scratch`` (:func:`e47_scratch`)
+is the caller's. :func:`e47_identity` is W = I (W unread), :func:`e47_prescaled` a W whose
+Jacobi scaling :func:`jacobi_scale` already put in ``scratch``, :func:`e47_kernel` any SPD W
+(scaling, then :func:`e47_prescaled`). :func:`engine_kernel` says which one the engine runs for
+a W, with its scratch ready.
 """
 
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
 
 import numpy as np
 from numba import njit
@@ -17,7 +25,17 @@ from statadj.exceptions import InputError
 from statadj.qp.problem import BoundQP, QPResult, Solver, Status
 from statadj.validation import count, positive
 
-__all__ = ["E47Solver", "e47_kernel", "e47_identity", "DEFAULT_TOL", "DEFAULT_MAX_ITER"]
+__all__ = [
+    "E47Solver",
+    "e47_kernel",
+    "e47_prescaled",
+    "e47_identity",
+    "e47_scratch",
+    "jacobi_scale",
+    "engine_kernel",
+    "DEFAULT_TOL",
+    "DEFAULT_MAX_ITER",
+]
 
 #: Default stopping tolerance on ‖E(x)‖₂. For W = I, ‖E(x)‖₂ = ‖x − x*‖₂, so this is the distance
 #: to the exact optimum, rad/s; 1e-10 keeps the solver's error far below what a run accumulates.
@@ -25,10 +43,32 @@ DEFAULT_TOL = 1e-10
 #: Default iteration cap; reaching it is a reported failure (Status.MAX_ITER). W = I needs tens;
 #: an ill-conditioned W (an arm's inertia) thousands per step.
 DEFAULT_MAX_ITER = 100_000
+#: The rows of a scratch (n + 6, n) after its first n, which hold the scaled W' = DWD: D's
+#: diagonal, the scaled z' = Dz and box D⁻¹x±, r = W'y + z' and E(y) (Eq. 18).
+D, ZS, LO, HI, R, E = range(6)
+#: Rows of a scratch beyond n.
+EXTRA = 6
 
 
-@njit(cache=True, fastmath=False)
-def e47_kernel(W, z, lower, upper, x, tol, max_iter):
+def e47_scratch(n: int) -> np.ndarray:
+    """Scratch for the kernels at n unknowns: shape (n + :data:`EXTRA`, n), float64 (module doc)."""
+    return np.zeros((n + EXTRA, n))
+
+
+@njit(cache=True, error_model="numpy")
+def jacobi_scale(W, scratch):
+    """D = diag(W)^(−1/2) and W' = DWD into ``scratch`` (:func:`e47_scratch`), for W (n, n)."""
+    n = W.shape[0]
+    d = scratch[n + D]
+    for i in range(n):
+        d[i] = 1.0 / np.sqrt(W[i, i])
+    for i in range(n):
+        for j in range(n):
+            scratch[i, j] = d[i] * W[i, j] * d[j]
+
+
+@njit(cache=True, error_model="numpy")
+def e47_kernel(W, z, lower, upper, x, tol, max_iter, scratch):
     """Run Eqs. (18)–(21) from ``x`` (updated in place) until ‖E‖₂ ≤ tol; any SPD W.
 
     The iteration runs on the Jacobi-scaled QP, x = D y with D = diag(W)^(−1/2): W' = DWD (unit
@@ -40,38 +80,43 @@ def e47_kernel(W, z, lower, upper, x, tol, max_iter):
 
     Returns ``(iterations, converged)``; ``iterations`` counts the updates of Eq. (20), and tol
     applies to the scaled residual. ``x`` is first projected onto Ω, and the answer is clipped to
-    Ω, so it lies inside its bounds exactly. Unchecked, as compiled code is: W (n, n) and z,
-    lower, upper, x (n,) must agree, which :class:`E47Solver` checks before calling it.
+    Ω, so it lies inside its bounds exactly. ``scratch`` is :func:`e47_scratch` (n), overwritten.
+    Unchecked, as compiled code is: W (n, n) and z, lower, upper, x (n,) must agree, which
+    :class:`E47Solver` checks before calling it.
+    """
+    jacobi_scale(W, scratch)
+    return e47_prescaled(W, z, lower, upper, x, tol, max_iter, scratch)
+
+
+@njit(cache=True, error_model="numpy")
+def e47_prescaled(W, z, lower, upper, x, tol, max_iter, scratch):
+    """:func:`e47_kernel` after :func:`jacobi_scale` (W, scratch): W is not read again.
+
+    For a W that several solves share (a constant weight), scaled once.
     """
     n = z.shape[0]
-    d = np.empty(n)
-    Ws = np.empty((n, n))
-    zs = np.empty(n)
-    lo = np.empty(n)
-    up = np.empty(n)
+    d, zs, lo, up = scratch[n + D], scratch[n + ZS], scratch[n + LO], scratch[n + HI]
     for i in range(n):
-        d[i] = 1.0 / np.sqrt(W[i, i])
-    for i in range(n):
-        for j in range(n):
-            Ws[i, j] = d[i] * W[i, j] * d[j]
         zs[i] = d[i] * z[i]
         lo[i] = lower[i] / d[i]
         up[i] = upper[i] / d[i]
         # Start inside Ω: a warm start from the previous box may lie outside this one, and would
         # be returned as it is if already within tol; every later iterate is in Ω by Eq. (20).
         x[i] = min(max(x[i] / d[i], lo[i]), up[i])
-    k, converged = _e47_loop(Ws, zs, lo, up, x, tol, max_iter)
+    r, e = scratch[n + R], scratch[n + E]
+    k, converged = _e47_loop(scratch[:n], zs, lo, up, x, tol, max_iter, r, e)
     for i in range(n):
         x[i] = min(max(d[i] * x[i], lower[i]), upper[i])
     return k, converged
 
 
-@njit(cache=True, fastmath=False)
-def _e47_loop(W, z, lower, upper, x, tol, max_iter):
-    """Eqs. (18)–(21) as printed, from x ∈ Ω, until ‖E(x)‖₂ ≤ tol or max_iter updates."""
+@njit(cache=True, error_model="numpy")
+def _e47_loop(W, z, lower, upper, x, tol, max_iter, r, e):
+    """Eqs. (18)–(21) as printed, from x ∈ Ω, until ‖E(x)‖₂ ≤ tol or max_iter updates.
+
+    ``r`` (W x + z, then g) and ``e`` (E(x), Eq. 18) are scratch (n,).
+    """
     n = z.shape[0]
-    r = np.empty(n)  # W x + z
-    e = np.empty(n)  # E(x), Eq. (18)
     tol2 = tol * tol
     for k in range(max_iter + 1):
         for i in range(n):
@@ -94,9 +139,9 @@ def _e47_loop(W, z, lower, upper, x, tol, max_iter):
     return max_iter, False
 
 
-@njit(cache=True, fastmath=False)
-def e47_identity(z, lower, upper, x, tol, max_iter, r, e):
-    """:func:`e47_kernel` for W = I, with caller-owned scratch ``r``, ``e`` (n,).
+@njit(cache=True, error_model="numpy")
+def e47_identity(W, z, lower, upper, x, tol, max_iter, scratch):
+    """:func:`e47_kernel` for W = I; W is not read (None will do).
 
     With W = Wᵀ = I: r = x + z, E = x − P_Ω[x − r] (Eq. 18), g = E + r (Eq. 19),
     ρ = ‖E‖² / ‖2E‖² (Eq. 21), x ← P_Ω[x − ρg] (Eq. 20). Every operation :func:`e47_kernel`
@@ -105,6 +150,7 @@ def e47_identity(z, lower, upper, x, tol, max_iter, r, e):
     ``(iterations, converged)``; ``x`` is first projected onto Ω and updated in place.
     """
     n = z.shape[0]
+    r, e = scratch[n + R], scratch[n + E]
     for i in range(n):
         x[i] = min(max(x[i], lower[i]), upper[i])
     tol2 = tol * tol
@@ -142,8 +188,44 @@ def _project(x, rho, g, lower, upper):
         x[i] = min(max(x[i] - rho * g[i], lower[i]), upper[i])
 
 
+def engine_kernel(W: np.ndarray, *, varies: bool = False) -> tuple[Callable, np.ndarray]:
+    """The kernel the engine runs for this W, and a scratch ready for it: ``(kernel, scratch)``.
+
+    Parameters
+    ----------
+    W : ndarray, shape (n, n)
+        The weight of the QPs (the identity for the paper's W = I).
+    varies : bool
+        W changes from solve to solve (W(θ), M(θ)): the engine scales it at every step.
+
+    Returns
+    -------
+    kernel : numba dispatcher
+        ``kernel(W, z, lower, upper, x, tol, max_iter, scratch) -> (iterations, converged)``:
+        :func:`e47_identity` for W = I, :func:`e47_kernel` when W varies, else
+        :func:`e47_prescaled` with W's scaling already in ``scratch``, as the engine does once
+        per row. Callable from Python and from compiled code (pass it in as an argument).
+    scratch : ndarray, shape (n + 6, n)
+        :func:`e47_scratch`; pass it to every call.
+    """
+    W = np.ascontiguousarray(W, dtype=np.float64)
+    n = W.shape[0] if W.ndim == 2 else -1
+    if W.shape != (n, n):
+        raise InputError(f"W must be square, got shape {W.shape}")
+    scratch = e47_scratch(n)
+    if not varies and np.array_equal(W, np.eye(n)):
+        return e47_identity, scratch
+    if varies:
+        return e47_kernel, scratch
+    jacobi_scale(W, scratch)
+    return e47_prescaled, scratch
+
+
 class E47Solver(Solver):
     """E47 (Eqs. 18–21) behind the common interface, warm-started from the previous step.
+
+    Each solve runs :func:`e47_kernel` in the solver's own scratch (no allocation but the x it
+    returns).
 
     Parameters
     ----------
@@ -165,6 +247,7 @@ class E47Solver(Solver):
         self.max_iter = count("max_iter", max_iter)
         self.warm_start = bool(warm_start)
         self._x: np.ndarray | None = None
+        self._scratch = e47_scratch(0)
 
     def reset(self) -> None:
         self._x = None
@@ -176,10 +259,12 @@ class E47Solver(Solver):
         # A previous x of another size (a new problem) must not reach the kernel: it would index
         # past its end.
         warm = self.warm_start and self._x is not None and self._x.shape == qp.z.shape
-        x = self._x.copy() if warm else np.zeros(qp.n)
+        x = self._x.copy() if warm else np.zeros(n)
+        if self._scratch.shape[1] != n:
+            self._scratch = e47_scratch(n)
         t0 = time.perf_counter()
         iterations, converged = e47_kernel(
-            qp.W, qp.z, qp.lower, qp.upper, x, self.tol, self.max_iter
+            qp.W, qp.z, qp.lower, qp.upper, x, self.tol, self.max_iter, self._scratch
         )
         elapsed = time.perf_counter() - t0
         if converged:
