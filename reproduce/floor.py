@@ -15,7 +15,7 @@ import numpy as np
 import statadj
 from statadj.model import paper
 from statadj.qp.problem import BoundQP, QPResult, Solver, Status
-from statadj.solvers.e47 import e47_kernel
+from statadj.solvers.e47 import e47_kernel, e47_scratch
 
 #: Stopping tolerances ε tried, on ‖E(x)‖₂ (rad/s).
 TOLERANCES = np.geomspace(5e-7, 5e-6, 11)
@@ -41,7 +41,8 @@ class ColdE47(Solver):
 
     def solve(self, qp: BoundQP) -> QPResult:
         x = (qp.upper if self.start == "upper" else qp.lower).copy()
-        iterations, ok = e47_kernel(qp.W, qp.z, qp.lower, qp.upper, x, self.tol, MAX_ITER)
+        scratch = e47_scratch(qp.n)
+        iterations, ok = e47_kernel(qp.W, qp.z, qp.lower, qp.upper, x, self.tol, MAX_ITER, scratch)
         return QPResult(x, iterations, Status.SOLVED if ok else Status.MAX_ITER, 0.0)
 
 
