@@ -217,16 +217,6 @@ def measure(m: int, repeats: int) -> dict[str, float]:
 
 def report(t: dict[str, float], m: int) -> str:
     """engine.md: the times, the ratios and the bars."""
-    solves = m * STEPS
-    rows = [
-        (f"`simulate`, Situation 2 ({STEPS:,} steps)", t["simulate"], t["bare_single"]),
-        (f"`simulate_batch`, {m:,} × {STEPS:,} steps", t["batch"], t["bare_batch"]),
-        (
-            "the same, one core kept busy by another process",
-            t["batch_loaded"],
-            t["bare_batch_loaded"],
-        ),
-    ]
     lines = [
         "# The engine against a bare compiled loop",
         "",
@@ -241,28 +231,49 @@ def report(t: dict[str, float], m: int) -> str:
         "Python around it.",
         "",
     ]
-    cells = [
-        [label, f"{engine * 1e3:.3g} ms", f"{bare * 1e3:.3g} ms", f"{engine / bare:.2f}"]
-        for label, engine, bare in rows
-    ]
-    kernel_us, bare_us = 1e6 * t["kernel"], 1e6 * t["bare_kernel"]
-    cells.append(
-        [
-            "E47's kernel (`engine_kernel`, W = I), per QP of Situation 2, warm-started",
-            f"{kernel_us:.3g} µs",
-            f"{bare_us:.3g} µs",
-            f"{kernel_us / bare_us:.2f}",
-        ]
-    )
-    lines += md_table(["run", "engine", "bare loop", "engine / bare"], cells, "lrrr")
+    lines += md_table(["run", "engine", "bare loop", "engine / bare"], _times(t, m), "lrrr")
     lines += [
         "",
         f"Iterations over Situation 2's {STEPS:,} QPs: kernel {t['kernel_its']:.0f}, bare loop "
         f"{t['bare_kernel_its']:.0f}.",
         "",
     ]
+    lines += md_table(
+        ["bar", "measured", "met"],
+        [[label, value, "met" if ok else "**missed**"] for label, value, ok in _bars(t, m)],
+    )
+    return "\n".join(lines) + "\n"
+
+
+def _times(t: dict[str, float], m: int) -> list[list[str]]:
+    """The rows of the times table: each run, the engine's time, the bare loop's, the ratio."""
+    rows = [
+        (f"`simulate`, Situation 2 ({STEPS:,} steps)", t["simulate"], t["bare_single"]),
+        (f"`simulate_batch`, {m:,} × {STEPS:,} steps", t["batch"], t["bare_batch"]),
+        (
+            "the same, one core kept busy by another process",
+            t["batch_loaded"],
+            t["bare_batch_loaded"],
+        ),
+    ]
+    cells = [
+        [label, f"{engine * 1e3:.3g} ms", f"{bare * 1e3:.3g} ms", f"{engine / bare:.2f}"]
+        for label, engine, bare in rows
+    ]
+    kernel_us, bare_us = 1e6 * t["kernel"], 1e6 * t["bare_kernel"]
+    label = "E47's kernel (`engine_kernel`, W = I), per QP of Situation 2, warm-started"
+    return cells + [
+        [label, f"{kernel_us:.3g} µs", f"{bare_us:.3g} µs", f"{kernel_us / bare_us:.2f}"]
+    ]
+
+
+def _bars(t: dict[str, float], m: int) -> list[tuple[str, str, bool]]:
+    """Each bar of issue 19: (the bar, the measured value, whether it is met)."""
+    solves = m * STEPS
+    kernel_us, bare_us = 1e6 * t["kernel"], 1e6 * t["bare_kernel"]
+    single, batch = t["simulate"] / t["bare_single"], t["bare_batch"] / t["batch"]
     loaded = t["batch_loaded"] / t["batch"]
-    bars = [
+    return [
         (
             f"E47's kernel ≤ {KERNEL_BAR_US:g} µs per QP",
             f"{kernel_us:.3g} µs",
@@ -273,16 +284,12 @@ def report(t: dict[str, float], m: int) -> str:
             f"{kernel_us / bare_us:.2f} ×",
             kernel_us / bare_us <= KERNEL_RATIO_BAR,
         ),
-        (
-            f"`simulate` ≤ {SINGLE_BAR:g} × the bare loop",
-            f"{t['simulate'] / t['bare_single']:.2f} ×",
-            t["simulate"] / t["bare_single"] <= SINGLE_BAR,
-        ),
+        (f"`simulate` ≤ {SINGLE_BAR:g} × the bare loop", f"{single:.2f} ×", single <= SINGLE_BAR),
         (
             f"`simulate_batch` ≥ {BATCH_BAR:g} × the bare loop's throughput",
-            f"{t['bare_batch'] / t['batch']:.2f} × ({solves / t['batch']:.3g} against "
-            f"{solves / t['bare_batch']:.3g} solves/s)",
-            t["bare_batch"] / t["batch"] >= BATCH_BAR,
+            f"{batch:.2f} × ({solves / t['batch']:.3g} against {solves / t['bare_batch']:.3g} "
+            "solves/s)",
+            batch >= BATCH_BAR,
         ),
         (
             f"`simulate_batch` with a core busy ≤ {LOADED_BAR:g} × its idle time",
@@ -290,11 +297,6 @@ def report(t: dict[str, float], m: int) -> str:
             loaded <= LOADED_BAR,
         ),
     ]
-    lines += md_table(
-        ["bar", "measured", "met"],
-        [[label, value, "met" if ok else "**missed**"] for label, value, ok in bars],
-    )
-    return "\n".join(lines) + "\n"
 
 
 def main(argv: list[str] | None = None) -> int:

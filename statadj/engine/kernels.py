@@ -38,7 +38,7 @@ from statadj.solvers.e47 import EXTRA, e47_identity, e47_prescaled
 __all__ = ["step", "account"]
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", inline="always")
 def account(k, h, x, its, box, buf, theta, theta_d, summary, p):
     """θ ← θ + h x (Eq. 9's Euler step, θ (n,) in place) and row p's guarantees of step k.
 

@@ -14,7 +14,7 @@ from statadj.engine import state
 from statadj.engine.kernels import account
 from statadj.exceptions import InputError
 from statadj.model.paper import KAPPA, LAM, TAU, H
-from statadj.model.robot import Robot
+from statadj.model.robot import MDPR, Robot
 from statadj.qp.check import solve_checked
 from statadj.qp.presets import acceptance, check_preset
 from statadj.qp.problem import Solver
@@ -33,6 +33,10 @@ from statadj.validation import (
 )
 
 __all__ = ["simulate"]
+
+#: The robot of ``robot=None``: built once (an MDPR takes 0.1 ms to build, a tenth of a run), and
+#: never handed out, so never changed.
+_MDPR = MDPR()
 
 
 def simulate(
@@ -102,7 +106,7 @@ def simulate(
         The solver failed at a step: it raised, did not converge, or returned an answer that fails
         the independent validation of ``statadj.qp.check``.
     """
-    robot = robot_or_mdpr(robot)
+    robot = _MDPR if robot is None else robot_or_mdpr(robot)
     theta0 = vector("theta0", theta0, robot.n)
     within("theta0", theta0, robot.theta_lo, robot.theta_hi, " rad")
     if np.ndim(theta_d) != 1:

@@ -150,24 +150,29 @@ def e47_identity(W, z, lower, upper, x, tol, max_iter, scratch):
     ``(iterations, converged)``; ``x`` is first projected onto Ω and updated in place.
     """
     n = z.shape[0]
-    r, e = scratch[n + R], scratch[n + E]
+    e = scratch[n + E]
     for i in range(n):
         x[i] = min(max(x[i], lower[i]), upper[i])
     tol2 = tol * tol
+    # r = x + z is recomputed where it is used, not stored: the scratch may alias x and the box
+    # for all the compiler knows, so every store would reload them (15 % slower per solve).
     for k in range(max_iter + 1):
-        ee = 0.0  # r and E in one pass, not :func:`_residual`'s: 15 % faster per solve here
+        ee = 0.0
         for i in range(n):
-            r[i] = z[i] + x[i]
-            e[i] = x[i] - min(max(x[i] - r[i], lower[i]), upper[i])
-            ee += e[i] * e[i]
+            xi = x[i]
+            ei = xi - min(max(xi - (z[i] + xi), lower[i]), upper[i])
+            e[i] = ei
+            ee += ei * ei
         if ee <= tol2 or k == max_iter:
             return k, ee <= tol2
         dd = 0.0
         for i in range(n):
             d = e[i] + e[i]  # (Wᵀ + I)E = 2E
             dd += d * d
-            r[i] += e[i]  # g = E + (x + z)
-        _project(x, ee / dd, r, lower, upper)
+        rho = ee / dd
+        for i in range(n):
+            xi = x[i]
+            x[i] = min(max(xi - rho * ((z[i] + xi) + e[i]), lower[i]), upper[i])  # g = E + r
     return max_iter, False
 
 
