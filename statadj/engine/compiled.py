@@ -18,9 +18,8 @@ from numba import njit, prange
 
 from statadj.engine.kernels import step
 from statadj.engine.state import BAD_LIMITS, DHI, DLO, OK, THETA, WORK_EXTRA, work_for
-from statadj.model import inertia as _inertia_module
-from statadj.model import robot as _robot_module
-from statadj.model.robot import limit_fault
+from statadj.model.inertia import planar_chain_inertia
+from statadj.model.robot import joint_velocity_limits, limit_fault
 from statadj.scheme.adjustment import ramp_factor
 from statadj.solvers.e47 import EXTRA, jacobi_scale
 
@@ -30,8 +29,8 @@ __all__ = ["BUILTIN_LIMITS", "BUILTIN_INERTIA", "kernels_for", "run_compiled", "
 #: and waits on any core another process holds.
 SERIAL_BELOW = 16
 #: The compiled θ̇±(θ) and M(θ) of the built-in robots, which the cached kernels are bound to.
-BUILTIN_LIMITS = _robot_module.joint_velocity_limits
-BUILTIN_INERTIA = _inertia_module.planar_chain_inertia
+BUILTIN_LIMITS = joint_velocity_limits
+BUILTIN_INERTIA = planar_chain_inertia
 _limits = BUILTIN_LIMITS
 _inertia = BUILTIN_INERTIA
 

@@ -246,6 +246,7 @@ class BatchResult:
             self.step_time[:n_k] / self.rows_active[:n_k],
             self.theta_d[p].copy(),
             params,
+            summary={name: getattr(self.summary, name)[p].item() for name in GUARANTEES},
         )
 
 

@@ -221,10 +221,17 @@ def _solver_loop(scheme, theta0, n_steps, h, qp_solver: Solver, eps, params) -> 
         buf[state.LO], buf[state.HI] = qp.lower, qp.upper
         theta[k + 1] = theta[k]
         x = np.ascontiguousarray(result.x, dtype=np.float64)
-        account(k, h, x, int(result.iterations), box, buf, theta[k + 1], scheme.theta_d,
-                summary, 0)  # fmt: skip
+        account(k, h, x, int(result.iterations), box, buf, theta[k + 1], scheme.theta_d, summary, 0)
     params["engine"] = "solver loop"
     return Trajectory(
-        t, theta, theta_dot, lower, upper, iterations, solve_time, scheme.theta_d.copy(), params,
+        t,
+        theta,
+        theta_dot,
+        lower,
+        upper,
+        iterations,
+        solve_time,
+        scheme.theta_d.copy(),
+        params,
         summary=_guarantees(summary[0]),
-    )  # fmt: skip
+    )
