@@ -68,7 +68,7 @@ def jacobi_scale(W, scratch):
 
 
 @njit(cache=True, error_model="numpy")
-def e47_kernel(W, z, lower, upper, x, tol, max_iter, scratch):
+def e47_kernel(W, z, lower, upper, x, tol, max_iter, scratch=None):
     """Run Eqs. (18)–(21) from ``x`` (updated in place) until ‖E‖₂ ≤ tol; any SPD W.
 
     The iteration runs on the Jacobi-scaled QP, x = D y with D = diag(W)^(−1/2): W' = DWD (unit
@@ -80,10 +80,13 @@ def e47_kernel(W, z, lower, upper, x, tol, max_iter, scratch):
 
     Returns ``(iterations, converged)``; ``iterations`` counts the updates of Eq. (20), and tol
     applies to the scaled residual. ``x`` is first projected onto Ω, and the answer is clipped to
-    Ω, so it lies inside its bounds exactly. ``scratch`` is :func:`e47_scratch` (n), overwritten.
-    Unchecked, as compiled code is: W (n, n) and z, lower, upper, x (n,) must agree, which
-    :class:`E47Solver` checks before calling it.
+    Ω, so it lies inside its bounds exactly. ``scratch`` is :func:`e47_scratch` (n), overwritten;
+    left out, one is allocated for the call (for one-off callers; the engine, :class:`E47Solver`
+    and the benchmarks pass theirs). Unchecked, as compiled code is: W (n, n) and z, lower,
+    upper, x (n,) must agree, which :class:`E47Solver` checks before calling it.
     """
+    if scratch is None:  # only a call without a scratch allocates
+        scratch = np.zeros((z.shape[0] + EXTRA, z.shape[0]))
     jacobi_scale(W, scratch)
     return e47_prescaled(W, z, lower, upper, x, tol, max_iter, scratch)
 
