@@ -14,13 +14,13 @@ import time
 from dataclasses import dataclass
 
 import numpy as np
-from numba import njit
 
 from statadj import BoundQP
+from statadj.compiled import compiled
 from statadj.exceptions import InputError
 from statadj.scheme.weight import CONSTANT, IDENTITY, INERTIA, STATE
 from statadj.solvers import make_solver
-from statadj.solvers.e47 import e47_identity, e47_kernel
+from statadj.solvers.e47 import engine_kernel
 
 __all__ = ["SequenceReplay", "replay", "engine_sequence", "e47_kernel_time"]
 
@@ -65,69 +65,54 @@ def replay(solver: str, preset: str, qps: list[BoundQP], repeats: int) -> Sequen
     return SequenceReplay(wall, np.where(np.isinf(own), np.nan, own), failures, repeats)
 
 
-# Not cached on disk: a cached loop would keep the E47 kernel it inlined when that kernel changes.
-# Compiling costs about 2 s once per process, which the harness's discarded warm-up run pays.
-@njit
-def _identity_sequence(W, z, lower, upper, tol, max_iter):
-    """:func:`~statadj.solvers.e47.e47_identity` over the sequence (W = I, not read), each QP
-    warm-started from the previous answer, scratch allocated once. Returns the answers (N, n)."""
-    n = z.shape[1]
-    x, r, e = np.zeros(n), np.empty(n), np.empty(n)
-    out = np.empty_like(z)
-    for k in range(z.shape[0]):
-        e47_identity(z[k], lower[k], upper[k], x, tol, max_iter, r, e)
-        out[k] = x
-    return out
-
-
-@njit
-def _general_sequence(W, z, lower, upper, tol, max_iter):
-    """:func:`~statadj.solvers.e47.e47_kernel` over the sequence, W (1, n, n) for one W or
-    (N, n, n) for one per QP, each QP warm-started from the previous answer. Returns (N, n)."""
+@compiled
+def _sequence(kernel, W, z, lower, upper, tol, max_iter, scratch):
+    """``kernel`` (:func:`~statadj.solvers.e47.engine_kernel`'s) over the sequence, W (1, n, n)
+    for one W or (N, n, n) for one per QP, each QP warm-started from the previous answer, in
+    ``scratch``. Returns the answers (N, n)."""
     x = np.zeros(z.shape[1])
     out = np.empty_like(z)
     for k in range(z.shape[0]):
-        e47_kernel(W[k if W.shape[0] > 1 else 0], z[k], lower[k], upper[k], x, tol, max_iter)
+        kernel(W[k if W.shape[0] > 1 else 0], z[k], lower[k], upper[k], x, tol, max_iter, scratch)
         out[k] = x
     return out
 
 
-def engine_sequence(kind: str):
-    """The compiled loop over the E47 kernel the engine runs for a W of ``kind``.
+def engine_sequence(qps: list[BoundQP], kind: str) -> tuple:
+    """``(kernel, W, scratch)``: the E47 kernel the engine runs for ``qps``' W of ``kind``.
 
-    ``kind`` is a :class:`~statadj.scheme.weight.Weight` kind (a run's ``params["weight"]``).
-    Stand-in, in this one place, until :mod:`statadj.solvers.e47` says which kernel the engine
-    runs for a W: :mod:`statadj.engine.loop` runs ``e47_identity`` for the identity kind and
-    ``e47_kernel`` for any other (a constant W equal to I too: it goes by the kind).
-    Both loops take ``(W, z, lower, upper, tol, max_iter)`` and return the answers.
+    ``kind`` is a :class:`~statadj.scheme.weight.Weight` kind (a run's ``params["weight"]``);
+    the kernel and its scratch are :func:`~statadj.solvers.e47.engine_kernel`'s, W (1, n, n) the
+    one W of an identity or constant kind, (N, n, n) the per-step W of W(θ) or M(θ).
     """
     if kind not in (IDENTITY, CONSTANT, STATE, INERTIA):
         raise InputError(
             f"unknown W kind {kind!r}; kinds are {IDENTITY}, {CONSTANT}, {STATE}, {INERTIA}"
         )
-    return _identity_sequence if kind == IDENTITY else _general_sequence
+    varies = kind in (STATE, INERTIA)
+    W = np.stack([q.W for q in qps]) if varies else qps[0].W[None]
+    kernel, scratch = engine_kernel(qps[0].W, varies=varies)
+    return kernel, np.ascontiguousarray(W), scratch
 
 
 def e47_kernel_time(
     qps: list[BoundQP], kind: str, tol: float, max_iter: int, repeats: int
 ) -> float:
     """E47's kernel time per QP, s: the kernel the engine runs for W of ``kind``
-    (:func:`engine_sequence`) in a compiled loop over ``qps``, fastest of ``repeats`` loops.
+    (:func:`engine_sequence`) in one compiled loop over ``qps``, fastest of ``repeats`` loops.
 
     Each QP starts from the previous answer, as in the run, with no Python between the QPs.
     """
     if not qps or repeats < 1:
         return math.nan
-    loop = engine_sequence(kind)
-    shared = all(q.W is qps[0].W for q in qps)  # one W for every step (I or constant)
-    W = qps[0].W[None] if shared else np.stack([q.W for q in qps])
+    kernel, W, scratch = engine_sequence(qps, kind)
     z = np.stack([q.z for q in qps])
     lower = np.stack([q.lower for q in qps])
     upper = np.stack([q.upper for q in qps])
-    loop(W, z[:1], lower[:1], upper[:1], tol, max_iter)  # compiled first
+    _sequence(kernel, W, z[:1], lower[:1], upper[:1], tol, max_iter, scratch)  # compiled first
     best = math.inf
     for _ in range(repeats):
         t0 = time.perf_counter()
-        loop(W, z, lower, upper, tol, max_iter)
+        _sequence(kernel, W, z, lower, upper, tol, max_iter, scratch)
         best = min(best, time.perf_counter() - t0)
     return best / len(qps)

@@ -24,18 +24,6 @@ from statadj.exceptions import InputError
 PACKAGE = Path(statadj.__file__).resolve().parent
 REPO = PACKAGE.parent
 
-#: Files that other parts of issue 19 still hold, with ``njit(cache=True)`` until they switch to
-#: ``@compiled`` at the merge; the merge empties this set (test_every_kernel_is_source_keyed).
-NOT_YET_SWITCHED = frozenset(
-    {
-        "statadj/engine/loop.py",
-        "statadj/solvers/e47.py",
-        "statadj/solvers/e47_batch.py",
-        "benchmarks/sequence_replay.py",
-    }
-)
-
-
 #: A kernel decorated to use numba's own disk cache.
 _NUMBA_CACHED = re.compile(r"^\s*@[\w.]*jit\(.*\bcache\s*=\s*True", re.MULTILINE)
 
@@ -51,7 +39,7 @@ def _plain_numba_caches() -> set[str]:
 
 
 def test_every_kernel_is_source_keyed():
-    assert _plain_numba_caches() == NOT_YET_SWITCHED
+    assert not _plain_numba_caches()
 
 
 def _package(root: Path, files: dict[str, str]) -> Path:
@@ -318,11 +306,6 @@ def read_only_root():
 
 
 @pytest.mark.skipif(os.name != "posix", reason="file modes and setpriv are POSIX")
-@pytest.mark.xfail(
-    any(name.startswith("statadj/") for name in NOT_YET_SWITCHED),
-    reason="the engine and E47 still use numba's cache, which fails without a writable folder",
-    strict=True,
-)
 @pytest.mark.parametrize("temp", ["writable", "read-only"])
 def test_import_from_read_only_install(read_only_root, temp):
     """A read-only package, an unwritable home: cached in the temp folder, else in memory."""

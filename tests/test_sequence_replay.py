@@ -9,6 +9,7 @@ from benchmarks.scenarios import conditioned_scenarios, paper_scenarios, weighte
 from benchmarks.sequence_replay import e47_kernel_time, engine_sequence, replay
 from statadj.model.paper import H
 from statadj.scheme.adjustment import Scheme
+from statadj.solvers import e47
 
 SITUATION_2 = {s.name: s for s in paper_scenarios()}["situation-2"]
 CONDITIONED = conditioned_scenarios()[2]  # cond(W) = 1e3
@@ -60,21 +61,33 @@ def test_recorded_qps_carry_the_runs_w(scenario):
         np.testing.assert_array_equal(qps[k].upper, ref.upper)
 
 
-def test_the_engines_kernel_is_chosen_by_the_kind_of_w():
-    # As statadj.engine.loop chooses: e47_identity for W = I, e47_kernel for any other kind.
-    assert engine_sequence("identity") is sequence_replay._identity_sequence
-    for kind in ("constant", "state", "inertia"):
-        assert engine_sequence(kind) is sequence_replay._general_sequence
+def test_the_engines_kernel_is_chosen_by_the_kind_of_w(run):
+    qps = SITUATION_2.recorded_qps(run)[:5]
+    kernel, W, _ = engine_sequence(qps, "identity")
+    assert kernel is e47.e47_identity and W.shape == (1, 6, 6)
+    weighted = WEIGHTED.recorded_qps(_run(WEIGHTED, 5))
+    kernel, W, _ = engine_sequence(weighted, "inertia")  # one W per step, scaled every step
+    assert kernel is e47.e47_kernel and W.shape == (5, 6, 6)
+    np.testing.assert_array_equal(W[3], weighted[3].W)
+    conditioned = CONDITIONED.recorded_qps(_run(CONDITIONED, 5))
+    kernel, W, _ = engine_sequence(conditioned, "constant")  # scaled once, as the engine does
+    assert kernel is e47.e47_prescaled and W.shape == (1, 6, 6)
     with pytest.raises(statadj.InputError, match="unknown W kind 'diagonal'"):
-        engine_sequence("diagonal")
+        engine_sequence(qps, "diagonal")
+
+
+def _answers(qps, kind, kernel=None):
+    """The sequence's answers through :func:`engine_sequence`'s kernel (or ``kernel``)."""
+    chosen, W, scratch = engine_sequence(qps, kind)
+    solver = statadj.make_solver("e47", preset="high")
+    args = (*_arrays(qps), solver.tol, solver.max_iter, scratch)
+    return sequence_replay._sequence(kernel or chosen, W, *args)
 
 
 def test_both_kernels_give_the_runs_answers_on_w_identity(run):
     qps = SITUATION_2.recorded_qps(run)
-    solver = statadj.make_solver("e47", preset="high")
-    args = (qps[0].W[None], *_arrays(qps), solver.tol, solver.max_iter)
-    identity = sequence_replay._identity_sequence(*args)
-    general = sequence_replay._general_sequence(*args)
+    identity = _answers(qps, "identity")
+    general = _answers(qps, "identity", kernel=e47.e47_kernel)
     np.testing.assert_array_equal(identity, general)  # the same iterates, bit for bit
     np.testing.assert_array_equal(identity, run.theta_dot)  # the engine's, from the same starts
     looped = _run(SITUATION_2, 200, compiled=False)  # E47Solver.solve step by step
@@ -83,37 +96,29 @@ def test_both_kernels_give_the_runs_answers_on_w_identity(run):
 
 def test_general_kernel_on_a_weighted_runs_qps_gives_its_answers():
     traj = _run(WEIGHTED, 60)
-    qps = WEIGHTED.recorded_qps(traj)
-    solver = statadj.make_solver("e47", preset="high")
-    W = np.stack([q.W for q in qps])  # one W per step
-    x = sequence_replay._general_sequence(W, *_arrays(qps), solver.tol, solver.max_iter)
+    x = _answers(WEIGHTED.recorded_qps(traj), traj.params["weight"])
     np.testing.assert_allclose(x, traj.theta_dot, rtol=0, atol=1e-9)
 
 
-@pytest.mark.parametrize(
-    ("scenario", "kind", "loop"),
-    [
-        (SITUATION_2, "identity", "_identity_sequence"),
-        (CONDITIONED, "constant", "_general_sequence"),
-    ],
-)
-def test_kernel_time_runs_the_selected_loop_on_the_runs_qps(monkeypatch, scenario, kind, loop):
+@pytest.mark.parametrize("scenario", [SITUATION_2, CONDITIONED])
+def test_kernel_time_runs_the_selected_loop_on_the_runs_qps(monkeypatch, scenario):
     traj = _run(scenario, 40)
-    assert traj.params["weight"] == kind  # what the bench passes as the kind
+    kind = traj.params["weight"]  # what the bench passes as the kind
     qps = scenario.recorded_qps(traj)
     calls = []
-    inner = getattr(sequence_replay, loop)
+    inner = sequence_replay._sequence
 
-    def spy(W, z, lower, upper, tol, max_iter):
-        calls.append((W, z.shape[0]))
-        return inner(W, z, lower, upper, tol, max_iter)
+    def spy(kernel, W, z, *rest):
+        calls.append((kernel, W, z.shape[0]))
+        return inner(kernel, W, z, *rest)
 
-    monkeypatch.setattr(sequence_replay, loop, spy)
+    monkeypatch.setattr(sequence_replay, "_sequence", spy)
     solver = statadj.make_solver("e47", preset="high")
     per_qp = e47_kernel_time(qps, kind, solver.tol, solver.max_iter, repeats=2)
     assert 0 < per_qp < 1e-3
-    assert [n for _, n in calls] == [1, 40, 40]  # compiled first, then the two timed loops
-    np.testing.assert_array_equal(calls[-1][0], qps[0].W[None])  # the run's own (one) W
+    assert [n for _, _, n in calls] == [1, 40, 40]  # compiled first, then the two timed loops
+    assert {kernel for kernel, _, _ in calls} == {engine_sequence(qps, kind)[0]}
+    np.testing.assert_array_equal(calls[-1][1], qps[0].W[None])  # the run's own (one) W
     assert np.isnan(e47_kernel_time([], kind, solver.tol, solver.max_iter, repeats=2))
 
 
