@@ -39,6 +39,32 @@ STEPS = round(TAU / H)
 TOL = 1e-9
 
 
+@njit(inline="always")
+def _bare_e47(z, lo, hi, x, r, e, tol):
+    """Eqs. (18)–(21) for W = I as printed, from x ∈ Ω, until ‖E‖₂ ≤ tol; returns the updates.
+
+    Inlined into both bare loops, so each is the hand-written iteration and nothing else.
+    """
+    n = x.shape[0]
+    total = 0
+    while True:
+        ee = 0.0
+        for i in range(n):
+            r[i] = z[i] + x[i]
+            e[i] = x[i] - min(max(x[i] - r[i], lo[i]), hi[i])
+            ee += e[i] * e[i]
+        if ee <= tol * tol:
+            return total
+        dd = 0.0
+        for i in range(n):
+            dd += 4.0 * e[i] * e[i]
+            r[i] += e[i]
+        rho = ee / dd
+        for i in range(n):
+            x[i] = min(max(x[i] - rho * r[i], lo[i]), hi[i])
+        total += 1
+
+
 @compiled
 def bare_row(
     theta, theta_d, lam, tau, kappa, h, n_steps, theta_lo, theta_hi, a2b2, ab, vs, d1, tol
@@ -65,22 +91,7 @@ def bare_row(
             hi[i] = s * min(v, kappa * (theta_hi[i] - theta[i]))
             z[i] = lam * (theta[i] - theta_d[i])
             x[i] = min(max(x[i], lo[i]), hi[i])
-        while True:
-            ee = 0.0
-            for i in range(n):
-                r[i] = z[i] + x[i]
-                e[i] = x[i] - min(max(x[i] - r[i], lo[i]), hi[i])
-                ee += e[i] * e[i]
-            if ee <= tol * tol:
-                break
-            dd = 0.0
-            for i in range(n):
-                dd += 4.0 * e[i] * e[i]
-                r[i] += e[i]
-            rho = ee / dd
-            for i in range(n):
-                x[i] = min(max(x[i] - rho * r[i], lo[i]), hi[i])
-            total += 1
+        total += _bare_e47(z, lo, hi, x, r, e, tol)
         for i in range(n):
             theta[i] += h * x[i]
     return total
@@ -109,22 +120,7 @@ def bare_replay(z, lower, upper, tol):
         lo, hi, zk = lower[k], upper[k], z[k]
         for i in range(n):
             x[i] = min(max(x[i], lo[i]), hi[i])
-        while True:
-            ee = 0.0
-            for i in range(n):
-                r[i] = zk[i] + x[i]
-                e[i] = x[i] - min(max(x[i] - r[i], lo[i]), hi[i])
-                ee += e[i] * e[i]
-            if ee <= tol * tol:
-                break
-            dd = 0.0
-            for i in range(n):
-                dd += 4.0 * e[i] * e[i]
-                r[i] += e[i]
-            rho = ee / dd
-            for i in range(n):
-                x[i] = min(max(x[i] - rho * r[i], lo[i]), hi[i])
-            total += 1
+        total += _bare_e47(zk, lo, hi, x, r, e, tol)
     return total
 
 

@@ -58,3 +58,16 @@ def test_step_poses_every_rows_qp_as_qp_does():
         np.testing.assert_array_equal(z[p], qp.z)
     with pytest.raises(InputError, match="scheme's shape"):
         s.step(0.0, theta[:2])
+
+
+def test_posed_is_the_qp_and_the_limits_it_was_built_from():
+    scheme = Scheme(MDPR(), np.full(6, 1.0), lam=1.0, tau=10.0)
+    theta = np.array([0.5, 1.0, 1.5, 2.0, 2.5, 3.0])
+    qp, dlo, dhi = scheme.posed(2.0, theta)
+    ref = scheme.qp(2.0, theta)
+    for got, want in ((qp.W, ref.W), (qp.z, ref.z), (qp.lower, ref.lower), (qp.upper, ref.upper)):
+        np.testing.assert_array_equal(got, want)
+    want_lo, want_hi = scheme.velocity_limits(theta)
+    np.testing.assert_array_equal(dlo, want_lo)
+    np.testing.assert_array_equal(dhi, want_hi)
+    assert (dlo < 0).all() and (dhi > 0).all()

@@ -210,14 +210,14 @@ def _solver_loop(scheme, theta0, n_steps, h, qp_solver: Solver, eps, params) -> 
     solve_time = np.empty(n_steps)
     theta[0] = theta0
     for k in range(n_steps):
-        qp = scheme.qp(t[k], theta[k])
+        qp, dlo, dhi = scheme.posed(t[k], theta[k])
         result = solve_checked(qp_solver, qp, eps=eps, step=k)
         theta_dot[k] = result.x
         lower[k] = qp.lower
         upper[k] = qp.upper
         iterations[k] = result.iterations
         solve_time[k] = result.solve_time
-        buf[state.DLO], buf[state.DHI] = scheme.velocity_limits(theta[k])
+        buf[state.DLO], buf[state.DHI] = dlo, dhi
         buf[state.LO], buf[state.HI] = qp.lower, qp.upper
         theta[k + 1] = theta[k]
         x = np.ascontiguousarray(result.x, dtype=np.float64)

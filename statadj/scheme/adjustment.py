@@ -175,15 +175,16 @@ class Scheme:
         η+ = min(θ̇+(θ), κ(θ+ − θ)) and η− = max(θ̇−(θ), κ(θ− − θ)): a joint slows down as it nears a
         limit, so that with κh ≤ 1 an Euler step θ + hθ̇ never crosses it.
         """
-        return self._bounds(np.ascontiguousarray(theta, dtype=np.float64), 1.0)
+        return self._bounds(np.ascontiguousarray(theta, dtype=np.float64), 1.0)[:2]
 
-    def _bounds(self, theta: np.ndarray, s: float) -> tuple[np.ndarray, np.ndarray]:
+    def _bounds(self, theta: np.ndarray, s: float) -> tuple[np.ndarray, ...]:
+        """s·η± (Eqs. 10, 14) at θ (n,) and the θ̇±(θ) they came from: (lo, hi, dlo, dhi)."""
         dlo, dhi = self.velocity_limits(theta)
         lo = np.empty_like(theta)
         hi = np.empty_like(theta)
         r = self.robot
         ramped_eta(theta, dlo, dhi, r.theta_lo, r.theta_hi, self.kappa, s, lo, hi)
-        return lo, hi
+        return lo, hi, dlo, dhi
 
     def ramp_factor(self, t: float, row: int = 0) -> float:
         """s(t) of Eq. (14) for row ``row``'s τ, held at 1 for t ≥ τ; 1 without the ramp."""
@@ -217,13 +218,23 @@ class Scheme:
 
         W, z = λW(θ − θd), bounds s(t)·η±.
         """
+        return self.posed(t, theta, row)[0]
+
+    def posed(
+        self, t: float, theta: np.ndarray, row: int = 0
+    ) -> tuple[BoundQP, np.ndarray, np.ndarray]:
+        """:meth:`qp` and the VJVL θ̇±(θ) (n,), rad/s, it was built from: ``(qp, dlo, dhi)``.
+
+        For a caller that also checks the answer against θ̇±(θ) (the solver loop), so that the
+        robot's limits are evaluated once per step.
+        """
         theta = np.ascontiguousarray(theta, dtype=np.float64)
-        lower, upper = self._bounds(theta, self.ramp_factor(t, row))
+        lower, upper, dlo, dhi = self._bounds(theta, self.ramp_factor(t, row))
         W = self.weight.at(theta)
         z = np.empty_like(theta)
         Wz = None if self.weight.identity else W
         linear_term(self.rows_lam[row], Wz, theta, self.rows_theta_d[row], z)
-        return BoundQP(W, z, lower, upper)
+        return BoundQP(W, z, lower, upper), dlo, dhi
 
 
 def bad_limits_message(robot: Robot, joint: int, theta: np.ndarray, lo: float, hi: float) -> str:
