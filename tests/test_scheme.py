@@ -61,8 +61,9 @@ def test_step_poses_every_rows_qp_as_qp_does():
 
 
 def test_posed_is_the_qp_and_the_limits_it_was_built_from():
-    scheme = Scheme(MDPR(), np.full(6, 1.0), lam=1.0, tau=10.0)
-    theta = np.array([0.5, 1.0, 1.5, 2.0, 2.5, 3.0])
+    robot = MDPR()
+    scheme = Scheme(robot, 0.5 * (robot.theta_lo + robot.theta_hi), lam=1.0, tau=10.0)
+    theta = robot.theta_lo + 0.3 * (robot.theta_hi - robot.theta_lo)
     qp, dlo, dhi = scheme.posed(2.0, theta)
     ref = scheme.qp(2.0, theta)
     for got, want in ((qp.W, ref.W), (qp.z, ref.z), (qp.lower, ref.lower), (qp.upper, ref.upper)):
