@@ -9,6 +9,7 @@ and the dual residual and gap are ≤ :data:`OPTIMALITY_SLACK` · ε · max(1, �
 
 from __future__ import annotations
 
+import weakref
 from typing import NamedTuple
 
 import numpy as np
@@ -18,7 +19,15 @@ from statadj.exceptions import InputError, SolverError, StatadjError
 from statadj.qp.presets import acceptance
 from statadj.qp.problem import BoundQP, QPResult, Solver
 
-__all__ = ["Residuals", "measure", "residuals", "solve_checked", "validate", "OPTIMALITY_SLACK"]
+__all__ = [
+    "HandOver",
+    "Residuals",
+    "measure",
+    "residuals",
+    "solve_checked",
+    "validate",
+    "OPTIMALITY_SLACK",
+]
 
 #: Optimality measures may exceed ε by this factor (bound violation may not).
 OPTIMALITY_SLACK = 10.0
@@ -145,10 +154,52 @@ def _invalid(qp: BoundQP, eps: float, found: Residuals, solver: str, step: int |
     )
 
 
+class HandOver:
+    """What a solver is handed: its own copy of each QP, never the instance the check judges.
+
+    A solver that writes into the arrays it is given (say, zeroing the bounds and z, then
+    returning 0) changes its copy only, and the check still judges the engine's instance. The
+    copies stay writeable: the Cython bindings of daqp and quadprog refuse read-only buffers. W
+    is copied once while the engine hands the same W object (a constant W), so a backend that
+    keeps its factorisation while W is the same object (``qp.W is`` the previous one) still
+    does; a solver that writes into that copy only spoils its own later answers, which the
+    check then refuses.
+    """
+
+    __slots__ = ("_W", "_copy", "__weakref__")
+
+    def __init__(self) -> None:
+        self._W: np.ndarray | None = None
+        self._copy: np.ndarray | None = None
+
+    def __call__(self, qp: BoundQP) -> BoundQP:
+        if qp.W is not self._W:
+            self._W, self._copy = qp.W, np.array(qp.W, dtype=np.float64)
+        return BoundQP(self._copy, qp.z.copy(), qp.lower.copy(), qp.upper.copy())
+
+
+#: Each solver's :class:`HandOver`: a copy of W per solver, never shared between two solvers.
+_HANDOVERS: weakref.WeakKeyDictionary[Solver, HandOver] = weakref.WeakKeyDictionary()
+
+
+def _hand_over(solver: Solver, qp: BoundQP) -> BoundQP:
+    try:
+        hand = _HANDOVERS.get(solver)
+        if hand is None:
+            hand = _HANDOVERS[solver] = HandOver()
+    except TypeError:  # a solver that cannot be a weak key (unhashable): a fresh copy of all
+        hand = HandOver()
+    return hand(qp)
+
+
 def solve_checked(
     solver: Solver, qp: BoundQP, *, eps: float | None = None, step: int | None = None
 ) -> QPResult:
-    """``solver.solve(qp)``, validated; raise :class:`SolverError` for anything but a valid answer.
+    """``solver.solve`` of a copy of ``qp``, validated against ``qp`` itself; raise
+    :class:`SolverError` for anything but a valid answer.
+
+    The solver is handed its own copy of the instance (:class:`HandOver`), so whatever it writes
+    into the arrays it is given, its answer is judged against the QP the engine posed.
 
     Parameters
     ----------
@@ -165,21 +216,32 @@ def solve_checked(
     Raises
     ------
     SolverError
-        The solver raised, reported a status other than SOLVED, returned no x or one of the wrong
-        shape, or an x that fails :func:`validate`. statadj's own errors (an :class:`InputError`
-        such as ``exact`` given a W that is not symmetric positive definite) pass through unchanged.
+        The solver raised, returned something other than a :class:`QPResult`, reported a status
+        other than SOLVED or a time that is negative or not finite
+        (:meth:`QPResult.bad_times`), returned no x or one of the wrong shape, or an x that fails
+        :func:`validate`. statadj's own errors
+        (an :class:`InputError` such as ``exact`` given a W that is not symmetric positive
+        definite) pass through unchanged.
     """
     name = solver.name
     if eps is None:
         eps = acceptance(solver.preset)
     try:
-        result = solver.solve(qp)
+        result = solver.solve(_hand_over(solver, qp))
     except StatadjError:
         raise
     except Exception as exc:  # a backend's own failure: any exception type
         raise SolverError(
             f"raised {type(exc).__name__}: {exc}", solver=name, step=step, qp=qp, status="raised"
         ) from exc
+    if not isinstance(result, QPResult):
+        raise SolverError(
+            f"returned {type(result).__name__}, not a QPResult",
+            solver=name,
+            step=step,
+            qp=qp,
+            status="no answer",
+        )
     if not result.success:
         raise SolverError(
             f"returned status {result.status.value!r}",
@@ -188,6 +250,9 @@ def solve_checked(
             qp=qp,
             status=result.status.value,
         )
+    problem = result.bad_times()
+    if problem is not None:
+        raise SolverError(problem, solver=name, step=step, qp=qp, status="bad time")
     x = result.x
     if type(x) is not np.ndarray or x.dtype != _FLOAT64 or x.shape != qp.z.shape:
         raise SolverError(

@@ -9,6 +9,7 @@ so it may keep state (a warm start, a factorisation, a backend object) between s
 from __future__ import annotations
 
 import enum
+import math
 from abc import ABC, abstractmethod
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
@@ -182,6 +183,22 @@ class QPResult:
         """True when the solver claims a solution."""
         return self.status is Status.SOLVED
 
+    def bad_times(self) -> str | None:
+        """Why this result's clocks cannot be stored, or None when they can.
+
+        ``solve_time`` must be a finite number ≥ 0 s; ``backend_time``, ``build_time`` and
+        ``backend_solve_time`` a finite number ≥ 0 s or NaN (no such clock). Checked where a
+        result enters statadj (:func:`statadj.qp.check.solve_checked`): a solver reporting −1 s
+        or NaN per solve would otherwise be stored, and ranked, as the fastest.
+        """
+        if not _a_time(self.solve_time, False):
+            return f"reported solve_time = {self.solve_time!r} s; allowed: a finite time >= 0"
+        for field in ("backend_time", "build_time", "backend_solve_time"):
+            value = getattr(self, field)
+            if not _a_time(value, True):
+                return f"reported {field} = {value!r} s; allowed: a finite time >= 0, or NaN"
+        return None
+
     def to_solution(self, qp: BoundQP) -> qpsolvers.Solution:
         """This result as a ``qpsolvers.Solution`` of ``qp.to_qpsolvers()``.
 
@@ -208,6 +225,15 @@ class QPResult:
             solution.obj = qp.objective(x)
             solution.z_box = np.where(np.isfinite(towards), -g, 0.0)
         return solution
+
+
+def _a_time(value: object, nan_allowed: bool) -> bool:
+    """Whether ``value`` is a time in seconds: a finite number ≥ 0 (or NaN, if allowed)."""
+    try:
+        t = float(value)  # type: ignore[arg-type]
+    except (TypeError, ValueError):
+        return False
+    return 0.0 <= t < math.inf or (nan_allowed and t != t)
 
 
 class Solver(ABC):
