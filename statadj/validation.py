@@ -94,13 +94,15 @@ def steps_for(duration: float, h: float, name: str = "duration") -> int:
 
 
 def robot_or_mdpr(robot: object):
-    """``robot``, or a new MDPR when it is None; raise unless it is a :class:`Robot`."""
+    """``robot``, or a new MDPR when it is None; raise unless it is a :class:`Robot` whose
+    position limits are sound (:meth:`~statadj.model.robot.Robot.check_limits`)."""
     from statadj.model.robot import MDPR, Robot
 
     if robot is None:
         return MDPR()
     if not isinstance(robot, Robot):
         raise InputError(f"robot must be a statadj.Robot (or None for the MDPR), got {robot!r}")
+    robot.check_limits()
     return robot
 
 

@@ -116,8 +116,7 @@ class Robot:
         shapes = {a.shape for a in (self.theta_lo, self.theta_hi, self.link_lengths)}
         if self.theta_lo.ndim != 1 or n == 0 or len(shapes) != 1:
             raise InputError(f"robot arrays must all have one shape (n,), got {sorted(shapes)}")
-        if not (self.theta_lo < self.theta_hi).all():
-            raise InputError("every joint limit must satisfy theta_lo < theta_hi")
+        self.check_limits(n)
         if not (dhi > 0).all():
             raise InputError("every joint-velocity limit dtheta_hi must be > 0")
         #: The joint table of :func:`joint_velocity_limits`, shape (n, 5).
@@ -125,6 +124,30 @@ class Robot:
         self.joint_table[:, 0] = CONSTANT_LIMIT
         self.joint_table[:, 1] = -dhi
         self.joint_table[:, 2] = dhi
+
+    def check_limits(self, n: int | None = None) -> None:
+        """Raise :class:`InputError` unless ``theta_lo`` and ``theta_hi`` are float arrays of shape
+        (n,) with theta_lo[i] < theta_hi[i] for every joint, neither NaN (±inf is no limit).
+
+        Called where the limits are used (a :class:`~statadj.scheme.adjustment.Scheme` built, a
+        run started), not only on construction: they are plain attributes, and
+        ``robot.theta_lo[0] = nan`` afterwards would otherwise run unchecked.
+        """
+        lo, hi = self.theta_lo, self.theta_hi
+        n = np.size(lo) if n is None else n
+        for name, a in (("theta_lo", lo), ("theta_hi", hi)):
+            if not isinstance(a, np.ndarray) or a.shape != (n,) or a.dtype != np.float64:
+                raise InputError(
+                    f"{self.name}.{name} must be a float64 array of shape ({n},), got {a!r}"
+                )
+        ok = lo < hi  # False wherever either is NaN
+        if not ok.all():
+            i = int(np.flatnonzero(~ok)[0])
+            low, high = float(lo[i]), float(hi[i])
+            raise InputError(
+                f"{self.name} joint {i} has the position limits theta_lo = {low!r}, "
+                f"theta_hi = {high!r} rad; each joint needs theta_lo < theta_hi, neither NaN"
+            )
 
     @property
     def n(self) -> int:

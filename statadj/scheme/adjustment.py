@@ -126,6 +126,7 @@ class Scheme:
         ramp: bool = True,
         weight=None,
     ) -> None:
+        robot.check_limits()
         self.robot = robot
         self.batched = np.ndim(theta_d) == 2
         #: Per-row θd (m, n), λ (m,) and τ (m,): what the compiled engine reads.

@@ -1,4 +1,5 @@
-"""Defect 4 of issue 20: a solver that fools the checks (by writing into its QP or its clocks)."""
+"""Defects 4 and 5 of issue 20: a solver that fools the checks (by writing into its QP or its
+clocks), and a robot whose position limits are changed after construction."""
 
 import numpy as np
 import pytest
@@ -6,7 +7,7 @@ import pytest
 import statadj
 from benchmarks.measure import run_one
 from benchmarks.scenarios import paper_scenarios
-from statadj import BoundQP, QPResult, Solver, SolverError, Status
+from statadj import MDPR, BoundQP, InputError, QPResult, Solver, SolverError, Status
 from statadj.model.paper import THETA0, THETA_D
 from statadj.solvers import SolverSpec, make_solver
 
@@ -111,3 +112,33 @@ def test_defect_4_the_benchmark_records_a_cheat_as_a_failure(monkeypatch, factor
     row, _ = run_one("cheat", "high", SITUATION_2, 30)
     assert row["success"] is False and failure in row["failure"]
     assert "max_dev_exact" not in row and "step_time_median_us" not in row
+
+
+@pytest.mark.parametrize(
+    "side, joint, value, message",
+    [
+        ("theta_lo", 0, np.nan, "theta_lo = nan, theta_hi = 4.587"),
+        ("theta_hi", 3, np.nan, "theta_lo = 0.052, theta_hi = nan"),
+        ("theta_hi", 2, -1.0, "theta_lo = 0.035, theta_hi = -1.0"),
+    ],
+)
+def test_defect_5_nan_position_limits_are_refused(side, joint, value, message):
+    robot = MDPR()
+    getattr(robot, side)[joint] = value
+    for run in (
+        lambda: statadj.simulate(THETA0, THETA_D, robot=robot),
+        lambda: statadj.simulate(THETA0, THETA_D, robot=robot, solver="exact", duration=0.1),
+        lambda: statadj.simulate_batch(THETA0[None], THETA_D, robot=robot),
+    ):
+        with pytest.raises(InputError) as info:
+            run()
+        text = str(info.value)
+        assert text.startswith(f"MDPR joint {joint} has the position limits {message}")
+        assert text.endswith("rad; each joint needs theta_lo < theta_hi, neither NaN")
+
+
+def test_defect_5_limits_replaced_by_a_wrong_shape_are_refused():
+    robot = MDPR()
+    robot.theta_hi = np.ones(3)
+    with pytest.raises(InputError, match=r"MDPR.theta_hi must be a float64 array of shape \(6,\)"):
+        statadj.simulate(THETA0, THETA_D, robot=robot)
