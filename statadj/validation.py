@@ -85,9 +85,24 @@ def kappa_h(kappa: float, h: float) -> None:
         )
 
 
+#: The most steps :func:`steps_for` counts: 2**53, beyond which a float64 no longer tells N from
+#: N + 1 (the engine's own, smaller limit is statadj.engine.resources.MAX_STEPS).
+MOST_STEPS = 2**53
+
+
 def steps_for(duration: float, h: float, name: str = "duration") -> int:
-    """Number of steps N with N h = duration; raises unless duration is a multiple of h."""
-    n_steps = round(duration / h)
+    """Number of steps N with N h = duration; raises unless duration is a multiple of h.
+
+    A ratio duration / h that overflows (``h = 5e-324``, ``duration = 1e308``) or exceeds
+    :data:`MOST_STEPS` is an :class:`InputError` too, never an ``OverflowError``.
+    """
+    ratio = duration / h
+    if not ratio <= MOST_STEPS:  # also inf and NaN
+        raise InputError(
+            f"{name} = {duration!r} s is {ratio:.3g} steps of h = {h!r} s; allowed: a positive "
+            "whole multiple of h, at most 2**53 steps"
+        )
+    n_steps = round(ratio)
     if n_steps < 1 or abs(n_steps * h - duration) > 1e-9 * max(1.0, duration):
         raise InputError(f"{name} = {duration} s must be a positive whole multiple of h = {h} s")
     return n_steps
