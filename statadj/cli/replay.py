@@ -19,12 +19,19 @@ def add_parser(sub) -> None:
     add_preset_option(p, default=None)
 
 
+def printable(text: object) -> str:
+    """``text`` with every non-printable character escaped (``\\x1b``, ``\\n``): what a saved
+    file says is printed, never obeyed by the terminal."""
+    return "".join(c if c.isprintable() else ascii(c)[1:-1] for c in str(text))
+
+
 def run(args) -> int:
     r = replay(args.file, args.solver, args.preset)
     s = r.saved
     where = "" if s.step is None else f" at step {s.step}"
-    print(f"{args.file}: {s.qp.n} variables; saved by {s.solver!r}{where}, status {s.status!r}")
-    print(f"  {s}")
+    said = f"saved by {printable(repr(s.solver))}{where}, status {printable(repr(s.status))}"
+    print(f"{printable(args.file)}: {s.qp.n} variables; {said}")
+    print(f"  {printable(s)}")
     res = r.result
     got = "raised" if res is None else f"status {res.status.value}, {res.iterations} iterations"
     print(f"re-solved with {r.solver!r} at preset {r.preset!r} (ε = {r.tolerance:g}): {got}")
@@ -41,5 +48,5 @@ def run(args) -> int:
             allowed = {"violation": r.tolerance, "dual": limit, "gap": limit}.get(key)
             bound = f"  (allowed {allowed:.3g})" if allowed is not None else ""
             print(f"  {label:<31} {r.measures[key]:.3g}{bound}")
-    print("passes the checks" if r.passed else f"fails the checks: {r.error}")
+    print("passes the checks" if r.passed else f"fails the checks: {printable(r.error)}")
     return 0 if r.passed else 1

@@ -2,19 +2,21 @@
 
 from __future__ import annotations
 
+import math
 import zipfile
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
+from statadj.engine.resources import available_memory
 from statadj.exceptions import SAVED_PREFIX, InputError, SolverError, StatadjError
 from statadj.qp.check import measure, validate
 from statadj.qp.presets import acceptance, check_preset
 from statadj.qp.problem import BoundQP, QPResult
 from statadj.solvers import make_solver
 
-__all__ = ["Replay", "replay", "load_failure"]
+__all__ = ["Replay", "replay", "load_failure", "MAX_SAVED_BYTES"]
 
 
 @dataclass(frozen=True)
@@ -82,57 +84,169 @@ def replay(path: str | Path, solver: str, preset: str | None = None) -> Replay:
     return Replay(saved, solver, preset, result, error, measures, eps)
 
 
+#: The most bytes a saved failure's arrays may declare, all entries together (256 MiB: a W of
+#: 5,000 variables); a file asking for more is refused before anything is read.
+MAX_SAVED_BYTES = 2**28
+#: The most entries a saved failure may hold (statadj writes about 15).
+MAX_SAVED_ENTRIES = 1000
+#: Entries that hold the QP: numbers, never a pickle.
+_QP_KEYS = ("P", "q", "lb", "ub")
+_NUMERIC = "fiu"  # float, signed and unsigned integer kinds: what a QP's entries may be
+
+
+def _headers(path: Path, zf: zipfile.ZipFile) -> dict[str, tuple[tuple, np.dtype]]:
+    """Each ``.npy`` entry's declared (shape, dtype), checked against :data:`MAX_SAVED_BYTES`,
+    the memory available and the entry's own size, before any array is read."""
+    infos = zf.infolist()
+    if len(infos) > MAX_SAVED_ENTRIES:
+        raise InputError(f"{path} holds {len(infos)} entries, more than {MAX_SAVED_ENTRIES}")
+    found, total = {}, 0
+    for info in infos:
+        name = info.filename.removesuffix(".npy")
+        if name == info.filename or not name.isidentifier():
+            raise InputError(f"{path}: entry {_shown(info.filename)} is not a .npy array")
+        try:
+            with zf.open(info) as f:
+                version = np.lib.format.read_magic(f)
+                if version not in ((1, 0), (2, 0)):
+                    raise ValueError(f"format version {version}")
+                read = np.lib.format.read_array_header_1_0
+                if version == (2, 0):
+                    read = np.lib.format.read_array_header_2_0
+                shape, _, dtype = read(f)
+                header = f.tell()
+        except (ValueError, OSError, EOFError, zipfile.BadZipFile, SyntaxError) as exc:
+            raise InputError(f"{path}: entry {name} has no valid .npy header ({exc})") from None
+        size = math.prod(shape) * dtype.itemsize
+        if not dtype.hasobject and header + size != info.file_size:
+            raise InputError(
+                f"{path}: entry {name} declares {size} bytes ({dtype.str} {shape}) but holds "
+                f"{info.file_size - header}"
+            )
+        total += size
+        found[name] = (shape, dtype)
+    avail = available_memory()
+    limit = MAX_SAVED_BYTES if avail is None else min(MAX_SAVED_BYTES, avail // 2)
+    if total > limit:
+        raise InputError(
+            f"{path} declares {total / 2**20:.4g} MiB of arrays; allowed: at most "
+            f"{limit / 2**20:.4g} MiB (statadj.io.replay.MAX_SAVED_BYTES, or half the memory "
+            "available)"
+        )
+    return found
+
+
+def _entries(path: Path, zf: zipfile.ZipFile) -> dict[str, np.ndarray | None]:
+    """The file's entries, read without pickles: an object entry of shape () (how qpsolvers
+    writes an unset matrix or bound, ``np.array(None)``) is None, any other object entry (or an
+    object P or q) is refused."""
+    entries: dict[str, np.ndarray | None] = {}
+    for name, (shape, dtype) in _headers(path, zf).items():
+        if dtype.hasobject:
+            if shape != () or name in ("P", "q"):
+                raise InputError(
+                    f"{path}: entry {name} is a pickled object, which is never loaded; allowed: "
+                    "a numeric array"
+                )
+            entries[name] = None
+            continue
+        try:
+            with zf.open(name + ".npy") as f:
+                entries[name] = np.lib.format.read_array(f, allow_pickle=False)
+        except (ValueError, OSError, EOFError, zipfile.BadZipFile) as exc:
+            raise InputError(f"{path}: entry {name} cannot be read ({exc})") from None
+    return entries
+
+
+def _qp_of(path: Path, entries: dict) -> BoundQP:
+    """The BoundQP the entries P, q, lb, ub hold, checked (:meth:`BoundQP.check`)."""
+    missing = [k for k in ("P", "q") if entries.get(k) is None]
+    if missing:
+        raise InputError(f"{path} holds no QP: entries {missing} are missing")
+    linear = [k for k in ("G", "h", "A", "b") if entries.get(k) is not None]
+    if linear:
+        raise InputError(
+            f"{path} has linear constraints ({', '.join(linear)}); a BoundQP has box "
+            "constraints only"
+        )
+    for k in _QP_KEYS:
+        a = entries.get(k)
+        if a is not None and (a.dtype.kind not in _NUMERIC or a.dtype.fields is not None):
+            raise InputError(
+                f"{path}: entry {k} has dtype {_shown(a.dtype.str)}; allowed: real numbers"
+            )
+    q = entries["q"].astype(np.float64).reshape(-1)
+    lb, ub = entries.get("lb"), entries.get("ub")
+    qp = BoundQP(
+        entries["P"].astype(np.float64),
+        q,
+        np.full(q.shape, -np.inf) if lb is None else lb.astype(np.float64),
+        np.full(q.shape, np.inf) if ub is None else ub.astype(np.float64),
+    )
+    try:
+        return qp.check()
+    except InputError as exc:
+        raise InputError(f"{path}: {exc}") from None
+
+
+def _meta_of(path: Path, entries: dict) -> tuple[dict, dict]:
+    """The ``statadj_*`` entries: strings or numbers of shape (), and numeric details."""
+    detail = f"{SAVED_PREFIX}detail_"
+    meta, details = {}, {}
+    for k, a in entries.items():
+        if not k.startswith(SAVED_PREFIX):
+            continue
+        if a is None or a.shape != () or a.dtype.kind not in "Ufiub":
+            got = "a pickle" if a is None else f"dtype {_shown(a.dtype.str)}, shape {a.shape}"
+            raise InputError(f"{path}: entry {k} must be one string or number, got {got}")
+        if k.startswith(detail):
+            if a.dtype.kind == "U":
+                raise InputError(f"{path}: entry {k} must be a number, got {_shown(a.item())}")
+            details[k[len(detail) :]] = float(a)
+        else:
+            meta[k[len(SAVED_PREFIX) :]] = a.item()
+    step = meta.pop("step", -1)
+    if isinstance(step, bool) or not isinstance(step, int) or step < -1:
+        raise InputError(f"{path}: entry {SAVED_PREFIX}step must be an integer >= -1, got {step!r}")
+    meta["step"] = step
+    return meta, details
+
+
+def _shown(text: object) -> str:
+    """``repr(text)`` with no control character left raw (a saved name may hold any)."""
+    return ascii(str(text))
+
+
 def load_failure(path: str | Path) -> SolverError:
     """Read a file written by :meth:`SolverError.save` (or by ``qpsolvers.Problem.save``) back.
 
     A plain qpsolvers problem file gives an error with solver ``"unknown"``; one with linear
     constraints, or that is not such a file at all, raises :class:`InputError`. (It lives here,
     not beside ``save``: it builds a :class:`BoundQP`, which sits above the exceptions.)
+
+    Nothing is unpickled, and no array is read before every entry's declared size is checked
+    against :data:`MAX_SAVED_BYTES` and half the memory available: an InputError says what was
+    wrong with the file (not a zip of .npy arrays, a pickled or non-numeric entry, a header that
+    asks for more than the entry holds, a malformed ``statadj_*`` entry, a QP of the wrong shape).
     """
     path = Path(path)
     try:
-        data = np.load(path, allow_pickle=False)
+        with zipfile.ZipFile(path) as zf:
+            entries = _entries(path, zf)
+    except InputError:  # a ValueError too: what _entries found wrong, said already
+        raise
     except FileNotFoundError:
         raise InputError(f"{path}: no such file") from None
-    except (OSError, ValueError, zipfile.BadZipFile):
+    except (OSError, zipfile.BadZipFile, EOFError, ValueError) as exc:
+        why = exc.strerror if isinstance(exc, OSError) and exc.strerror else "not a zip archive"
         raise InputError(
-            f"{path} is not a saved QP (an .npz file in qpsolvers' Problem.save format)"
+            f"{path} is not a saved QP (an .npz file in qpsolvers' Problem.save format): {why}"
         ) from None
-    with data:
-
-        def entry(key):
-            try:
-                return data[key] if key in data.files else None
-            except ValueError:  # a pickled None: an unset matrix or vector
-                return None
-
-        missing = [k for k in ("P", "q") if entry(k) is None]
-        if missing:
-            raise InputError(f"{path} holds no QP: entries {missing} are missing")
-        linear = [k for k in ("G", "h", "A", "b") if entry(k) is not None]
-        if linear:
-            raise InputError(
-                f"{path} has linear constraints ({', '.join(linear)}); a BoundQP has box "
-                "constraints only"
-            )
-        q = np.asarray(entry("q"), dtype=np.float64).reshape(-1)
-        lb, ub = entry("lb"), entry("ub")
-        qp = BoundQP(
-            np.asarray(entry("P"), dtype=np.float64),
-            q,
-            np.full(q.shape, -np.inf) if lb is None else np.asarray(lb, dtype=np.float64),
-            np.full(q.shape, np.inf) if ub is None else np.asarray(ub, dtype=np.float64),
-        ).check()
-        detail = f"{SAVED_PREFIX}detail_"
-        meta = {
-            k[len(SAVED_PREFIX) :]: entry(k).item()
-            for k in data.files
-            if k.startswith(SAVED_PREFIX) and not k.startswith(detail)
-        }
-        details = {k[len(detail) :]: float(entry(k)) for k in data.files if k.startswith(detail)}
-    step = int(meta.pop("step", -1))
+    qp = _qp_of(path, entries)
+    meta, details = _meta_of(path, entries)
+    step = meta.pop("step")
     err = SolverError.__new__(SolverError)  # the message is whole already: no __init__ prefix
-    Exception.__init__(err, meta.pop("message", f"a QP loaded from {path}"))
+    Exception.__init__(err, str(meta.pop("message", f"a QP loaded from {path}")))
     err.solver = str(meta.pop("solver", "unknown"))
     err.step = None if step < 0 else step
     err.qp = qp
