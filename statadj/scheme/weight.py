@@ -21,7 +21,12 @@ IDENTITY, CONSTANT, STATE, INERTIA = "identity", "constant", "state", "inertia"
 
 
 def check_spd(name: str, W: object, n: int) -> np.ndarray:
-    """``W`` as a float64 (n, n) symmetric positive-definite array, or :class:`InputError`."""
+    """``W`` as a float64 (n, n) symmetric positive-definite array, or :class:`InputError`.
+
+    A complex W is refused, not truncated to its real part.
+    """
+    if np.iscomplexobj(W):
+        raise InputError(f"{name} must be real, got a complex array")
     try:
         W = np.array(W, dtype=np.float64)
     except (TypeError, ValueError):
@@ -44,6 +49,32 @@ def check_spd(name: str, W: object, n: int) -> np.ndarray:
             f"{name} must be positive definite; its smallest eigenvalue is {low:.3g}"
         ) from None
     return W
+
+
+#: A constant W's largest eigenvalue must lie in [SCALE_LIMITS[0], SCALE_LIMITS[1]]: the
+#: checks' tolerances are absolute, so a W = c·I with c tiny makes every x look optimal (and the
+#: optimum does not change when W is scaled: scale it instead).
+SCALE_LIMITS = (1e-6, 1e6)
+#: A constant W's condition number must be at most this: beyond it no solver's answer, nor the
+#: check of it, means anything in float64.
+MAX_CONDITION = 1e12
+
+
+def scaled(W: np.ndarray) -> None:
+    """Raise :class:`InputError` unless the SPD ``W``'s scale and conditioning are within
+    :data:`SCALE_LIMITS` and :data:`MAX_CONDITION`, saying which limit and the value."""
+    eig = np.linalg.eigvalsh(W)
+    low, high = float(eig[0]), float(eig[-1])
+    if not SCALE_LIMITS[0] <= high <= SCALE_LIMITS[1]:
+        raise InputError(
+            f"weight's largest eigenvalue is {high:.3g}; allowed: {SCALE_LIMITS[0]:g} to "
+            f"{SCALE_LIMITS[1]:g} (the checks' tolerances are absolute; scaling W by a positive "
+            "number leaves the optimum unchanged)"
+        )
+    if high > MAX_CONDITION * low:
+        raise InputError(
+            f"weight's condition number is {high / low:.3g}; allowed: at most {MAX_CONDITION:g}"
+        )
 
 
 @dataclass(frozen=True)
@@ -122,6 +153,7 @@ def resolve_weight(weight: object, robot) -> Weight:
         return Weight(STATE, n, fn=weight)
     W = check_spd("weight", weight, n)
     W = 0.5 * (W + W.T)  # symmetric to the last bit, as solvers may read either triangle
+    scaled(W)
     if np.array_equal(W, np.eye(n)):
         return resolve_weight(None, robot)
     return Weight(CONSTANT, n, matrix=W)

@@ -142,3 +142,18 @@ def test_defect_5_limits_replaced_by_a_wrong_shape_are_refused():
     robot.theta_hi = np.ones(3)
     with pytest.raises(InputError, match=r"MDPR.theta_hi must be a float64 array of shape \(6,\)"):
         statadj.simulate(THETA0, THETA_D, robot=robot)
+
+
+@pytest.mark.parametrize(
+    "weight, message",
+    [
+        (np.eye(6) * (1 + 1e-3j), "weight must be real, got a complex array"),
+        (1e-17 * np.eye(6), "weight's largest eigenvalue is 1e-17; allowed: 1e-06 to 1e+06"),
+        (1e7 * np.eye(6), "weight's largest eigenvalue is 1e+07; allowed: 1e-06 to 1e+06"),
+        (np.diag([1.0, 1, 1, 1, 1, 1e-13]), "weight's condition number is 1e+13; allowed: at most"),
+    ],
+)
+def test_minor_a_complex_or_meaningless_w_is_refused(weight, message):
+    with pytest.raises(InputError) as info:
+        statadj.simulate(THETA0, THETA_D, weight=weight, duration=0.1)
+    assert str(info.value).startswith(message)
