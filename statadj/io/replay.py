@@ -11,7 +11,7 @@ import numpy as np
 
 from statadj.engine.resources import available_memory
 from statadj.exceptions import SAVED_PREFIX, InputError, SolverError, StatadjError
-from statadj.qp.check import measure, validate
+from statadj.qp.check import HandOver, measure, validate
 from statadj.qp.presets import acceptance, check_preset
 from statadj.qp.problem import BoundQP, QPResult
 from statadj.solvers import make_solver
@@ -66,7 +66,7 @@ def replay(path: str | Path, solver: str, preset: str | None = None) -> Replay:
     eps = acceptance(preset)
     qp = saved.qp
     try:
-        result = qp_solver.solve(qp)
+        result = qp_solver.solve(HandOver()(qp))  # its own copy: the check judges the file's
     except StatadjError:
         raise
     except Exception as exc:  # a backend's own failure, reported as the benchmark would
