@@ -14,9 +14,9 @@ import time
 from dataclasses import dataclass
 
 import numpy as np
+from numba import njit
 
 from statadj import BoundQP
-from statadj.compiled import compiled
 from statadj.exceptions import InputError
 from statadj.scheme.weight import CONSTANT, IDENTITY, INERTIA, STATE
 from statadj.solvers import make_solver
@@ -65,7 +65,8 @@ def replay(solver: str, preset: str, qps: list[BoundQP], repeats: int) -> Sequen
     return SequenceReplay(wall, np.where(np.isinf(own), np.nan, own), failures, repeats)
 
 
-@compiled
+# Not cached on disk: a kernel argument's numba type is per process, so a cached entry never hits.
+@njit
 def _sequence(kernel, W, z, lower, upper, tol, max_iter, scratch):
     """``kernel`` (:func:`~statadj.solvers.e47.engine_kernel`'s) over the sequence, W (1, n, n)
     for one W or (N, n, n) for one per QP, each QP warm-started from the previous answer, in

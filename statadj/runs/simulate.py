@@ -154,7 +154,7 @@ def simulate(
 
 
 def _engine_run(scheme, theta0, n_steps, h, solver: E47Solver, eps, compiled, params) -> Trajectory:
-    """E47 in the engine (:func:`~.loop.run`), m = 1; failures raised as a step would."""
+    """E47 in the engine (:func:`statadj.engine.run`), m = 1; failures raised as a step would."""
     run = engine.run(
         scheme,
         theta0[None, :],
