@@ -3,8 +3,12 @@
 
 from __future__ import annotations
 
+import threading
 import time
+from contextlib import nullcontext
 from dataclasses import dataclass
+
+import numba
 
 import numpy as np
 
@@ -19,6 +23,13 @@ from statadj.qp import check
 from statadj.scheme.adjustment import Scheme, bad_limits_message
 
 __all__ = ["run", "raise_failure", "Run"]
+
+#: Held around the parallel kernels' calls while numba's threading layer may not be thread-safe:
+#: ``workqueue`` (a machine without OpenMP or TBB gets it) aborts the process (rc 134) when two
+#: threads enter a parallel region at once. Re-entrant: a robot's Python callback may run a batch.
+_PARALLEL_LOCK = threading.RLock()
+#: Layers that take concurrent parallel calls (numba's docs, *The Threading Layers*).
+_THREAD_SAFE_LAYERS = ("tbb", "omp")
 
 
 @dataclass
@@ -110,16 +121,30 @@ def run(
         m if path else int(steps.sum()), "rows" if path else "row-steps", enabled=progress
     )
     start = time.perf_counter()
-    if path:
-        (limits_fn, limits), (inertia_fn, inertia), W0 = path
-        blocks = np.linspace(0, m, min(m, 50) + 1 if bar.enabled else 2).astype(np.int64)
-        kernels = kernels_for(limits_fn, inertia_fn)
-        run_compiled(kernels, cfgs, box, limits, W0, inertia, state, blocks, bar)
-    else:
-        run_stepwise(scheme, cfgs, box, state, bar)
+    with _parallel_guard():
+        if path:
+            (limits_fn, limits), (inertia_fn, inertia), W0 = path
+            blocks = np.linspace(0, m, min(m, 50) + 1 if bar.enabled else 2).astype(np.int64)
+            kernels = kernels_for(limits_fn, inertia_fn)
+            run_compiled(kernels, cfgs, box, limits, W0, inertia, state, blocks, bar)
+        else:
+            run_stepwise(scheme, cfgs, box, state, bar)
     wall = time.perf_counter() - start
     bar.close()
     return _result(order, state, wall, path is not None, h, tol, max_iter, record)
+
+
+def _parallel_guard():
+    """:data:`_PARALLEL_LOCK`, unless numba's threading layer is known to be thread-safe.
+
+    The layer is chosen at the first parallel call (``numba.threading_layer()`` raises before),
+    so the calls are serialised until a parallel call has shown it to be ``tbb`` or ``omp``.
+    """
+    try:
+        layer = numba.threading_layer()
+    except ValueError:  # no parallel region launched yet: the layer is not chosen
+        layer = None
+    return nullcontext() if layer in _THREAD_SAFE_LAYERS else _PARALLEL_LOCK
 
 
 def _result(order, state, wall, compiled, h, tol, max_iter, record) -> Run:

@@ -7,6 +7,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from statadj.engine.resources import fits, run_bytes
 from statadj.exceptions import InputError
 from statadj.model.robot import Robot
 from statadj.validation import count, positive
@@ -45,6 +46,7 @@ def draw(
     """``n`` scenarios from ``numpy.random.default_rng(seed)``, in this order: θ(0) and θd by
     :meth:`Robot.random_states`, then λ and τ uniformly from ``lam`` and ``tau``."""
     n = count("n", n, 1)
+    fits(run_bytes(n, robot.n, 0, record=False), f"a run of {n:,} scenarios", "use a smaller n")
     seed = count("seed", seed, 0)
     lam_values, tau_values = choices("lam", lam), choices("tau", tau)
     rng = np.random.default_rng(seed)
