@@ -12,9 +12,17 @@ from __future__ import annotations
 import argparse
 
 from statadj.cli.args import add_command, default_states
+from statadj.cli.paths import check_out_folder
 from statadj.exceptions import InputError
-from statadj.io.export import qp_sequence, write_npz, write_qpbenchmark
-from statadj.model.paper import RUNS
+from statadj.io.export import (
+    check_export_size,
+    check_set_name,
+    qp_count,
+    qp_sequence,
+    write_npz,
+    write_qpbenchmark,
+)
+from statadj.model.paper import RUNS, H
 from statadj.runs.options import add_task_options
 
 
@@ -52,27 +60,24 @@ def _given(args) -> list[str]:
     return [k for k in _task_defaults() if getattr(args, k) is not None]
 
 
-def _sequences(args) -> list:
+def _specs(args) -> list[tuple[str, dict]]:
+    """(scenario, keywords of :func:`qp_sequence`) of every sequence to export, none computed."""
     cap = {"max_steps": args.max_steps, "stride": args.stride}
     given = _given(args)
     if args.scenarios is None:
         task = {**_task_defaults(), **{k: getattr(args, k) for k in given}}
         theta0, theta_d = default_states(task["robot"])
+        keys = ("lam", "tau", "kappa", "h", "ramp", "robot", "weight", "duration")
         return [
-            qp_sequence(
+            (
                 "custom" if given else "situation-2",
-                theta0 if task["theta0"] is None else task["theta0"],
-                theta_d if task["theta_d"] is None else task["theta_d"],
-                lam=task["lam"],
-                tau=task["tau"],
-                kappa=task["kappa"],
-                h=task["h"],
-                ramp=task["ramp"],
-                robot=task["robot"],
-                weight=task["weight"],
-                duration=task["duration"],
-                solver="exact",
-                **cap,
+                dict(
+                    theta0=theta0 if task["theta0"] is None else task["theta0"],
+                    theta_d=theta_d if task["theta_d"] is None else task["theta_d"],
+                    solver="exact",
+                    **{k: task[k] for k in keys},
+                    **cap,
+                ),
             )
         ]
     if given:
@@ -86,23 +91,37 @@ def _sequences(args) -> list:
     if unknown:
         raise InputError(f"unknown scenario {unknown[0]!r}; allowed: {', '.join(RUNS)}")
     return [
-        qp_sequence(name, r.theta0, r.theta_d, lam=r.lam, tau=r.tau, ramp=r.ramp, **cap)
+        (name, dict(theta0=r.theta0, theta_d=r.theta_d, lam=r.lam, tau=r.tau, ramp=r.ramp, **cap))
         for name, r in ((name, RUNS[name]) for name in args.scenarios)
     ]
 
 
+def _check_size(specs: list[tuple[str, dict]], fmt: str) -> None:
+    """Refuse, before computing any, an export that would not fit in memory."""
+    total, n = 0, 0
+    for _, kw in specs:
+        duration = kw.get("duration") or kw["tau"]
+        total += qp_count(duration, kw.get("h", H), kw["max_steps"], kw["stride"])
+        robot = kw.get("robot")
+        n = max(n, robot.n if robot is not None else len(kw["theta0"]))
+    check_export_size(total, n, fmt)
+
+
 def run(args) -> int:
-    sequences = _sequences(args)
+    check_out_folder(args.out)
+    specs = _specs(args)
+    name = args.name
+    if name is None:
+        name = "statadj_" + specs[0][0].replace("-", "_") if len(specs) == 1 else "statadj"
+    if args.format == "qpbenchmark":
+        check_set_name(name, args.out)
+    _check_size(specs, args.format)
+    sequences = [qp_sequence(scenario, **kw) for scenario, kw in specs]
     count = sum(len(s.qps) for s in sequences)
     if args.format == "npz":
         paths = write_npz(sequences, args.out)
         print(f"{len(paths)} QPs written to {args.out}/<scenario>/ as .npz")
         return 0
-    name = args.name
-    if name is None:
-        name = (
-            "statadj_" + sequences[0].name.replace("-", "_") if len(sequences) == 1 else "statadj"
-        )
     parquet, module = write_qpbenchmark(sequences, args.out, name)
     print(f"{count} QPs written to {parquet}; test set {module}")
     print(

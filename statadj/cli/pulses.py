@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from statadj.cli.args import add_command, require_mdpr, run_simulation
+from statadj.cli.paths import check_out_file
 from statadj.plant.pulses import pulse_schedule
 from statadj.runs.options import add_run_options
 
@@ -17,6 +18,7 @@ def add_parser(sub) -> None:
 
 def run(args) -> int:
     require_mdpr(args.robot, "pulses")
+    check_out_file(args.out)  # before the run, not after it
     traj = run_simulation(args)
     schedule = pulse_schedule(traj, args.robot)
     print(f"solver {traj.params['solver']}, {len(schedule.t)} samples of {args.h:g} s")

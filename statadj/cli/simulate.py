@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from statadj.cli.args import add_command, run_simulation
+from statadj.cli.paths import check_out_file
 from statadj.runs.options import add_options
 
 
@@ -11,6 +12,8 @@ def add_parser(sub) -> None:
 
 
 def run(args) -> int:
+    if args.out:
+        check_out_file(args.out)  # before the run, not after it
     traj = run_simulation(args)
     print(
         f"solver {traj.params['solver']} (preset {traj.params['preset']}), T = {traj.t[-1]:g} s, "

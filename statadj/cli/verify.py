@@ -5,6 +5,7 @@ step.
 from __future__ import annotations
 
 from statadj.cli.args import add_command, keywords
+from statadj.cli.paths import check_out_folder
 from statadj.optional import require
 from statadj.verify import verify
 from statadj.verify.options import add_options
@@ -17,6 +18,7 @@ def add_parser(sub) -> None:
 
 def run(args) -> int:
     require("matplotlib", "report", "statadj verify (for verify.png)")  # before the long run
+    check_out_folder(args.out)
     result = verify(**keywords(verify, args))
     for v in result.violations:
         print(v.describe())

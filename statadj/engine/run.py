@@ -9,7 +9,6 @@ from contextlib import nullcontext
 from dataclasses import dataclass
 
 import numba
-
 import numpy as np
 
 from statadj.engine import state as st

@@ -8,7 +8,10 @@ test set is a Parquet problem list (``ProblemList`` format) and a module ``<set>
 
 from __future__ import annotations
 
+import importlib.util
+import keyword
 import logging
+import math
 import re
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
@@ -17,6 +20,7 @@ from pathlib import Path
 import numpy as np
 
 from statadj.atomic import atomic_write, atomic_write_text
+from statadj.engine.resources import fits
 from statadj.exceptions import InputError
 from statadj.model.paper import KAPPA, LAM, TAU, H
 from statadj.model.robot import Robot
@@ -26,7 +30,16 @@ from statadj.runs.simulate import simulate
 from statadj.scheme.adjustment import Scheme
 from statadj.validation import robot_or_mdpr
 
-__all__ = ["QPSequence", "qp_sequence", "write_npz", "write_qpbenchmark", "problem_name"]
+__all__ = [
+    "QPSequence",
+    "qp_sequence",
+    "write_npz",
+    "write_qpbenchmark",
+    "problem_name",
+    "qp_count",
+    "check_export_size",
+    "check_set_name",
+]
 
 _SET_NAME = re.compile(r"[a-z][a-z0-9_]*\Z")
 log = logging.getLogger(__name__)
@@ -85,6 +98,8 @@ def qp_sequence(
         if value is not None and value < low:
             raise InputError(f"{label} must be >= {low}, got {value}")
     robot = robot_or_mdpr(robot)
+    count = qp_count(tau if duration is None else duration, h, max_steps, stride)
+    check_export_size(count, robot.n)
     traj = simulate(
         theta0,
         theta_d,
@@ -104,6 +119,66 @@ def qp_sequence(
     steps = list(range(0, n_steps, stride))
     qps = [scheme.qp(traj.t[k], traj.theta[k]) for k in steps]
     return QPSequence(name, qps, steps, traj.params["h"])
+
+
+def qp_count(duration, h, max_steps: int | None = None, stride: int = 1) -> int:
+    """How many QPs a run of ``duration`` s in steps of ``h`` s exports (0 for a duration or h
+    that :func:`statadj.simulate` refuses, which it then does with its own message)."""
+    try:
+        ratio = float(duration) / float(h)
+    except (TypeError, ValueError, ZeroDivisionError, OverflowError):
+        return 0
+    if not 0 < ratio < math.inf or isinstance(stride, bool) or not isinstance(stride, int):
+        return 0  # refused later, with its own message
+    if stride < 1 or (max_steps is not None and not isinstance(max_steps, int)):
+        return 0
+    steps = ratio if max_steps is None else min(ratio, max_steps)
+    return math.ceil(round(steps) / stride)
+
+
+#: Bytes one exported QP of n joints holds in memory (its four arrays and their headers), and
+#: what writing a qpbenchmark set adds per QP (columns, DataFrame, Arrow table and Parquet buffer):
+#: measured with tracemalloc for n = 6 (630 and 14,700 bytes), with room to spare.
+def _qp_bytes(n: int, fmt: str | None) -> int:
+    data = 8 * (n * n + 3 * n)
+    return 1024 + 2 * data + (16384 + 32 * data if fmt == "qpbenchmark" else 0)
+
+
+def check_export_size(count: int, n: int, fmt: str | None = None) -> None:
+    """Refuse, before computing any, ``count`` QPs of ``n`` joints that would not fit in memory
+    (``fmt`` "qpbenchmark": written as one test set); an :class:`InputError` saying what to do."""
+    what = "" if fmt is None else f" as {fmt}"
+    fits(
+        count * _qp_bytes(n, fmt),
+        f"exporting {count:,} QPs{what}",
+        "keep fewer steps (max_steps, stride) or export a shorter run",
+    )
+
+
+def check_set_name(set_name: object, directory: str | Path | None = None) -> str:
+    """``set_name`` if it can name the test set's module: a lowercase identifier, no keyword,
+    that no importable module has (``pandas`` would be imported instead of the set, or the set
+    instead of pandas); the module it would write in ``directory`` itself does not count."""
+    allowed = (
+        "allowed: a lowercase Python identifier ([a-z][a-z0-9_]*) that is not a keyword nor the "
+        "name of an importable module"
+    )
+    if not isinstance(set_name, str) or not _SET_NAME.match(set_name):
+        raise InputError(f"test-set name {set_name!r} is not a lowercase identifier; {allowed}")
+    if keyword.iskeyword(set_name):
+        raise InputError(f"test-set name {set_name!r} is a Python keyword; {allowed}")
+    try:
+        spec = importlib.util.find_spec(set_name)
+    except (ImportError, ValueError):  # a broken module of that name: still taken
+        spec = True
+    own = None if directory is None else (Path(directory) / f"{set_name}.py").resolve()
+    if spec is not None and not (own and spec is not True and _origin(spec) == own):
+        raise InputError(f"test-set name {set_name!r} names an importable module; {allowed}")
+    return set_name
+
+
+def _origin(spec) -> Path | None:
+    return Path(spec.origin).resolve() if getattr(spec, "origin", None) else None
 
 
 def problem_name(sequence: QPSequence, k: int) -> str:
@@ -147,7 +222,8 @@ def write_qpbenchmark(
     directory : path
         Created if missing, with an empty ``results/`` for qpbenchmark's results file.
     set_name : str
-        A lowercase Python identifier (``[a-z][a-z0-9_]*``): the module's name.
+        A lowercase Python identifier (``[a-z][a-z0-9_]*``), no keyword and no importable
+        module's name (:func:`check_set_name`): the module's name.
     description : mapping, optional
         How each scenario was made (name → the command or parameters), for the module's docstring.
 
@@ -158,14 +234,12 @@ def write_qpbenchmark(
     Needs pandas and pyarrow (``pip install 'statadj[export]'``); running the test set needs
     qpbenchmark.
     """
-    if not _SET_NAME.match(set_name):
-        raise InputError(
-            f"test-set name must be a lowercase Python identifier ([a-z][a-z0-9_]*), "
-            f"got {set_name!r}"
-        )
+    check_set_name(set_name, directory)
     names = [s.name for s in sequences]
     if len(set(names)) != len(names) or not names:
         raise InputError(f"need one or more scenarios with distinct names, got {names}")
+    n = sequences[0].qps[0].n if sequences[0].qps else 0
+    check_export_size(sum(len(s.qps) for s in sequences), n, "qpbenchmark")
     pd = require("pandas", "export", "the qpbenchmark export")
     require("pyarrow", "export", "the qpbenchmark export")
     columns: dict[str, list] = {k: [] for k in ("P", "q", "G", "h", "A", "b", "lb", "ub", "name")}

@@ -7,17 +7,23 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from statadj.exceptions import InputError
 from statadj.model.paper import KAPPA, LAM, TAU, H
 from statadj.model.robot import Robot
+from statadj.qp.presets import DEFAULT_ACCEPTANCE
 from statadj.runs.batch import BatchResult, simulate_batch
 from statadj.solvers.e47 import DEFAULT_TOL
-from statadj.validation import count, robot_or_mdpr
+from statadj.validation import count, positive, robot_or_mdpr
 from statadj.verify.guarantees import Violation, find_violations
 from statadj.verify.peers import Peers
 from statadj.verify.profiling import compare_peers, profile
 from statadj.verify.sampling import draw
 
-__all__ = ["verify", "VerifyResult"]
+__all__ = ["verify", "VerifyResult", "MAX_TOL"]
+
+#: Largest tol a verification takes: the ε every answer must meet (DEFAULT_ACCEPTANCE). tol is
+#: also the slack of the checks, so a larger one would pass them however far a run strays.
+MAX_TOL = DEFAULT_ACCEPTANCE
 
 
 @dataclass(frozen=True)
@@ -105,7 +111,8 @@ def verify(
     kappa, h, ramp
         As in :func:`statadj.simulate`.
     tol : float
-        E47 tolerance on ‖E‖₂ (default 1e-10, as everywhere); also the slack of the checks.
+        E47 tolerance on ‖E‖₂ (default 1e-10, as everywhere); also the slack of the checks, so at
+        most :data:`MAX_TOL` (1e-6).
     compare : int
         Scenarios of the sample run again batched with E47 and with each batched peer
         (:mod:`~statadj.verify.peers`) for the speed ratios; 0 skips it. A peer whose package is
@@ -122,6 +129,11 @@ def verify(
     VerifyResult
     """
     robot = robot_or_mdpr(robot)
+    if not positive("tol", tol) <= MAX_TOL:
+        raise InputError(
+            f"tol = {tol!r} cannot show convergence: it is also the slack of every check; "
+            f"allowed: 0 < tol <= {MAX_TOL:g}"
+        )
     s = draw(robot, n, seed=seed, lam=lam, tau=tau)
     compare = count("compare", compare, 0)
     options = dict(kappa=kappa, h=h, robot=robot, tol=tol, weight=weight)
