@@ -146,7 +146,7 @@ def test_the_qpbenchmark_export_is_atomic(tmp_path, failing_rename):
 
     with pytest.raises(KeyboardInterrupt):
         write_qpbenchmark([QPSequence("s", [_qp()], [0], 0.01)], tmp_path)
-    assert not (tmp_path / "statadj.parquet").exists() and _leftovers(tmp_path) == []
+    assert not (tmp_path / "statadj_qps.parquet").exists() and _leftovers(tmp_path) == []
 
 
 def test_the_npz_export_is_atomic(tmp_path, failing_rename):

@@ -39,7 +39,7 @@ def add_parser(sub) -> None:
     p.add_argument(
         "--name",
         default=None,
-        help="test-set name, a lowercase identifier (default: statadj_<scenario>, or statadj)",
+        help="test-set name, a lowercase identifier (default: statadj_<scenario>, or statadj_qps)",
     )
     p.add_argument("--max-steps", type=int, default=None, help="keep the first N steps only")
     p.add_argument("--stride", type=int, default=1, help="keep every K-th step (1)")
@@ -112,7 +112,7 @@ def run(args) -> int:
     specs = _specs(args)
     name = args.name
     if name is None:
-        name = "statadj_" + specs[0][0].replace("-", "_") if len(specs) == 1 else "statadj"
+        name = "statadj_" + specs[0][0].replace("-", "_") if len(specs) == 1 else "statadj_qps"
     if args.format == "qpbenchmark":
         check_set_name(name, args.out)
     _check_size(specs, args.format)

@@ -210,7 +210,7 @@ def _class_name(set_name: str) -> str:
 def write_qpbenchmark(
     sequences: Sequence[QPSequence],
     directory: str | Path,
-    set_name: str = "statadj",
+    set_name: str = "statadj_qps",
     description: Mapping[str, str] | None = None,
 ) -> tuple[Path, Path]:
     """Write ``directory/<set_name>.parquet`` and the test-set module ``<set_name>.py``.
