@@ -159,7 +159,7 @@ def fits(need: float, what: str, hint: str) -> None:
     avail = available_memory()
     if avail is not None and need > share * avail:
         raise InputError(
-            f"{what} needs {need / 2**30:.3g} GiB, more than {share:.0%} of the "
+            f"{what} needs {need / 2**30:.3g} GiB, more than {share * 100:.3g}% of the "
             f"{avail / 2**30:.3g} GiB this process may allocate: {hint} (or raise "
             f"{MEMORY_SHARE_ENV}, at most 1)"
         )
