@@ -26,7 +26,7 @@ def check_out_file(path: str | os.PathLike, option: str = "--out") -> Path:
         raise InputError(f"{option} {path}: its folder {folder} does not exist")
     if not folder.is_dir():
         raise InputError(f"{option} {path}: {_not_folder(folder)}")
-    _writable(folder, option, path)
+    _writable(folder, f"{option} {path}: its folder {folder}")
     return path
 
 
@@ -43,7 +43,7 @@ def check_out_folder(path: str | os.PathLike, option: str = "--out") -> Path:
         existing = existing.parent
     if not existing.is_dir():
         raise InputError(f"{option} {path}: {_not_folder(existing)}")
-    _writable(existing, option, path)
+    _writable(existing, f"{option} {path}:" + ("" if existing == path else f" {existing}"))
     return path
 
 
@@ -51,7 +51,6 @@ def _not_folder(path: Path) -> str:
     return f"{path} is not a folder"
 
 
-def _writable(folder: Path, option: str, path: Path) -> None:
+def _writable(folder: Path, head: str) -> None:
     if not os.access(folder, os.W_OK | os.X_OK):
-        where = "" if folder == path else f"its folder {folder} "
-        raise InputError(f"{option} {path}: {where}is not writable")
+        raise InputError(f"{head} is not writable")
