@@ -145,7 +145,7 @@ def test_cli_export_writes_a_runnable_test_set(tmp_path, capsys):
     )
     printed = capsys.readouterr().out
     assert "8 QPs written to" in printed and "qpbenchmark" in printed
-    names = [p.name for p in _load_test_set(out / "statadj.py")]
+    names = [p.name for p in _load_test_set(out / "statadj_qps.py")]
     assert names[:2] == ["situation-1-k00000", "situation-1-k00001"] and len(names) == 8
     assert main(["export", "--format", "npz", "--out", str(out), "--lam", "2", "--tau", "1"]) == 0
     assert len(list((out / "custom").glob("custom-k*.npz"))) == 100
