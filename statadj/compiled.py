@@ -171,7 +171,10 @@ def _location(package: Path | None) -> tuple[Path, str] | None:
     bases = _bases(package)
     for base in bases:
         folder = base / key
-        fresh = not folder.is_dir()
+        try:
+            fresh = not folder.is_dir()
+        except OSError:  # e.g. a HOME this user cannot read: is_dir raises on EACCES
+            continue
         if _writable(folder):
             if fresh:
                 _drop_older(base, key)

@@ -129,6 +129,22 @@ def test_fall_back_order(tmp_path, monkeypatch, places, caplog):
     assert "compiling in memory" in caplog.text
 
 
+def test_unreadable_place_is_skipped(tmp_path, monkeypatch, places):
+    """A place under a folder this user cannot read (HOME=/root as another user): is_dir raises
+    PermissionError there, and the next place is taken instead of failing the import."""
+    unreadable = tmp_path / "numba"
+    is_dir = Path.is_dir
+
+    def denied(self: Path) -> bool:
+        if unreadable in self.parents:
+            raise PermissionError(13, "Permission denied", str(self))
+        return is_dir(self)
+
+    monkeypatch.setattr(Path, "is_dir", denied)
+    key = cache.source_key((cache._STATADJ, places))
+    assert cache._location.__wrapped__(places) == (places / "__pycache__" / "compiled" / key, key)
+
+
 def test_unreadable_source_compiles_in_memory(places):
     (places / "gone.py").symlink_to(places / "missing.py")
     assert cache._location.__wrapped__(places) is None
