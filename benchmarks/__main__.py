@@ -16,7 +16,7 @@ from benchmarks.measure import E47_ENGINE
 from benchmarks.plots import plot_accuracy, plot_clocks, plot_conditioning, plot_times
 from benchmarks.report import PRESET_ORDER, write_report
 from benchmarks.results import Results
-from benchmarks.runner import REPLAY_REPEATS, Matrix, run_matrix
+from benchmarks.runner import REPLAY_REPEATS, SETUP_TIMEOUT, Matrix, run_matrix
 from benchmarks.scenarios import (
     ACCURACY_SCENARIO,
     FAMILIES,
@@ -139,7 +139,20 @@ def _parser() -> _Parser:
         action="store_true",
         help="smoke run: Situation 2 and 2 random pairs, 100 steps each",
     )
-    p.add_argument("--timeout", type=_seconds, default=300.0, help="seconds per run (300)")
+    p.add_argument(
+        "--timeout",
+        type=_seconds,
+        default=300.0,
+        help="seconds per run, the run alone; what follows it (checks, replay, trace) gets it once"
+        " per replay repeat and once more (300)",
+    )
+    p.add_argument(
+        "--setup-timeout",
+        type=_seconds,
+        default=SETUP_TIMEOUT,
+        help="seconds for a worker's start-up and each warm-up: imports, compiling, a short run"
+        f" ({SETUP_TIMEOUT:g})",
+    )
     _count_option(
         p,
         "--replay-repeats",
@@ -207,6 +220,7 @@ def _matrix(p: _Parser, args: argparse.Namespace) -> Matrix:
         tuple(scenarios),
         max_steps=max_steps,
         timeout=args.timeout,
+        setup_timeout=args.setup_timeout,
         plugins=tuple(args.plugin),
         replay_repeats=args.replay_repeats,
     )
@@ -241,10 +255,17 @@ def main(argv: list[str] | None = None) -> int:
         p.error(f"argument --out: cannot create {str(out)!r}: {exc.strerror}")
     try:
         with FolderLock(out, wait=args.wait, on_wait=lambda m: print(m, file=sys.stderr)):
-            store = Store(out, {**matrix.describe(), "rerun": args.rerun}, rerun=args.rerun)
+            described = {**matrix.describe(), "rerun": args.rerun}
+            store = Store(out, described, rerun=args.rerun, retry=matrix.retries)
             return _run(store, matrix, args, full)
     except StoreError as exc:
         p.error(str(exc))
+    except OSError as exc:  # the report or a figure cannot be written: every row is kept
+        where = f"{exc.filename} " if exc.filename is not None else ""
+        p.error(
+            f"{where}{exc.strerror or exc}: the report is not written (the finished runs are in "
+            f"{out / 'bench.csv'}); make it writable, or choose another --out"
+        )
     except KeyboardInterrupt:  # waiting for the folder, or writing the report
         print(f"\ninterrupted: finished runs, if any, are in {out / 'bench.csv'}", file=sys.stderr)
         return 130

@@ -2,9 +2,15 @@
 
 Runs go one at a time (the machine has 2 cores and timings must not compete). A worker that dies
 is replaced and its current run recorded as a failure; the fresh worker takes the solver's
-remaining runs. A worker silent for longer than the timeout is killed, its run recorded as timed
-out and the solver's remaining runs as skipped, so a hanging backend costs one timeout, not one
-per run.
+remaining runs. A worker that overruns a limit is killed, its run recorded as timed out and the
+solver's remaining runs as skipped, so a hanging backend costs one timeout, not one per run.
+
+The limits are measured around what they bound (issue 20): the worker says when it starts each
+phase, and the clock restarts there. ``timeout`` bounds each run alone; what follows a run (its
+checks, E47's kernel loop, the replay, the trace) gets ``timeout`` once per replay repeat and once
+more; the worker's start-up (imports, plugins) and each warm-up (compiling, a short run) get
+``setup_timeout``. A run that timed out is no finished result: a later invocation whose limit for
+that phase is larger runs it again (:meth:`Matrix.retries`).
 """
 
 from __future__ import annotations
@@ -18,7 +24,7 @@ from dataclasses import dataclass, replace
 
 from benchmarks.measure import registry_name, run_one
 from benchmarks.scenarios import ACCURACY_SCENARIO, Scenario, paper_scenarios
-from benchmarks.store import Store
+from benchmarks.store import TIMED_OUT, Store
 from statadj.model.paper import H
 
 __all__ = ["Job", "Matrix", "run_matrix"]
@@ -32,15 +38,20 @@ REPLAY_REPEATS = 2
 #: The preset whose runs are replayed: the one bench.md's bars and clock tables are at (replaying
 #: every preset would add about 2 minutes to `make bench` for tables nobody reads).
 REPLAY_PRESET = "high"
+#: Default seconds for a worker's start-up and for each warm-up (imports, JIT compiling, the run).
+SETUP_TIMEOUT = 120.0
+#: The first item of a worker's message that starts a phase: (_PHASE, name, seconds it may take).
+_PHASE = "statadj-bench-phase"
 
 
 @dataclass(frozen=True)
 class Matrix:
     """What one invocation runs: every (solver, preset, scenario), and how each run goes.
 
-    ``max_steps`` caps each run's steps, ``timeout`` bounds each run (s), ``plugins`` are imported
-    in every worker first, and each successful run of a paper scenario at
-    :data:`REPLAY_PRESET` is replayed ``replay_repeats`` times (0: no replay).
+    ``max_steps`` caps each run's steps, ``timeout`` bounds each run alone (s),
+    ``setup_timeout`` a worker's start-up and each warm-up (s), ``plugins`` are imported in every
+    worker first, and each successful run of a paper scenario at :data:`REPLAY_PRESET` is replayed
+    ``replay_repeats`` times (0: no replay).
     """
 
     solvers: tuple[str, ...]
@@ -50,6 +61,21 @@ class Matrix:
     timeout: float = 300.0
     plugins: tuple[str, ...] = ()
     replay_repeats: int = REPLAY_REPEATS
+    setup_timeout: float = SETUP_TIMEOUT
+
+    def limit(self, phase: str, repeats: int | None = None) -> float:
+        """Seconds the worker may spend in ``phase``: "" (a run), "replaying" (what follows a
+        run, ``repeats`` replays), "starting" or "warming up"."""
+        if phase in ("starting", "warming up"):
+            return self.setup_timeout
+        if phase == "replaying":
+            return self.timeout * (1 + (self.replay_repeats if repeats is None else repeats))
+        return self.timeout
+
+    def retries(self, limit: float, phase: str) -> bool:
+        """True when a run that timed out after ``limit`` s in ``phase`` (in another invocation)
+        should run again: this matrix allows that phase more time."""
+        return self.limit(phase) > limit
 
     def key(self, solver: str, preset: str, scenario: Scenario) -> tuple[str, str, str, int]:
         """The bench.csv key of one run."""
@@ -95,12 +121,35 @@ def _worker(solver: str, jobs: Sequence[Job], matrix: Matrix, out: mp.Queue) -> 
         # the robot and the kind of W (the engine's kernels for a URDF robot's M(θ), say).
         warm = (preset, scenario.robot, scenario.weight_kind)
         if warm not in warmed:
+            out.put((_PHASE, "warming up", matrix.limit("warming up")))
             run_one(solver, preset, scenario, WARMUP_STEPS)
             warmed.add(warm)
         replayed = scenario.name in paper and preset == REPLAY_PRESET
         repeats = matrix.replay_repeats if replayed else 0
         trace = scenario.name == ACCURACY_SCENARIO
-        out.put(run_one(solver, preset, scenario, matrix.max_steps, trace, repeats))
+        after = (_PHASE, "replaying", matrix.limit("replaying", repeats))
+        watched = _Watched(scenario, lambda after=after: out.put(after))
+        out.put((_PHASE, "", matrix.limit("")))
+        out.put(run_one(solver, preset, watched, matrix.max_steps, trace, repeats))
+
+
+class _Watched:
+    """``scenario``, calling ``after()`` when its first simulation (the run) returns: the clock
+    of the run stops there, and that of the checks, the replay and the trace starts."""
+
+    def __init__(self, scenario: Scenario, after) -> None:
+        self._scenario, self._after = scenario, after
+
+    def __getattr__(self, name: str):
+        return getattr(self._scenario, name)
+
+    def simulate(self, *args, **kwargs):
+        try:
+            return self._scenario.simulate(*args, **kwargs)
+        finally:
+            after, self._after = self._after, None
+            if after is not None:
+                after()
 
 
 def _failure_row(solver: str, preset: str, scenario: Scenario, matrix: Matrix, why: str) -> dict:
@@ -122,25 +171,46 @@ def _failure_row(solver: str, preset: str, scenario: Scenario, matrix: Matrix, w
     }
 
 
-def _results(proc, out: mp.Queue, count: int, timeout: float):
-    """Yield each run's (row, trace) in order; on a crash or a hang, yield (why, None) and stop."""
+def _results(proc, out: mp.Queue, count: int, setup: float):
+    """Yield each run's (row, trace) in order; on a crash or a hang, yield (why, None) and stop.
+
+    The clock restarts at each phase the worker announces, with the seconds it announces; the
+    start-up, before the first, has ``setup``.
+    """
+    phase, limit = "starting", setup
+    deadline = time.monotonic() + limit
     for _ in range(count):
-        deadline = time.monotonic() + timeout
         while True:
             try:
-                yield out.get(timeout=0.2)
-                break
+                message = out.get(timeout=0.2)
             except queue.Empty:
                 if not proc.is_alive():
-                    try:  # a row sent just before a clean exit may still be in the pipe
-                        yield out.get(timeout=1.0)
-                        break
-                    except queue.Empty:
+                    message = _last(out)  # a row sent just before a clean exit may be in the pipe
+                    if message is None:
                         yield f"worker process died (exit code {proc.exitcode})", None
                         return
-                if time.monotonic() > deadline:
-                    yield f"timed out after {timeout:g} s", None
+                elif time.monotonic() > deadline:
+                    yield TIMED_OUT.format(limit, f" {phase}" if phase else ""), None
                     return
+                else:
+                    continue
+            if isinstance(message, tuple) and len(message) == 3 and message[0] == _PHASE:
+                _, phase, limit = message
+                deadline = time.monotonic() + limit
+                continue
+            yield message
+            break
+
+
+def _last(out: mp.Queue):
+    """The row a dead worker sent last, if one is still in the pipe (phases skipped), or None."""
+    while True:
+        try:
+            message = out.get(timeout=1.0)
+        except queue.Empty:
+            return None
+        if not (isinstance(message, tuple) and len(message) == 3 and message[0] == _PHASE):
+            return message
 
 
 def run_matrix(store: Store, matrix: Matrix, progress=None) -> int:
@@ -156,7 +226,7 @@ def run_matrix(store: Store, matrix: Matrix, progress=None) -> int:
             out = ctx.Queue()
             proc = ctx.Process(target=_worker, args=(solver, jobs, matrix, out), daemon=True)
             proc.start()
-            for row, trace in _results(proc, out, len(jobs), matrix.timeout):
+            for row, trace in _results(proc, out, len(jobs), matrix.setup_timeout):
                 preset, scenario = jobs.pop(0)
                 if isinstance(row, str):  # the worker crashed or hung on this run
                     why = row

@@ -2,9 +2,12 @@
 
 The QPs a closed-loop run posed (:meth:`~benchmarks.scenarios.Scenario.recorded_qps`) are handed
 to a fresh solver in order, warm-started as in the run, ``repeats`` times, keeping each QP's
-fastest time (comparable with qpbenchmark's per-QP times). E47's kernel, the one the engine runs
-for the run's W, goes over the same sequence in one numba loop, so that it compares like for like
-with a backend's own clock.
+fastest time (comparable with qpbenchmark's per-QP times). Each solve goes through the engine's
+guarded call (:func:`statadj.qp.check.solve_checked`): the solver is handed its own copy of the QP,
+its answer is checked against the recorded one and its clocks are validated, so a solver that
+writes into its QP or reports −1 s is a failure of the replay, never a time. E47's kernel, the
+one the engine runs for the run's W, goes over the same sequence in one numba loop, so that it
+compares like for like with a backend's own clock.
 """
 
 from __future__ import annotations
@@ -17,7 +20,8 @@ import numpy as np
 from numba import njit
 
 from statadj import BoundQP
-from statadj.exceptions import InputError
+from statadj.exceptions import InputError, SolverError
+from statadj.qp.check import solve_checked
 from statadj.scheme.weight import CONSTANT, IDENTITY, INERTIA, STATE
 from statadj.solvers import make_solver
 from statadj.solvers.e47 import engine_kernel
@@ -32,12 +36,13 @@ class SequenceReplay:
     Attributes
     ----------
     wall : ndarray, shape (N,)
-        statadj's interface wall time of each QP (``QPResult.solve_time``), s.
+        statadj's interface wall time of each QP (``QPResult.solve_time``), s (NaN where no
+        repeat solved it).
     backend : ndarray, shape (N,)
         The backend's own clock of each QP, s (NaN where it keeps none).
     failures : int
-        Solves of the last repeat that reported no solution (not validated: the closed-loop run
-        validated the same QPs).
+        Solves of the last repeat that failed :func:`~statadj.qp.check.solve_checked` (no valid
+        answer, or a clock that is negative or not finite); their times are not kept.
     repeats : int
         How many times the sequence was solved.
     """
@@ -49,7 +54,9 @@ class SequenceReplay:
 
 
 def replay(solver: str, preset: str, qps: list[BoundQP], repeats: int) -> SequenceReplay:
-    """Solve ``qps`` in order with a fresh ``solver`` at ``preset``, ``repeats`` times."""
+    """Solve ``qps`` in order with a fresh ``solver`` at ``preset``, ``repeats`` times, each
+    solve guarded as in the engine (:func:`~statadj.qp.check.solve_checked`): ``qps`` are never
+    handed to the solver, only copies."""
     s = make_solver(solver, preset=preset)
     wall = np.full(len(qps), np.inf)
     own = np.full(len(qps), np.inf)
@@ -58,10 +65,15 @@ def replay(solver: str, preset: str, qps: list[BoundQP], repeats: int) -> Sequen
         s.reset()
         failures = 0
         for k, qp in enumerate(qps):
-            r = s.solve(qp)
-            failures += not r.success
+            try:
+                r = solve_checked(s, qp, step=k)
+            except SolverError:  # no valid answer, or a clock that lies: no time of it is kept
+                failures += 1
+                continue
             wall[k] = min(wall[k], r.solve_time)
             own[k] = min(own[k], r.backend_time)  # a NaN clock never wins: inf, then NaN
+    never = np.isinf(wall)  # no repeat solved it
+    wall[never] = np.nan
     return SequenceReplay(wall, np.where(np.isinf(own), np.nan, own), failures, repeats)
 
 

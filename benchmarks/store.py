@@ -5,6 +5,13 @@ run id; an invocation skips the keys bench.csv holds (all of them again with ``r
 interrupted one leaves a marker that the next run of the same matrix resumes from. Traces live in
 ``traces/``, failed QPs in ``failures/``; the folder is locked while in use (:class:`FolderLock`),
 and a damaged or foreign file is refused in one line (:class:`StoreError`).
+
+Nothing here writes through a symbolic link or outside the folder (issue 20): bench.csv, the
+marker, the traces and the failures are replaced atomically (a link at their name is replaced,
+never followed: :mod:`statadj.atomic`), the lock is opened with ``O_NOFOLLOW``, ``traces/`` and
+``failures/`` must be real folders, and a file name made of solver, preset and scenario names must
+be a plain name. A link, a folder or a binary file where a file must be is refused in one line; a
+trace or a failure QP that cannot be written is a warning, never a lost row.
 """
 
 from __future__ import annotations
@@ -15,16 +22,26 @@ import io
 import json
 import os
 import re
+import sys
 from pathlib import Path
 
 import numpy as np
 
 from benchmarks.measure import COLUMN_TYPES, COLUMNS
 from statadj import SolverError
-from statadj.atomic import atomic_write, atomic_write_text
+from statadj.atomic import (
+    atomic_write,
+    atomic_write_text,
+    child,
+    open_regular,
+    read_regular,
+    real_folder,
+)
 
 __all__ = [
     "Store",
+    "TIMED_OUT",
+    "timed_out_after",
     "StoreError",
     "FolderLock",
     "failure_path",
@@ -47,13 +64,37 @@ class StoreError(Exception):
     """A results file that cannot be used; the message names it and says how to recover."""
 
 
+#: The failure of a run whose worker exceeded a time limit (seconds, then the phase: "" for the
+#: run itself, " warming up", " replaying"); a row that names one is run again by a later
+#: invocation whose limit for that phase is larger (:class:`Store`'s ``retry``).
+TIMED_OUT = "timed out after {:g} s{}"
+_TIMED_OUT = re.compile(r"timed out after (\S+) s( warming up| starting| replaying)?")
+
+
+def timed_out_after(failure: str) -> tuple[float, str] | None:
+    """``(limit, phase)`` of a failure that is (or was skipped after) a timeout, else None."""
+    match = _TIMED_OUT.search(failure or "")
+    if match is None:
+        return None
+    try:
+        return float(match.group(1)), (match.group(2) or "").strip()
+    except ValueError:
+        return None
+
+
+def _unusable(path: Path, exc: OSError, fix: str = "move it away") -> StoreError:
+    """A one-line StoreError for a file that cannot be opened as it must be."""
+    return StoreError(f"{path} {exc.strerror or exc}: {fix}, or choose another --out")
+
+
 def _key(row: dict) -> tuple[str, str, str, int]:
     return (row["solver"], row["preset"], row["scenario"], int(row["n_steps"]))
 
 
 def failure_path(out_dir: Path, key: tuple) -> Path:
-    """Where the failed run ``key``'s QP is saved: ``failures/solver@preset@scenario@N.npz``."""
-    return Path(out_dir) / "failures" / ("@".join(map(str, key)) + ".npz")
+    """Where the failed run ``key``'s QP is saved: ``failures/solver@preset@scenario@N.npz``;
+    ValueError if the names would put it outside ``failures/``."""
+    return child(Path(out_dir) / "failures", "@".join(map(str, key)) + ".npz")
 
 
 def _parse(column: str, text: str):
@@ -88,13 +129,22 @@ def _format(value) -> str:
 
 
 def read_rows(path: Path) -> dict[tuple, dict]:
-    """The rows of bench.csv at ``path``, typed, by key; :class:`StoreError` if it is damaged."""
-    with path.open(encoding="utf-8", newline="") as f:
-        text = f.read()
+    """The rows of bench.csv at ``path``, typed, by key; :class:`StoreError` if it is damaged,
+    binary, or no regular file (a link, a folder)."""
+    try:
+        data = read_regular(path)
+    except OSError as exc:
+        raise _unusable(path, exc) from None
     recover = (
         f"restore it (e.g. git checkout {path}) or move it away to start afresh; "
         "nothing was changed"
     )
+    try:
+        text = data.decode("utf-8")
+        if "\0" in text:
+            raise ValueError("a NUL byte")
+    except ValueError:
+        raise StoreError(f"{path} is binary, not a bench.csv (CSV text): {recover}") from None
     if text and not text.endswith("\n"):
         raise StoreError(f"{path} is truncated (its last line is cut short): {recover}")
     lines = csv.reader(io.StringIO(text, newline=""))
@@ -152,7 +202,12 @@ class FolderLock:
         self._fd: int | None = None
 
     def __enter__(self) -> FolderLock:
-        fd = os.open(self.path, os.O_RDWR | os.O_CREAT, 0o644)
+        try:  # written in place: never through a link, a hard link or into a folder or FIFO
+            fd = open_regular(self.path, os.O_RDWR | os.O_CREAT, 0o644)
+        except OSError as exc:
+            raise _unusable(
+                self.path, exc, "remove it (the benchmark makes its own lock)"
+            ) from None
         try:
             if not _try_lock(fd):
                 os.lseek(fd, 0, os.SEEK_SET)
@@ -232,20 +287,37 @@ class Store:
         interrupted one's id only if the two matrices are equal.
     rerun : bool
         Run every key again, even those bench.csv already holds (default False: skip them).
+    retry : callable, optional
+        ``retry(limit, phase)`` for a row of another run that timed out (:func:`timed_out_after`):
+        True runs it again (the runner's: when this run's limit for that phase is larger).
+    warn : callable, optional
+        Called with a one-line message when a trace or a failure QP cannot be written (the row
+        is kept); default: print it to stderr.
 
     Raises
     ------
     StoreError
-        bench.csv or the marker is damaged or foreign.
+        bench.csv or the marker is damaged, foreign, binary or no regular file.
     """
 
-    def __init__(self, out_dir: str | Path, matrix: dict | None = None, rerun: bool = False):
+    def __init__(
+        self,
+        out_dir: str | Path,
+        matrix: dict | None = None,
+        rerun: bool = False,
+        retry=None,
+        warn=None,
+    ):
         self.out_dir = Path(out_dir)
         self.csv_path = self.out_dir / "bench.csv"
         self.trace_dir = self.out_dir / "traces"
         self.marker = self.out_dir / ".bench-run.json"
         self.rerun = rerun
-        self.rows: dict[tuple, dict] = read_rows(self.csv_path) if self.csv_path.exists() else {}
+        self.retry = retry
+        self.warn = warn or (lambda message: print(message, file=sys.stderr))
+        self.rows: dict[tuple, dict] = (
+            read_rows(self.csv_path) if os.path.lexists(self.csv_path) else {}
+        )
         matrix = matrix or {}
         previous = self._read_marker()
         self.resumed = previous.get("matrix") == matrix
@@ -254,13 +326,24 @@ class Store:
             if self.resumed
             else dt.datetime.now(dt.timezone.utc).strftime("%Y%m%dT%H%M%S.%fZ")
         )
-        atomic_write_text(self.marker, json.dumps({"run_id": self.run_id, "matrix": matrix}))
+        self._save(self.marker, lambda: json.dumps({"run_id": self.run_id, "matrix": matrix}))
+
+    def _save(self, path: Path, text) -> None:
+        """Write ``text()`` to ``path`` atomically; StoreError in one line if it cannot be."""
+        try:
+            atomic_write_text(path, text(), newline="")
+        except OSError as exc:
+            raise _unusable(path, exc, "make it writable") from None
 
     def _read_marker(self) -> dict:
-        if not self.marker.exists():
+        if not os.path.lexists(self.marker):
             return {}
         try:
-            previous = json.loads(self.marker.read_text())
+            data = read_regular(self.marker)
+        except OSError as exc:
+            raise _unusable(self.marker, exc, "remove it") from None
+        try:
+            previous = json.loads(data)
             if not (isinstance(previous, dict) and _RUN_ID.match(previous["run_id"])):
                 raise ValueError("no run id")
             return previous
@@ -271,36 +354,59 @@ class Store:
             ) from None
 
     def finished(self, key: tuple) -> bool:
-        """True when ``key`` needs no run: bench.csv has it (from this run, with ``rerun``)."""
+        """True when ``key`` needs no run: bench.csv has it (from this run, with ``rerun``), and
+        it is no timeout of another run that ``retry`` runs again."""
         row = self.rows.get(key)
-        return row is not None and (not self.rerun or row["run_id"] == self.run_id)
+        if row is None or (self.rerun and row["run_id"] != self.run_id):
+            return False
+        limit = timed_out_after(row["failure"]) if not row["success"] else None
+        return (
+            limit is None or row["run_id"] == self.run_id or not (self.retry and self.retry(*limit))
+        )
 
     def add(self, row: dict, trace: dict | None = None) -> None:
         """Record one finished run and rewrite bench.csv atomically.
 
         A row carrying the run's :class:`~statadj.SolverError` under ``"error"`` has that QP saved
         at :func:`failure_path` (``statadj replay`` re-solves it); a successful run removes the
-        key's earlier failure file.
+        key's earlier failure file. The row is written first: a trace or a failure QP that cannot
+        be written (a read-only ``traces/``, say) is a warning.
         """
         row = dict(row)
         error = row.pop("error", None)
         key = _key(row)
-        failed = failure_path(self.out_dir, key)
-        if isinstance(error, SolverError) and error.qp is not None:
-            failed.parent.mkdir(exist_ok=True)
-            error.save(failed, preset=row["preset"], scenario=row["scenario"])
-        else:
-            failed.unlink(missing_ok=True)
-        if trace:
-            self.trace_dir.mkdir(exist_ok=True)
-            path = self.trace_dir / f"{row['solver']}@{row['preset']}.npz"
-            arrays = {k: np.asarray(v, dtype=np.float32) for k, v in trace.items()}
-            with atomic_write(path, "wb") as f:  # its temporary file is outside traces()'s glob
-                np.savez_compressed(f, run_id=np.array(self.run_id), **arrays)
         # What is kept in memory is what bench.csv holds: the same rounding, the same types.
         row["run_id"] = self.run_id
         self.rows[key] = {c: _parse(c, _format(row.get(c, ""))) for c in COLUMNS}
         self._write()
+        try:
+            self._save_failure(key, error, row)
+        except (OSError, ValueError) as exc:
+            self.warn(f"warning: {_why(exc)}: {key[0]} on {key[2]}'s failure QP is not saved")
+        if trace:
+            try:
+                self._save_trace(row, trace)
+            except (OSError, ValueError) as exc:
+                self.warn(f"warning: {_why(exc)}: {key[0]}@{key[1]}'s trace is not saved")
+
+    def _save_failure(self, key: tuple, error, row: dict) -> None:
+        failed = failure_path(self.out_dir, key)
+        saving = isinstance(error, SolverError) and error.qp is not None
+        if not (saving or os.path.lexists(failed.parent)):
+            return
+        real_folder(failed.parent, create=saving)  # no link to another folder
+        if saving:
+            error.save(failed, preset=row["preset"], scenario=row["scenario"])
+        else:
+            failed.unlink(missing_ok=True)
+
+    def _save_trace(self, row: dict, trace: dict) -> None:
+        path = child(
+            real_folder(self.trace_dir, create=True), f"{row['solver']}@{row['preset']}.npz"
+        )
+        arrays = {k: np.asarray(v, dtype=np.float32) for k, v in trace.items()}
+        with atomic_write(path, "wb") as f:  # its temporary file is outside traces()'s glob
+            np.savez_compressed(f, run_id=np.array(self.run_id), **arrays)
 
     def run_rows(self) -> list[dict]:
         """The rows this run wrote (with those of the interrupted run it took over)."""
@@ -315,20 +421,39 @@ class Store:
         self.marker.unlink(missing_ok=True)
 
     def _write(self) -> None:
-        write_rows(self.csv_path, self.rows.values())
+        try:
+            write_rows(self.csv_path, self.rows.values())
+        except OSError as exc:
+            raise _unusable(self.csv_path, exc, "make it writable") from None
 
     def traces(self, rows: list[dict]) -> dict[tuple[str, str], dict[str, np.ndarray]]:
         """The traces of ``rows`` (the traced scenario's), by (solver, preset).
 
         A trace is taken only if the run that wrote it is the one that wrote its row, so that
-        figures and bench.csv agree.
+        figures and bench.csv agree; a link, a foreign name or an unreadable file is skipped.
         """
         wanted = {(r["solver"], r["preset"]): r["run_id"] for r in rows}
         out = {}
-        for path in sorted(self.trace_dir.glob("*@*.npz")) if self.trace_dir.exists() else []:
-            solver, preset = path.stem.split("@")
-            with np.load(path) as data:
-                run_id = str(data["run_id"]) if "run_id" in data.files else None
-                if run_id is not None and wanted.get((solver, preset)) == run_id:
-                    out[(solver, preset)] = {k: data[k] for k in data.files if k != "run_id"}
+        try:
+            paths = sorted(real_folder(self.trace_dir).glob("*@*.npz"))
+        except OSError:  # absent, or no real folder: no traces
+            paths = []
+        for path in paths:
+            names = tuple(path.stem.split("@"))
+            if len(names) != 2 or path.is_symlink() or wanted.get(names) is None:
+                continue
+            try:
+                with np.load(path) as data:
+                    run_id = str(data["run_id"]) if "run_id" in data.files else None
+                    if wanted[names] == run_id:
+                        out[names] = {k: data[k] for k in data.files if k != "run_id"}
+            except Exception as exc:  # numpy raises several types for a damaged file
+                self.warn(f"warning: {path} is unreadable ({type(exc).__name__}): not plotted")
         return out
+
+
+def _why(exc: Exception) -> str:
+    """An OSError or ValueError in a few words: ``PATH: reason``."""
+    if isinstance(exc, OSError) and exc.filename is not None:
+        return f"{exc.filename} {exc.strerror or exc}"
+    return str(exc)

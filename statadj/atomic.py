@@ -7,33 +7,142 @@ so a folder's globs skip it), which is flushed and fsync'ed, then renamed over t
 it, so the rename survives a crash. On any failure, Ctrl-C included, the temporary file is removed
 and the old file is left as it was. It sits in the base, beside the exceptions, since every layer
 writes files (:meth:`statadj.exceptions.SolverError.save` too).
+
+No write follows a symbolic link planted in a folder (issue 20): the temporary file is created
+with ``O_CREAT | O_EXCL | O_NOFOLLOW`` (a name already taken, by a link too, is never reused), it
+is created and renamed through one open descriptor of the folder (so both stay in that folder even
+if its path is swapped meanwhile), and the rename replaces a link at the target's name, never the
+file it points to. A file written in place (a lock, :func:`open_regular`) and a file read back
+(:func:`read_regular`) refuse a link or anything but a regular file, and :func:`child` keeps a name
+inside its folder.
 """
 
 from __future__ import annotations
 
 import contextlib
+import errno
 import os
 import secrets
+import stat
 from collections.abc import Iterator
 from pathlib import Path
 from typing import IO
 
-__all__ = ["atomic_write", "atomic_write_text", "atomic_write_bytes"]
+__all__ = [
+    "atomic_write",
+    "atomic_write_text",
+    "atomic_write_bytes",
+    "child",
+    "open_regular",
+    "read_regular",
+    "real_folder",
+]
+
+#: Flags every open of a file in a results folder adds: never through a link, never inherited by
+#: a child process, never blocking on a FIFO planted at the name (0 where a system lacks one).
+_SAFE = getattr(os, "O_NOFOLLOW", 0) | getattr(os, "O_CLOEXEC", 0) | getattr(os, "O_NONBLOCK", 0)
+#: Whether ``dir_fd`` works for open, rename and unlink (POSIX; not Windows).
+_DIR_FD = os.name == "posix" and os.open in os.supports_dir_fd
 
 
-def _create_temporary(path: Path) -> tuple[int, Path]:
-    """A new, empty ``.NAME.<random>.tmp`` beside ``path``, open for writing.
+def child(folder: str | os.PathLike, name: str) -> Path:
+    """``folder / name``, where ``name`` must be one plain file name (no separator, not ``.`` or
+    ``..``, no NUL): ValueError otherwise, so that no name read from elsewhere (a solver's, a
+    scenario's) can put a file outside ``folder``."""
+    seps = {"/", os.sep, os.altsep or "/", "\0"}
+    if not name or name in (".", "..") or any(c in name for c in seps):
+        raise ValueError(
+            f"{name!r} is not a plain file name (no path separator, not . or ..): it would be "
+            f"written outside {os.fspath(folder)}"
+        )
+    return Path(folder) / name
+
+
+def _refuse(path, kind: str) -> OSError:
+    code = {"link": errno.ELOOP, "folder": errno.EISDIR}.get(kind, errno.EINVAL)
+    what = {
+        "link": "is a symbolic link (statadj never writes or reads through one)",
+        "folder": "is a folder, not a file",
+    }.get(kind, f"is {kind}, not a regular file")
+    return OSError(code, what, os.fspath(path))
+
+
+def _kind(mode: int) -> str:
+    if stat.S_ISLNK(mode):
+        return "link"
+    if stat.S_ISDIR(mode):
+        return "folder"
+    return "a FIFO, socket or device"
+
+
+def open_regular(path: str | os.PathLike, flags: int, mode: int = 0o644, links: bool = False):
+    """``os.open(path, flags)`` that refuses a symbolic link, a folder or anything but a regular
+    file at ``path`` (and, unless ``links``, a file with other hard links: one written in place
+    would change them too): OSError whose ``strerror`` says which."""
+    try:
+        fd = os.open(path, flags | _SAFE, mode)
+    except OSError as exc:
+        if exc.errno in (errno.ELOOP, errno.EISDIR, errno.ENXIO, errno.EMLINK):
+            with contextlib.suppress(OSError):
+                raise _refuse(path, _kind(os.lstat(path).st_mode)) from None
+        raise
+    info = os.fstat(fd)
+    problem = None
+    if not stat.S_ISREG(info.st_mode):
+        problem = _refuse(path, _kind(info.st_mode))
+    elif not links and info.st_nlink > 1:
+        problem = OSError(errno.EMLINK, "has other hard links (it would change them too)", path)
+    if problem is not None:
+        os.close(fd)
+        raise problem
+    return fd
+
+
+def read_regular(path: str | os.PathLike) -> bytes:
+    """The bytes of the regular file at ``path``; OSError for a link, a folder or a FIFO."""
+    fd = open_regular(path, os.O_RDONLY, links=True)
+    with os.fdopen(fd, "rb") as f:
+        return f.read()
+
+
+def real_folder(path: str | os.PathLike, create: bool = False) -> Path:
+    """``path``, checked to be a folder and no symbolic link (created if ``create`` and absent):
+    OSError whose ``strerror`` says what it is instead."""
+    path = Path(path)
+    if create:
+        with contextlib.suppress(FileExistsError):
+            path.mkdir()
+    info = os.lstat(path)
+    if not stat.S_ISDIR(info.st_mode):
+        raise (
+            _refuse(path, _kind(info.st_mode))
+            if stat.S_ISLNK(info.st_mode)
+            else OSError(errno.ENOTDIR, "is a file, not a folder", os.fspath(path))
+        )
+    return path
+
+
+def _create_temporary(path: Path, folder: int | None) -> tuple[int, str]:
+    """A new, empty ``.NAME.<random>.tmp`` beside ``path`` (in the open ``folder`` if given),
+    open for writing; returns its descriptor and name.
 
     Created with mode 0666 less the umask, as :func:`open` would create ``path`` (mkstemp's 0600
-    would hide results from the other users of a shared machine).
+    would hide results from the other users of a shared machine); with O_EXCL and O_NOFOLLOW, so a
+    name already taken (by a planted link too) is never opened: another is drawn.
     """
-    flags = os.O_WRONLY | os.O_CREAT | os.O_EXCL | getattr(os, "O_BINARY", 0)  # O_BINARY: Windows
+    flags = os.O_WRONLY | os.O_CREAT | os.O_EXCL | _SAFE | getattr(os, "O_BINARY", 0)  # Windows
     while True:
-        tmp = path.with_name(f".{path.name}.{secrets.token_hex(4)}.tmp")
+        name = f".{path.name}.{secrets.token_hex(4)}.tmp"
+        where = {"dir_fd": folder} if folder is not None else {}
         try:
-            return os.open(tmp, flags, 0o666), tmp
+            fd = os.open(
+                name if folder is not None else path.with_name(name), flags, 0o666, **where
+            )
         except FileExistsError:  # one name in 2**32 taken: draw another
             continue
+        if _SAFE & os.O_NONBLOCK:
+            os.set_blocking(fd, True)
+        return fd, name
 
 
 @contextlib.contextmanager
@@ -45,7 +154,8 @@ def atomic_write(
     Parameters
     ----------
     path : str or path-like
-        The file to write; its folder must exist.
+        The file to write; its folder must exist. A symbolic link at ``path`` is replaced by the
+        file (its target is left alone); a folder there is refused at once (IsADirectoryError).
     mode : {"w", "wb"}
         Text (``encoding``, ``newline`` as for :func:`open`) or bytes.
 
@@ -59,18 +169,43 @@ def atomic_write(
     if mode not in ("w", "wb"):
         raise ValueError(f"atomic_write writes with mode 'w' or 'wb', not {mode!r}")
     path = Path(path)
-    fd, tmp = _create_temporary(path)
+    if path.name in ("", ".", ".."):
+        raise IsADirectoryError(errno.EISDIR, "is a folder, not a file", os.fspath(path))
+    folder = os.open(path.parent, os.O_RDONLY | getattr(os, "O_DIRECTORY", 0)) if _DIR_FD else None
+    try:
+        yield from _write_in(path, folder, mode, encoding, newline)
+    finally:
+        if folder is not None:
+            os.close(folder)
+
+
+def _write_in(path: Path, folder: int | None, mode: str, encoding: str, newline: str | None):
+    """atomic_write's body: the temporary file in ``folder`` (a descriptor, or None: by path)."""
+    at = {"dir_fd": folder} if folder is not None else {}
+    with contextlib.suppress(FileNotFoundError):
+        if stat.S_ISDIR(os.lstat(path.name if at else path, **at).st_mode):
+            raise IsADirectoryError(errno.EISDIR, "is a folder, not a file", os.fspath(path))
+    fd, tmp = _create_temporary(path, folder)
+    tmp_path = tmp if at else path.with_name(tmp)
     try:
         text = {"encoding": encoding, "newline": newline} if mode == "w" else {}
         with os.fdopen(fd, mode, **text) as f:
             yield f
             f.flush()
             os.fsync(f.fileno())
-        os.replace(tmp, path)
+        if at:
+            os.replace(tmp, path.name, src_dir_fd=folder, dst_dir_fd=folder)
+        else:
+            os.replace(tmp_path, path)
     except BaseException:
-        tmp.unlink(missing_ok=True)
+        with contextlib.suppress(FileNotFoundError):
+            os.unlink(tmp_path, **at)
         raise
-    _fsync_folder(path.parent)
+    if folder is not None:
+        with contextlib.suppress(OSError):  # some file systems do not sync folders
+            os.fsync(folder)
+    else:
+        _fsync_folder(path.parent)
 
 
 def _fsync_folder(folder: Path) -> None:

@@ -74,7 +74,7 @@ def test_a_mode_other_than_w_or_wb_is_refused(tmp_path):
 def failing_rename(monkeypatch):
     """os.replace raises, as an interrupted rename would: a writer that writes in place shows."""
 
-    def interrupted(src, dst):
+    def interrupted(src, dst, **where):  # where: the folder descriptors
         raise KeyboardInterrupt
 
     monkeypatch.setattr(os, "replace", interrupted)
@@ -168,7 +168,7 @@ def test_the_sweep_store_is_atomic(tmp_path, monkeypatch):
     manifest = folder.manifest.read_bytes()
     cols = {"row": np.arange(2)}
 
-    def interrupted(src, dst):
+    def interrupted(src, dst, **where):  # where: the folder descriptors
         raise KeyboardInterrupt
 
     monkeypatch.setattr(os, "replace", interrupted)
