@@ -256,7 +256,7 @@ def main(argv: list[str] | None = None) -> int:
     try:
         with FolderLock(out, wait=args.wait, on_wait=lambda m: print(m, file=sys.stderr)):
             described = {**matrix.describe(), "rerun": args.rerun}
-            store = Store(out, described, rerun=args.rerun, retry=matrix.retries)
+            store = Store(out, described, rerun=args.rerun, retry=matrix.retries, warn=_warn)
             return _run(store, matrix, args, full)
     except StoreError as exc:
         p.error(str(exc))
@@ -269,6 +269,16 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:  # waiting for the folder, or writing the report
         print(f"\ninterrupted: finished runs, if any, are in {out / 'bench.csv'}", file=sys.stderr)
         return 130
+
+
+def _warn(message: str) -> None:
+    """Print a one-line warning on stderr, on a line of its own while a progress bar runs."""
+    try:
+        from tqdm import tqdm
+    except ImportError:  # the report extra is absent: no bar either
+        print(message, file=sys.stderr)
+    else:
+        tqdm.write(message, file=sys.stderr)
 
 
 def _progress_bar(store: Store, keys: list):

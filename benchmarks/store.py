@@ -379,21 +379,22 @@ class Store:
         row["run_id"] = self.run_id
         self.rows[key] = {c: _parse(c, _format(row.get(c, ""))) for c in COLUMNS}
         self._write()
+        run = "@".join(map(str, key))
         try:
             self._save_failure(key, error, row)
         except (OSError, ValueError) as exc:
-            self.warn(f"warning: {_why(exc)}: {key[0]} on {key[2]}'s failure QP is not saved")
+            self.warn(f"warning: {_why(exc)}: {run}'s failure file left as it was (row kept)")
         if trace:
             try:
                 self._save_trace(row, trace)
             except (OSError, ValueError) as exc:
-                self.warn(f"warning: {_why(exc)}: {key[0]}@{key[1]}'s trace is not saved")
+                self.warn(f"warning: {_why(exc)}: {run}'s trace is not saved (row kept)")
 
     def _save_failure(self, key: tuple, error, row: dict) -> None:
-        failed = failure_path(self.out_dir, key)
         saving = isinstance(error, SolverError) and error.qp is not None
-        if not (saving or os.path.lexists(failed.parent)):
+        if not (saving or os.path.lexists(self.out_dir / "failures")):
             return
+        failed = failure_path(self.out_dir, key)
         real_folder(failed.parent, create=saving)  # no link to another folder
         if saving:
             error.save(failed, preset=row["preset"], scenario=row["scenario"])

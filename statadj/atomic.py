@@ -82,16 +82,21 @@ def open_regular(path: str | os.PathLike, flags: int, mode: int = 0o644, links: 
     try:
         fd = os.open(path, flags | _SAFE, mode)
     except OSError as exc:
-        if exc.errno in (errno.ELOOP, errno.EISDIR, errno.ENXIO, errno.EMLINK):
-            with contextlib.suppress(OSError):
-                raise _refuse(path, _kind(os.lstat(path).st_mode)) from None
-        raise
+        if exc.errno not in (errno.ELOOP, errno.EISDIR, errno.ENXIO, errno.EMLINK):
+            raise
+        try:
+            found = os.lstat(path).st_mode
+        except OSError:
+            raise exc from None
+        raise _refuse(path, _kind(found)) from None
     info = os.fstat(fd)
     problem = None
     if not stat.S_ISREG(info.st_mode):
         problem = _refuse(path, _kind(info.st_mode))
     elif not links and info.st_nlink > 1:
-        problem = OSError(errno.EMLINK, "has other hard links (it would change them too)", path)
+        problem = OSError(
+            errno.EMLINK, "has other hard links (it would change them too)", os.fspath(path)
+        )
     if problem is not None:
         os.close(fd)
         raise problem
@@ -140,6 +145,8 @@ def _create_temporary(path: Path, folder: int | None) -> tuple[int, str]:
             )
         except FileExistsError:  # one name in 2**32 taken: draw another
             continue
+        except OSError as exc:  # named by the file it was to write, not by a relative name
+            raise OSError(exc.errno, exc.strerror, os.fspath(path)) from None
         if _SAFE & os.O_NONBLOCK:
             os.set_blocking(fd, True)
         return fd, name

@@ -83,8 +83,10 @@ def test_hanging_solver_times_out_once_and_its_other_runs_are_skipped(tmp_path):
         "--presets",
         "high",
         "--timeout",
-        # e47's worker must start, warm up and compile its kernel loop (not cached on disk:
-        # benchmarks.sequence_replay) within it on a loaded machine too
+        "10",
+        # hang hangs in its warm-up; e47's worker must start, warm up and compile its kernel loop
+        # (not cached on disk: benchmarks.sequence_replay) within it on a loaded machine too
+        "--setup-timeout",
         "10",
         "--out",
         str(tmp_path),
@@ -95,8 +97,8 @@ def test_hanging_solver_times_out_once_and_its_other_runs_are_skipped(tmp_path):
     _, rows = _rows(tmp_path)
     hang = {r["scenario"]: r["failure"] for r in rows if r["solver"] == "hang"}
     assert hang == {
-        "situation-2": "timed out after 10 s",
-        "situation-3": "skipped: hang hung on high:situation-2 (timed out after 10 s)",
+        "situation-2": "timed out after 10 s warming up",
+        "situation-3": "skipped: hang hung on high:situation-2 (timed out after 10 s warming up)",
     }
     assert all(r["success"] is True for r in rows if r["solver"] == "e47")
 
@@ -145,13 +147,14 @@ def test_interrupted_run_resumes_without_recomputing(tmp_path):
     rows[0]["step_time_median_us"] = 123456.0  # a marker no real run produces
     write_rows(tmp_path / "bench.csv", rows)
 
-    done = subprocess.run([*args, "--timeout", "3"], cwd=ROOT, capture_output=True, text=True)
+    limits = ["--timeout", "3", "--setup-timeout", "3"]  # hang hangs in its warm-up
+    done = subprocess.run([*args, *limits], cwd=ROOT, capture_output=True, text=True)
     assert done.returncode == 0, done.stderr
     assert "resuming the interrupted run" in done.stderr
     _, rows = _rows(tmp_path)
     by_solver = {r["solver"]: r for r in rows}
     assert by_solver["e47"]["step_time_median_us"] == 123456.0
-    assert by_solver["hang"]["failure"] == "timed out after 3 s"
+    assert by_solver["hang"]["failure"] == "timed out after 3 s warming up"
     assert not (tmp_path / ".bench-run.json").exists()
 
 
