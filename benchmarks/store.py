@@ -33,9 +33,11 @@ from statadj.atomic import (
     atomic_write,
     atomic_write_text,
     child,
+    lock,
     open_regular,
     read_regular,
     real_folder,
+    try_lock,
 )
 
 __all__ = [
@@ -209,7 +211,7 @@ class FolderLock:
                 self.path, exc, "remove it (the benchmark makes its own lock)"
             ) from None
         try:
-            if not _try_lock(fd):
+            if not try_lock(fd):
                 os.lseek(fd, 0, os.SEEK_SET)
                 holder = os.read(fd, 200).decode(errors="replace").strip() or "pid unknown"
                 message = (
@@ -220,7 +222,7 @@ class FolderLock:
                     raise StoreError(f"{message}: wait for it, or choose another --out")
                 if self.on_wait is not None:
                     self.on_wait(f"waiting: {message}")
-                _lock(fd)
+                lock(fd)
             os.ftruncate(fd, 0)
             os.lseek(fd, 0, os.SEEK_SET)
             os.write(fd, f"pid {os.getpid()}".encode())
@@ -235,44 +237,6 @@ class FolderLock:
             os.ftruncate(self._fd, 0)
             os.close(self._fd)  # closing releases the lock
             self._fd = None
-
-
-def _try_lock(fd: int) -> bool:
-    """Take the lock without waiting; False if another process holds it."""
-    try:
-        import fcntl  # POSIX; imported here so that the module loads everywhere
-    except ImportError:  # pragma: no cover - Windows
-        import msvcrt
-
-        os.lseek(fd, 0, os.SEEK_SET)  # msvcrt locks bytes from the current position
-        try:
-            msvcrt.locking(fd, msvcrt.LK_NBLCK, 1)
-            return True
-        except OSError:
-            return False
-    try:
-        fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
-        return True
-    except BlockingIOError:
-        return False
-
-
-def _lock(fd: int) -> None:
-    """Take the lock, waiting as long as it takes."""
-    try:
-        import fcntl
-    except ImportError:  # pragma: no cover - Windows
-        import msvcrt
-        import time
-
-        while True:
-            os.lseek(fd, 0, os.SEEK_SET)
-            try:
-                msvcrt.locking(fd, msvcrt.LK_NBLCK, 1)
-                return
-            except OSError:
-                time.sleep(0.5)
-    fcntl.flock(fd, fcntl.LOCK_EX)
 
 
 class Store:
@@ -431,7 +395,8 @@ class Store:
         """The traces of ``rows`` (the traced scenario's), by (solver, preset).
 
         A trace is taken only if the run that wrote it is the one that wrote its row, so that
-        figures and bench.csv agree; a link, a foreign name or an unreadable file is skipped.
+        figures and bench.csv agree; a link, a FIFO, a foreign name or an unreadable file is
+        skipped.
         """
         wanted = {(r["solver"], r["preset"]): r["run_id"] for r in rows}
         out = {}
@@ -441,7 +406,8 @@ class Store:
             paths = []
         for path in paths:
             names = tuple(path.stem.split("@"))
-            if len(names) != 2 or path.is_symlink() or wanted.get(names) is None:
+            regular = path.is_file() and not path.is_symlink()  # a FIFO would block np.load
+            if len(names) != 2 or not regular or wanted.get(names) is None:
                 continue
             try:
                 with np.load(path) as data:

@@ -36,6 +36,8 @@ __all__ = [
     "open_regular",
     "read_regular",
     "real_folder",
+    "try_lock",
+    "lock",
 ]
 
 #: Flags every open of a file in a results folder adds: never through a link, never inherited by
@@ -241,3 +243,42 @@ def atomic_write_bytes(path: str | os.PathLike, data: bytes) -> Path:
     with atomic_write(path, "wb") as f:
         f.write(data)
     return Path(path)
+
+
+def try_lock(fd: int) -> bool:
+    """Take an exclusive lock on the open file ``fd`` without waiting; False if another process
+    holds it. The system releases it when the file is closed or its holder ends."""
+    try:
+        import fcntl  # POSIX; imported here so that the module loads everywhere
+    except ImportError:  # pragma: no cover - Windows
+        import msvcrt
+
+        os.lseek(fd, 0, os.SEEK_SET)  # msvcrt locks bytes from the current position
+        try:
+            msvcrt.locking(fd, msvcrt.LK_NBLCK, 1)
+            return True
+        except OSError:
+            return False
+    try:
+        fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        return True
+    except BlockingIOError:
+        return False
+
+
+def lock(fd: int) -> None:
+    """Take an exclusive lock on ``fd`` (:func:`try_lock`), waiting as long as it takes."""
+    try:
+        import fcntl
+    except ImportError:  # pragma: no cover - Windows
+        import msvcrt
+        import time
+
+        while True:
+            os.lseek(fd, 0, os.SEEK_SET)
+            try:
+                msvcrt.locking(fd, msvcrt.LK_NBLCK, 1)
+                return
+            except OSError:
+                time.sleep(0.5)
+    fcntl.flock(fd, fcntl.LOCK_EX)

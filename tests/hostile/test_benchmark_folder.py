@@ -189,15 +189,31 @@ def test_defect_6_a_damaged_or_foreign_trace_is_skipped(tmp_path):
     out = tmp_path / "out"
     (out / "traces").mkdir(parents=True)
     (out / "traces" / "exact@high@extra.npz").write_bytes(b"x")  # a name of no trace
+    os.mkfifo(out / "traces" / "other@high.npz")  # np.load would wait for a writer for ever
     warnings = []
     store = Store(out, {}, warn=warnings.append)
     store.add(_row(), _trace())
     shutil.copy(out / "traces" / "exact@high.npz", tmp_path / "good.npz")
     (out / "traces" / "exact@high.npz").write_bytes(b"PK\x03\x04 damaged")
-    rows = store.run_rows()
+    rows = store.run_rows() + [{**_row(), "solver": "other", "run_id": store.run_id}]
     assert store.traces(rows) == {}
     assert warnings == [
         f"warning: {out / 'traces' / 'exact@high.npz'} is unreadable (BadZipFile): not plotted"
     ]
     shutil.copy(tmp_path / "good.npz", out / "traces" / "exact@high.npz")
     assert list(store.traces(rows)) == [("exact", "high")]
+
+
+def test_defect_6_a_report_that_cannot_be_written_is_one_line_and_keeps_the_rows(tmp_path, capsys):
+    out = tmp_path / "out"
+    (out / "bench.md").mkdir(parents=True)
+    with pytest.raises(SystemExit) as info:
+        main([*RUN, "--out", str(out)])
+    err = capsys.readouterr().err
+    assert info.value.code == 2 and "Traceback" not in err
+    assert err.splitlines()[-1] == (  # after the progress bar
+        f"benchmarks: error: {out / 'bench.md'} is a folder, not a file: the report is not "
+        f"written (the finished runs are in {out / 'bench.csv'}); make it writable, or choose "
+        "another --out"
+    )
+    assert read_rows(out / "bench.csv")[KEY]["success"] is True
