@@ -120,7 +120,10 @@ def test_defect_1_and_6_a_run_writes_nothing_through_links_and_keeps_its_row_wit
     cmd = [*powerless, sys.executable, "-m", "benchmarks", *RUN, "--out", str(out)]
     done = subprocess.run(cmd, cwd=ROOT, env=env, capture_output=True, text=True, timeout=300)
     assert done.returncode == 0, done.stderr
-    lines = [line for line in done.stderr.splitlines() if line.startswith("warning")]
+    # Each warning on a line of its own, after whatever the progress bar redrew.
+    lines = [
+        line[line.index("warning: ") :] for line in done.stderr.splitlines() if "warning: " in line
+    ]
     assert "Traceback" not in done.stderr
     assert lines == [
         f"warning: {out / 'failures'} is a symbolic link (statadj never writes or reads through "
@@ -217,3 +220,23 @@ def test_defect_6_a_report_that_cannot_be_written_is_one_line_and_keeps_the_rows
         "another --out"
     )
     assert read_rows(out / "bench.csv")[KEY]["success"] is True
+
+
+def test_defect_1_a_link_at_a_trace_or_failure_name_is_replaced_not_followed(tmp_path, victim):
+    from statadj import BoundQP, SolverError
+
+    out = tmp_path / "out"
+    for folder in ("traces", "failures"):
+        (out / folder).mkdir(parents=True)
+    trace = out / "traces" / "exact@high.npz"
+    failure = out / "failures" / "exact@high@situation-2@20.npz"
+    for link in (trace, failure):
+        link.symlink_to(victim)
+    qp = BoundQP(np.eye(2), np.array([1.0, -1.0]), -np.ones(2), np.ones(2))
+    error = SolverError("returned status 'max_iter'", solver="exact", step=3, qp=qp)
+    warnings = []
+    store = Store(out, {}, warn=warnings.append)
+    store.add({**_row(), "success": False, "failure": str(error), "error": error}, _trace())
+    assert victim.read_text() == "precious\n" and warnings == []
+    for path in (trace, failure):  # the run's own files, where the links were
+        assert not path.is_symlink() and path.read_bytes()[:2] == b"PK"
