@@ -18,7 +18,9 @@ import time
 from pathlib import Path
 
 from benchmarks.runner import Matrix
-from benchmarks.store import Store
+from benchmarks.store import Store, StoreError
+from statadj.exceptions import InputError
+from statadj.sweep.dask_ import client_at, probe_scheduler
 
 __all__ = ["add_arguments", "ClusterRunner", "run_group"]
 
@@ -27,11 +29,25 @@ def add_arguments(parser) -> None:
     """The ``--scheduler`` option of ``python -m benchmarks``."""
     parser.add_argument(
         "--scheduler",
+        type=_scheduler,
         metavar="ADDRESS",
         default=None,
         help="run the (solver, preset) groups on the Dask cluster at ADDRESS, one group per "
         "machine at a time (tcp://HOST:8786)",
     )
+
+
+def _scheduler(text: str) -> str:
+    """``--scheduler``'s value, checked up front: a well-formed address where a Dask scheduler
+    answers within :data:`statadj.sweep.dask_.CONNECT_TIMEOUT` (the check ``statadj sweep``
+    makes too)."""
+    import argparse
+
+    try:
+        probe_scheduler(text)
+    except InputError as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from None
+    return text
 
 
 class _Collector:
@@ -118,7 +134,11 @@ class ClusterRunner:
         ]
         self.spans = []
         done = 0
-        with distributed.Client(self.address, timeout="20s") as client:
+        try:
+            client = client_at(distributed, self.address)
+        except InputError as exc:
+            raise StoreError(str(exc)) from None  # one line, as the CLI reports a StoreError
+        with client:
             client.wait_for_workers(1, timeout=60)
             # The machines are those with a worker now; one joining later is not used.
             hosts = sorted({w["host"] for w in client.scheduler_info()["workers"].values()})

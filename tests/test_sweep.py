@@ -171,7 +171,7 @@ def test_rerun_skips_finished_chunks(reference, tmp_path, capsys):
         (dict(kappa=[200.0]), "kappa * h = 2 must be <= 1"),
         (dict(n=0), "n must be an integer >= 1, got 0"),
         (dict(chunk=2.5), "chunk must be an integer >= 1, got 2.5"),
-        (dict(seed=-1), "seed must be an integer >= 0, got -1"),
+        (dict(seed=-1), "seed must be an integer in [0, 2**63 - 1], got -1"),
         (dict(threads=0), "threads must be an integer >= 1, got 0"),
         (dict(cluster="locl:2"), "cluster must be local, local:K"),
         (dict(cluster=3), "cluster must be None, 'local[:K]'"),

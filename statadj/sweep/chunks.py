@@ -98,12 +98,16 @@ def run_chunk(
 
 
 def _chunk_inputs(s: SweepSpec, rows: np.ndarray, robot) -> tuple[np.ndarray, np.ndarray, dict]:
-    """θ(0), θd (m, n) and the grid values (name → (m,)) of the sweep's ``rows``."""
-    pairs = [pair(s.seed, int(j), robot) for j in rows % s.n]
-    theta0 = np.array([p[0] for p in pairs])
-    theta_d = np.array([p[1] for p in pairs])
-    points = [s.points[g] for g in rows // s.n]
-    return theta0, theta_d, {name: np.array([p[name] for p in points]) for name, _ in s.grid}
+    """θ(0), θd (m, n) and the grid values (name → (m,)) of the sweep's ``rows``.
+
+    Each distinct pair is drawn once, and the grid values come from the point indices
+    (:meth:`SweepSpec.values_at`): the grid itself is never built.
+    """
+    js, inverse = np.unique(rows % s.n, return_inverse=True)
+    pairs = [pair(s.seed, int(j), robot) for j in js]
+    theta0 = np.array([p[0] for p in pairs])[inverse.reshape(-1)]
+    theta_d = np.array([p[1] for p in pairs])[inverse.reshape(-1)]
+    return theta0, theta_d, s.values_at(rows // s.n)
 
 
 def _chunk_columns(s: SweepSpec, c: int, rows: np.ndarray, data: dict) -> dict[str, np.ndarray]:

@@ -6,13 +6,89 @@ from __future__ import annotations
 import contextlib
 import logging
 import os
+import re
+import socket
+import struct
 import time
 from collections import Counter
 
-from statadj.exceptions import DependencyError, StatadjError
+from statadj.exceptions import DependencyError, InputError, StatadjError
 from statadj.sweep.chunks import run_chunk
 
-__all__ = ["local_cluster", "require_distributed", "connect", "threads_by_host", "run_on"]
+__all__ = [
+    "local_cluster",
+    "require_distributed",
+    "scheduler_address",
+    "probe_scheduler",
+    "client_at",
+    "connect",
+    "threads_by_host",
+    "run_on",
+    "CONNECT_TIMEOUT",
+]
+
+#: Seconds to wait for a scheduler to accept a connection and answer.
+CONNECT_TIMEOUT = 5.0
+#: Largest first message a Dask scheduler sends (its handshake, ~100 bytes), bytes.
+_MAX_HANDSHAKE = 1 << 20
+_ADDRESS_RE = re.compile(r"(tcp|tls)://(\[[0-9A-Fa-f:.]+\]|[A-Za-z0-9][A-Za-z0-9.-]*)(?::(\d+))?")
+_ALLOWED = "allowed: tcp://HOST:PORT or tls://HOST:PORT, PORT in 1..65535"
+
+
+def scheduler_address(address: object) -> tuple[str, str, int]:
+    """(scheme, host, port) of a Dask scheduler address; InputError for anything else.
+
+    Shared by ``statadj sweep --scheduler`` and ``python -m benchmarks --scheduler``.
+    """
+    if not isinstance(address, str):
+        raise InputError(f"a scheduler address must be a string ({_ALLOWED}), got {address!r}")
+    m = _ADDRESS_RE.fullmatch(address)
+    if m is None:
+        raise InputError(f"malformed scheduler address {address!r}; {_ALLOWED}")
+    if m.group(3) is None:
+        raise InputError(f"scheduler address {address!r} has no port; {_ALLOWED}")
+    port = int(m.group(3))
+    if not 1 <= port <= 65535:
+        raise InputError(f"scheduler address {address!r} has port {port}; {_ALLOWED}")
+    return m.group(1), m.group(2).strip("[]"), port
+
+
+def probe_scheduler(address: str, timeout: float = CONNECT_TIMEOUT) -> None:
+    """Raise InputError (one line) unless a Dask scheduler answers at ``address`` in ``timeout``.
+
+    A raw TCP connection, before Dask's: on tcp:// the scheduler speaks first, a handshake whose
+    first 8 bytes are its (small) length; garbage there would have Dask allocate what it says.
+    """
+    scheme, host, port = scheduler_address(address)
+    try:
+        with socket.create_connection((host, port), timeout=timeout) as s:
+            head = b""
+            while scheme == "tcp" and len(head) < 8:
+                part = s.recv(8 - len(head))
+                if not part:
+                    break
+                head += part
+    except TimeoutError:
+        raise InputError(
+            f"no Dask scheduler at {address}: no answer within {timeout:g} s"
+        ) from None
+    except OSError as exc:
+        why = exc.strerror or type(exc).__name__
+        raise InputError(f"no Dask scheduler at {address}: {why}") from None
+    if scheme == "tcp" and (len(head) < 8 or not 0 < struct.unpack("Q", head)[0] <= _MAX_HANDSHAKE):
+        raise InputError(
+            f"{address} is not a Dask scheduler: it does not answer with a Dask handshake"
+        )
+
+
+def client_at(distributed, address: str, timeout: float = CONNECT_TIMEOUT):
+    """A ``distributed.Client`` of the scheduler at ``address``, checked first
+    (:func:`probe_scheduler`); InputError in one line if it cannot connect."""
+    probe_scheduler(address, timeout)
+    try:
+        return distributed.Client(address, timeout=f"{2 * timeout:g}s")
+    except (OSError, TimeoutError) as exc:
+        raise InputError(f"cannot connect to the Dask scheduler at {address}: {exc}") from None
 
 
 def local_cluster(k: int):
@@ -53,7 +129,7 @@ def connect(kind: str, k: int | None, cluster, distributed):
         if own is not None:
             client, where = distributed.Client(own), f"local:{k}"
         elif kind == "address":
-            client, where = distributed.Client(cluster, timeout="20s"), str(cluster)
+            client, where = client_at(distributed, cluster), str(cluster)
         else:  # the caller's Client, left open
             client, where = cluster, str(cluster.scheduler.address)
         startup = time.perf_counter() - t0 if own is not None else 0.0

@@ -25,7 +25,25 @@ from statadj.runs.batch import BatchSummary
 from statadj.solvers.e47 import DEFAULT_MAX_ITER, DEFAULT_TOL
 from statadj.validation import count, kappa_h, positive, steps_for
 
-__all__ = ["Axis", "GRID_AXES", "SweepSpec", "make_spec", "pair", "columns", "vector_columns"]
+#: Largest seed: a seed is stored as a 64-bit signed integer in every row.
+MAX_SEED = 2**63 - 1
+#: Most chunks in a sweep: one file each in one folder, named ``chunk-NNNNNN.parquet``.
+MAX_CHUNKS = 1_000_000
+#: Most rows in a chunk: the unit of work one process holds in memory at once.
+MAX_CHUNK_ROWS = 1_000_000
+
+__all__ = [
+    "Axis",
+    "GRID_AXES",
+    "MAX_SEED",
+    "MAX_CHUNKS",
+    "MAX_CHUNK_ROWS",
+    "SweepSpec",
+    "make_spec",
+    "pair",
+    "columns",
+    "vector_columns",
+]
 
 
 def _check_lam(value: float, h: float) -> None:
@@ -78,7 +96,7 @@ GRID_AXES: tuple[Axis, ...] = (
 def _values(axis: Axis, given: object, h: float) -> tuple[float, ...]:
     """``given`` (a number or a list) as a tuple of distinct floats the engine accepts."""
     if given is None:
-        return axis.default
+        given = axis.default  # checked too: a default τ may be too many steps of a given h
     items = list(given) if isinstance(given, (list, tuple, np.ndarray)) else [given]
     if not items:
         raise InputError(f"{axis.name} needs at least one value")
@@ -135,6 +153,18 @@ class SweepSpec:
             for combo in itertools.product(*(v for _, v in self.grid))
         ]
 
+    def values_at(self, points: np.ndarray) -> dict[str, np.ndarray]:
+        """The grid values (name -> array like ``points``) of the grid points ``points``.
+
+        Computed from the point indices alone: the grid (:attr:`points`) is never built.
+        """
+        shape = tuple(len(v) for _, v in self.grid)
+        idx = np.unravel_index(np.asarray(points, dtype=np.int64), shape)  # the last axis fastest
+        return {
+            name: np.asarray(values, dtype=np.float64)[i]
+            for (name, values), i in zip(self.grid, idx, strict=True)
+        }
+
     @property
     def rows(self) -> int:
         """Total rows: grid points × n."""
@@ -188,13 +218,23 @@ def make_spec(
     """
     n = count("n", n)
     chunk = count("chunk", chunk)
-    if isinstance(seed, (bool, np.bool_)) or not isinstance(seed, (int, np.integer)) or seed < 0:
-        raise InputError(f"seed must be an integer >= 0, got {seed!r}")
+    if chunk > MAX_CHUNK_ROWS:
+        raise InputError(f"chunk must be at most {MAX_CHUNK_ROWS:,} rows, got {chunk:,}")
+    if isinstance(seed, (bool, np.bool_)) or not isinstance(seed, (int, np.integer)):
+        raise InputError(f"seed must be an integer in [0, 2**63 - 1], got {seed!r}")
+    if not 0 <= seed <= MAX_SEED:
+        raise InputError(f"seed must be an integer in [0, 2**63 - 1], got {seed}")
     h = positive("h", h)
     if not isinstance(ramp, (bool, np.bool_)):
         raise InputError(f"ramp must be True or False, got {ramp!r}")
     given = {"lam": lam, "tau": tau, "kappa": kappa}
     grid = tuple((a.name, _values(a, given[a.name], h)) for a in GRID_AXES)
+    rows = math.prod(len(v) for _, v in grid) * n
+    if -(-rows // chunk) > MAX_CHUNKS:
+        raise InputError(
+            f"the sweep has {rows:,} rows, {-(-rows // chunk):,} chunks of {chunk:,}; allowed: at "
+            f"most {MAX_CHUNKS:,} chunks (files) of at most {MAX_CHUNK_ROWS:,} rows each"
+        )
     return SweepSpec(
         grid=grid,
         n=n,

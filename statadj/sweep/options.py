@@ -9,8 +9,10 @@ from __future__ import annotations
 import argparse
 
 from statadj.command import command_line, default_of
+from statadj.exceptions import InputError
 from statadj.runs.options import add_step_options, add_tol_option
 from statadj.solvers.e47 import DEFAULT_MAX_ITER
+from statadj.sweep.dask_ import scheduler_address
 from statadj.sweep.grid import GRID_AXES, SweepSpec
 from statadj.sweep.run import sweep
 
@@ -51,12 +53,23 @@ def add_options(p) -> None:
         help="start a Dask LocalCluster of K worker processes (default K: CPU count)",
     )
     where.add_argument(
-        "--scheduler", metavar="ADDRESS", help="use the Dask cluster at ADDRESS (tcp://HOST:PORT)"
+        "--scheduler",
+        type=_address,
+        metavar="ADDRESS",
+        help="use the Dask cluster at ADDRESS (tcp://HOST:PORT)",
     )
     p.add_argument("--out", required=True, help="folder of the Parquet chunks (resumable)")
     p.add_argument(
         "--report", default=None, help="folder for sweep.md and sweep.png (default: --out)"
     )
+
+
+def _address(text: str) -> str:
+    try:
+        scheduler_address(text)
+    except InputError as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from None
+    return text
 
 
 def _threads(text: str) -> int | None:

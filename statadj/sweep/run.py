@@ -21,7 +21,14 @@ from statadj.exceptions import InputError
 from statadj.model.paper import H
 from statadj.solvers.e47 import DEFAULT_MAX_ITER, DEFAULT_TOL
 from statadj.sweep.chunks import run_chunk
-from statadj.sweep.dask_ import connect, require_distributed, run_on, threads_by_host
+from statadj.sweep.dask_ import (
+    connect,
+    probe_scheduler,
+    require_distributed,
+    run_on,
+    scheduler_address,
+    threads_by_host,
+)
 from statadj.sweep.grid import SweepSpec, make_spec
 from statadj.sweep.store import SweepFolder, read_sweep
 from statadj.validation import count
@@ -89,12 +96,17 @@ def _where(cluster: object) -> tuple[str, int | None]:
         return "in-process", None
     if isinstance(cluster, str):
         m = re.fullmatch(r"local(?::(\d+))?", cluster)
+        cpus = os.cpu_count() or 1
         if m:
-            k = int(m.group(1)) if m.group(1) else (os.cpu_count() or 1)
-            if k < 1:
-                raise InputError(f"local:K needs K >= 1 worker processes, got {cluster!r}")
+            k = int(m.group(1)) if m.group(1) else cpus
+            if not 1 <= k <= cpus:
+                raise InputError(
+                    f"local:K needs 1 <= K <= {cpus} worker processes (this machine's CPU "
+                    f"count), got {cluster!r}"
+                )
             return "local", k
-        if re.fullmatch(r"(tcp|tls|inproc|ucx)://\S+", cluster):
+        if "://" in cluster:
+            scheduler_address(cluster)  # a malformed address is refused here, before any work
             return "address", None
         raise InputError(
             f"cluster must be local, local:K (K worker processes) or a scheduler address such "
@@ -180,24 +192,26 @@ def sweep(
     kind, k = _where(cluster)
     if threads is not None:
         threads = count("threads", threads)
-    # Dask missing fails before the folder is touched.
+    # Dask missing or no scheduler at the address fails before the folder is touched.
     distributed = require_distributed() if kind != "in-process" else None
-    folder = SweepFolder(Path(out), spec)
-    todo = [c for c in range(spec.chunks) if c not in folder.done]
-    writer = _Writer(folder, spec.chunks, progress)
-    payload = spec.to_dict()
-    if kind == "in-process":
-        where, workers, startup = "in-process", 1, 0.0
-        t_start = time.perf_counter()
-        for c in todo:
-            writer(c, run_chunk(payload, c, threads))
-    else:
-        with connect(kind, k, cluster, distributed) as (client, where, startup):
-            if threads is None:
-                threads = threads_by_host(client)
-            workers = len(client.scheduler_info()["workers"])
+    if kind == "address":
+        probe_scheduler(cluster)
+    with SweepFolder(Path(out), spec) as folder:  # holds the folder's lock until the end
+        todo = [c for c in range(spec.chunks) if c not in folder.done]
+        writer = _Writer(folder, spec.chunks, progress)
+        payload = spec.to_dict()
+        if kind == "in-process":
+            where, workers, startup = "in-process", 1, 0.0
             t_start = time.perf_counter()
-            run_on(client, distributed, spec, payload, todo, threads, writer)
+            for c in todo:
+                writer(c, run_chunk(payload, c, threads))
+        else:
+            with connect(kind, k, cluster, distributed) as (client, where, startup):
+                if threads is None:
+                    threads = threads_by_host(client)
+                workers = len(client.scheduler_info()["workers"])
+                t_start = time.perf_counter()
+                run_on(client, distributed, spec, payload, todo, threads, writer)
     return SweepResult(
         out=Path(out),
         spec=spec,
