@@ -146,8 +146,8 @@ class SweepFolder:
         out = self.out
         if out.exists() and not out.is_dir():
             raise InputError(f"--out {out} is a file, not a folder")
-        if out.is_dir() and not self.manifest.exists():
-            if any(p.name != LOCK for p in out.iterdir()):
+        if out.is_dir() and not self.manifest.exists() and not (out / LOCK).exists():
+            if any(out.iterdir()):  # (with a lock file, the lock decides, then this again)
                 raise InputError(
                     f"{out} is not a statadj sweep folder (it holds files but no {MANIFEST}); "
                     "choose a new or empty folder"
@@ -158,7 +158,11 @@ class SweepFolder:
         if self.manifest.exists():
             self._check_manifest()
         else:
-            self._check_kind()  # another sweep may have written files before we held the lock
+            if any(p.name != LOCK for p in self.out.iterdir()):
+                raise InputError(
+                    f"{self.out} is not a statadj sweep folder (it holds files but no "
+                    f"{MANIFEST}); choose a new or empty folder"
+                )
             record = {"format": FORMAT, "key": self.spec.key, "spec": self.spec.to_dict()}
             atomic_write_bytes(self.manifest, json.dumps(record, indent=1).encode())
         for path in sorted(self.out.iterdir()):
