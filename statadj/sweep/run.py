@@ -164,8 +164,9 @@ def sweep(
         As in :func:`statadj.simulate_batch`.
     cluster : None, str or distributed.Client
         None runs in-process (no Dask needed); ``"local"`` or ``"local:K"`` starts a
-        ``LocalCluster`` of K worker processes (one thread each; default K = CPU count), closed at
-        the end; a scheduler address (``"tcp://HOST:PORT"``) or a ``Client`` uses that cluster.
+        ``LocalCluster`` of K worker processes (one thread each; 1 <= K <= the CPU count, the
+        default), closed at the end; a scheduler address (``"tcp://HOST:PORT"``) or a
+        ``Client`` uses that cluster.
     threads : int or None
         numba threads the engine uses per chunk. 1 (default): a chunk runs on one core, and the
         parallelism comes from the workers: a chunk's per-step batch is small, and numba's
@@ -182,7 +183,9 @@ def sweep(
     Raises
     ------
     InputError
-        A bad argument or grid value, or an ``out`` folder that is not this sweep's.
+        A bad argument or grid value (all checked before ``out`` is touched), an ``out`` folder
+        that is not this sweep's or that another sweep holds (its ``.sweep.lock``), or no Dask
+        scheduler at the address.
     DependencyError
         pyarrow (or Dask, for a cluster) is not installed.
     """
