@@ -174,7 +174,7 @@ def test_the_sweep_store_is_atomic(tmp_path, monkeypatch):
     monkeypatch.setattr(os, "replace", interrupted)
     with pytest.raises(KeyboardInterrupt):
         folder.write(0, cols)
-    assert sorted(p.name for p in (tmp_path / "s").iterdir()) == [folder.manifest.name]
+    assert sorted(p.name for p in (tmp_path / "s").iterdir()) == [".sweep.lock", "sweep.json"]
     assert folder.manifest.read_bytes() == manifest and 0 not in folder.done
     monkeypatch.undo()
     folder.write(0, cols)
