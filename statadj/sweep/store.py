@@ -13,14 +13,13 @@ from __future__ import annotations
 import json
 import os
 import re
-import stat
 from collections.abc import Iterator, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING
 
 import numpy as np
 
-from statadj.atomic import atomic_write, atomic_write_bytes
+from statadj.atomic import atomic_write, atomic_write_bytes, open_regular, try_lock
 from statadj.exceptions import DependencyError, InputError
 from statadj.sweep.grid import SweepSpec
 
@@ -54,7 +53,8 @@ class SweepLock:
 
     The operating system releases it when its holder ends, however it ends, so a lock file left
     by a dead process is taken over at once; the file (which names its holder) stays. It is
-    opened without following a symbolic link, and must be a regular file.
+    opened as the benchmark's lock is (:func:`statadj.atomic.open_regular`): never through a
+    symbolic link, and only a regular file without other hard links.
     """
 
     def __init__(self, out: Path) -> None:
@@ -63,18 +63,15 @@ class SweepLock:
 
     def acquire(self) -> None:
         """Take the lock, or raise InputError naming it and its holder if another sweep has it."""
-        flags = os.O_RDWR | os.O_CREAT | getattr(os, "O_NOFOLLOW", 0)
         try:
-            fd = os.open(self.path, flags, 0o644)
+            fd = open_regular(self.path, os.O_RDWR | os.O_CREAT)
         except OSError as exc:
             raise InputError(
                 f"cannot open the sweep lock {self.path}: {exc.strerror} (it must be a regular "
                 "file, not a link or a folder)"
             ) from None
         try:
-            if not stat.S_ISREG(os.fstat(fd).st_mode):
-                raise InputError(f"the sweep lock {self.path} is not a regular file")
-            if not _try_lock(fd):
+            if not try_lock(fd):
                 holder = os.pread(fd, 200, 0).decode(errors="replace").strip() or "pid unknown"
                 raise InputError(
                     f"{self.path.parent} is in use by another sweep ({holder} holds {self.path}); "
@@ -93,25 +90,6 @@ class SweepLock:
             os.ftruncate(self._fd, 0)
             os.close(self._fd)  # closing releases the lock
             self._fd = None
-
-
-def _try_lock(fd: int) -> bool:
-    """Take an exclusive lock on ``fd`` without waiting; False if another process holds it."""
-    try:
-        import fcntl  # POSIX
-    except ImportError:  # pragma: no cover - Windows
-        import msvcrt
-
-        try:
-            msvcrt.locking(fd, msvcrt.LK_NBLCK, 1)
-            return True
-        except OSError:
-            return False
-    try:
-        fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
-        return True
-    except BlockingIOError:
-        return False
 
 
 class SweepFolder:

@@ -187,14 +187,19 @@ def test_defect_3_a_lock_that_is_a_link_or_a_folder_is_refused(tmp_path):
     out = tmp_path / "s"
     out.mkdir()
     (out / LOCK).symlink_to(target)
-    with pytest.raises(InputError, match=r"cannot open the sweep lock .*: Too many levels"):
+    with pytest.raises(InputError, match=r"cannot open the sweep lock .*: is a symbolic link"):
         sweep(out, **GRID)
     assert target.read_text() == "keep me" and sorted(os.listdir(out)) == [LOCK]
     (out / LOCK).unlink()
     (out / LOCK).mkdir()
-    with pytest.raises(InputError, match="cannot open the sweep lock .*: Is a directory"):
+    with pytest.raises(InputError, match="cannot open the sweep lock .*: is a folder, not a file"):
         sweep(out, **GRID)
     assert sorted(os.listdir(out)) == [LOCK]
+    (out / LOCK).rmdir()
+    os.link(target, out / LOCK)  # a hard link: truncating the lock would empty the target
+    with pytest.raises(InputError, match="cannot open the sweep lock .*: has other hard links"):
+        sweep(out, **GRID)
+    assert target.read_text() == "keep me"
 
 
 def test_defect_3_ctrl_c_leaves_the_lock_released(tmp_path):
