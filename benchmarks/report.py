@@ -10,6 +10,7 @@ from collections import defaultdict
 
 import numpy as np
 
+from benchmarks.findings import high_failure
 from benchmarks.measure import E47_ENGINE
 from benchmarks.results import Results
 from benchmarks.scenarios import (
@@ -31,7 +32,6 @@ from benchmarks.summary import (
 from statadj.atomic import atomic_write_text
 from statadj.io.render import md_table
 from statadj.model.paper import H
-from statadj.solvers.backends import high_failure
 
 __all__ = ["machine", "write_report"]
 

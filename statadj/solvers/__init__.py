@@ -30,6 +30,7 @@ __all__ = [
     "available_solvers",
     "solver_specs",
     "discover_qpsolvers_backends",
+    "bench_exclusion",
 ]
 
 
@@ -57,6 +58,12 @@ class SolverSpec:
         prints and the README's solver table repeats (a test holds them equal).
     requires : tuple of str
         Further modules it needs (``("qpsolvers",)`` for the qpsolvers backends).
+    unusable : callable or None
+        Why it cannot solve here although its modules import (a licence missing); "" or None
+        when it can.
+    bench : str
+        Why it is left out of the benchmark's default matrix even when installed ("" when it is
+        in; see :func:`bench_exclusion`).
     """
 
     name: str
@@ -67,6 +74,8 @@ class SolverSpec:
     warm_starts: bool = False
     description: str = ""
     requires: tuple[str, ...] = ()
+    bench: str = ""
+    unusable: Callable[[], str] | None = None
 
     @property
     def missing(self) -> list[str]:
@@ -75,8 +84,15 @@ class SolverSpec:
 
     @property
     def installed(self) -> bool:
-        """True when every module it needs can be imported."""
-        return not self.missing
+        """True when every module it needs can be imported and it can solve here."""
+        return not self.missing and not self.unusable_reason
+
+    @property
+    def unusable_reason(self) -> str:
+        """Why it cannot solve here though its modules import ("" when it can, or they don't)."""
+        if self.unusable is None or self.missing:
+            return ""
+        return self.unusable()
 
     @property
     def version(self) -> str | None:
@@ -145,6 +161,13 @@ def make_solver(name: str, preset: str = "default", **options) -> Solver:
         raise UnknownSolverError(
             f"unknown solver {name!r}; available: {', '.join(available_solvers())}"
         )
+    if spec.unusable_reason:
+        raise SolverNotInstalledError(
+            f"solver {name!r} cannot run here: {spec.unusable_reason}; available: "
+            f"{', '.join(available_solvers())}",
+            module=spec.module,
+            extra=spec.extra,
+        )
     if not spec.installed:
         hint = (
             f"pip install 'statadj[{spec.extra}]'" if spec.extra else f"pip install {spec.package}"
@@ -192,9 +215,40 @@ def discover_qpsolvers_backends() -> list[str]:
                 "qpsolvers",
                 extra="backends",
                 description=qpsolvers_description(warm=False) + " (no preset table)",
+                bench=DISCOVERED_BENCH,
             )
         )
     return added
+
+
+#: Why a backend qpsolvers finds beyond statadj's modules is not in the benchmark's default matrix.
+DISCOVERED_BENCH = (
+    "no backend module in statadj (found through qpsolvers on this machine): no preset options, "
+    "so not benchmarked by default; name it with --solvers"
+)
+#: Why the exact oracle is not in the benchmark's default matrix.
+EXACT_BENCH = "the oracle every benchmark run is measured against, not a row of its own"
+
+
+def bench_exclusion(name: str) -> str:
+    """Why the registered solver ``name`` is not in the benchmark's default matrix ("" if it is).
+
+    The default matrix (``python -m benchmarks`` without ``--solvers``) is every installed
+    solver but these: the ``exact`` oracle, a solver whose module cannot be imported here (its
+    extra says how to install it), a backend statadj has no module for, and a backend whose
+    module gives a reason (:attr:`SolverSpec.bench`).
+    """
+    spec = _REGISTRY[name]
+    if name == "exact":
+        return EXACT_BENCH
+    if spec.unusable_reason:
+        return f"installed but unusable here: {spec.unusable_reason}"
+    if not spec.installed:
+        how = (
+            f"pip install 'statadj[{spec.extra}]'" if spec.extra else f"pip install {spec.package}"
+        )
+        return f"not installed here ({', '.join(spec.missing)} missing: {how})"
+    return spec.bench
 
 
 #: The descriptions of the two solvers statadj implements (the backends' come from their rows).
@@ -210,9 +264,13 @@ EXACT_DESCRIPTION = (
 )
 
 
-def qpsolvers_description(warm: bool) -> str:
-    """The description of a backend through qpsolvers; ``warm``: it gets the previous x."""
-    what = "that backend through qpsolvers.solve_problem (the box as lb/ub), set up anew every step"
+def qpsolvers_description(warm: bool, box_as_inequalities: bool = False) -> str:
+    """The description of a backend through qpsolvers; ``warm``: it gets the previous x;
+    ``box_as_inequalities``: the box goes in as G x ≤ h (it cannot take a box-only problem)."""
+    box = "G, h" if box_as_inequalities else "lb/ub"
+    what = (
+        f"that backend through qpsolvers.solve_problem (the box as {box}), set up anew every step"
+    )
     return what + ("; the previous x as initvals" if warm else "")
 
 
@@ -255,35 +313,29 @@ def _register_all() -> None:
 
     # Every qpsolvers adapter first, then the natives: the order of `statadj solvers`.
     for row in BACKENDS.values():
-        description = qpsolvers_description(row.qpsolvers_warm)
+        description = qpsolvers_description(row.qpsolvers_warm, row.box_as_inequalities)
         factory = functools.partial(QpsolversSolver, row.name)
         _register_backend(row, row.name, factory, row.qpsolvers_warm, description, ("qpsolvers",))
     for row in (row for row in BACKENDS.values() if row.native):
-        factory = functools.partial(_native, row.name)
-        description = row.native_what
-        _register_backend(row, row.native_name, factory, row.native_warm, description)
+        _register_backend(row, row.native_name, row.native, row.native_warm, row.native_what)
 
 
 def _register_backend(row, name, factory, warm_starts, description, requires=()) -> None:
-    """Register one adapter of a backend-table row, installed by the extra named after it."""
+    """Register one adapter of a backend module's row, installed by the extra named after it."""
     register(
         SolverSpec(
             name,
             factory,
             row.package,
             row.module,
-            extra=row.name,  # the per-solver extra, named as qpsolvers names it
+            extra=row.extra,  # the per-solver extra, named after the backend
             warm_starts=warm_starts,
             description=description,
             requires=requires,
+            bench=row.bench,
+            unusable=row.unusable,
         )
     )
-
-
-def _native(backend: str, preset: str = "default", **settings) -> Solver:
-    from statadj.solvers.backends import native_class
-
-    return native_class(backend)(preset=preset, **settings)
 
 
 _register_all()

@@ -1,8 +1,9 @@
 """Every qpsolvers backend behind the common interface: one thin adapter.
 
-Each step builds ``qpsolvers.Problem(W, z, lb=lower, ub=upper)`` and calls ``solve_problem``
-(set up from scratch each call); options, warm start and W's matrix type (converted once per W
-array) come from :data:`statadj.solvers.backends.BACKENDS`. Each answer carries three clocks and
+Each step builds ``qpsolvers.Problem(W, z, lb=lower, ub=upper)`` (or, for a backend that cannot
+take a box-only problem, its finite bounds as ``G x ≤ h``) and calls ``solve_problem`` (set up
+from scratch each call); options, warm start and W's matrix type (converted once per W array)
+come from the backend's module (:data:`statadj.solvers.backends.BACKENDS`). Each answer carries three clocks and
 the residuals of the backend's own multipliers; qpsolvers is imported on first use. See README,
 *How each part works: Solvers and adapters* and *Timing: three clocks*.
 """
@@ -52,9 +53,12 @@ class QpsolversSolver(Solver):
             )
         self._qpsolvers = qpsolvers
         self.name = backend  # one class, many registry names
-        row = BACKENDS.get(backend)  # None for a backend qpsolvers found beyond the table
+        row = BACKENDS.get(backend)  # None for a backend qpsolvers found beyond the modules
+        if row is not None and row.prepare is not None:
+            row.prepare()
         self.warm_starts = row is not None and row.qpsolvers_warm
         self._sparse = row is not None and row.sparse
+        self._as_g = row is not None and row.box_as_inequalities
         self.preset = preset
         self.options = {
             **(row.qpsolvers_options if row else {}),
@@ -87,7 +91,11 @@ class QpsolversSolver(Solver):
         # Timed from the Problem on, as the native adapters time their update(): the per-step
         # rebuild is part of what going through qpsolvers costs.
         t0 = time.perf_counter()
-        problem = qps.Problem(self._matrix(qp.W), qp.z, lb=qp.lower, ub=qp.upper)
+        if self._as_g:
+            G, h = _box_rows(qp)
+            problem = qps.Problem(self._matrix(qp.W), qp.z, G, h)
+        else:
+            problem = qps.Problem(self._matrix(qp.W), qp.z, lb=qp.lower, ub=qp.upper)
         solution = qps.solve_problem(problem, self.name, initvals=initvals, **self.options)
         elapsed = time.perf_counter() - t0
         clocks = {
@@ -101,16 +109,36 @@ class QpsolversSolver(Solver):
             return QPResult(np.full(qp.n, np.nan), 0, Status.FAILED, elapsed, **clocks)
         x = np.asarray(x, dtype=np.float64).reshape(qp.n)
         self._x = x.copy()  # the caller may write into the x it is given
-        return QPResult(x, 0, Status.SOLVED, elapsed, **clocks, **_own_residuals(qp, x, solution))
+        z_box = _z_box_of_rows(qp, solution.z) if self._as_g else solution.z_box
+        return QPResult(x, 0, Status.SOLVED, elapsed, **clocks, **_own_residuals(qp, x, z_box))
+
+
+def _box_rows(qp: BoundQP) -> tuple[np.ndarray, np.ndarray]:
+    """The finite bounds as G x ≤ h: x ≤ upper rows, then −x ≤ −lower rows."""
+    hi, lo = np.isfinite(qp.upper), np.isfinite(qp.lower)
+    eye = np.eye(qp.n)
+    return np.vstack((eye[hi], -eye[lo])), np.concatenate((qp.upper[hi], -qp.lower[lo]))
+
+
+def _z_box_of_rows(qp: BoundQP, z) -> np.ndarray | None:
+    """The box multipliers (qpsolvers' convention) from the multipliers of :func:`_box_rows`."""
+    hi, lo = np.isfinite(qp.upper), np.isfinite(qp.lower)
+    if z is None or np.size(z) != hi.sum() + lo.sum():
+        return None
+    z = np.asarray(z, dtype=np.float64).reshape(-1)
+    z_box = np.zeros(qp.n)
+    z_box[hi] += z[: hi.sum()]
+    z_box[lo] -= z[hi.sum() :]
+    return z_box
 
 
 def _seconds(value) -> float:
     return math.nan if value is None else float(value)
 
 
-def _own_residuals(qp: BoundQP, x: np.ndarray, solution) -> dict[str, float]:
+def _own_residuals(qp: BoundQP, x: np.ndarray, z_box) -> dict[str, float]:
     """The residuals of the backend's own box multipliers (none when it returned none)."""
-    if solution.z_box is None or np.size(solution.z_box) != qp.n:
+    if z_box is None or np.size(z_box) != qp.n:
         return {}
-    primal, dual, gap = own_residuals(qp, x, solution.z_box)
+    primal, dual, gap = own_residuals(qp, x, np.asarray(z_box, dtype=np.float64))
     return {"primal_residual": primal, "dual_residual": dual, "duality_gap": gap}

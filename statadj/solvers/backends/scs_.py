@@ -12,16 +12,23 @@ from __future__ import annotations
 import numpy as np
 
 from statadj.qp.problem import BoundQP
-from statadj.solvers.native.base import Answer, NativeSolver, finite_rows
+from statadj.solvers.backends.base import (
+    Answer,
+    Backend,
+    NativeSolver,
+    Starts,
+    declare,
+    dict_keys,
+    eps_abs_rel,
+    finite_rows,
+)
 
-__all__ = ["SCSNative"]
+__all__ = ["BACKEND", "SCSNative"]
 
 
 class SCSNative(NativeSolver):
     """Persistent SCS, warm-started from the previous solution (settings: SCS settings)."""
 
-    name = "scs.native"
-    backend = "scs"
     defaults = {"verbose": False}
 
     def _import(self) -> None:
@@ -61,3 +68,21 @@ class SCSNative(NativeSolver):
         z_box[self._hi] += y[:nhi]
         z_box[self._lo] -= y[nhi : y.size - self._pad.size]
         return Answer(np.array(result["x"]), info["iter"], own, z_box)
+
+
+BACKEND = declare(
+    Backend(
+        "scs",
+        qpsolvers_warm=True,
+        sparse=True,
+        tolerance=eps_abs_rel,
+        time_limit="time_limit_secs",
+        native=SCSNative,
+        native_what="scs.SCS set up once, update(b, c), warm-started from the previous x, y and s",
+        native_starts=Starts(
+            warm_primal=True, warm_dual=True, hot="KKT factorisation", updates="b, c"
+        ),
+        clock="info setup_time + solve_time (ms)",
+        qpsolvers_clock=dict_keys("setup_time", "solve_time", scale=1e-3),
+    )
+)

@@ -10,16 +10,22 @@ from __future__ import annotations
 import numpy as np
 
 from statadj.qp.problem import BoundQP
-from statadj.solvers.native.base import Answer, NativeSolver
+from statadj.solvers.backends.base import (
+    Answer,
+    Backend,
+    NativeSolver,
+    Starts,
+    declare,
+    eps_abs_rel,
+    info_attr,
+)
 
-__all__ = ["QPALMNative"]
+__all__ = ["BACKEND", "QPALMNative"]
 
 
 class QPALMNative(NativeSolver):
     """Persistent QPALM, warm-started from the previous x and y (settings: ``qpalm.Settings``)."""
 
-    name = "qpalm.native"
-    backend = "qpalm"
     defaults = {"verbose": False}
 
     def _import(self) -> None:
@@ -60,3 +66,22 @@ class QPALMNative(NativeSolver):
             return Answer(None, info.iter, own)
         self._y = np.array(model.solution.y)
         return Answer(np.array(model.solution.x), info.iter, own, self._y.copy())
+
+
+BACKEND = declare(
+    Backend(
+        "qpalm",
+        # qpsolvers 4.13 turns initvals into a setting "x", which qpalm.Settings does not have
+        # and which it drops silently: no warm start reaches QPALM that way.
+        qpsolvers_warm=False,
+        sparse=True,
+        tolerance=eps_abs_rel,
+        time_limit="time_limit",
+        native=QPALMNative,
+        native_what="qpalm.Solver set up once, update_q/update_bounds, warm-started from the "
+        "previous x and y",
+        native_starts=Starts(warm_primal=True, warm_dual=True, updates="q, bmin, bmax"),
+        clock="info.run_time (setup or update, plus solve)",
+        qpsolvers_clock=info_attr("run_time"),
+    )
+)

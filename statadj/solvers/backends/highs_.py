@@ -11,16 +11,14 @@ from __future__ import annotations
 import numpy as np
 
 from statadj.qp.problem import BoundQP
-from statadj.solvers.native.base import Answer, NativeSolver
+from statadj.solvers.backends.base import Answer, Backend, NativeSolver, Starts, declare
 
-__all__ = ["HiGHSNative"]
+__all__ = ["BACKEND", "HiGHSNative"]
 
 
 class HiGHSNative(NativeSolver):
     """Persistent HiGHS model, updated in place (settings: HiGHS options)."""
 
-    name = "highs.native"
-    backend = "highs"
     defaults = {"log_to_console": False, "output_flag": False}
 
     def _import(self) -> None:
@@ -68,3 +66,25 @@ class HiGHSNative(NativeSolver):
             return Answer(None, iterations, own)
         sol = model.getSolution()
         return Answer(np.array(sol.col_value), iterations, own, -np.array(sol.col_dual))
+
+
+BACKEND = declare(
+    Backend(
+        "highs",
+        package="highspy",
+        qpsolvers_warm=False,
+        sparse=True,
+        tolerance=lambda eps: {
+            "primal_feasibility_tolerance": eps,
+            "dual_feasibility_tolerance": eps,
+        },
+        time_limit="time_limit",
+        native=HiGHSNative,
+        native_what="one highspy.Highs model, changeColsCost/changeColsBounds, run() again "
+        "(this saves the model building, not iterations: HiGHS's QP solver does not hot-start)",
+        # Not warm: HiGHS's QP solver takes as many iterations on the kept model as on a fresh
+        # one (measured with highspy 1.16 on a drifting 30-variable sequence).
+        native_starts=Starts(updates="column costs and bounds"),
+        clock="Highs.getRunTime() around run()",
+    )
+)

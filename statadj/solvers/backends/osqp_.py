@@ -9,16 +9,22 @@ and polish).
 from __future__ import annotations
 
 from statadj.qp.problem import BoundQP
-from statadj.solvers.native.base import Answer, NativeSolver
+from statadj.solvers.backends.base import (
+    Answer,
+    Backend,
+    NativeSolver,
+    Starts,
+    declare,
+    eps_abs_rel,
+    info_attr,
+)
 
-__all__ = ["OSQPNative"]
+__all__ = ["BACKEND", "OSQPNative"]
 
 
 class OSQPNative(NativeSolver):
     """Persistent OSQP, warm-started from the previous step (settings: ``osqp.OSQP.setup``)."""
 
-    name = "osqp.native"
-    backend = "osqp"
     defaults = {"verbose": False}
 
     def _import(self) -> None:
@@ -48,3 +54,24 @@ class OSQPNative(NativeSolver):
         info = res.info
         solved = info.status_val == self._osqp.SolverStatus.OSQP_SOLVED
         return Answer(res.x if solved else None, info.iter, info.run_time, res.y)
+
+
+BACKEND = declare(
+    Backend(
+        "osqp",
+        qpsolvers_warm=True,
+        sparse=True,
+        tolerance=eps_abs_rel,
+        time_limit="time_limit",
+        native=OSQPNative,
+        native_what="osqp.OSQP set up once, update(q, l, u) each step, warm-started",
+        # OSQP keeps its previous x and y, and its KKT factorisation (W and A = I never change).
+        native_starts=Starts(
+            warm_primal=True, warm_dual=True, hot="KKT factorisation", updates="q, l, u"
+        ),
+        clock="info.run_time (setup or update, solve and polish)",
+        qpsolvers_clock=info_attr("run_time"),
+        # osqp >= 1.0 warns on every call unless told how to report a failure.
+        qpsolvers_options={"raise_error": False},
+    )
+)

@@ -13,16 +13,13 @@ import math
 import numpy as np
 
 from statadj.qp.problem import BoundQP
-from statadj.solvers.native.base import Answer, NativeSolver
+from statadj.solvers.backends.base import Answer, Backend, NativeSolver, declare
 
-__all__ = ["QuadprogNative"]
+__all__ = ["BACKEND", "QuadprogNative"]
 
 
 class QuadprogNative(NativeSolver):
     """quadprog's ``solve_qp`` behind the common interface (no settings to set)."""
-
-    name = "quadprog.native"
-    backend = "quadprog"
 
     def _import(self) -> None:
         import quadprog
@@ -71,3 +68,16 @@ class QuadprogNative(NativeSolver):
         z_box[lo] -= lag[n_eq : n_eq + n_lo]
         z_box[hi] += lag[n_eq + n_lo :]
         return Answer(x, int(iterations[0]), math.nan, z_box)
+
+
+BACKEND = declare(
+    Backend(
+        "quadprog",
+        qpsolvers_warm=False,
+        sparse=False,
+        tolerance=lambda eps: {},  # no tolerance to set: an exact active-set method
+        native=QuadprogNative,
+        native_what="quadprog.solve_qp called directly on the finite bounds (a fixed coordinate as "
+        "one equality), no qpsolvers layer",
+    )
+)

@@ -13,16 +13,22 @@ import math
 import numpy as np
 
 from statadj.qp.problem import BoundQP
-from statadj.solvers.native.base import Answer, NativeSolver, finite_rows
+from statadj.solvers.backends.base import (
+    Answer,
+    Backend,
+    NativeSolver,
+    Starts,
+    declare,
+    dict_keys,
+    finite_rows,
+)
 
-__all__ = ["ClarabelNative"]
+__all__ = ["BACKEND", "ClarabelNative"]
 
 
 class ClarabelNative(NativeSolver):
     """Persistent Clarabel, presolve off (settings: ``clarabel.DefaultSettings`` attributes)."""
 
-    name = "clarabel.native"
-    backend = "clarabel"
     defaults = {"verbose": False}
 
     def __init__(self, preset: str = "default", **settings) -> None:
@@ -67,3 +73,24 @@ class ClarabelNative(NativeSolver):
         z_box[self._hi] += z[:nhi]
         z_box[self._lo] -= z[nhi:]
         return Answer(sol.x, sol.iterations, math.nan, z_box)
+
+
+BACKEND = declare(
+    Backend(
+        "clarabel",
+        qpsolvers_warm=False,
+        sparse=True,
+        tolerance=lambda eps: {"tol_feas": eps, "tol_gap_abs": eps, "tol_gap_rel": 0.0},
+        time_limit="time_limit",
+        native=ClarabelNative,
+        native_what="clarabel.DefaultSolver built once, update(q, b), presolve off",
+        # Interior point: the kept solver saves the setup, not iterations (no warm start).
+        native_starts=Starts(updates="q and b (the cone rows' right-hand sides)"),
+        clock="DefaultSolution.solve_time (setup and solve of a fresh solver)",
+        # For a solver kept across solves, Clarabel's solve_time is a running total: the setup,
+        # the latest solve and every post-process so far (that timer grew by about 0.2 µs a
+        # solve with clarabel 0.11.1): no per-solve clock for the native adapter.
+        native_clock="",
+        qpsolvers_clock=dict_keys("solve_time"),
+    )
+)

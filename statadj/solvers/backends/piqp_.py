@@ -11,16 +11,22 @@ from __future__ import annotations
 import numpy as np
 
 from statadj.qp.problem import BoundQP
-from statadj.solvers.native.base import Answer, NativeSolver
+from statadj.solvers.backends.base import (
+    Answer,
+    Backend,
+    NativeSolver,
+    Starts,
+    declare,
+    info_attr,
+    with_gap,
+)
 
-__all__ = ["PIQPNative"]
+__all__ = ["BACKEND", "PIQPNative"]
 
 
 class PIQPNative(NativeSolver):
     """Persistent dense PIQP (settings: ``piqp.DenseSolver().settings`` attributes)."""
 
-    name = "piqp.native"
-    backend = "piqp"
     defaults = {"verbose": False, "compute_timings": True}
 
     def _import(self) -> None:
@@ -48,3 +54,19 @@ class PIQPNative(NativeSolver):
             result.info.run_time,
             np.asarray(result.z_bu) - np.asarray(result.z_bl),
         )
+
+
+BACKEND = declare(
+    Backend(
+        "piqp",
+        qpsolvers_warm=False,
+        sparse=False,
+        tolerance=with_gap,
+        native=PIQPNative,
+        native_what="piqp.DenseSolver set up once, update(c, x_l, x_u)",
+        native_starts=Starts(updates="c, x_l, x_u"),
+        clock="result.info.run_time (setup or update, and solve; compute_timings on)",
+        qpsolvers_clock=info_attr("run_time"),
+        qpsolvers_options={"compute_timings": True},
+    )
+)

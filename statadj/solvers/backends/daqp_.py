@@ -12,16 +12,13 @@ from __future__ import annotations
 import numpy as np
 
 from statadj.qp.problem import BoundQP
-from statadj.solvers.native.base import Answer, NativeSolver
+from statadj.solvers.backends.base import Answer, Backend, NativeSolver, Starts, declare
 
-__all__ = ["DAQPNative"]
+__all__ = ["BACKEND", "DAQPNative"]
 
 
 class DAQPNative(NativeSolver):
     """Persistent DAQP, hot-started from the previous active set (settings: ``Model.settings``)."""
-
-    name = "daqp.native"
-    backend = "daqp"
 
     def _import(self) -> None:
         import daqp
@@ -50,3 +47,19 @@ class DAQPNative(NativeSolver):
         if exitflag < 1:
             return Answer(None, info["iterations"], own)
         return Answer(x, info["iterations"], own, np.asarray(info["lam"])[: qp.n])
+
+
+BACKEND = declare(
+    Backend(
+        "daqp",
+        qpsolvers_warm=True,
+        sparse=False,
+        tolerance=lambda eps: {"primal_tol": eps, "dual_tol": eps},
+        time_limit="time_limit",
+        native=DAQPNative,
+        native_what="daqp.Model set up once (the box as simple bounds), update(f, bupper, blower), "
+        "hot-started from the previous active set",
+        native_starts=Starts(hot="active set", updates="f, bupper, blower"),
+        clock="info setup_time + solve_time",
+    )
+)

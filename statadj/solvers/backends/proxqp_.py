@@ -13,9 +13,17 @@ import numpy as np
 
 from statadj.qp.check import OPTIMALITY_SLACK, residuals
 from statadj.qp.problem import BoundQP
-from statadj.solvers.native.base import Answer, NativeSolver
+from statadj.solvers.backends.base import (
+    Answer,
+    Backend,
+    NativeSolver,
+    Starts,
+    declare,
+    info_attr,
+    with_gap,
+)
 
-__all__ = ["ProxQPNative"]
+__all__ = ["BACKEND", "ProxQPNative"]
 
 
 class ProxQPNative(NativeSolver):
@@ -24,8 +32,6 @@ class ProxQPNative(NativeSolver):
     Settings: ``proxqp.Settings`` attributes (``max_iter``, …).
     """
 
-    name = "proxqp.native"
-    backend = "proxqp"
     defaults = {"verbose": False, "compute_timings": True}
 
     def _import(self) -> None:
@@ -81,3 +87,21 @@ class ProxQPNative(NativeSolver):
         solved = info.status == proxqp.QPSolverOutput.PROXQP_SOLVED
         z_box = np.array(model.results.z[-qp.n :], dtype=np.float64)
         return Answer(np.array(model.results.x) if solved else None, info.iter, own * 1e-6, z_box)
+
+
+BACKEND = declare(
+    Backend(
+        "proxqp",
+        package="proxsuite",
+        qpsolvers_warm=True,
+        sparse=False,
+        tolerance=with_gap,
+        native=ProxQPNative,
+        native_what="proxsuite.proxqp.dense.QP with native box constraints, init once, update, "
+        "warm-started from the previous x (re-solved cold if that answer fails the checks)",
+        native_starts=Starts(warm_primal=True, updates="g, l_box, u_box"),
+        clock="results.info.run_time (setup or update, and solve; compute_timings on; µs)",
+        qpsolvers_clock=info_attr("run_time", scale=1e-6),
+        qpsolvers_options={"compute_timings": True},
+    )
+)

@@ -1,0 +1,102 @@
+"""The QP backends statadj knows: one module each, found by scanning, plus any plug-in.
+
+Each module of this package describes one backend (its facts, its options per preset and its
+native adapter) and registers it with :func:`statadj.solvers.backends.base.declare`; the
+shared machinery is :mod:`.base`. A distribution outside statadj adds a backend with a module of
+the same form named in the entry-point group :data:`ENTRY_POINT_GROUP` (``statadj.backends``,
+``name = "package.module"``): no other file changes. :data:`BACKENDS` is the read-only table
+the registry, the presets, the adapters, the benchmark and the tests read. See README, *Solvers*.
+"""
+
+from __future__ import annotations
+
+import importlib
+import importlib.metadata
+import logging
+import math
+import pkgutil
+from collections.abc import Mapping
+from types import MappingProxyType
+
+from statadj.qp.presets import check_preset
+from statadj.solvers.backends.base import STEP_TIME_LIMIT, Backend, declared
+
+__all__ = [
+    "BACKENDS",
+    "ENTRY_POINT_GROUP",
+    "Backend",
+    "STEP_TIME_LIMIT",
+    "backend_options",
+    "builtin_modules",
+    "native_class",
+    "plugin_modules",
+    "qpsolvers_clock",
+]
+
+log = logging.getLogger(__name__)
+
+#: The entry-point group a third-party backend module is named in.
+ENTRY_POINT_GROUP = "statadj.backends"
+
+
+def builtin_modules() -> list[str]:
+    """The dotted names of statadj's own backend modules (every module here but ``base``)."""
+    return [
+        f"{__name__}.{m.name}"
+        for m in pkgutil.iter_modules(__path__)
+        if m.name != "base" and not m.ispkg
+    ]
+
+
+def plugin_modules() -> list[str]:
+    """The modules the ``statadj.backends`` entry points name (installed or on the path)."""
+    return [ep.value for ep in importlib.metadata.entry_points(group=ENTRY_POINT_GROUP)]
+
+
+def _load() -> Mapping[str, Backend]:
+    for module in builtin_modules():
+        importlib.import_module(module)
+    for module in plugin_modules():
+        try:
+            importlib.import_module(module)
+        except Exception as exc:  # a broken plug-in must not break statadj
+            log.warning("backend module %s (entry point) failed to load: %s", module, exc)
+    # Sorted by name, so the order of `statadj solvers` does not depend on which came from where.
+    return MappingProxyType(dict(sorted(declared().items())))
+
+
+#: Backend name → :class:`Backend`, sorted by name: every module found (read-only).
+BACKENDS: Mapping[str, Backend] = _load()
+
+
+def backend_options(backend: str, preset: str) -> dict[str, float]:
+    """The options that apply ``preset`` to ``backend`` (a qpsolvers name); {} at ``default``.
+
+    The option names are the backend's own, from its module's :attr:`Backend.tolerance`
+    (qpbenchmark's table: absolute tolerance ε, zero relative tolerance; ProxQP and PIQP also get
+    ``check_duality_gap``, without which their gap tolerances have no effect; ECOS's abstol/reltol
+    are only ever tightened from its 1e-8 defaults). A backend statadj has no module for gets {}
+    at every preset; its answers are still validated against the preset's tolerance.
+    """
+    check_preset(preset)
+    row = BACKENDS.get(backend)
+    return {} if row is None else row.options(preset)
+
+
+def qpsolvers_clock(backend: str, extras: dict) -> float:
+    """The backend's own time, s, from qpsolvers' ``Solution.extras``; NaN when not there."""
+    row = BACKENDS.get(backend)
+    if row is None or row.qpsolvers_clock is None:
+        return math.nan
+    try:
+        return row.qpsolvers_clock(extras)
+    except (AttributeError, KeyError, TypeError, ValueError):
+        return math.nan
+
+
+def native_class(backend: str) -> type:
+    """The native adapter class of ``backend`` (its module is imported; the backend is not)."""
+    native = BACKENDS[backend].native
+    if native is None:
+        raise KeyError(f"backend {backend!r} has no native adapter")
+    return native

@@ -1,0 +1,367 @@
+"""The shared machinery of the backend modules: a backend's facts, its registration, its adapter.
+
+Every module of :mod:`statadj.solvers.backends` (and every module a third-party distribution
+names in the ``statadj.backends`` entry-point group) describes ONE backend: it builds a
+:class:`Backend` with every fact statadj uses about it (package, qpsolvers name, extra, options
+per preset, time limit, own clock, what it can start from and update in place) and its native
+adapter, a :class:`NativeSolver` subclass, and hands it to :func:`declare`, which registers it.
+A backend module imports this module only (never the package ``statadj.solvers.backends``, which
+is still being built while it runs). See README, *Solvers*.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from abc import abstractmethod
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
+from typing import NamedTuple
+
+import numpy as np
+
+from statadj.qp.presets import PRESETS, check_preset
+from statadj.qp.problem import BoundQP, QPResult, Solver, Status
+from statadj.solvers.own_residuals import own_residuals
+
+__all__ = [
+    "Answer",
+    "Backend",
+    "NativeSolver",
+    "STEP_TIME_LIMIT",
+    "Starts",
+    "declare",
+    "declared",
+    "dict_keys",
+    "eps_abs_rel",
+    "finite_rows",
+    "info_attr",
+    "with_gap",
+]
+
+#: Per-step time limit, s, given to every backend that takes one: 100 sampling gaps, so that a
+#: backend that stalls on one QP reports a failure of that step instead of hanging the run, while
+#: a merely late step (a deadline miss, counted apart) is left alone.
+STEP_TIME_LIMIT = 1.0
+
+
+@dataclass(frozen=True)
+class Starts:
+    """What one adapter of a backend can start a solve from (read by the cold/warm/hot arms).
+
+    Attributes
+    ----------
+    warm_primal : bool
+        It takes the previous step's x as a starting point.
+    warm_dual : bool
+        It takes the previous step's multipliers too.
+    hot : str
+        What it keeps from the previous solve beyond a point ("active set", "factorisation", …);
+        "" when nothing.
+    updates : str
+        What it updates in place between steps ("" when it rebuilds the problem every step).
+    """
+
+    warm_primal: bool = False
+    warm_dual: bool = False
+    hot: str = ""
+    updates: str = ""
+
+
+@dataclass(frozen=True)
+class Backend:
+    """One QP backend and every fact statadj uses about it.
+
+    Attributes
+    ----------
+    name : str
+        Its qpsolvers name; also the registry name of its qpsolvers adapter.
+    package : str
+        Distribution that provides it (for the version and install hint); default ``name``.
+    module : str
+        The module it imports; default ``package``.
+    extra : str
+        The statadj extra that installs it; default ``name`` (``pip install 'statadj[name]'``).
+    qpsolvers_warm : bool
+        Whether qpsolvers (>= 4.12) forwards ``initvals`` to it as a primal warm start.
+    sparse : bool
+        Whether it takes P as a scipy CSC matrix (else a dense array).
+    tolerance : callable
+        ε → its own option names for absolute tolerance ε (and zero relative tolerance),
+        qpbenchmark's table where it has the backend; ``{}`` when it has none.
+    time_limit : str
+        Its own option for a per-solve time limit in seconds; "" when it offers none.
+    box_as_inequalities : bool
+        Its qpsolvers adapter cannot take a box-only problem (lb/ub and nothing else): the finite
+        bounds go in as G x ≤ h instead.
+    prepare : callable or None
+        Run before an adapter of it is built (JAX's float64 switch, say).
+    unusable : callable or None
+        Why it cannot solve here although its module imports (a licence or platform missing);
+        "" when it can. The registry then counts it as not installed and says why.
+    native : type or None
+        Its native adapter (a :class:`NativeSolver` subclass), registered as ``<name>.native``.
+    native_what : str
+        What the native adapter does: its registry description (``statadj solvers``, README).
+    native_starts : Starts
+        What the native adapter starts from and updates in place; ``native_warm`` is its
+        ``warm_primal``.
+    clock : str
+        The backend's own clock, as read (bench.md quotes it); "" when it keeps none.
+    native_clock : str or None
+        The native adapter's own clock where it is not ``clock`` ("" for none); None: ``clock``.
+    qpsolvers_clock : callable or None
+        Reads that clock, s, from qpsolvers' ``Solution.extras``; None when qpsolvers drops it.
+    qpsolvers_options : mapping
+        Options the qpsolvers adapter always passes (to switch on the clock, to stop warnings).
+    bench : str
+        "" when its adapters belong in the benchmark's default matrix; else why not.
+    """
+
+    name: str
+    qpsolvers_warm: bool
+    sparse: bool
+    tolerance: Callable[[float], dict]
+    package: str = ""
+    module: str = ""
+    extra: str = ""
+    time_limit: str = ""
+    box_as_inequalities: bool = False
+    prepare: Callable[[], None] | None = None
+    unusable: Callable[[], str] | None = None
+    native: type | None = None
+    native_what: str = ""
+    native_starts: Starts = Starts()
+    clock: str = ""
+    native_clock: str | None = None
+    qpsolvers_clock: Callable[[dict], float] | None = None
+    qpsolvers_options: Mapping[str, object] = field(default_factory=dict)
+    bench: str = ""
+
+    def __post_init__(self) -> None:
+        for attr, default in (("package", self.name), ("extra", self.name)):
+            if not getattr(self, attr):
+                object.__setattr__(self, attr, default)
+        if not self.module:
+            object.__setattr__(self, "module", self.package)
+
+    @property
+    def native_warm(self) -> bool:
+        """Whether the native adapter starts each solve from what the previous one left."""
+        return self.native_starts.warm_primal or bool(self.native_starts.hot)
+
+    @property
+    def qpsolvers_starts(self) -> Starts:
+        """What the qpsolvers adapter starts from: at most the previous x, nothing kept."""
+        return Starts(warm_primal=self.qpsolvers_warm)
+
+    def time_limit_options(self, seconds: float) -> dict:
+        """Its own options for a per-solve time limit of ``seconds`` ({} when it has none)."""
+        return {self.time_limit: seconds} if self.time_limit else {}
+
+    def options(self, preset: str) -> dict:
+        """Its own options for ``preset`` ({} at ``default``: its own defaults)."""
+        eps = PRESETS[check_preset(preset)]
+        return {} if eps is None else self.tolerance(eps)
+
+    @property
+    def native_own_clock(self) -> str:
+        """The native adapter's own clock ("" for none)."""
+        return self.clock if self.native_clock is None else self.native_clock
+
+    @property
+    def native_name(self) -> str:
+        """Registry name of the native adapter, or ""."""
+        return f"{self.name}.native" if self.native else ""
+
+
+_DECLARED: dict[str, Backend] = {}
+
+
+def declare(backend: Backend) -> Backend:
+    """Register ``backend`` (its module calls this once, at import) and return it."""
+    if backend.native is not None:
+        backend.native.backend = backend.name
+        backend.native.row = backend
+        backend.native.name = backend.native_name
+    _DECLARED[backend.name] = backend
+    return backend
+
+
+def declared() -> dict[str, Backend]:
+    """Every backend declared so far, by name (the package's registry reads it)."""
+    return _DECLARED
+
+
+# --- Readers and option builders shared by several backend modules ---------------------------
+
+
+def eps_abs_rel(eps: float) -> dict:
+    """OSQP-style absolute tolerance ε and zero relative tolerance."""
+    return {"eps_abs": eps, "eps_rel": 0.0}
+
+
+def with_gap(eps: float) -> dict:
+    """ProxQP/PIQP: ``eps_abs_rel`` and the gap tolerances, which act only with
+    ``check_duality_gap`` on (qpbenchmark sets it too)."""
+    return {
+        **eps_abs_rel(eps),
+        "eps_duality_gap_abs": eps,
+        "eps_duality_gap_rel": 0.0,
+        "check_duality_gap": True,
+    }
+
+
+def info_attr(*names: str, scale: float = 1.0) -> Callable[[dict], float]:
+    """A reader of ``extras["info"].<name> + …`` (times in units of ``scale`` s)."""
+
+    def read(extras: dict) -> float:
+        info = extras.get("info") if isinstance(extras, dict) else None
+        if info is None:
+            return math.nan
+        return scale * sum(float(getattr(info, n)) for n in names)
+
+    return read
+
+
+def dict_keys(*names: str, scale: float = 1.0) -> Callable[[dict], float]:
+    """A reader of ``extras[<name>] + …`` (times in units of ``scale`` s)."""
+
+    def read(extras: dict) -> float:
+        if not isinstance(extras, dict) or not all(n in extras for n in names):
+            return math.nan
+        return scale * sum(float(extras[n]) for n in names)
+
+    return read
+
+
+def finite_rows(qp: BoundQP) -> tuple[bytes, bytes]:
+    """The finite-bound pattern (upper, lower) of ``qp``: the structure of a row-per-bound model."""
+    return np.isfinite(qp.upper).tobytes(), np.isfinite(qp.lower).tobytes()
+
+
+# --- The native adapters' base class ----------------------------------------------------------
+
+
+class Answer(NamedTuple):
+    """What one backend solve gave.
+
+    Attributes
+    ----------
+    x : ndarray, shape (n,), or None
+        The solution, or None when the backend reports failure.
+    iterations : int
+        Iterations it reports (0 when none).
+    backend_time : float
+        Its own clock for this call (setup or update, and solve), s; NaN when it keeps none.
+    z_box : ndarray, shape (n,), or None
+        Its box multipliers in qpsolvers' convention (W x + z + z_box = 0 at the optimum,
+        z_box > 0 on an active upper bound, < 0 on a lower one); None when it returns none.
+    """
+
+    x: np.ndarray | None
+    iterations: int
+    backend_time: float
+    z_box: np.ndarray | None = None
+
+
+class NativeSolver(Solver):
+    """A backend driven through its own API: one model, set up once and updated every step.
+
+    A subclass fills in :meth:`_import`, :meth:`_setup`, :meth:`_update` (z and the bounds; W is
+    fixed) and :meth:`_solve` (an :class:`Answer`); :func:`declare` ties it to its
+    :class:`Backend` (``row``). This class sets up again on a new W array or :meth:`_structure`,
+    times the call, keeps the warm start and turns the multipliers into qpsolvers' residuals.
+    W must not be modified in place between steps.
+
+    Parameters
+    ----------
+    preset : str
+        Accuracy preset (:mod:`statadj.qp.presets`), mapped to the backend's own tolerance options.
+    **settings
+        Further backend settings; they override the preset's, the per-step time limit
+        (:data:`STEP_TIME_LIMIT`, where the backend offers one) and the adapter's defaults.
+    """
+
+    #: The backend this adapter drives (set by :func:`declare`).
+    backend: str
+    row: Backend
+    #: Settings the adapter starts from (before the time limit, the preset and the caller's).
+    defaults: dict = {}
+
+    def __init__(self, preset: str = "default", **settings) -> None:
+        row = self.row
+        if row.prepare is not None:
+            row.prepare()
+        self.warm_starts = row.native_warm
+        self.preset = preset
+        self.settings = {
+            **self.defaults,
+            **row.time_limit_options(STEP_TIME_LIMIT),
+            **row.options(preset),
+            **settings,
+        }
+        self._import()
+        self.reset()
+
+    def reset(self) -> None:
+        self._model = None
+        self._W: np.ndarray | None = None
+        self._key = None
+        self._x: np.ndarray | None = None  # previous solution: the warm start
+
+    @abstractmethod
+    def _import(self) -> None:
+        """Import the backend (on construction, so a missing one fails early)."""
+
+    def _structure(self, qp: BoundQP) -> object:
+        """What, besides W, fixes the model's shape; a change means a new setup."""
+        return qp.n
+
+    @abstractmethod
+    def _setup(self, qp: BoundQP) -> object:
+        """Build and return the backend's model for ``qp``."""
+
+    @abstractmethod
+    def _update(self, qp: BoundQP) -> None:
+        """Hand the model ``qp``'s z and bounds (W and the structure are unchanged)."""
+
+    @abstractmethod
+    def _solve(self, qp: BoundQP, fresh: bool) -> Answer:
+        """Solve the model as set up or updated for ``qp``; ``fresh`` after a setup."""
+
+    def solve(self, qp: BoundQP) -> QPResult:
+        t0 = time.perf_counter()
+        key = self._structure(qp)
+        fresh = self._model is None or qp.W is not self._W or key != self._key
+        if fresh:
+            self._model = self._setup(qp)
+            self._W, self._key, self._x = qp.W, key, None
+        else:
+            self._update(qp)
+        answer = self._solve(qp, fresh)
+        elapsed = time.perf_counter() - t0
+        if answer.x is None:
+            self._x = None
+            return QPResult(
+                np.full(qp.n, np.nan),
+                answer.iterations,
+                Status.FAILED,
+                elapsed,
+                backend_time=answer.backend_time,
+            )
+        x = np.array(answer.x, dtype=np.float64).reshape(qp.n)
+        self._x = x.copy()  # the caller may write into the x it is given
+        primal = dual = gap = math.nan
+        if answer.z_box is not None:
+            primal, dual, gap = own_residuals(qp, x, answer.z_box)
+        return QPResult(
+            x,
+            answer.iterations,
+            Status.SOLVED,
+            elapsed,
+            backend_time=answer.backend_time,
+            primal_residual=primal,
+            dual_residual=dual,
+            duality_gap=gap,
+        )

@@ -1,0 +1,20 @@
+"""CVXOPT, through qpsolvers only: an interior-point cone solver (no native adapter: ``cvxopt.
+solvers.qp`` keeps nothing between calls). qpsolvers hands it the box as G x ≤ h and forwards
+``initvals`` as its primal starting point. See README, *Solvers*.
+"""
+
+from __future__ import annotations
+
+from statadj.solvers.backends.base import Backend, declare
+
+__all__ = ["BACKEND"]
+
+BACKEND = declare(
+    Backend(
+        "cvxopt",
+        qpsolvers_warm=True,
+        sparse=False,
+        # cvxopt stops on an absolute *or* a relative gap: both must be asked for ε.
+        tolerance=lambda eps: {"feastol": eps, "abstol": eps, "reltol": 0.0},
+    )
+)

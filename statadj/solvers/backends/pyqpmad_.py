@@ -1,0 +1,79 @@
+"""qpmad (``pyqpmad``): Goldfarb–Idnani, made for robotics; through qpsolvers and its own API.
+
+qpmad takes the box of Eq. (14) natively as simple bounds (lb ≤ x ≤ ub). It is an exact
+active-set method whose own ``tolerance`` defaults to 1e-12: qpbenchmark maps no option for it,
+and neither do the presets (as for quadprog), so every preset runs it at its defaults. qpsolvers
+forwards ``initvals`` as qpmad's primal argument, which qpmad only writes (Goldfarb–Idnani starts
+from the unconstrained optimum): no warm start that way.
+
+The native adapter keeps one ``pyqpmad.Solver`` (its workspace) and W's Cholesky factor: qpmad
+factorises the Hessian in place on the first solve, and every later solve hands it that factor
+(``HESSIAN_CHOLESKY_FACTOR``), a hot start of the factorisation. Box multipliers from
+``get_inequality_dual``. No own clock.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from statadj.qp.problem import BoundQP
+from statadj.solvers.backends.base import Answer, Backend, NativeSolver, Starts, declare
+
+__all__ = ["BACKEND", "QpmadNative"]
+
+
+class QpmadNative(NativeSolver):
+    """One ``pyqpmad.Solver``, W factorised once (settings: ``pyqpmad.SolverParameters``)."""
+
+    def _import(self) -> None:
+        import pyqpmad
+
+        self._pyqpmad = pyqpmad
+
+    def _setup(self, qp: BoundQP):
+        pyqpmad = self._pyqpmad
+        self._params = pyqpmad.SolverParameters()
+        for key, value in self.settings.items():
+            setattr(self._params, key, value)
+        self._H = np.array(qp.W, dtype=np.float64, order="F")  # becomes its Cholesky factor
+        return pyqpmad.Solver()
+
+    def _update(self, qp: BoundQP) -> None:
+        """Nothing to hand over: z and the bounds go to each solve; the factor is kept."""
+
+    def _solve(self, qp: BoundQP, fresh: bool) -> Answer:
+        pyqpmad = self._pyqpmad
+        x = np.zeros(qp.n)
+        try:
+            status = self._model.solve(x, self._H, qp.z, qp.lower, qp.upper, None, None, None,
+                                       self._params)  # fmt: skip
+        except (RuntimeError, ValueError):  # qpmad raises on an infeasible box
+            status = None
+        if fresh:  # self._H now holds the factor: hand it over as such from now on
+            self._params.hessian_type = pyqpmad.HessianType.HESSIAN_CHOLESKY_FACTOR
+        iterations = int(self._model.get_num_iterations())
+        if status != pyqpmad.ReturnStatus.OK:
+            self._model = None  # set up again (from W) at the next step
+            return Answer(None, iterations, math.nan)
+        dual = self._model.get_inequality_dual()
+        z_box = np.zeros(qp.n)
+        for value, index, is_lower in zip(dual.dual, dual.indices, dual.is_lower, strict=True):
+            if index < qp.n:
+                z_box[index] += -value if is_lower else value
+        return Answer(x, iterations, math.nan, z_box)
+
+
+BACKEND = declare(
+    Backend(
+        "pyqpmad",
+        qpsolvers_warm=False,
+        sparse=False,
+        tolerance=lambda eps: {},  # an exact active-set method at its 1e-12 (qpbenchmark: none)
+        native=QpmadNative,
+        native_what="one pyqpmad.Solver, the box as simple bounds, W's Cholesky factor computed "
+        "once and handed back every step",
+        native_starts=Starts(hot="factorisation of W", updates="nothing (z and the box per call)"),
+    )
+)
