@@ -312,7 +312,7 @@ def _register_all() -> None:
     from statadj.solvers.qpsolvers_ import QpsolversSolver
 
     # Every qpsolvers adapter first, then the natives: the order of `statadj solvers`.
-    for row in BACKENDS.values():
+    for row in (row for row in BACKENDS.values() if row.qpsolvers):
         description = qpsolvers_description(row.qpsolvers_warm, row.box_as_inequalities)
         factory = functools.partial(QpsolversSolver, row.name)
         _register_backend(row, row.name, factory, row.qpsolvers_warm, description, ("qpsolvers",))

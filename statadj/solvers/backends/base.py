@@ -36,6 +36,7 @@ __all__ = [
     "eps_abs_rel",
     "finite_rows",
     "info_attr",
+    "jax_float64",
     "with_gap",
 ]
 
@@ -76,6 +77,9 @@ class Backend:
     ----------
     name : str
         Its qpsolvers name; also the registry name of its qpsolvers adapter.
+    qpsolvers : bool
+        Whether qpsolvers knows it (then its qpsolvers adapter is registered as ``name``); a
+        backend qpsolvers does not know has a native adapter only.
     package : str
         Distribution that provides it (for the version and install hint); default ``name``.
     module : str
@@ -137,6 +141,7 @@ class Backend:
     qpsolvers_clock: Callable[[dict], float] | None = None
     qpsolvers_options: Mapping[str, object] = field(default_factory=dict)
     bench: str = ""
+    qpsolvers: bool = True
 
     def __post_init__(self) -> None:
         for attr, default in (("package", self.name), ("extra", self.name)):
@@ -233,6 +238,20 @@ def dict_keys(*names: str, scale: float = 1.0) -> Callable[[dict], float]:
         return scale * sum(float(extras[n]) for n in names)
 
     return read
+
+
+def jax_float64() -> None:
+    """Switch JAX to double precision (``jax_enable_x64``), process-wide.
+
+    The JAX backends (``jaxopt_osqp``, ``qpax``) run in float32 by default, which cannot reach
+    even the ``default`` acceptance of 1e-6 (jaxopt's OSQP answered 4.4e-4 outside the box at
+    step 0 that way). Their modules call this as their ``prepare`` step, when one of their
+    adapters is built (not at ``import statadj``: it changes every later JAX computation of the
+    process, as :mod:`statadj.verify.peers` also does for its jaxopt peer).
+    """
+    import jax
+
+    jax.config.update("jax_enable_x64", True)
 
 
 def finite_rows(qp: BoundQP) -> tuple[bytes, bytes]:

@@ -1,0 +1,24 @@
+"""qpax (JAX, a differentiable primal–dual interior point), through qpsolvers only.
+
+qpsolvers turns the box into G x ≤ h for it. Double precision: qpax runs in float32 unless JAX is
+switched to float64, so this module's ``prepare`` step is :func:`~.base.jax_float64` (run when
+an adapter is built; see there why not at import). Options per preset as qpbenchmark maps them:
+``solver_tol`` = ε. No native adapter: qpax keeps no model and takes no warm start (its
+``solve_qp`` is jit-compiled once per shape). No own clock. See README, *Solvers*.
+"""
+
+from __future__ import annotations
+
+from statadj.solvers.backends.base import Backend, declare, jax_float64
+
+__all__ = ["BACKEND"]
+
+BACKEND = declare(
+    Backend(
+        "qpax",
+        qpsolvers_warm=False,  # qpsolvers' qpax adapter ignores initvals
+        sparse=False,
+        tolerance=lambda eps: {"solver_tol": eps},
+        prepare=jax_float64,
+    )
+)

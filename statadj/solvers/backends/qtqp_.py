@@ -1,0 +1,87 @@
+"""QTQP (Google DeepMind's primal–dual interior point in numpy/scipy): through qpsolvers and
+through its own API, warm-started.
+
+The box goes in as the nonnegative-cone rows x ≤ upper, −x ≤ −lower, one per finite bound (as
+qpsolvers' own adapter builds them). Options per preset: qpbenchmark maps none for QTQP; its own
+``tol_feas`` and ``tol_gap_abs`` = ε and ``tol_gap_rel`` = 0 (qtqp 0.0.7's names; at its 1e-8
+defaults it answered 3e-4 off on a 6-variable box QP through qpsolvers' earlier settings).
+
+The native adapter builds a ``qtqp.QTQP`` for each step's data (it takes no data update) and
+solves it warm-started from the previous step's x, y and s (``solve(warm_start=)``). No own
+clock. See README, *Solvers*.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from statadj.qp.problem import BoundQP
+from statadj.solvers.backends.base import (
+    Answer,
+    Backend,
+    NativeSolver,
+    Starts,
+    declare,
+    finite_rows,
+)
+
+__all__ = ["BACKEND", "QTQPNative"]
+
+
+class QTQPNative(NativeSolver):
+    """QTQP, each step warm-started from the previous x, y and s (settings: ``QTQP.solve``)."""
+
+    defaults = {"verbose": False}
+
+    def _import(self) -> None:
+        import qtqp
+
+        self._qtqp = qtqp
+
+    _structure = staticmethod(finite_rows)
+
+    def _setup(self, qp: BoundQP):
+        import scipy.sparse as spa
+
+        self._hi, self._lo = np.isfinite(qp.upper), np.isfinite(qp.lower)
+        eye = spa.identity(qp.n, format="csr")
+        self._A = spa.vstack((eye[self._hi], -eye[self._lo]), format="csc")
+        self._P = spa.csc_matrix(qp.W)
+        self._warm = None
+        return self._qtqp
+
+    def _update(self, qp: BoundQP) -> None:
+        """Nothing to update: each step builds its own QTQP (the warm start is kept)."""
+
+    def _solve(self, qp: BoundQP, fresh: bool) -> Answer:
+        b = np.concatenate((qp.upper[self._hi], -qp.lower[self._lo]))
+        if b.size == 0:  # QTQP needs a cone row: an unconstrained QP is solved directly
+            return Answer(np.linalg.solve(qp.W, -qp.z), 0, math.nan, np.zeros(qp.n))
+        solver = self._qtqp.QTQP(a=self._A, b=b, c=qp.z, z=0, p=self._P)
+        result = solver.solve(warm_start=self._warm, **self.settings)
+        if result.status != self._qtqp.SolutionStatus.SOLVED:
+            self._warm = None
+            return Answer(None, int(result.iterations), math.nan)
+        self._warm = (result.x, result.y, result.s)
+        y = np.asarray(result.y)
+        nhi = int(self._hi.sum())
+        z_box = np.zeros(qp.n)
+        z_box[self._hi] += y[:nhi]
+        z_box[self._lo] -= y[nhi:]
+        return Answer(np.array(result.x), int(result.iterations), math.nan, z_box)
+
+
+BACKEND = declare(
+    Backend(
+        "qtqp",
+        qpsolvers_warm=False,  # qpsolvers' QTQP adapter ignores initvals
+        sparse=True,
+        tolerance=lambda eps: {"tol_feas": eps, "tol_gap_abs": eps, "tol_gap_rel": 0.0},
+        native=QTQPNative,
+        native_what="a qtqp.QTQP per step (the box as cone rows), warm-started from the "
+        "previous x, y and s",
+        native_starts=Starts(warm_primal=True, warm_dual=True, updates="nothing (built per step)"),
+    )
+)
