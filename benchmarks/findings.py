@@ -72,6 +72,15 @@ HIGH_FAILURES: Mapping[str, Finding] = _table(
         " zero;",
     ),
     Finding(
+        "qpax",
+        "qpax",
+        "0.1.4",
+        "at the first step the ramp makes every box [0, 0]; qpsolvers hands each fixed"
+        " coordinate to qpax's interior point as two opposite inequalities, and it reports no"
+        " convergence at solver_tol = 1e-9 (JAX in float64);",
+        qpsolvers="4.13.0",
+    ),
+    Finding(
         "piqp",
         "piqp",
         "0.7.0",

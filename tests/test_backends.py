@@ -14,13 +14,22 @@ from statadj.model.robot import MDPR
 from statadj.qp.check import OPTIMALITY_SLACK, residuals, solve_checked
 from statadj.qp.presets import PRESETS, acceptance
 from statadj.scheme.adjustment import Scheme
+from statadj.solvers import solver_specs
 from statadj.solvers.backends import BACKENDS
 from statadj.solvers.exact import exact_solution
 
 from .conftest import paper_run
 from .test_simulate import TABLE_III
 
-SOLVERS = statadj.available_solvers()
+#: Every installed solver but those a backend module keeps out of the benchmark's default matrix
+#: for their speed (jaxopt_osqp and qpax: JAX compiles or traces again on every call through
+#: qpsolvers, 1.5 s to minutes a QP here); tests/test_backend_modules.py checks their reasons.
+SLOW = {
+    s.name
+    for s in solver_specs()
+    if s.bench and s.name.removesuffix(".native") in BACKENDS and s.installed
+}
+SOLVERS = [s for s in statadj.available_solvers() if s not in SLOW]
 
 #: Solvers that must pass every random QP at a preset (the others must pass or raise SolverError).
 #: Measured, not hoped for: ecos refuses infinite bounds; quadprog (through qpsolvers) fails on some
@@ -38,6 +47,10 @@ _ALWAYS = {
     "clarabel.native",
     "daqp.native",
     "quadprog.native",
+    "gurobi",
+    "gurobi.native",
+    "pyqpmad",
+    "pyqpmad.native",
 }
 _ACCURATE = _ALWAYS | {
     "cvxopt",
@@ -63,6 +76,10 @@ MUST_PASS_RANDOM = {
 #: leaves a complementarity gap of 1e-8 at step 136 at `high`, and 4e-5 once `mid` stops early).
 MUST_PASS_SITUATION_2 = set(SOLVERS) - {"ecos", "highs", "highs.native"}
 NATIVE_PAIRS = [(b.name, b.native_name) for b in BACKENDS.values() if b.native]
+#: How far a pair's raw answers may be apart on a QP of the exact run (1e-6 unless said): QTQP's
+#: interior point, warm-started in qtqp.native and cold through qpsolvers, stops at another ε-KKT
+#: point near a degenerate vertex (1.5e-6 apart with qtqp 0.0.7; their runs agree within 1e-6).
+RAW_PAIR_ATOL = {"qtqp": 1e-5}
 
 
 def random_bound_qp(rng: np.random.Generator, n: int) -> BoundQP:
@@ -161,7 +178,7 @@ def test_native_and_qpsolvers_counterpart_agree_at_high(base, native):
     for qp in situation_2_qps():
         xa, xb = a.solve(qp), b.solve(qp)
         assert xa.success and xb.success
-        np.testing.assert_allclose(xb.x, xa.x, atol=1e-6, rtol=0)
+        np.testing.assert_allclose(xb.x, xa.x, atol=RAW_PAIR_ATOL.get(base, 1e-6), rtol=0)
 
 
 def test_proxqp_native_is_not_stale_after_bound_changes():

@@ -36,11 +36,11 @@ def _names(requirements: list[str]) -> set[str]:
 
 def test_every_backend_has_the_extra_qpsolvers_names_and_backends_has_them_all():
     backends = _names(EXTRAS["backends"])
-    known = {r.name for r in BACKENDS.values()} | {
+    known = {r.name for r in BACKENDS.values() if r.qpsolvers} | {
         r.native_name for r in BACKENDS.values() if r.native
     }
     specs = [s for s in solver_specs() if s.name in known]  # not those qpsolvers discovers
-    assert len(specs) == len(known) >= 15
+    assert len(specs) == len(known) >= 29
     for spec in specs:
         assert spec.package.lower() in _names(EXTRAS[spec.extra]), spec.name
         assert {"qpsolvers", "scipy"} <= _names(EXTRAS[spec.extra]), spec.name

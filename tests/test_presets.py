@@ -8,7 +8,8 @@ from statadj import InputError
 from statadj.cli import main
 from statadj.model.paper import THETA0, THETA_D
 from statadj.qp.presets import PRESETS, acceptance, check_preset
-from statadj.solvers.backends import BACKENDS, ECOS_DEFAULT_GAP, backend_options
+from statadj.solvers.backends import BACKENDS, backend_options
+from statadj.solvers.backends.ecos_ import ECOS_DEFAULT_GAP
 
 
 def test_preset_table():
@@ -26,7 +27,7 @@ def test_unknown_preset_lists_the_allowed_names(bad):
 def test_every_backend_gets_eps_and_zero_relative_tolerance(backend):
     assert backend_options(backend, "default") == {}
     options = backend_options(backend, "high")
-    if backend == "quadprog":  # no tolerance to set
+    if backend in ("quadprog", "pyqpmad"):  # exact active-set methods: no tolerance to set
         assert options == {}
         return
     tolerances = {k: v for k, v in options.items() if k != "check_duality_gap"}

@@ -7,37 +7,20 @@ from statadj import SolverNotInstalledError, UnknownSolverError
 from statadj.cli import main
 from statadj.model.paper import THETA0, THETA_D
 from statadj.solvers import SolverSpec, register, solver_specs
+from statadj.solvers.backends import BACKENDS
 
-QPSOLVERS_NAMES = [
-    "clarabel",
-    "cvxopt",
-    "daqp",
-    "ecos",
-    "highs",
-    "osqp",
-    "piqp",
-    "proxqp",
-    "qpalm",
-    "quadprog",
-    "scs",
-]
-NATIVE_NAMES = [
-    "clarabel.native",
-    "daqp.native",
-    "highs.native",
-    "osqp.native",
-    "piqp.native",
-    "proxqp.native",
-    "qpalm.native",
-    "quadprog.native",
-    "scs.native",
-]
+#: Every backend module's adapters, in the registry's order: the qpsolvers ones sorted by name,
+#: then the natives sorted by name (the order of `statadj solvers`).
+QPSOLVERS_NAMES = [b.name for b in BACKENDS.values() if b.qpsolvers]
+NATIVE_NAMES = [b.native_name for b in BACKENDS.values() if b.native]
 ALL_NAMES = ["e47", "exact", *QPSOLVERS_NAMES, *NATIVE_NAMES]
 
 
 def test_every_solver_is_registered_under_its_name():
     specs = {s.name: s for s in solver_specs()}
     assert list(specs)[: len(ALL_NAMES)] == ALL_NAMES
+    assert QPSOLVERS_NAMES == sorted(QPSOLVERS_NAMES) and NATIVE_NAMES == sorted(NATIVE_NAMES)
+    assert {"gurobi", "pyqpmad", "kvxopt", "qtqp", "qpax", "jaxopt_osqp"} <= set(QPSOLVERS_NAMES)
     for name in QPSOLVERS_NAMES + NATIVE_NAMES:
         assert specs[name].extra == name.split(".")[0]  # the per-solver extra: statadj[osqp]
     assert specs["e47"].installed and specs["exact"].installed
@@ -74,7 +57,7 @@ def test_not_installed_solver_names_the_extra_and_what_is_available(absent_solve
 
 def test_unknown_name_lists_what_is_available():
     with pytest.raises(UnknownSolverError, match="available: e47, exact, "):
-        statadj.make_solver("gurobi.native")
+        statadj.make_solver("nosuch.native")
 
 
 def test_register_replaces_by_name(absent_solver, monkeypatch):
@@ -115,8 +98,6 @@ def test_statadj_works_without_the_backends_extra():
     """With every backend unimportable, the core still runs and the backends say how to install."""
     import subprocess
     import sys
-
-    from statadj.solvers.backends import BACKENDS
 
     blocked = ["qpsolvers", *(b.module for b in BACKENDS.values()), "scipy.sparse"]
     code = f"""

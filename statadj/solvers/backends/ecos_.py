@@ -1,5 +1,5 @@
-"""ECOS, through qpsolvers only: qpsolvers hands it the QP as a second-order cone program (no
-native adapter, no warm start). The presets only ever tighten ECOS's gap tolerances from its own
+"""ECOS, through qpsolvers only: qpsolvers hands it the QP as a second-order cone program, the box
+as G x ≤ h rows (no native adapter, no warm start). The presets only ever tighten ECOS's gap tolerances from its own
 defaults. See README, *Solvers*.
 """
 

@@ -4,7 +4,11 @@ qpsolvers turns the box into G x ≤ h for it. Double precision: qpax runs in fl
 switched to float64, so this module's ``prepare`` step is :func:`~.base.jax_float64` (run when
 an adapter is built; see there why not at import). Options per preset as qpbenchmark maps them:
 ``solver_tol`` = ε. No native adapter: qpax keeps no model and takes no warm start (its
-``solve_qp`` is jit-compiled once per shape). No own clock. See README, *Solvers*.
+``solve_qp`` is jit-compiled once per shape). No own clock.
+
+Not in the benchmark's default matrix (:attr:`~.base.Backend.bench`): each call through qpsolvers
+took about 1.5 s here (6 variables, after a first call of 4.8 s: JAX traces the solve again every
+call), so one paper run of 1,000 steps would take about 25 minutes. See README, *Solvers*.
 """
 
 from __future__ import annotations
@@ -20,5 +24,7 @@ BACKEND = declare(
         sparse=False,
         tolerance=lambda eps: {"solver_tol": eps},
         prepare=jax_float64,
+        bench="about 1.5 s a call through qpsolvers here (JAX traces its solve again every call), "
+        "so a paper run takes about 25 min; name it with --solvers",
     )
 )

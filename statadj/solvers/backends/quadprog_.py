@@ -13,7 +13,7 @@ import math
 import numpy as np
 
 from statadj.qp.problem import BoundQP
-from statadj.solvers.backends.base import Answer, Backend, NativeSolver, declare
+from statadj.solvers.backends.base import Answer, Backend, NativeSolver, Starts, declare
 
 __all__ = ["BACKEND", "QuadprogNative"]
 
@@ -77,6 +77,7 @@ BACKEND = declare(
         sparse=False,
         tolerance=lambda eps: {},  # no tolerance to set: an exact active-set method
         native=QuadprogNative,
+        native_starts=Starts(updates="nothing (solved from scratch; C kept per bound pattern)"),
         native_what="quadprog.solve_qp called directly on the finite bounds (a fixed coordinate as "
         "one equality), no qpsolvers layer",
     )

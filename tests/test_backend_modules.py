@@ -1,0 +1,112 @@
+"""Every backend module is registered, has its extra, is documented, and says what it can do."""
+
+from __future__ import annotations
+
+import importlib
+import re
+from pathlib import Path
+
+import pytest
+import tomllib
+
+import statadj
+from statadj.solvers import bench_exclusion, solver_specs
+from statadj.solvers.backends import BACKENDS, builtin_modules
+from statadj.solvers.backends.base import Backend, NativeSolver, Starts
+
+from .test_descriptions import readme_solver_rows
+
+ROOT = Path(__file__).resolve().parents[1]
+EXTRAS = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]["optional-dependencies"]
+MODULES = builtin_modules()
+
+
+@pytest.mark.parametrize("module", MODULES)
+def test_every_module_declares_one_registered_documented_backend(module):
+    row = importlib.import_module(module).BACKEND
+    assert isinstance(row, Backend) and BACKENDS[row.name] is row
+    assert module.rsplit(".", 1)[1] == row.name + "_"  # one module per backend, named after it
+    specs = {s.name: s for s in solver_specs()}
+    names = [row.name] * row.qpsolvers + ([row.native_name] if row.native else [])
+    readme = readme_solver_rows()
+    for name in names:
+        assert specs[name].extra == row.extra == row.name, name
+        assert name in readme, f"{name} has no row in the README's solver table"
+    # Its extra, named after it, installs its package, and `backends` includes that extra.
+    assert row.package.lower() in " ".join(EXTRAS[row.extra]).lower()
+    assert row.extra in " ".join(EXTRAS["backends"])
+    assert isinstance(row.native_starts, Starts)
+    if row.native is not None:
+        assert issubclass(row.native, NativeSolver) and row.native.row is row
+        assert row.native_starts.updates, "a native adapter says what it updates in place"
+        assert row.native.name == row.native_name
+
+
+def test_the_new_backends_have_modules():
+    assert {"gurobi", "pyqpmad", "kvxopt", "qtqp", "qpax", "jaxopt_osqp"} <= set(BACKENDS)
+    assert {"gurobi.native", "pyqpmad.native", "qtqp.native"} <= {
+        r.native_name for r in BACKENDS.values()
+    }
+
+
+def test_every_listed_solver_says_whether_it_is_benchmarked():
+    for spec in solver_specs():
+        reason = bench_exclusion(spec.name)
+        assert (not reason) == (spec.installed and not spec.bench and spec.name != "exact")
+
+
+@pytest.mark.xfail(
+    strict=False,
+    reason="waits for benchmarks/__main__.py's default_solvers() to leave out what "
+    "statadj.solvers.bench_exclusion names (a one-line change, not this branch's file)",
+)
+def test_every_listed_solver_is_in_the_default_matrix_or_says_why_not():
+    benchmarks = pytest.importorskip("benchmarks.__main__")
+    matrix = set(benchmarks.default_solvers())
+    for spec in solver_specs():
+        reason = bench_exclusion(spec.name)
+        if spec.name in matrix:
+            assert not reason, (spec.name, reason)
+        else:
+            assert reason, f"{spec.name} is neither in the default matrix nor says why"
+
+
+def test_statadj_solvers_prints_why_a_solver_is_not_benchmarked(capsys):
+    from statadj.cli import main
+
+    assert main(["solvers"]) == 0
+    out = capsys.readouterr().out
+    assert "Not in the benchmark's default matrix" in out
+    assert "exact: the oracle" in out
+
+
+@pytest.mark.parametrize("name", ["jaxopt_osqp", "qpax"])
+def test_the_jax_backends_run_in_double_precision_and_say_why_they_are_not_benchmarked(name):
+    row = BACKENDS[name]
+    assert row.prepare is not None and ("3 min" in row.bench or "1.5 s" in row.bench)
+    if name not in statadj.available_solvers():
+        pytest.skip(f"{name} is not installed")
+    statadj.make_solver(name, preset="high")
+    import jax
+
+    assert jax.config.jax_enable_x64
+
+
+def test_a_backend_without_a_licence_is_skipped_with_a_reason(monkeypatch):
+    from statadj import solvers
+
+    spec = next(s for s in solver_specs() if s.name == "gurobi")
+    broken = type(spec)(**{**spec.__dict__, "unusable": lambda: "no licence (test)"})
+    monkeypatch.setitem(solvers._REGISTRY, "gurobi", broken)
+    if broken.missing:
+        pytest.skip("gurobipy is not installed")
+    assert "gurobi" not in statadj.available_solvers()
+    assert "no licence (test)" in bench_exclusion("gurobi")
+    with pytest.raises(statadj.SolverNotInstalledError, match="cannot run here: no licence"):
+        statadj.make_solver("gurobi")
+
+
+def test_the_module_docstrings_say_how_the_box_goes_in():
+    for module in MODULES:
+        doc = importlib.import_module(module).__doc__ or ""
+        assert re.search(r"box|bounds", doc), module
