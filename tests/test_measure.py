@@ -53,6 +53,7 @@ def test_each_backends_own_clock_is_read(name):
     else:
         assert own is None and row["overhead_share"] is None
     qpsolvers_row = name in BACKENDS  # E47_ENGINE is no registry name, so no qpsolvers row
+    qpsolvers_row = qpsolvers_row and BACKENDS[name].qpsolvers_times  # pyqpmad's records none
     assert (row.get("qpsolvers_build_median_us") is not None) == qpsolvers_row
     assert (row.get("qpsolvers_solve_median_us") is not None) == qpsolvers_row
 

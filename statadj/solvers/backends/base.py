@@ -118,6 +118,9 @@ class Backend:
         Reads that clock, s, from qpsolvers' ``Solution.extras``; None when qpsolvers drops it.
     qpsolvers_options : mapping
         Options the qpsolvers adapter always passes (to switch on the clock, to stop warnings).
+    qpsolvers_times : bool
+        Whether qpsolvers' adapter records its ``build_time`` and ``solve_time`` (qpsolvers
+        4.13.0's pyqpmad adapter does not).
     bench : str
         "" when its adapters belong in the benchmark's default matrix; else why not.
     """
@@ -142,6 +145,7 @@ class Backend:
     qpsolvers_options: Mapping[str, object] = field(default_factory=dict)
     bench: str = ""
     qpsolvers: bool = True
+    qpsolvers_times: bool = True
 
     def __post_init__(self) -> None:
         for attr, default in (("package", self.name), ("extra", self.name)):

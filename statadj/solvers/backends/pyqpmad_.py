@@ -71,6 +71,7 @@ BACKEND = declare(
         qpsolvers_warm=False,
         sparse=False,
         tolerance=lambda eps: {},  # an exact active-set method at its 1e-12 (qpbenchmark: none)
+        qpsolvers_times=False,  # qpsolvers 4.13.0's adapter leaves build_time, solve_time None
         native=QpmadNative,
         native_what="one pyqpmad.Solver, the box as simple bounds, W's Cholesky factor computed "
         "once and handed back every step",
