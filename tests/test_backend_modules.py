@@ -6,6 +6,7 @@ import importlib
 import re
 from pathlib import Path
 
+import numpy as np
 import pytest
 import tomllib
 
@@ -110,3 +111,29 @@ def test_the_module_docstrings_say_how_the_box_goes_in():
     for module in MODULES:
         doc = importlib.import_module(module).__doc__ or ""
         assert re.search(r"box|bounds", doc), module
+
+
+def test_a_backend_that_takes_no_box_only_problem_gets_the_box_as_g_and_h(monkeypatch):
+    """No backend here needs it with qpsolvers 4.13 (it converts the box itself for kvxopt, qtqp,
+    qpax and jaxopt_osqp), but a module may say so: the finite bounds then go in as G x ≤ h and
+    the answer and its multipliers are the same."""
+    import dataclasses
+
+    from statadj import BoundQP
+    from statadj.solvers import backends
+    from statadj.solvers.exact import exact_solution
+    from statadj.solvers.qpsolvers_ import QpsolversSolver
+
+    if "clarabel" not in statadj.available_solvers():
+        pytest.skip("clarabel is not installed")
+    row = dataclasses.replace(BACKENDS["clarabel"], box_as_inequalities=True)
+    table = dict(BACKENDS, clarabel=row)
+    monkeypatch.setattr("statadj.solvers.qpsolvers_.BACKENDS", table)
+    monkeypatch.setattr(backends, "BACKENDS", table)
+    solver = QpsolversSolver("clarabel", preset="high")
+    lower = np.array([-1.0, -np.inf, 0.0, -0.5])
+    upper = np.array([1.0, 0.5, 0.0, np.inf])
+    qp = BoundQP(np.eye(4), np.array([3.0, -2.0, 1.0, 0.25]), lower, upper)
+    result = solver.solve(qp)
+    np.testing.assert_allclose(result.x, exact_solution(qp), atol=1e-7)
+    assert result.dual_residual < 1e-6

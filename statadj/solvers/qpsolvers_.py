@@ -93,6 +93,10 @@ class QpsolversSolver(Solver):
         t0 = time.perf_counter()
         if self._as_g:
             G, h = _box_rows(qp)
+            if self._sparse:
+                import scipy.sparse as spa
+
+                G = spa.csc_matrix(G)
             problem = qps.Problem(self._matrix(qp.W), qp.z, G, h)
         else:
             problem = qps.Problem(self._matrix(qp.W), qp.z, lb=qp.lower, ub=qp.upper)
