@@ -302,7 +302,7 @@ def test_backend_table_drives_both_adapters(row):
     for name, (expected, warm) in wanted.items():
         if not name:
             continue  # no native adapter
-        if name not in SOLVERS:
+        if name not in statadj.available_solvers():  # building one is cheap, even a SLOW one
             pytest.skip(f"{name} is not installed")
         solver = statadj.make_solver(name, preset="high")
         options = solver.settings if name.endswith(".native") else solver.options
