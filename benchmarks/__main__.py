@@ -25,6 +25,7 @@ from benchmarks.scenarios import (
 )
 from benchmarks.store import FolderLock, Store, StoreError
 from statadj.qp.presets import PRESETS
+from statadj.solvers import bench_exclusion
 
 DEFAULT_RANDOM = 5
 #: Start/goal pairs per robot of the urdf family.
@@ -91,8 +92,9 @@ def bench_solvers() -> list[str]:
 
 
 def default_solvers() -> list[str]:
-    """Every solver row but the `exact` oracle, which the runs are measured against."""
-    return [s for s in bench_solvers() if s != "exact"]
+    """Every solver row but those :func:`statadj.solvers.bench_exclusion` gives a reason for
+    (the `exact` oracle, which the runs are measured against, and a backend that says why)."""
+    return [s for s in bench_solvers() if s == E47_ENGINE or not bench_exclusion(s)]
 
 
 def _count_option(p: argparse.ArgumentParser, flag: str, default: int, help: str, metavar="N"):

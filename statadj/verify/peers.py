@@ -185,7 +185,7 @@ def _proxsuite(seq: Sequence) -> Peer:
 
 def _daqp_loop(seq: Sequence) -> Peer:
     """A Python loop over the active rows, one persistent, hot-started ``daqp.native`` solver
-    (:class:`~statadj.solvers.native.daqp_.DAQPNative`, from :func:`make_solver`) per row."""
+    (:class:`~statadj.solvers.backends.daqp_.DAQPNative`, from :func:`make_solver`) per row."""
     K, m, n = seq.z.shape
     W = np.eye(n)
     solvers = [make_solver("daqp.native", preset="high") for _ in range(m)]
