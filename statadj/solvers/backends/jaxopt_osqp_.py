@@ -10,9 +10,11 @@ warm start: qpsolvers' adapter builds a new ``jaxopt.OSQP`` each call and ignore
 own clock.
 
 Not in the benchmark's default matrix (:attr:`~.base.Backend.bench`): qpsolvers' adapter builds a
-new ``jaxopt.OSQP`` on every call, so JAX compiles its solve loop again every step; on this
-machine (2 cores) one such XLA compile took over 3 minutes, and Situation 2 at ``high`` did not
-finish its first steps in 600 s. See README, *Solvers*.
+new ``jaxopt.OSQP`` on every call, so JAX traces and compiles its solve loop again every step:
+1.28 s a step on this machine (2 cores, loaded; 20 steps of Situation 2 at ``high`` after a
+warm-up, through ``statadj.simulate``; 8e-12 rad from ``exact``), so one 1000-step
+paper run would take about 20 minutes. At ``default`` it keeps jaxopt's tol = 1e-3 and fails the
+checks at step 0 (4.4e-4 outside the box), as OSQP does at its defaults. See README, *Solvers*.
 """
 
 from __future__ import annotations
@@ -30,6 +32,7 @@ BACKEND = declare(
         tolerance=lambda eps: {"tol": eps},
         prepare=jax_float64,
         bench="recompiled by JAX on every call through qpsolvers (a new jaxopt.OSQP each step: "
-        "one XLA compile took over 3 min on 2 cores), so a run takes hours; name it with --solvers",
+        "about 1.3 s a step on 2 cores), so a 1000-step paper run takes about 20 min; name it "
+        "with --solvers",
     )
 )
