@@ -79,7 +79,7 @@ def test_statadj_solvers_prints_why_a_solver_is_not_benchmarked(capsys):
 @pytest.mark.parametrize("name", ["jaxopt_osqp", "qpax"])
 def test_the_jax_backends_run_in_double_precision_and_say_why_they_are_not_benchmarked(name):
     row = BACKENDS[name]
-    assert row.prepare is not None and ("3 min" in row.bench or "1.5 s" in row.bench)
+    assert row.prepare is not None and " s a " in row.bench and "--solvers" in row.bench
     if name not in statadj.available_solvers():
         pytest.skip(f"{name} is not installed")
     statadj.make_solver(name, preset="high")

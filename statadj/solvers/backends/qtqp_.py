@@ -83,5 +83,9 @@ BACKEND = declare(
         native_what="a qtqp.QTQP per step (the box as cone rows), warm-started from the "
         "previous x, y and s",
         native_starts=Starts(warm_primal=True, warm_dual=True, updates="nothing (built per step)"),
+        # Measured on Situation 2 at high (2 cores, loaded): 16 ms a step through qpsolvers, 7 ms
+        # natively, so its 216 rows would add about half an hour to the 10-minute make bench.
+        bench="7-16 ms a step (the 10 ms sampling gap itself), so its rows would add about half an "
+        "hour to make bench; name it with --solvers",
     )
 )
