@@ -64,6 +64,16 @@ HIGH_FAILURES: Mapping[str, Finding] = _table(
         qpsolvers="4.13.0",
     ),
     Finding(
+        "gurobi",
+        "gurobipy",
+        "14.0.0",
+        "its barrier (the method it picks for these QPs) stops at FeasibilityTol = OptimalityTol ="
+        " 1e-9 (qpbenchmark's two options) with a complementarity gap of 1.0e-8 to 1.1e-7, just"
+        " above the checks' slack 10ε·max(1, ‖z‖∞), in 8 of the 27 scenarios (conditioned,"
+        " inertia and urdf families; the same steps through qpsolvers and natively); BarConvTol,"
+        " its own gap tolerance, stays at its 1e-8 default;",
+    ),
+    Finding(
         "highs",
         "highspy",
         "1.16.0",
