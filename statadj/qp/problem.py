@@ -242,12 +242,14 @@ class Solver(ABC):
     Subclasses set ``name`` (the registry name) and ``warm_starts`` (whether a solve uses what the
     previous one left), and implement :meth:`solve`; those that keep state override :meth:`reset`.
     ``preset`` names the accuracy preset (:mod:`statadj.qp.presets`) the instance was built for;
-    :func:`statadj.solvers.make_solver` sets it, and answers are validated against it.
+    :func:`statadj.solvers.make_solver` sets it, and answers are validated against it; ``start``
+    the start arm it runs (``cold``, ``warm``, ``hot``; "" when unsaid), which it sets too.
     """
 
     name: str
     warm_starts: bool = False
     preset: str = "default"
+    start: str = ""
 
     def reset(self) -> None:  # noqa: B027 - a hook: stateless solvers have nothing to forget
         """Forget every state kept from earlier solves; the next :meth:`solve` starts cold."""

@@ -64,6 +64,9 @@ class SolverSpec:
     bench : str
         Why it is left out of the benchmark's default matrix even when installed ("" when it is
         in; see :func:`bench_exclusion`).
+    starts : tuple of str
+        The start arms it can run (``cold``, ``warm``, ``hot``: README, *Benchmark*), its
+        default first; :func:`make_solver`'s ``start`` picks one.
     """
 
     name: str
@@ -76,6 +79,7 @@ class SolverSpec:
     requires: tuple[str, ...] = ()
     bench: str = ""
     unusable: Callable[[], str] | None = None
+    starts: tuple[str, ...] = ("cold",)
 
     @property
     def missing(self) -> list[str]:
@@ -129,7 +133,7 @@ def available_solvers() -> list[str]:
     return [s.name for s in _REGISTRY.values() if s.installed]
 
 
-def make_solver(name: str, preset: str = "default", **options) -> Solver:
+def make_solver(name: str, preset: str = "default", start: str | None = None, **options) -> Solver:
     """A fresh solver instance by registry name, at an accuracy preset.
 
     Parameters
@@ -140,6 +144,9 @@ def make_solver(name: str, preset: str = "default", **options) -> Solver:
         ``default`` (the solver's own defaults), ``high`` (1e-9), ``mid`` (1e-6) or ``low`` (1e-3),
         mapped to the solver's own tolerance options (:mod:`statadj.qp.presets`); the instance's
         ``preset`` attribute records it, and its answers are validated against it.
+    start : str, optional
+        The start arm (``cold``, ``warm`` or ``hot``: :attr:`SolverSpec.starts`); default the
+        solver's own (``starts[0]``, what it does unasked). The instance's ``start`` records it.
     **options
         Solver options (E47's ``tol``, ``max_iter``; a backend's own settings); they override
         the preset's.
@@ -147,7 +154,8 @@ def make_solver(name: str, preset: str = "default", **options) -> Solver:
     Raises
     ------
     InputError
-        ``preset`` is not a preset name; the message lists them.
+        ``preset`` is not a preset name; the message lists them. ``start`` is one the solver
+        cannot run; the message names those it can.
     UnknownSolverError
         ``name`` is not registered; the message lists the available names.
     SolverNotInstalledError
@@ -178,6 +186,11 @@ def make_solver(name: str, preset: str = "default", **options) -> Solver:
             module=spec.missing[0],
             extra=spec.extra,
         )
+    from statadj.solvers.backends import check_start
+
+    start = check_start(name, start, spec.starts)
+    if start != spec.starts[0]:  # the default is each factory's own: no argument to take
+        options["start"] = start
     try:
         solver = spec.factory(preset=preset, **options)
     except TypeError as exc:  # an option the solver's constructor does not take
@@ -185,6 +198,7 @@ def make_solver(name: str, preset: str = "default", **options) -> Solver:
             f"solver {name!r} does not take the options {sorted(options)}: {exc}"
         ) from None
     solver.preset = preset
+    solver.start = start
     return solver
 
 
@@ -274,9 +288,11 @@ def qpsolvers_description(warm: bool, box_as_inequalities: bool = False) -> str:
     return what + ("; the previous x as initvals" if warm else "")
 
 
-def _e47(preset: str = "default", **options) -> Solver:
+def _e47(preset: str = "default", start: str = "warm", **options) -> Solver:
     from statadj.solvers.e47 import E47Solver
 
+    if start == "cold":  # x = 0 every step
+        options["warm_start"] = False
     eps = PRESETS[preset]
     options.setdefault("tol", DEFAULT_TOL if eps is None else eps)
     return E47Solver(**options)
@@ -297,6 +313,7 @@ def _register_all() -> None:
             "numba",
             warm_starts=True,
             description=E47_DESCRIPTION,
+            starts=("warm", "cold"),
         )
     )
     register(
@@ -315,12 +332,18 @@ def _register_all() -> None:
     for row in (row for row in BACKENDS.values() if row.qpsolvers):
         description = qpsolvers_description(row.qpsolvers_warm, row.box_as_inequalities)
         factory = functools.partial(QpsolversSolver, row.name)
-        _register_backend(row, row.name, factory, row.qpsolvers_warm, description, ("qpsolvers",))
+        _register_backend(
+            row, row.name, factory, row.qpsolvers_warm, description, row.qpsolvers_starts.arms,
+            ("qpsolvers",),
+        )  # fmt: skip
     for row in (row for row in BACKENDS.values() if row.native):
-        _register_backend(row, row.native_name, row.native, row.native_warm, row.native_what)
+        _register_backend(
+            row, row.native_name, row.native, row.native_warm, row.native_what,
+            row.native_starts.arms,
+        )  # fmt: skip
 
 
-def _register_backend(row, name, factory, warm_starts, description, requires=()) -> None:
+def _register_backend(row, name, factory, warm_starts, description, starts, requires=()) -> None:
     """Register one adapter of a backend module's row, installed by the extra named after it."""
     register(
         SolverSpec(
@@ -334,6 +357,7 @@ def _register_backend(row, name, factory, warm_starts, description, requires=())
             requires=requires,
             bench=row.bench,
             unusable=row.unusable,
+            starts=starts,
         )
     )
 

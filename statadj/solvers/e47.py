@@ -251,6 +251,8 @@ class E47Solver(Solver):
         self.tol = positive("tol", tol)
         self.max_iter = count("max_iter", max_iter)
         self.warm_start = bool(warm_start)
+        self.start = self.warm_start and "warm" or "cold"  # the benchmark's start arm
+        self.warm_starts = self.warm_start
         self._x: np.ndarray | None = None
         self._scratch = e47_scratch(0)
 

@@ -21,7 +21,9 @@ from statadj.solvers.backends import (
     BACKENDS,
     STEP_TIME_LIMIT,
     backend_options,
+    check_start,
     qpsolvers_clock,
+    qpsolvers_iterations,
 )
 from statadj.solvers.own_residuals import own_residuals
 
@@ -37,13 +39,18 @@ class QpsolversSolver(Solver):
         The backend's qpsolvers name (``"daqp"``, ``"osqp"``, …); also the registry name.
     preset : str
         Accuracy preset (:mod:`statadj.qp.presets`), mapped to the backend's own tolerance options.
+    start : str, optional
+        ``warm`` (the previous x as ``initvals``; the default where qpsolvers forwards them) or
+        ``cold`` (no ``initvals``; the only arm of the other backends).
     **options
         Further backend options, forwarded to ``solve_problem``; they override the preset's.
     """
 
     name = "qpsolvers"
 
-    def __init__(self, backend: str, preset: str = "default", **options) -> None:
+    def __init__(
+        self, backend: str, preset: str = "default", start: str | None = None, **options
+    ) -> None:
         import qpsolvers
 
         if backend not in qpsolvers.available_solvers:
@@ -56,7 +63,9 @@ class QpsolversSolver(Solver):
         row = BACKENDS.get(backend)  # None for a backend qpsolvers found beyond the modules
         if row is not None and row.prepare is not None:
             row.prepare()
-        self.warm_starts = row is not None and row.qpsolvers_warm
+        arms = row.qpsolvers_starts.arms if row is not None else ("cold",)
+        self.start = check_start(backend, start, arms)
+        self.warm_starts = self.start == "warm"
         self._sparse = row is not None and row.sparse
         self._as_g = row is not None and row.box_as_inequalities
         self.preset = preset
@@ -110,11 +119,15 @@ class QpsolversSolver(Solver):
         x = solution.x
         if not solution.found or x is None:
             self._x = None
-            return QPResult(np.full(qp.n, np.nan), 0, Status.FAILED, elapsed, **clocks)
+            iterations = qpsolvers_iterations(self.name, solution.extras)
+            return QPResult(np.full(qp.n, np.nan), iterations, Status.FAILED, elapsed, **clocks)
         x = np.asarray(x, dtype=np.float64).reshape(qp.n)
         self._x = x.copy()  # the caller may write into the x it is given
         z_box = _z_box_of_rows(qp, solution.z) if self._as_g else solution.z_box
-        return QPResult(x, 0, Status.SOLVED, elapsed, **clocks, **_own_residuals(qp, x, z_box))
+        iterations = qpsolvers_iterations(self.name, solution.extras)  # 0: it reports none
+        return QPResult(
+            x, iterations, Status.SOLVED, elapsed, **clocks, **_own_residuals(qp, x, z_box)
+        )
 
 
 def _box_rows(qp: BoundQP) -> tuple[np.ndarray, np.ndarray]:

@@ -19,7 +19,7 @@ from collections.abc import Mapping
 from types import MappingProxyType
 
 from statadj.qp.presets import check_preset
-from statadj.solvers.backends.base import STEP_TIME_LIMIT, Backend, declared
+from statadj.solvers.backends.base import STEP_TIME_LIMIT, Backend, check_start, declared
 
 __all__ = [
     "BACKENDS",
@@ -28,9 +28,11 @@ __all__ = [
     "STEP_TIME_LIMIT",
     "backend_options",
     "builtin_modules",
+    "check_start",
     "native_class",
     "plugin_modules",
     "qpsolvers_clock",
+    "qpsolvers_iterations",
 ]
 
 log = logging.getLogger(__name__)
@@ -92,6 +94,18 @@ def qpsolvers_clock(backend: str, extras: dict) -> float:
         return row.qpsolvers_clock(extras)
     except (AttributeError, KeyError, TypeError, ValueError):
         return math.nan
+
+
+def qpsolvers_iterations(backend: str, extras: dict) -> int:
+    """The backend's iteration count from qpsolvers' ``Solution.extras``; 0 when not there."""
+    row = BACKENDS.get(backend)
+    if row is None or row.qpsolvers_iterations is None:
+        return 0
+    try:
+        count = row.qpsolvers_iterations(extras)
+    except (AttributeError, KeyError, TypeError, ValueError):
+        return 0
+    return int(count) if math.isfinite(count) else 0
 
 
 def native_class(backend: str) -> type:

@@ -28,8 +28,10 @@ __all__ = [
     "Answer",
     "Backend",
     "NativeSolver",
+    "START_ARMS",
     "STEP_TIME_LIMIT",
     "Starts",
+    "check_start",
     "declare",
     "declared",
     "dict_keys",
@@ -44,6 +46,28 @@ __all__ = [
 #: backend that stalls on one QP reports a failure of that step instead of hanging the run, while
 #: a merely late step (a deadline miss, counted apart) is left alone.
 STEP_TIME_LIMIT = 1.0
+
+
+#: The start arms of the benchmark (README, *Benchmark*): ``cold`` every step from scratch (the
+#: model rebuilt, no initial point), ``warm`` the previous x (and multipliers where the backend
+#: takes them) handed to a fresh solve, ``hot`` the model kept and updated in place (with whatever
+#: it keeps: an active set, a factorisation, its own previous iterate).
+START_ARMS = ("cold", "warm", "hot")
+
+
+def check_start(name: str, start: str | None, starts: tuple[str, ...]) -> str:
+    """``start`` (None: the solver's default, ``starts[0]``), checked against what solver
+    ``name`` can do; InputError naming those otherwise."""
+    if start is None:
+        return starts[0]
+    if start not in starts:
+        from statadj.exceptions import InputError
+
+        raise InputError(
+            f"solver {name!r} cannot start {start!r}; it can start: {', '.join(starts)} "
+            f"(the start arms are {', '.join(START_ARMS)})"
+        )
+    return start
 
 
 @dataclass(frozen=True)
@@ -61,12 +85,29 @@ class Starts:
         "" when nothing.
     updates : str
         What it updates in place between steps ("" when it rebuilds the problem every step).
+    persistent : bool
+        It keeps one model across steps, updated in place, even with no ``hot`` state named
+        (an interior-point model whose set-up is kept): it can then run the ``hot`` arm.
     """
 
     warm_primal: bool = False
     warm_dual: bool = False
     hot: str = ""
     updates: str = ""
+    persistent: bool = False
+
+    @property
+    def keeps_model(self) -> bool:
+        """Whether the adapter keeps its model between steps (the ``hot`` arm)."""
+        return bool(self.hot) or self.persistent
+
+    @property
+    def arms(self) -> tuple[str, ...]:
+        """The start arms it can run, its default (what it does unasked) first: ``hot`` where it
+        keeps its model, else ``warm`` where it takes the previous x, else ``cold``."""
+        can = {"cold": True, "warm": self.warm_primal, "hot": self.keeps_model}
+        default = "hot" if can["hot"] else "warm" if can["warm"] else "cold"
+        return (default, *(a for a in START_ARMS if a != default and can[a]))
 
 
 @dataclass(frozen=True)
@@ -116,6 +157,9 @@ class Backend:
         The native adapter's own clock where it is not ``clock`` ("" for none); None: ``clock``.
     qpsolvers_clock : callable or None
         Reads that clock, s, from qpsolvers' ``Solution.extras``; None when qpsolvers drops it.
+    qpsolvers_iterations : callable or None
+        Reads the backend's iteration count from qpsolvers' ``Solution.extras``; None when
+        qpsolvers keeps none (the qpsolvers adapter then reports 0: a blank count).
     qpsolvers_options : mapping
         Options the qpsolvers adapter always passes (to switch on the clock, to stop warnings).
     qpsolvers_times : bool
@@ -142,6 +186,7 @@ class Backend:
     clock: str = ""
     native_clock: str | None = None
     qpsolvers_clock: Callable[[dict], float] | None = None
+    qpsolvers_iterations: Callable[[dict], float] | None = None
     qpsolvers_options: Mapping[str, object] = field(default_factory=dict)
     bench: str = ""
     qpsolvers: bool = True
@@ -292,15 +337,23 @@ class NativeSolver(Solver):
     """A backend driven through its own API: one model, set up once and updated every step.
 
     A subclass fills in :meth:`_import`, :meth:`_setup`, :meth:`_update` (z and the bounds; W is
-    fixed) and :meth:`_solve` (an :class:`Answer`); :func:`declare` ties it to its
-    :class:`Backend` (``row``). This class sets up again on a new W array or :meth:`_structure`,
-    times the call, keeps the warm start and turns the multipliers into qpsolvers' residuals.
+    fixed) and :meth:`_solve` (an :class:`Answer`; on a ``fresh`` model with ``self._x`` set, the
+    warm arm's point, which it hands the backend if it takes one); :func:`declare` ties it to its
+    :class:`Backend` (``row``). This class sets up again on a new W array or :meth:`_structure`
+    (and every step but in the hot arm), times the call, keeps the warm start and turns the
+    multipliers into qpsolvers' residuals.
     W must not be modified in place between steps.
 
     Parameters
     ----------
     preset : str
         Accuracy preset (:mod:`statadj.qp.presets`), mapped to the backend's own tolerance options.
+    start : str, optional
+        The start arm (:data:`START_ARMS`, one of ``row.native_starts.arms``; default its first):
+        ``cold`` sets the model up again every step with no initial point, ``warm`` sets it up
+        again and hands it the previous x (and multipliers where it takes them), ``hot`` keeps
+        the model and updates it. A backend whose model is no kept one (quadprog, QTQP) is not
+        set up again for ``cold`` or ``warm``: it starts from scratch (or the point) anyway.
     **settings
         Further backend settings; they override the preset's, the per-step time limit
         (:data:`STEP_TIME_LIMIT`, where the backend offers one) and the adapter's defaults.
@@ -312,11 +365,15 @@ class NativeSolver(Solver):
     #: Settings the adapter starts from (before the time limit, the preset and the caller's).
     defaults: dict = {}
 
-    def __init__(self, preset: str = "default", **settings) -> None:
+    def __init__(self, preset: str = "default", start: str | None = None, **settings) -> None:
         row = self.row
+        arms = row.native_starts.arms
+        self.start = check_start(self.name, start, arms)
         if row.prepare is not None:
             row.prepare()
-        self.warm_starts = row.native_warm
+        self.warm_starts = self.start == "warm" or (self.start == "hot" and row.native_warm)
+        # Set up again every step unless the hot arm keeps the model (or there is none to keep).
+        self._rebuild = self.start != "hot" and "hot" in arms
         self.preset = preset
         self.settings = {
             **self.defaults,
@@ -332,6 +389,7 @@ class NativeSolver(Solver):
         self._W: np.ndarray | None = None
         self._key = None
         self._x: np.ndarray | None = None  # previous solution: the warm start
+        self._z_box: np.ndarray | None = None  # its box multipliers (qpsolvers' convention)
 
     @abstractmethod
     def _import(self) -> None:
@@ -355,17 +413,22 @@ class NativeSolver(Solver):
 
     def solve(self, qp: BoundQP) -> QPResult:
         t0 = time.perf_counter()
+        if self.start == "cold":
+            self._x = self._z_box = None
         key = self._structure(qp)
-        fresh = self._model is None or qp.W is not self._W or key != self._key
+        same = self._model is not None and qp.W is self._W and key == self._key
+        fresh = not same or self._rebuild
         if fresh:
+            if not same:  # another problem: nothing of the previous one carries over
+                self._x = self._z_box = None
             self._model = self._setup(qp)
-            self._W, self._key, self._x = qp.W, key, None
+            self._W, self._key = qp.W, key
         else:
             self._update(qp)
         answer = self._solve(qp, fresh)
         elapsed = time.perf_counter() - t0
         if answer.x is None:
-            self._x = None
+            self._x = self._z_box = None
             return QPResult(
                 np.full(qp.n, np.nan),
                 answer.iterations,
@@ -375,6 +438,7 @@ class NativeSolver(Solver):
             )
         x = np.array(answer.x, dtype=np.float64).reshape(qp.n)
         self._x = x.copy()  # the caller may write into the x it is given
+        self._z_box = None if answer.z_box is None else np.array(answer.z_box, dtype=np.float64)
         primal = dual = gap = math.nan
         if answer.z_box is not None:
             primal, dual, gap = own_residuals(qp, x, answer.z_box)

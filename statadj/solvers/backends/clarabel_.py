@@ -85,7 +85,7 @@ BACKEND = declare(
         native=ClarabelNative,
         native_what="clarabel.DefaultSolver built once, update(q, b), presolve off",
         # Interior point: the kept solver saves the setup, not iterations (no warm start).
-        native_starts=Starts(updates="q and b (the cone rows' right-hand sides)"),
+        native_starts=Starts(updates="q and b (the cone rows' right-hand sides)", persistent=True),
         clock="DefaultSolution.solve_time (setup and solve of a fresh solver)",
         # For a solver kept across solves, Clarabel's solve_time is a running total: the setup,
         # the latest solve and every post-process so far (that timer grew by about 0.2 µs a

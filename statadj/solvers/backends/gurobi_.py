@@ -104,7 +104,7 @@ BACKEND = declare(
         native=GurobiNative,
         native_what="one gurobipy.Model (the box as variable bounds), its Obj, LB and UB set "
         "each step, optimize() again",
-        native_starts=Starts(updates="the variables' Obj, LB and UB"),
+        native_starts=Starts(updates="the variables' Obj, LB and UB", persistent=True),
         native_clock="Model.Runtime",
         # qpsolvers keeps only the status in Solution.extras: no own clock through it.
     )

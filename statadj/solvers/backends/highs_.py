@@ -84,7 +84,7 @@ BACKEND = declare(
         "(this saves the model building, not iterations: HiGHS's QP solver does not hot-start)",
         # Not warm: HiGHS's QP solver takes as many iterations on the kept model as on a fresh
         # one (measured with highspy 1.16 on a drifting 30-variable sequence).
-        native_starts=Starts(updates="column costs and bounds"),
+        native_starts=Starts(updates="column costs and bounds", persistent=True),
         clock="Highs.getRunTime() around run()",
     )
 )

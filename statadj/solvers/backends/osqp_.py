@@ -50,6 +50,8 @@ class OSQPNative(NativeSolver):
         self._model.update(q=qp.z, l=qp.lower, u=qp.upper)
 
     def _solve(self, qp: BoundQP, fresh: bool) -> Answer:
+        if fresh and self._x is not None:  # the warm arm: a new model from the previous x, y
+            self._model.warm_start(x=self._x, y=self._z_box)  # y is z_box for A = I
         res = self._model.solve(raise_error=False)
         info = res.info
         solved = info.status_val == self._osqp.SolverStatus.OSQP_SOLVED
@@ -71,6 +73,7 @@ BACKEND = declare(
         ),
         clock="info.run_time (setup or update, solve and polish)",
         qpsolvers_clock=info_attr("run_time"),
+        qpsolvers_iterations=info_attr("iter"),
         # osqp >= 1.0 warns on every call unless told how to report a failure.
         qpsolvers_options={"raise_error": False},
     )

@@ -64,9 +64,10 @@ BACKEND = declare(
         tolerance=with_gap,
         native=PIQPNative,
         native_what="piqp.DenseSolver set up once, update(c, x_l, x_u)",
-        native_starts=Starts(updates="c, x_l, x_u"),
+        native_starts=Starts(updates="c, x_l, x_u", persistent=True),
         clock="result.info.run_time (setup or update, and solve; compute_timings on)",
         qpsolvers_clock=info_attr("run_time"),
+        qpsolvers_iterations=info_attr("iter"),
         qpsolvers_options={"compute_timings": True},
     )
 )

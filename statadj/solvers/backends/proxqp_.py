@@ -99,9 +99,10 @@ BACKEND = declare(
         native=ProxQPNative,
         native_what="proxsuite.proxqp.dense.QP with native box constraints, init once, update, "
         "warm-started from the previous x (re-solved cold if that answer fails the checks)",
-        native_starts=Starts(warm_primal=True, updates="g, l_box, u_box"),
+        native_starts=Starts(warm_primal=True, updates="g, l_box, u_box", persistent=True),
         clock="results.info.run_time (setup or update, and solve; compute_timings on; µs)",
         qpsolvers_clock=info_attr("run_time", scale=1e-6),
+        qpsolvers_iterations=info_attr("iter"),
         qpsolvers_options={"compute_timings": True},
     )
 )

@@ -27,6 +27,7 @@ class QPALMNative(NativeSolver):
     """Persistent QPALM, warm-started from the previous x and y (settings: ``qpalm.Settings``)."""
 
     defaults = {"verbose": False}
+    _y: np.ndarray | None = None  # the previous y (QPALM's multipliers of A = I)
 
     def _import(self) -> None:
         import qpalm
@@ -46,7 +47,8 @@ class QPALMNative(NativeSolver):
         settings = qpalm.Settings()
         for key, value in self.settings.items():
             setattr(settings, key, value)
-        self._y: np.ndarray | None = None
+        if self._x is None:
+            self._y = None
         return qpalm.Solver(data, settings)
 
     def _update(self, qp: BoundQP) -> None:
@@ -58,6 +60,8 @@ class QPALMNative(NativeSolver):
 
     def _solve(self, qp: BoundQP, fresh: bool) -> Answer:
         model = self._model
+        if fresh and self._x is not None and self._y is not None:  # the warm arm
+            model.warm_start(self._x, self._y)
         model.solve()
         info = model.info
         own = info.run_time
@@ -80,8 +84,11 @@ BACKEND = declare(
         native=QPALMNative,
         native_what="qpalm.Solver set up once, update_q/update_bounds, warm-started from the "
         "previous x and y",
-        native_starts=Starts(warm_primal=True, warm_dual=True, updates="q, bmin, bmax"),
+        native_starts=Starts(
+            warm_primal=True, warm_dual=True, updates="q, bmin, bmax", persistent=True
+        ),
         clock="info.run_time (setup or update, plus solve)",
         qpsolvers_clock=info_attr("run_time"),
+        qpsolvers_iterations=info_attr("iter"),
     )
 )

@@ -34,6 +34,7 @@ class QTQPNative(NativeSolver):
     """QTQP, each step warm-started from the previous x, y and s (settings: ``QTQP.solve``)."""
 
     defaults = {"verbose": False}
+    _warm = None  # the previous (x, y, s)
 
     def _import(self) -> None:
         import qtqp
@@ -49,7 +50,6 @@ class QTQPNative(NativeSolver):
         eye = spa.identity(qp.n, format="csr")
         self._A = spa.vstack((eye[self._hi], -eye[self._lo]), format="csc")
         self._P = spa.csc_matrix(qp.W)
-        self._warm = None
         return self._qtqp
 
     def _update(self, qp: BoundQP) -> None:
@@ -60,7 +60,8 @@ class QTQPNative(NativeSolver):
         if b.size == 0:  # QTQP needs a cone row: an unconstrained QP is solved directly
             return Answer(np.linalg.solve(qp.W, -qp.z), 0, math.nan, np.zeros(qp.n))
         solver = self._qtqp.QTQP(a=self._A, b=b, c=qp.z, z=0, p=self._P)
-        result = solver.solve(warm_start=self._warm, **self.settings)
+        warm = self._warm if self._x is not None else None  # None: cold, or no previous answer
+        result = solver.solve(warm_start=warm, **self.settings)
         if result.status != self._qtqp.SolutionStatus.SOLVED:
             self._warm = None
             return Answer(None, int(result.iterations), math.nan)

@@ -30,6 +30,7 @@ class SCSNative(NativeSolver):
     """Persistent SCS, warm-started from the previous solution (settings: SCS settings)."""
 
     defaults = {"verbose": False}
+    _prev = None  # the previous (x, y, s), for the warm arm
 
     def _import(self) -> None:
         import scs
@@ -57,12 +58,20 @@ class SCSNative(NativeSolver):
         self._model.update(b=self._b(qp), c=qp.z)
 
     def _solve(self, qp: BoundQP, fresh: bool) -> Answer:
-        result = self._model.solve(warm_start=not fresh)
+        if not fresh:  # the hot arm: SCS starts from its own previous x, y, s
+            result = self._model.solve(warm_start=True)
+        elif self._x is not None and self._prev is not None:  # the warm arm: handed over
+            x, y, s = self._prev
+            result = self._model.solve(warm_start=True, x=x, y=y, s=s)
+        else:
+            result = self._model.solve(warm_start=False)
+        self._prev = None
         info = result["info"]
         own = 1e-3 * (info["solve_time"] + (info["setup_time"] if fresh else 0.0))
         if info["status_val"] != 1:  # 1: solved (2, solved inaccurate, is a failure)
             return Answer(None, info["iter"], own)
         y = np.asarray(result["y"])
+        self._prev = (np.array(result["x"]), y.copy(), np.array(result["s"]))
         z_box = np.zeros(qp.n)
         nhi = int(self._hi.sum())
         z_box[self._hi] += y[:nhi]
