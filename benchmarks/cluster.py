@@ -127,7 +127,7 @@ class ClusterRunner:
         import distributed
 
         pending = [
-            matrix.group(solver, preset, [c for _, c in todo])
+            matrix.group(solver, preset, todo)
             for solver in matrix.solvers
             for preset in matrix.presets
             if (todo := matrix.todo(store, solver, [preset]))

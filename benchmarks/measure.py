@@ -35,6 +35,8 @@ __all__ = [
     "E47_ENGINE_CLOCK",
     "registry_name",
     "clock_of",
+    "default_start",
+    "solver_starts",
     "run_one",
 ]
 
@@ -47,6 +49,7 @@ COLUMN_TYPES: dict[str, type] = {
     "scenario": str,
     "family": str,
     "n_steps": int,
+    "start": str,
     "package": str,
     "version": str,
     "warm_starts": bool,
@@ -110,6 +113,21 @@ E47_ENGINE_CLOCK = (
 def registry_name(solver: str) -> str:
     """The registry solver behind the bench row ``solver`` (``e47`` for :data:`E47_ENGINE`)."""
     return "e47" if solver == E47_ENGINE else solver
+
+
+def solver_starts(solver: str) -> tuple[str, ...]:
+    """The start arms the bench row ``solver`` can run, its default first (README, *Benchmark*):
+    the registry's :attr:`~statadj.solvers.SolverSpec.starts`; :data:`E47_ENGINE` only ``warm``
+    (the engine starts each step from the previous x); ``("cold",)`` for one not registered."""
+    if solver == E47_ENGINE:
+        return ("warm",)
+    spec = {s.name: s for s in statadj.solver_specs()}.get(solver)
+    return spec.starts if spec is not None else ("cold",)
+
+
+def default_start(solver: str) -> str:
+    """The start the bench row ``solver`` runs unasked (an older bench.csv's rows had it)."""
+    return solver_starts(solver)[0]
 
 
 def clock_of(solver: str) -> str:
@@ -207,8 +225,9 @@ def run_one(
     max_steps: int | None,
     trace: bool = False,
     replay_repeats: int = 0,
+    start: str | None = None,
 ) -> tuple[dict, dict | None]:
-    """Run ``scenario`` with a fresh ``solver`` at ``preset``; never raises.
+    """Run ``scenario`` with a fresh ``solver`` at ``preset``, started ``start``; never raises.
 
     ``solver`` is a registry name, run step by step through ``Solver.solve``, or
     :data:`E47_ENGINE`, E47 in the compiled engine. With ``replay_repeats`` > 0, a successful
@@ -216,9 +235,12 @@ def run_one(
     (:func:`~.sequence_replay.replay`); E47's compiled kernel loop runs on every successful run of
     either E47 row, ``max(KERNEL_REPEATS, replay_repeats)`` times. Returns the bench.csv row and,
     if ``trace`` and the run succeeded, a trace for the figures: t, per-step solve times,
-    max_i |θi − θdi| and max_i |θi − θi of the exact oracle's run|.
+    max_i |θi − θdi| and max_i |θi − θi of the exact oracle's run|. ``start`` is the start arm
+    (:func:`solver_starts`; None: the solver's default); E47's own-clock kernel loop runs for its
+    default (warm) arm only, as that loop starts warm.
     """
     name = registry_name(solver)
+    start = start or default_start(solver)
     spec = {s.name: s for s in statadj.solver_specs()}[name]
     n_steps = scenario.n_steps(H, max_steps)
     row: dict = {
@@ -227,6 +249,7 @@ def run_one(
         "scenario": scenario.name,
         "family": scenario.family,
         "n_steps": n_steps,
+        "start": start,
         "package": spec.package,
         "version": spec.version or "",
         "warm_starts": spec.warm_starts,
@@ -238,7 +261,8 @@ def run_one(
     }
     engine = solver == E47_ENGINE
     try:
-        qp_solver = make_solver(name, preset=preset)
+        qp_solver = make_solver(name, preset=preset, start=None if engine else start)
+        row["warm_starts"] = qp_solver.warm_starts
         # The engine is run as it is (it has no clock per step); every solver step by step is
         # wrapped to keep its answers' clocks, a Python call and an append outside those clocks.
         recorder = None if engine else _Recorder(qp_solver)
@@ -263,7 +287,7 @@ def run_one(
         row.update(_clocks(recorder.results, traj.solve_time))
     qps = scenario.recorded_qps(traj)
     row.update(_check_measures(qps, traj.theta_dot, preset))
-    if name == "e47":
+    if name == "e47" and start == "warm":
         row.update(_kernel_measures(qps, traj, qp_solver, max(KERNEL_REPEATS, replay_repeats)))
     if replay_repeats > 0 and not engine:  # the engine has no per-QP call to replay
         row.update(_replay_measures(name, preset, qps, replay_repeats))

@@ -19,6 +19,7 @@ from benchmarks.scenarios import (
     FAMILY_DESCRIPTIONS,
     paper_scenarios,
 )
+from benchmarks.starts import payoff_section
 from benchmarks.summary import (
     CLOCKS,
     SHIFT_US,
@@ -423,6 +424,7 @@ def write_report(
     lines += _family_rankings(results, presets, families)
     lines += _clock_rankings(paper_rows)
     lines += _correct_rate(results)
+    lines += payoff_section(results.records() + results.arms)
     lines += _failures(results)
     lines += ["## Versions", ""]
     lines += md_table(["solver", "package", "version"], [[f"`{s}`", p, v] for s, p, v in versions])

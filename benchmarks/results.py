@@ -11,7 +11,7 @@ import math
 from collections.abc import Iterable, Iterator
 from pathlib import Path
 
-from benchmarks.measure import COLUMN_TYPES, COLUMNS
+from benchmarks.measure import COLUMN_TYPES, COLUMNS, default_start
 from benchmarks.store import read_rows, write_rows
 
 __all__ = ["Results", "DTYPES"]
@@ -31,11 +31,16 @@ class Results:
     Attributes
     ----------
     df : pandas.DataFrame
-        One row per run, the columns of :data:`~benchmarks.measure.COLUMNS` with their types.
+        One row per run at its solver's default start, the columns of
+        :data:`~benchmarks.measure.COLUMNS` with their types: what every table but the start
+        arms' is of.
+    arms : list of dict
+        The runs at the other starts (:mod:`benchmarks.starts`), as :meth:`records` gives rows.
     """
 
-    def __init__(self, df) -> None:
+    def __init__(self, df, arms: list[dict] | None = None) -> None:
         self.df = df
+        self.arms = arms or []
 
     @classmethod
     def from_rows(cls, rows: Iterable[dict]) -> Results:
@@ -43,14 +48,18 @@ class Results:
         keeps them; their order is kept."""
         import pandas as pd
 
-        df = pd.DataFrame.from_records(list(rows), columns=COLUMNS)
+        rows = list(rows)
+        defaults = {s: default_start(s) for s in {r["solver"] for r in rows}}
+        arms = [r for r in rows if r.get("start", "") not in ("", defaults[r["solver"]])]
+        main = [r for r in rows if r.get("start", "") in ("", defaults[r["solver"]])]
+        df = pd.DataFrame.from_records(main, columns=COLUMNS)
         for column, kind in COLUMN_TYPES.items():
             cells = df[column]
             if kind is str:
                 df[column] = cells.where(cells.notna(), "").astype(object)
             else:
                 df[column] = cells.where(cells.ne("")).astype(DTYPES[kind])
-        return cls(df.reset_index(drop=True))
+        return cls(df.reset_index(drop=True), [{c: r.get(c, "") for c in COLUMNS} for r in arms])
 
     @classmethod
     def read(cls, path: str | Path) -> Results:
@@ -59,10 +68,11 @@ class Results:
 
     def save(self, path: str | Path) -> None:
         """Write the rows to ``path`` as bench.csv (atomically, by key, 6 significant digits)."""
-        write_rows(Path(path), self.records())
+        write_rows(Path(path), self.records() + self.arms)
 
     def records(self) -> list[dict]:
-        """The rows as dicts of Python values, "" for blank: what the store reads and writes."""
+        """The rows (the default starts') as dicts of Python values, "" for blank: what the store
+        reads and writes."""
         return [
             {c: "" if _blank(v) else v for c, v in row.items()}
             for row in self.df.to_dict("records")

@@ -22,14 +22,15 @@ import time
 from collections.abc import Sequence
 from dataclasses import dataclass, replace
 
-from benchmarks.measure import registry_name, run_one
+from benchmarks.measure import default_start, registry_name, run_one
 from benchmarks.scenarios import ACCURACY_SCENARIO, Scenario, paper_scenarios
+from benchmarks.starts import arm_jobs
 from benchmarks.store import TIMED_OUT, Store
 from statadj.model.paper import H
 
 __all__ = ["Job", "Matrix", "run_matrix"]
 
-Job = tuple[str, Scenario]  # (preset, scenario) of one solver
+Job = tuple[str, Scenario, str]  # (preset, scenario, start) of one solver
 
 #: Steps of the discarded warm-up run before a (solver, preset, robot, kind of W)'s timed runs.
 WARMUP_STEPS = 100
@@ -51,7 +52,9 @@ class Matrix:
     ``max_steps`` caps each run's steps, ``timeout`` bounds each run alone (s),
     ``setup_timeout`` a worker's start-up and each warm-up (s), ``plugins`` are imported in every
     worker first, and each successful run of a paper scenario at :data:`REPLAY_PRESET` is replayed
-    ``replay_repeats`` times (0: no replay).
+    ``replay_repeats`` times (0: no replay). Every run is at each solver's default start; with
+    ``arms``, the other starts it can run are added on the trimmed matrix of
+    :func:`benchmarks.starts.arm_jobs`. ``jobs``, when given, are the only runs (a cluster group).
     """
 
     solvers: tuple[str, ...]
@@ -62,6 +65,8 @@ class Matrix:
     plugins: tuple[str, ...] = ()
     replay_repeats: int = REPLAY_REPEATS
     setup_timeout: float = SETUP_TIMEOUT
+    arms: bool = True
+    jobs: tuple[Job, ...] | None = None
 
     def limit(self, phase: str, repeats: int | None = None) -> float:
         """Seconds the worker may spend in ``phase``: "" (a run), "replaying" (what follows a
@@ -77,28 +82,43 @@ class Matrix:
         should run again: this matrix allows that phase more time."""
         return self.limit(phase) > limit
 
-    def key(self, solver: str, preset: str, scenario: Scenario) -> tuple[str, str, str, int]:
-        """The bench.csv key of one run."""
-        return (solver, preset, scenario.name, scenario.n_steps(H, self.max_steps))
+    def key(
+        self, solver: str, preset: str, scenario: Scenario, start: str | None = None
+    ) -> tuple[str, str, str, int, str]:
+        """The bench.csv key of one run (``start`` None: the solver's default)."""
+        n_steps = scenario.n_steps(H, self.max_steps)
+        return (solver, preset, scenario.name, n_steps, start or default_start(solver))
 
-    def keys(self) -> list[tuple[str, str, str, int]]:
-        """Every run's key, solver by solver, preset by preset."""
-        return [
-            self.key(s, p, c) for s in self.solvers for p in self.presets for c in self.scenarios
-        ]
+    def runs(self, solver: str) -> list[Job]:
+        """Every run of ``solver``: each (preset, scenario) at its default start, then its arms."""
+        if self.jobs is not None:
+            return list(self.jobs)
+        main = [(p, c, default_start(solver)) for p in self.presets for c in self.scenarios]
+        arms = arm_jobs(solver, self.presets, self.scenarios) if self.arms else []
+        return main + arms
+
+    def main_keys(self) -> list[tuple]:
+        """The keys of the runs at each solver's default start (bench.md's tables but one)."""
+        return [k for k in self.keys() if k[-1] == default_start(k[0])]
+
+    def keys(self) -> list[tuple]:
+        """Every run's key, solver by solver, preset by preset, the arms after."""
+        return [self.key(s, p, c, a) for s in self.solvers for p, c, a in self.runs(s)]
 
     def todo(self, store: Store, solver: str, presets: Sequence[str] | None = None) -> list[Job]:
-        """``solver``'s (preset, scenario) runs that ``store`` does not hold yet."""
+        """``solver``'s (preset, scenario, start) runs that ``store`` does not hold yet."""
         return [
-            (p, c)
-            for p in (self.presets if presets is None else presets)
-            for c in self.scenarios
-            if not store.finished(self.key(solver, p, c))
+            (p, c, a)
+            for p, c, a in self.runs(solver)
+            if (presets is None or p in presets) and not store.finished(self.key(solver, p, c, a))
         ]
 
-    def group(self, solver: str, preset: str, scenarios: Sequence[Scenario]) -> Matrix:
-        """The matrix of one (solver, preset) group, run as this one runs."""
-        return replace(self, solvers=(solver,), presets=(preset,), scenarios=tuple(scenarios))
+    def group(self, solver: str, preset: str, jobs: Sequence[Job]) -> Matrix:
+        """The matrix of one (solver, preset) group's ``jobs``, run as this one runs."""
+        scenarios = tuple(dict.fromkeys(c for _, c, _ in jobs))
+        return replace(
+            self, solvers=(solver,), presets=(preset,), scenarios=scenarios, jobs=tuple(jobs)
+        )
 
     def describe(self) -> dict:
         """What the run covers, as JSON: a run takes over an interrupted one with the same."""
@@ -108,6 +128,7 @@ class Matrix:
             "scenarios": [c.name for c in self.scenarios],
             "max_steps": self.max_steps,
             "replay_repeats": self.replay_repeats,
+            "arms": self.arms,
         }
 
 
@@ -116,7 +137,7 @@ def _worker(solver: str, jobs: Sequence[Job], matrix: Matrix, out: mp.Queue) -> 
         importlib.import_module(name)
     paper = {s.name for s in paper_scenarios()}
     warmed: set[tuple[str, str, str]] = set()
-    for preset, scenario in jobs:
+    for preset, scenario, start in jobs:
         # JIT, caches and first-call set-up stay out of the timings; what they compile depends on
         # the robot and the kind of W (the engine's kernels for a URDF robot's M(θ), say).
         warm = (preset, scenario.robot, scenario.weight_kind)
@@ -124,13 +145,16 @@ def _worker(solver: str, jobs: Sequence[Job], matrix: Matrix, out: mp.Queue) -> 
             out.put((_PHASE, "warming up", matrix.limit("warming up")))
             run_one(solver, preset, scenario, WARMUP_STEPS)
             warmed.add(warm)
-        replayed = scenario.name in paper and preset == REPLAY_PRESET
+        # The arms (a start not the solver's default) are neither replayed nor traced: bench.md's
+        # clock tables and figures are of the default starts.
+        main = start == default_start(solver)
+        replayed = main and scenario.name in paper and preset == REPLAY_PRESET
         repeats = matrix.replay_repeats if replayed else 0
-        trace = scenario.name == ACCURACY_SCENARIO
+        trace = main and scenario.name == ACCURACY_SCENARIO
         after = (_PHASE, "replaying", matrix.limit("replaying", repeats))
         watched = _Watched(scenario, lambda after=after: out.put(after))
         out.put((_PHASE, "", matrix.limit("")))
-        out.put(run_one(solver, preset, watched, matrix.max_steps, trace, repeats))
+        out.put(run_one(solver, preset, watched, matrix.max_steps, trace, repeats, start))
 
 
 class _Watched:
@@ -152,7 +176,9 @@ class _Watched:
                 after()
 
 
-def _failure_row(solver: str, preset: str, scenario: Scenario, matrix: Matrix, why: str) -> dict:
+def _failure_row(
+    solver: str, preset: str, scenario: Scenario, matrix: Matrix, why: str, start: str
+) -> dict:
     import statadj
 
     spec = {s.name: s for s in statadj.solver_specs()}[registry_name(solver)]
@@ -162,6 +188,7 @@ def _failure_row(solver: str, preset: str, scenario: Scenario, matrix: Matrix, w
         "scenario": scenario.name,
         "family": scenario.family,
         "n_steps": scenario.n_steps(H, matrix.max_steps),
+        "start": start,
         "package": spec.package,
         "version": spec.version or "",
         "warm_starts": spec.warm_starts,
@@ -227,15 +254,15 @@ def run_matrix(store: Store, matrix: Matrix, progress=None) -> int:
             proc = ctx.Process(target=_worker, args=(solver, jobs, matrix, out), daemon=True)
             proc.start()
             for row, trace in _results(proc, out, len(jobs), matrix.setup_timeout):
-                preset, scenario = jobs.pop(0)
+                preset, scenario, start = jobs.pop(0)
                 if isinstance(row, str):  # the worker crashed or hung on this run
                     why = row
-                    row, trace = _failure_row(solver, preset, scenario, matrix, why), None
+                    row, trace = _failure_row(solver, preset, scenario, matrix, why, start), None
                     if why.startswith("timed out"):
                         # A backend that hangs once would cost the timeout on each of its runs.
                         skipped = f"skipped: {solver} hung on {preset}:{scenario.name} ({why})"
-                        for p, s in jobs:
-                            store.add(_failure_row(solver, p, s, matrix, skipped))
+                        for p, s, a in jobs:
+                            store.add(_failure_row(solver, p, s, matrix, skipped, a))
                         done += len(jobs)
                         if progress is not None:
                             progress(len(jobs))

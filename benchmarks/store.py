@@ -1,8 +1,10 @@
 """Benchmark results on disk: bench.csv rewritten atomically after every finished run.
 
-One row per (solver, preset, scenario, n_steps), the latest run of that key, stamped with its
-run id; an invocation skips the keys bench.csv holds (all of them again with ``rerun``), and an
-interrupted one leaves a marker that the next run of the same matrix resumes from. Traces live in
+One row per (solver, preset, scenario, n_steps, start), the latest run of that key, stamped
+with its run id (an older bench.csv without the ``start`` column is read with each row's start
+the solver's default, :func:`~benchmarks.measure.default_start`, which is what it ran); an
+invocation skips the keys bench.csv holds (all of them again with ``rerun``), and an interrupted
+one leaves a marker that the next run of the same matrix resumes from. Traces live in
 ``traces/``, failed QPs in ``failures/``; the folder is locked while in use (:class:`FolderLock`),
 and a damaged or foreign file is refused in one line (:class:`StoreError`).
 
@@ -27,7 +29,7 @@ from pathlib import Path
 
 import numpy as np
 
-from benchmarks.measure import COLUMN_TYPES, COLUMNS
+from benchmarks.measure import COLUMN_TYPES, COLUMNS, default_start
 from statadj import SolverError
 from statadj.atomic import (
     atomic_write,
@@ -52,7 +54,9 @@ __all__ = [
 ]
 
 #: The columns that identify a row; they may not be blank.
-KEY = ("solver", "preset", "scenario", "n_steps")
+KEY = ("solver", "preset", "scenario", "n_steps", "start")
+#: Key columns an older bench.csv may lack, each with how a row's value is derived.
+LEGACY = {"start": lambda row: default_start(row["solver"])}
 #: The type of each column (measure.COLUMN_TYPES; blank allowed but in REQUIRED). A column
 #: missing there (one another harness change adds) is read as a float when it parses as one,
 #: else as text.
@@ -89,14 +93,18 @@ def _unusable(path: Path, exc: OSError, fix: str = "move it away") -> StoreError
     return StoreError(f"{path} {exc.strerror or exc}: {fix}, or choose another --out")
 
 
-def _key(row: dict) -> tuple[str, str, str, int]:
-    return (row["solver"], row["preset"], row["scenario"], int(row["n_steps"]))
+def _key(row: dict) -> tuple[str, str, str, int, str]:
+    return (row["solver"], row["preset"], row["scenario"], int(row["n_steps"]), row["start"])
 
 
 def failure_path(out_dir: Path, key: tuple) -> Path:
-    """Where the failed run ``key``'s QP is saved: ``failures/solver@preset@scenario@N.npz``;
-    ValueError if the names would put it outside ``failures/``."""
-    return child(Path(out_dir) / "failures", "@".join(map(str, key)) + ".npz")
+    """Where the failed run ``key``'s QP is saved: ``failures/solver@preset@scenario@N.npz``
+    for the solver's default start, ``…@N@start.npz`` for another arm; ValueError if the names
+    would put it outside ``failures/``."""
+    parts = list(key)
+    if len(parts) == len(KEY) and parts[-1] == default_start(parts[0]):
+        parts.pop()
+    return child(Path(out_dir) / "failures", "@".join(map(str, parts)) + ".npz")
 
 
 def _parse(column: str, text: str):
@@ -152,7 +160,8 @@ def read_rows(path: Path) -> dict[tuple, dict]:
     lines = csv.reader(io.StringIO(text, newline=""))
     header = next(lines, [])
     unknown = [c for c in header if c not in COLUMNS]
-    if not header or unknown or not REQUIRED <= set(header):
+    legacy = [c for c in LEGACY if c not in header]
+    if not header or unknown or not REQUIRED - set(legacy) <= set(header):
         raise StoreError(
             f"{path} is not a bench.csv of this benchmark (columns {', '.join(header[:4])}, …"
             f"{'; unknown: ' + ', '.join(unknown[:3]) if unknown else ''}): move it away or "
@@ -167,6 +176,8 @@ def read_rows(path: Path) -> dict[tuple, dict]:
             )
         try:
             typed = {c: _parse(c, v) for c, v in zip(header, cells, strict=True)}
+            for column in legacy:
+                typed[column] = LEGACY[column](typed)
         except ValueError as exc:
             raise StoreError(f"{path} line {line}: {exc}: {recover}") from None
         rows[_key(typed)] = {c: typed.get(c, "") for c in COLUMNS}

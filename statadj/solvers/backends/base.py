@@ -48,16 +48,13 @@ __all__ = [
 STEP_TIME_LIMIT = 1.0
 
 
-#: The start arms of the benchmark (README, *Benchmark*): ``cold`` every step from scratch (the
-#: model rebuilt, no initial point), ``warm`` the previous x (and multipliers where the backend
-#: takes them) handed to a fresh solve, ``hot`` the model kept and updated in place (with whatever
-#: it keeps: an active set, a factorisation, its own previous iterate).
+#: The start arms (README, *Benchmark*): ``cold`` from scratch every step, ``warm`` the previous
+#: x (and multipliers) handed to a fresh solve, ``hot`` the model kept and updated in place.
 START_ARMS = ("cold", "warm", "hot")
 
 
 def check_start(name: str, start: str | None, starts: tuple[str, ...]) -> str:
-    """``start`` (None: the solver's default, ``starts[0]``), checked against what solver
-    ``name`` can do; InputError naming those otherwise."""
+    """``start`` (None: ``starts[0]``, the default) if ``name`` can run it; else InputError."""
     if start is None:
         return starts[0]
     if start not in starts:
@@ -86,8 +83,8 @@ class Starts:
     updates : str
         What it updates in place between steps ("" when it rebuilds the problem every step).
     persistent : bool
-        It keeps one model across steps, updated in place, even with no ``hot`` state named
-        (an interior-point model whose set-up is kept): it can then run the ``hot`` arm.
+        It keeps one model across steps, updated in place, though ``hot`` names nothing (an
+        interior-point model whose set-up is kept): it can run the ``hot`` arm.
     """
 
     warm_primal: bool = False
@@ -97,15 +94,10 @@ class Starts:
     persistent: bool = False
 
     @property
-    def keeps_model(self) -> bool:
-        """Whether the adapter keeps its model between steps (the ``hot`` arm)."""
-        return bool(self.hot) or self.persistent
-
-    @property
     def arms(self) -> tuple[str, ...]:
         """The start arms it can run, its default (what it does unasked) first: ``hot`` where it
         keeps its model, else ``warm`` where it takes the previous x, else ``cold``."""
-        can = {"cold": True, "warm": self.warm_primal, "hot": self.keeps_model}
+        can = {"cold": True, "warm": self.warm_primal, "hot": bool(self.hot) or self.persistent}
         default = "hot" if can["hot"] else "warm" if can["warm"] else "cold"
         return (default, *(a for a in START_ARMS if a != default and can[a]))
 
@@ -352,8 +344,7 @@ class NativeSolver(Solver):
         The start arm (:data:`START_ARMS`, one of ``row.native_starts.arms``; default its first):
         ``cold`` sets the model up again every step with no initial point, ``warm`` sets it up
         again and hands it the previous x (and multipliers where it takes them), ``hot`` keeps
-        the model and updates it. A backend whose model is no kept one (quadprog, QTQP) is not
-        set up again for ``cold`` or ``warm``: it starts from scratch (or the point) anyway.
+        the model and updates it (a backend that keeps no model is not set up again).
     **settings
         Further backend settings; they override the preset's, the per-step time limit
         (:data:`STEP_TIME_LIMIT`, where the backend offers one) and the adapter's defaults.

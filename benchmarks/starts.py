@@ -1,0 +1,200 @@
+"""The start arms: cold, warm and hot starts run apart on a trimmed matrix, and what each pays.
+
+Every run of the matrix is at each solver's default start (what it does unasked:
+:func:`~benchmarks.measure.default_start`). The other starts a solver can run
+(:func:`~benchmarks.measure.solver_starts`: ``cold`` every step from scratch, ``warm`` the previous
+x and multipliers where the backend takes them, ``hot`` the model kept and updated) run on the
+same scenarios (same θ(0), θd, scheme and steps) at :data:`ARM_PRESET` only, on the scenarios of
+:data:`ARM_SCENARIOS` the matrix has: two per family, so that the arms add well under a minute to
+``make bench``. :func:`payoff_rows` turns them into bench.md's payoff table: per solver and
+family, the ratio of medians (over the family's arm scenarios) of iterations and of own-clock
+time, warm/cold and hot/cold, each with a seeded 95 % bootstrap interval over those scenarios.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterable, Sequence
+
+import numpy as np
+
+from benchmarks.measure import E47_ENGINE, default_start, solver_starts
+
+__all__ = [
+    "ARM_PRESET",
+    "ARM_SCENARIOS",
+    "BOOTSTRAP_RESAMPLES",
+    "BOOTSTRAP_SEED",
+    "arm_jobs",
+    "bootstrap_ratio",
+    "payoff_rows",
+    "payoff_section",
+]
+
+#: The preset the arms run at: the one at which (nearly) every solver solves every scenario
+#: (at ``default`` the first-order backends miss 1e-6 at step 0, leaving nothing to compare).
+ARM_PRESET = "high"
+#: The scenarios the arms run on, two per family (those the matrix has; ``--quick`` has the first
+#: two of the paper family).
+ARM_SCENARIOS = (
+    "situation-2",
+    "random-0-000",
+    "inertia-situation-2",
+    "inertia-experiment",
+    "cond-1e2",
+    "cond-1e5",
+    "panda-0-000",
+    "ur5-0-000",
+)
+#: Bootstrap resamples of each interval, and the seed of their generator.
+BOOTSTRAP_RESAMPLES = 2000
+BOOTSTRAP_SEED = 0
+#: The arms compared with cold, in the table's order.
+COMPARED = ("warm", "hot")
+
+
+def arm_jobs(solver: str, presets: Sequence[str], scenarios: Sequence) -> list[tuple]:
+    """The (preset, scenario, start) runs of ``solver``'s starts beyond its default: at
+    :data:`ARM_PRESET` (when the matrix has it) on the :data:`ARM_SCENARIOS` it has."""
+    if ARM_PRESET not in presets:
+        return []
+    chosen = [c for c in scenarios if c.name in ARM_SCENARIOS]
+    return [(ARM_PRESET, c, start) for start in solver_starts(solver)[1:] for c in chosen]
+
+
+def bootstrap_ratio(
+    num: Sequence[float], den: Sequence[float], resamples: int = BOOTSTRAP_RESAMPLES
+) -> tuple[float, float, float]:
+    """median(num) / median(den) and its 95 % percentile-bootstrap interval.
+
+    ``num[i]`` and ``den[i]`` are one scenario's values under the two arms; the scenarios are
+    resampled with replacement, in pairs, ``resamples`` times from a generator seeded with
+    :data:`BOOTSTRAP_SEED` (so the interval is the same every run). NaN when there is no pair.
+    """
+    num, den = np.asarray(num, dtype=float), np.asarray(den, dtype=float)
+    if num.size == 0 or num.size != den.size:
+        return math.nan, math.nan, math.nan
+    ratio = float(np.median(num) / np.median(den))
+    rng = np.random.default_rng(BOOTSTRAP_SEED)
+    picks = rng.integers(0, num.size, size=(resamples, num.size))
+    ratios = np.median(num[picks], axis=1) / np.median(den[picks], axis=1)
+    low, high = np.percentile(ratios, [2.5, 97.5])
+    return ratio, float(low), float(high)
+
+
+def _own_time(row: dict) -> float:
+    """A row's own-clock median, µs: the backend's clock, or for E47 (through ``Solver.solve``)
+    its step time, which is timed around its kernel alone; NaN when it keeps none."""
+    value = row.get("backend_time_median_us")
+    if row["solver"] == "e47":
+        value = row.get("step_time_median_us")
+    return (
+        float(value)
+        if isinstance(value, (int, float)) and not isinstance(value, bool)
+        else (math.nan)
+    )
+
+
+def _iterations(row: dict) -> float:
+    value = row.get("iterations_mean")
+    return float(value) if isinstance(value, (int, float)) and value else math.nan
+
+
+def payoff_rows(rows: Iterable[dict]) -> list[dict]:
+    """The payoff table: one entry per (solver, family, arm compared with cold).
+
+    Only successful runs at :data:`ARM_PRESET` on :data:`ARM_SCENARIOS` count, a scenario only
+    where both arms solved it. Each entry has ``solver``, ``family``, ``arm``, ``scenarios``
+    (pairs), ``iterations`` and ``own_time`` (each ``(ratio, low, high)`` or None with ``why``).
+    """
+    by: dict[tuple, dict] = {}
+    for r in rows:
+        if r["preset"] != ARM_PRESET or r["scenario"] not in ARM_SCENARIOS or not r["success"]:
+            continue
+        by.setdefault((r["solver"], r["family"]), {}).setdefault(r["start"], {})[r["scenario"]] = r
+    table = []
+    for (solver, family), arms in sorted(by.items()):
+        cold = arms.get("cold", {})
+        for arm in COMPARED:
+            if arm not in arms or solver == E47_ENGINE:
+                continue
+            pairs = sorted(set(arms[arm]) & set(cold))
+            entry = {"solver": solver, "family": family, "arm": arm, "scenarios": len(pairs)}
+            if arm == default_start(solver):
+                entry["arm"] = f"{arm} (default)"
+            for key, read, missing in (
+                ("iterations", _iterations, "reports no iteration count"),
+                ("own_time", _own_time, "keeps no own clock"),
+            ):
+                num = [read(arms[arm][s]) for s in pairs]
+                den = [read(cold[s]) for s in pairs]
+                ok = [i for i in range(len(pairs)) if math.isfinite(num[i] + den[i]) and den[i]]
+                if not pairs:
+                    entry[key], entry[f"{key}_why"] = None, "no scenario solved by both arms"
+                elif not ok:
+                    entry[key], entry[f"{key}_why"] = None, missing
+                else:
+                    entry[key] = bootstrap_ratio([num[i] for i in ok], [den[i] for i in ok])
+            table.append(entry)
+    return table
+
+
+def _cell(entry: dict, key: str) -> str:
+    value = entry[key]
+    if value is None:
+        return f"— ({entry[f'{key}_why']})"
+    ratio, low, high = value
+    return f"{ratio:.3g} [{low:.3g}, {high:.3g}]"
+
+
+def _verdict(entry: dict) -> str:
+    """Whether the arm pays against cold, on the own clock (iterations where there is none)."""
+    value = entry["own_time"] or entry["iterations"]
+    if value is None:
+        return "nothing to compare"
+    ratio, low, high = value
+    if ratio >= 1:
+        return "**does not pay** (ratio ≥ 1)"
+    if high < 1:
+        return "pays"
+    return "pays at the median; the interval reaches 1"
+
+
+def payoff_section(rows: Iterable[dict]) -> list[str]:
+    """bench.md's section on the start arms (its lines), or [] when no arm ran."""
+    rows = list(rows)
+    arm_rows = [r for r in rows if r["start"] != default_start(r["solver"])]
+    if not arm_rows:
+        return []
+    table = payoff_rows(rows)
+    arm_time = sum(
+        float(r["run_time_s"]) for r in arm_rows if isinstance(r.get("run_time_s"), float)
+    )
+    lines = [
+        "## Cold, warm and hot starts",
+        "",
+        "Each solver ran at its default start everywhere (column `start` of bench.csv); the other "
+        "starts it can run (`cold`: every step from scratch, the model set up again and no "
+        "initial point; `warm`: the previous x, and multipliers where the backend takes them, "
+        "handed to a fresh solve; `hot`: the model kept and updated, with what it keeps) ran on "
+        f"the same scenarios at preset `{ARM_PRESET}` only, on {', '.join(ARM_SCENARIOS)} "
+        "(those of this matrix: two per family), so that they add little to the run: their "
+        f"runs took {arm_time:.1f} s of run time here ({len(arm_rows)} runs).",
+        "",
+        "Ratios are of medians over the family's arm scenarios solved by both arms (arm / cold: "
+        "below 1, the arm saves); the 95 % intervals are percentile bootstraps over those "
+        f"scenarios, {BOOTSTRAP_RESAMPLES} resamples, seed {BOOTSTRAP_SEED} (with two "
+        "scenarios a family they are wide). Own clock: the backend's (bench.csv "
+        "`backend_time_median_us`), for `e47` its step time (timed around its kernel alone). "
+        "`e47.engine` runs warm only and is not in the table.",
+        "",
+        "| solver | family | arm vs cold | scenarios | iterations arm/cold [95 %] | "
+        "own clock arm/cold [95 %] | verdict |",
+        "|---|---|---|---:|---|---|---|",
+    ]
+    for e in table:
+        lines.append(
+            f"| `{e['solver']}` | {e['family']} | {e['arm']} | {e['scenarios']} | "
+            f"{_cell(e, 'iterations')} | {_cell(e, 'own_time')} | {_verdict(e)} |"
+        )
+    return [*lines, ""]
