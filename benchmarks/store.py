@@ -186,7 +186,8 @@ def read_rows(path: Path) -> dict[tuple, dict]:
 
 def write_rows(path: Path, rows) -> None:
     """Write ``rows`` to ``path`` as bench.csv, sorted by key, atomically (:func:`read_rows`'s
-    inverse for rows it read)."""
+    inverse for rows it read; a row without a start has its solver's default)."""
+    rows = [{**r, "start": r.get("start") or default_start(r["solver"])} for r in rows]
     buf = io.StringIO()
     writer = csv.DictWriter(buf, fieldnames=COLUMNS, extrasaction="ignore", lineterminator="\n")
     writer.writeheader()

@@ -1,0 +1,162 @@
+"""The start arms in the benchmark (issue 21, part 3): the ``start`` column and key, an older
+bench.csv resumed without redoing its rows, the trimmed arm matrix, the payoff table."""
+
+from __future__ import annotations
+
+import csv
+import io
+
+from benchmarks.__main__ import main
+from benchmarks.measure import COLUMN_TYPES, COLUMNS, default_start, solver_starts
+from benchmarks.results import Results
+from benchmarks.runner import Matrix
+from benchmarks.scenarios import paper_scenarios
+from benchmarks.starts import (
+    ARM_PRESET,
+    ARM_SCENARIOS,
+    arm_jobs,
+    bootstrap_ratio,
+    payoff_rows,
+    payoff_section,
+)
+from benchmarks.store import KEY, Store, read_rows, write_rows
+
+SITUATION_2 = [s for s in paper_scenarios() if s.name == "situation-2"]
+
+
+def test_the_start_column_is_typed_and_in_the_key():
+    assert COLUMN_TYPES["start"] is str and "start" in KEY
+    assert COLUMNS.index("start") == COLUMNS.index("n_steps") + 1
+
+
+def test_default_starts_are_each_solvers_own():
+    assert default_start("e47") == "warm" and solver_starts("e47") == ("warm", "cold")
+    assert solver_starts("e47.engine") == ("warm",)
+    assert default_start("exact") == "cold"
+    assert solver_starts("osqp.native") == ("hot", "cold", "warm")
+    assert default_start("not-registered") == "cold"
+
+
+def test_an_older_bench_csv_without_start_resumes_without_redoing_its_rows(tmp_path):
+    matrix = Matrix(("e47", "exact"), ("high",), tuple(SITUATION_2), max_steps=20, arms=False)
+    rows = [
+        {
+            "solver": solver,
+            "preset": "high",
+            "scenario": "situation-2",
+            "family": "paper",
+            "n_steps": 20,
+            "success": True,
+            "run_id": "20261214T011209.722151Z",
+        }
+        for solver in ("e47", "exact")
+    ]
+    write_rows(tmp_path / "bench.csv", rows)
+    text = (tmp_path / "bench.csv").read_text()
+    old = list(csv.reader(io.StringIO(text)))
+    at = old[0].index("start")
+    buf = io.StringIO()
+    csv.writer(buf, lineterminator="\n").writerows([r[:at] + r[at + 1 :] for r in old])
+    (tmp_path / "bench.csv").write_text(buf.getvalue())  # as an older harness wrote it
+    assert "start" not in (tmp_path / "bench.csv").read_text().splitlines()[0].split(",")
+    read = read_rows(tmp_path / "bench.csv")
+    assert set(read) == {("e47", "high", "situation-2", 20, "warm"),
+                         ("exact", "high", "situation-2", 20, "cold")}  # fmt: skip
+    store = Store(tmp_path, matrix.describe())
+    assert matrix.todo(store, "e47") == [] and matrix.todo(store, "exact") == []
+    # With the arms, only E47's cold arm is left to run.
+    with_arms = Matrix(("e47", "exact"), ("high",), tuple(SITUATION_2), max_steps=20)
+    assert [(p, c.name, a) for p, c, a in with_arms.todo(store, "e47")] == [
+        ("high", "situation-2", "cold")
+    ]
+    assert with_arms.todo(store, "exact") == []
+
+
+def test_the_arms_run_on_the_trimmed_matrix_only():
+    scenarios = paper_scenarios()
+    jobs = arm_jobs("osqp.native", ("default", "high"), scenarios)
+    assert {(p, a) for p, _, a in jobs} == {(ARM_PRESET, "cold"), (ARM_PRESET, "warm")}
+    assert {c.name for _, c, _ in jobs} == {c.name for c in scenarios if c.name in ARM_SCENARIOS}
+    assert arm_jobs("osqp.native", ("default",), scenarios) == []
+    assert arm_jobs("quadprog.native", ("high",), scenarios) == []  # cold only: no arm
+    matrix = Matrix(("e47",), ("high",), tuple(SITUATION_2))
+    assert [k[-1] for k in matrix.keys()] == ["warm", "cold"]
+    assert [k[-1] for k in matrix.main_keys()] == ["warm"]
+
+
+def test_bootstrap_ratio_on_a_hand_checked_input():
+    # num = (1, 3), den = (2, 2): the ratio of medians is 2/2 = 1; a resample of the two pairs
+    # is (1, 1) → 0.5, (3, 3) → 1.5 (each with probability 1/4) or mixed → 1: the 95 % interval
+    # is [0.5, 1.5].
+    assert bootstrap_ratio([1.0, 3.0], [2.0, 2.0]) == (1.0, 0.5, 1.5)
+    assert bootstrap_ratio([2.0, 2.0], [4.0, 4.0]) == (0.5, 0.5, 0.5)
+    # Seeded: the same interval every call; and narrower draws give the same for any count.
+    assert bootstrap_ratio([1, 2, 5], [2, 2, 3]) == bootstrap_ratio([1, 2, 5], [2, 2, 3])
+    assert all(map(lambda v: v != v, bootstrap_ratio([], [])))  # NaN without pairs
+
+
+def _arm_row(solver, scenario, start, iterations, own_us, success=True):
+    return {
+        "solver": solver,
+        "preset": ARM_PRESET,
+        "scenario": scenario,
+        "family": "paper",
+        "start": start,
+        "success": success,
+        "iterations_mean": iterations,
+        "backend_time_median_us": own_us,
+        "step_time_median_us": own_us,
+        "run_time_s": 0.5,
+    }
+
+
+def test_the_payoff_table_says_plainly_where_a_start_does_not_pay():
+    rows = [
+        _arm_row("osqp.native", "situation-2", "hot", 10.0, 5.0),
+        _arm_row("osqp.native", "random-0-000", "hot", 10.0, 5.0),
+        _arm_row("osqp.native", "situation-2", "cold", 20.0, 10.0),
+        _arm_row("osqp.native", "random-0-000", "cold", 20.0, 10.0),
+        _arm_row("osqp.native", "situation-2", "warm", 20.0, 12.0),
+        _arm_row("osqp.native", "random-0-000", "warm", 20.0, 12.0),
+        _arm_row("qtqp.native", "situation-2", "warm", 5.0, ""),
+        _arm_row("qtqp.native", "situation-2", "cold", 10.0, ""),
+        _arm_row("qtqp.native", "random-0-000", "warm", 5.0, "", success=False),
+        _arm_row("qtqp.native", "random-0-000", "cold", 10.0, ""),
+    ]
+    table = {(e["solver"], e["arm"]): e for e in payoff_rows(rows)}
+    hot = table[("osqp.native", "hot (default)")]
+    assert hot["scenarios"] == 2 and hot["iterations"] == (0.5, 0.5, 0.5)
+    assert table[("osqp.native", "warm")]["own_time"] == (1.2, 1.2, 1.2)
+    qtqp = table[("qtqp.native", "warm (default)")]
+    assert qtqp["scenarios"] == 1 and qtqp["own_time"] is None  # the failed pair left out
+    assert qtqp["own_time_why"] == "keeps no own clock"
+    text = "\n".join(payoff_section(rows))
+    assert (
+        "| `osqp.native` | paper | warm | 2 | 1 [1, 1] | 1.2 [1.2, 1.2] | **does not pay**" in text
+    )
+    assert "| hot (default) | 2 | 0.5 [0.5, 0.5] | 0.5 [0.5, 0.5] | pays |" in text
+    assert "2000 resamples, seed 0" in text
+    assert payoff_section([r for r in rows if r["start"] == default_start(r["solver"])]) == []
+
+
+def test_results_keep_the_arms_apart_and_save_them_too(tmp_path):
+    run_id = "20261214T011209.722151Z"
+    rows = [
+        {**_arm_row("osqp.native", "situation-2", a, 1.0, 1.0), "n_steps": 10, "run_id": run_id}
+        for a in ("hot", "cold")
+    ]
+    results = Results.from_rows(rows)
+    assert len(results) == 1 and [r["start"] for r in results.arms] == ["cold"]
+    results.save(tmp_path / "bench.csv")
+    assert {k[-1] for k in read_rows(tmp_path / "bench.csv")} == {"hot", "cold"}
+
+
+def test_a_quick_run_has_cold_and_warm_rows_and_the_payoff_table(tmp_path):
+    args = ["--quick", "--solvers", "e47,osqp.native", "--presets", "high", "--max-steps", "30"]
+    assert main([*args, "--scenarios", "situation-2", "--out", str(tmp_path)]) == 0
+    starts = {(k[0], k[-1]) for k in read_rows(tmp_path / "bench.csv")}
+    assert starts == {("e47", "warm"), ("e47", "cold"), ("osqp.native", "hot"),
+                      ("osqp.native", "cold"), ("osqp.native", "warm")}  # fmt: skip
+    report = (tmp_path / "bench.md").read_text()
+    assert "## Cold, warm and hot starts" in report
+    assert "| `osqp.native` | paper | hot (default) | 1 |" in report
