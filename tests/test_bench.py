@@ -162,7 +162,7 @@ def test_completed_run_is_skipped_unless_rerun(tmp_path, capsys):
     assert main(["--solvers", "e47", *SMOKE, "--out", str(tmp_path)]) == 0
     (first,) = _rows(tmp_path)[1]
     assert main(["--solvers", "e47", *SMOKE, "--out", str(tmp_path)]) == 0
-    assert "1 of 1 runs are already in" in capsys.readouterr().err
+    assert "2 of 2 runs are already in" in capsys.readouterr().err  # its default and cold arm
     (same,) = _rows(tmp_path)[1]
     assert same == first
     assert main(["--solvers", "e47", *SMOKE, "--rerun", "--out", str(tmp_path)]) == 0
@@ -264,10 +264,13 @@ def test_typed_rows_and_float_format(good_csv, tmp_path):
 
     text = good_csv
     (tmp_path / "bench.csv").write_text(text)
-    (row,) = read_rows(tmp_path / "bench.csv").values()
+    rows = read_rows(tmp_path / "bench.csv")  # e47 at its default start, and its cold arm
+    assert sorted(k[-1] for k in rows) == ["cold", "warm"]
+    row = rows[("e47", "high", "situation-2", 50, "warm")]
     assert row["success"] is True and row["n_steps"] == 50
     assert isinstance(row["step_time_median_us"], float)
-    header, cells = (line.split(",") for line in text.splitlines())
+    header, *lines = (line.split(",") for line in text.splitlines())
+    (cells,) = [c for c in lines if c[header.index("start")] == "warm"]
     floats = {c: v for c, v in zip(header, cells, strict=True) if isinstance(row[c], float)}
     assert len(floats) >= 8 and floats["final_error"] != ""
     assert all(v == format(float(v), ".6g") for v in floats.values()), floats  # 6 digits
@@ -531,6 +534,7 @@ def test_a_warm_up_run_precedes_each_new_preset_robot_and_kind_of_w(monkeypatch)
     paper, inertia, cond = paper_scenarios()[3:5], weighted_scenarios()[3], conditioned_scenarios()
     jobs = [("high", paper[0]), ("high", paper[1]), ("high", inertia), ("high", cond[0])]
     jobs += [("high", cond[1]), ("mid", paper[0])]
+    jobs = [(p, c, "warm") for p, c in jobs]
     matrix = runner.Matrix(("e47",), ("high", "mid"), (), replay_repeats=0)
     runner._worker("e47", jobs, matrix, type("Out", (), {"put": lambda self, item: None})())
     warm = [(a[1], a[2].name) for a in calls if a[3] == runner.WARMUP_STEPS]

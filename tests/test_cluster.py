@@ -25,9 +25,13 @@ def test_groups_run_one_per_machine_and_merge_into_one_store(address, tmp_path):
     runner = ClusterRunner(address)
     matrix = Matrix(("e47", "exact"), ("high",), tuple(situation), max_steps=20, timeout=120)
     ran = runner(store, matrix)
-    assert ran == 4
-    keys = sorted((r["solver"], r["preset"], r["scenario"]) for r in store.run_rows())
-    assert keys == sorted((s, "high", c.name) for s in ("e47", "exact") for c in situation)
+    assert ran == 5  # and e47's cold arm, on the one arm scenario (benchmarks.starts)
+    keys = sorted((r["solver"], r["preset"], r["scenario"], r["start"]) for r in store.run_rows())
+    runs = [("e47", "warm", c.name) for c in situation] + [
+        ("exact", "cold", c.name) for c in situation
+    ]
+    runs.append(("e47", "cold", "situation-2"))
+    assert keys == sorted((s, "high", c, a) for s, a, c in runs)
     assert all(r["success"] is True for r in store.run_rows())
     # Two workers, one machine: the two groups ran one after another, never side by side.
     spans = sorted(runner.spans, key=lambda s: s[1])

@@ -5,7 +5,8 @@ Options per preset as qpbenchmark maps them: ``FeasibilityTol`` (primal) and ``O
 (the box as the variables' own bounds, ½ xᵀWx + zᵀx as the objective) and each step sets only the
 variables' ``Obj``, ``LB`` and ``UB`` before ``optimize()`` again; Gurobi reuses the previous basis
 only when its simplex runs (``Method`` 0 or 1), not with the barrier it picks for QPs by default,
-so the adapter declares no warm or hot start. Own clock: ``Model.Runtime``. Gurobi returns no
+so the adapter declares no warm start; its hot arm is the model kept (``persistent``), its cold
+arm the model built again every step. Own clock: ``Model.Runtime``. Gurobi returns no
 box multipliers here (reduced costs of a QP solved in presolve are not available), so no own
 residuals.
 
