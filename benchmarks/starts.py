@@ -49,6 +49,8 @@ ARM_SCENARIOS = (
 #: Bootstrap resamples of each interval, and the seed of their generator.
 BOOTSTRAP_RESAMPLES = 2000
 BOOTSTRAP_SEED = 0
+#: A saving below this share is called small ("pays little").
+SMALL_SAVING = 0.05
 #: The arms compared with cold, in the table's order.
 COMPARED = ("warm", "hot")
 
@@ -155,6 +157,8 @@ def _verdict(entry: dict) -> str:
     ratio, low, high = value
     if ratio >= 1:
         return "**does not pay** (ratio ≥ 1)"
+    if ratio > 1 - SMALL_SAVING:
+        return f"pays little (under {SMALL_SAVING:.0%})"
     if high < 1:
         return "pays"
     return "pays at the median; the interval reaches 1"
@@ -197,4 +201,12 @@ def payoff_section(rows: Iterable[dict]) -> list[str]:
             f"| `{e['solver']}` | {e['family']} | {e['arm']} | {e['scenarios']} | "
             f"{_cell(e, 'iterations')} | {_cell(e, 'own_time')} | {_verdict(e)} |"
         )
+    failed = sorted(
+        (r["solver"], r["start"], r["scenario"], r.get("failure", ""))
+        for r in arm_rows
+        if not r["success"]
+    )
+    if failed:
+        lines += ["", "Arm runs that failed (their scenario is left out of that arm's ratios):", ""]
+        lines += [f"- `{s}` {a} on {c}: {why}" for s, a, c, why in failed]
     return [*lines, ""]

@@ -122,6 +122,7 @@ def test_the_payoff_table_says_plainly_where_a_start_does_not_pay():
         _arm_row("qtqp.native", "situation-2", "cold", 10.0, ""),
         _arm_row("qtqp.native", "random-0-000", "warm", 5.0, "", success=False),
         _arm_row("qtqp.native", "random-0-000", "cold", 10.0, ""),
+        {**_arm_row("osqp.native", "cond-1e2", "cold", 1.0, 1.0, False), "failure": "boom"},
     ]
     table = {(e["solver"], e["arm"]): e for e in payoff_rows(rows)}
     hot = table[("osqp.native", "hot (default)")]
@@ -136,6 +137,7 @@ def test_the_payoff_table_says_plainly_where_a_start_does_not_pay():
     )
     assert "| hot (default) | 2 | 0.5 [0.5, 0.5] | 0.5 [0.5, 0.5] | pays |" in text
     assert "2000 resamples, seed 0" in text
+    assert "- `osqp.native` cold on cond-1e2: boom" in text
     assert payoff_section([r for r in rows if r["start"] == default_start(r["solver"])]) == []
 
 
