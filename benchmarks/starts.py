@@ -97,6 +97,16 @@ def _own_time(row: dict) -> float:
     )
 
 
+def _wall(row: dict) -> float:
+    """A row's interface wall time per step, median, µs (every solver has one)."""
+    value = row.get("step_time_median_us")
+    return (
+        float(value)
+        if isinstance(value, (int, float)) and not isinstance(value, bool)
+        else (math.nan)
+    )
+
+
 def _iterations(row: dict) -> float:
     value = row.get("iterations_mean")
     return float(value) if isinstance(value, (int, float)) and value else math.nan
@@ -107,7 +117,8 @@ def payoff_rows(rows: Iterable[dict]) -> list[dict]:
 
     Only successful runs at :data:`ARM_PRESET` on :data:`ARM_SCENARIOS` count, a scenario only
     where both arms solved it. Each entry has ``solver``, ``family``, ``arm``, ``scenarios``
-    (pairs), ``iterations`` and ``own_time`` (each ``(ratio, low, high)`` or None with ``why``).
+    (pairs), ``iterations``, ``own_time`` and ``wall`` (the interface wall time), each
+    ``(ratio, low, high)`` or None with ``<key>_why``.
     """
     by: dict[tuple, dict] = {}
     for r in rows:
@@ -127,6 +138,7 @@ def payoff_rows(rows: Iterable[dict]) -> list[dict]:
             for key, read, missing in (
                 ("iterations", _iterations, "reports no iteration count"),
                 ("own_time", _own_time, "keeps no own clock"),
+                ("wall", _wall, "no step time"),
             ):
                 num = [read(arms[arm][s]) for s in pairs]
                 den = [read(cold[s]) for s in pairs]
@@ -150,18 +162,19 @@ def _cell(entry: dict, key: str) -> str:
 
 
 def _verdict(entry: dict) -> str:
-    """Whether the arm pays against cold, on the own clock (iterations where there is none)."""
-    value = entry["own_time"] or entry["iterations"]
+    """Whether the arm pays against cold: on the own clock, else the interface wall time."""
+    on = "own clock" if entry["own_time"] else "wall time"
+    value = entry["own_time"] or entry["wall"]
     if value is None:
         return "nothing to compare"
     ratio, low, high = value
     if ratio >= 1:
-        return "**does not pay** (ratio ≥ 1)"
+        return f"**does not pay** ({on} ratio ≥ 1)"
     if ratio > 1 - SMALL_SAVING:
-        return f"pays little (under {SMALL_SAVING:.0%})"
+        return f"pays little ({on}: under {SMALL_SAVING:.0%})"
     if high < 1:
-        return "pays"
-    return "pays at the median; the interval reaches 1"
+        return f"pays ({on})"
+    return f"pays at the median ({on}); the interval reaches 1"
 
 
 def payoff_section(rows: Iterable[dict]) -> list[str]:
@@ -189,17 +202,20 @@ def payoff_section(rows: Iterable[dict]) -> list[str]:
         "below 1, the arm saves); the 95 % intervals are percentile bootstraps over those "
         f"scenarios, {BOOTSTRAP_RESAMPLES} resamples, seed {BOOTSTRAP_SEED} (with two "
         "scenarios a family they are wide). Own clock: the backend's (bench.csv "
-        "`backend_time_median_us`), for `e47` its step time (timed around its kernel alone). "
+        "`backend_time_median_us`), for `e47` its step time (timed around its kernel alone); "
+        "wall time: the interface's (`step_time_median_us`: for a cold native, the set-up "
+        "every step included). The verdict reads the own clock, else the wall time. "
         "`e47.engine` runs warm only and is not in the table.",
         "",
         "| solver | family | arm vs cold | scenarios | iterations arm/cold [95 %] | "
-        "own clock arm/cold [95 %] | verdict |",
-        "|---|---|---|---:|---|---|---|",
+        "own clock arm/cold [95 %] | wall time arm/cold [95 %] | verdict |",
+        "|---|---|---|---:|---|---|---|---|",
     ]
     for e in table:
         lines.append(
             f"| `{e['solver']}` | {e['family']} | {e['arm']} | {e['scenarios']} | "
-            f"{_cell(e, 'iterations')} | {_cell(e, 'own_time')} | {_verdict(e)} |"
+            f"{_cell(e, 'iterations')} | {_cell(e, 'own_time')} | {_cell(e, 'wall')} | "
+            f"{_verdict(e)} |"
         )
     failed = sorted(
         (r["solver"], r["start"], r["scenario"], r.get("failure", ""))

@@ -132,10 +132,12 @@ def test_the_payoff_table_says_plainly_where_a_start_does_not_pay():
     assert qtqp["scenarios"] == 1 and qtqp["own_time"] is None  # the failed pair left out
     assert qtqp["own_time_why"] == "keeps no own clock"
     text = "\n".join(payoff_section(rows))
-    assert (
-        "| `osqp.native` | paper | warm | 2 | 1 [1, 1] | 1.2 [1.2, 1.2] | **does not pay**" in text
-    )
-    assert "| hot (default) | 2 | 0.5 [0.5, 0.5] | 0.5 [0.5, 0.5] | pays |" in text
+    warm = "| `osqp.native` | paper | warm | 2 | 1 [1, 1] | 1.2 [1.2, 1.2] | 1.2 [1.2, 1.2] |"
+    assert warm + " **does not pay** (own clock ratio ≥ 1) |" in text
+    hot = "| hot (default) | 2 | 0.5 [0.5, 0.5] | 0.5 [0.5, 0.5] | 0.5 [0.5, 0.5] | pays (own"
+    assert hot + " clock) |" in text
+    # No own clock and no step time: nothing to compare, said so.
+    assert "— (keeps no own clock) | — (no step time) | nothing to compare |" in text
     assert "2000 resamples, seed 0" in text
     assert "- `osqp.native` cold on cond-1e2: boom" in text
     assert payoff_section([r for r in rows if r["start"] == default_start(r["solver"])]) == []
