@@ -94,17 +94,46 @@ def _unusable(path: Path, exc: OSError, fix: str = "move it away") -> StoreError
 
 
 def _key(row: dict) -> tuple[str, str, str, int, str]:
-    return (row["solver"], row["preset"], row["scenario"], int(row["n_steps"]), row["start"])
+    start = row.get("start") or default_start(row["solver"])
+    return (row["solver"], row["preset"], row["scenario"], int(row["n_steps"]), start)
+
+
+def _full(key) -> tuple:
+    """``key`` with its start: a key of the older form (no start) means the solver's default."""
+    key = tuple(key)
+    return (*key, default_start(key[0])) if len(key) == len(KEY) - 1 else key
+
+
+class _Rows(dict):
+    """Rows by key; a key without its start (the older form) is read as the default start's."""
+
+    def __getitem__(self, key):
+        return super().__getitem__(_full(key))
+
+    def __setitem__(self, key, value) -> None:
+        super().__setitem__(_full(key), value)
+
+    def __contains__(self, key) -> bool:
+        return super().__contains__(_full(key))
+
+    def get(self, key, default=None):
+        return super().get(_full(key), default)
 
 
 def failure_path(out_dir: Path, key: tuple) -> Path:
     """Where the failed run ``key``'s QP is saved: ``failures/solver@preset@scenario@N.npz``
     for the solver's default start, ``…@N@start.npz`` for another arm; ValueError if the names
     would put it outside ``failures/``."""
+    return child(Path(out_dir) / "failures", run_name(key) + ".npz")
+
+
+def run_name(key: tuple) -> str:
+    """A run's name in files and messages: ``solver@preset@scenario@N``, ``…@N@start`` for a
+    start arm other than the solver's default."""
     parts = list(key)
     if len(parts) == len(KEY) and parts[-1] == default_start(parts[0]):
         parts.pop()
-    return child(Path(out_dir) / "failures", "@".join(map(str, parts)) + ".npz")
+    return "@".join(map(str, parts))
 
 
 def _parse(column: str, text: str):
@@ -167,7 +196,7 @@ def read_rows(path: Path) -> dict[tuple, dict]:
             f"{'; unknown: ' + ', '.join(unknown[:3]) if unknown else ''}): move it away or "
             "choose another --out"
         )
-    rows: dict[tuple, dict] = {}
+    rows: dict[tuple, dict] = _Rows()
     for cells in lines:
         line = lines.line_num
         if len(cells) != len(header):
@@ -292,7 +321,7 @@ class Store:
         self.retry = retry
         self.warn = warn or (lambda message: print(message, file=sys.stderr))
         self.rows: dict[tuple, dict] = (
-            read_rows(self.csv_path) if os.path.lexists(self.csv_path) else {}
+            read_rows(self.csv_path) if os.path.lexists(self.csv_path) else _Rows()
         )
         matrix = matrix or {}
         previous = self._read_marker()
@@ -351,11 +380,12 @@ class Store:
         row = dict(row)
         error = row.pop("error", None)
         key = _key(row)
+        row["start"] = key[-1]
         # What is kept in memory is what bench.csv holds: the same rounding, the same types.
         row["run_id"] = self.run_id
         self.rows[key] = {c: _parse(c, _format(row.get(c, ""))) for c in COLUMNS}
         self._write()
-        run = "@".join(map(str, key))
+        run = run_name(key)
         try:
             self._save_failure(key, error, row)
         except (OSError, ValueError) as exc:
