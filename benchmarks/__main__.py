@@ -163,6 +163,11 @@ def _parser() -> _Parser:
         f" ({REPLAY_REPEATS})",
         metavar="K",
     )
+    p.add_argument(
+        "--no-arms",
+        action="store_true",
+        help="each solver at its default start only (no cold, warm or hot arms)",
+    )
     p.add_argument("--out", type=_out_dir, default="results", help="output folder (results)")
     p.add_argument(
         "--rerun",
@@ -225,6 +230,7 @@ def _matrix(p: _Parser, args: argparse.Namespace) -> Matrix:
         setup_timeout=args.setup_timeout,
         plugins=tuple(args.plugin),
         replay_repeats=args.replay_repeats,
+        arms=not args.no_arms,
     )
 
 
@@ -241,6 +247,7 @@ def _is_default(args: argparse.Namespace) -> bool:
         and args.urdf_pairs == DEFAULT_URDF_PAIRS
         and args.max_steps is None
         and args.replay_repeats == REPLAY_REPEATS
+        and not args.no_arms
     )
 
 
