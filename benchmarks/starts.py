@@ -184,8 +184,9 @@ def payoff_section(rows: Iterable[dict]) -> list[str]:
     if not arm_rows:
         return []
     table = payoff_rows(rows)
-    arm_time = sum(
-        float(r["run_time_s"]) for r in arm_rows if isinstance(r.get("run_time_s"), float)
+    arm_time, all_time = (
+        sum(float(r["run_time_s"]) for r in some if isinstance(r.get("run_time_s"), float))
+        for some in (arm_rows, rows)
     )
     lines = [
         "## Cold, warm and hot starts",
@@ -195,8 +196,11 @@ def payoff_section(rows: Iterable[dict]) -> list[str]:
         "initial point; `warm`: the previous x, and multipliers where the backend takes them, "
         "handed to a fresh solve; `hot`: the model kept and updated, with what it keeps) ran on "
         f"the same scenarios at preset `{ARM_PRESET}` only, on {', '.join(ARM_SCENARIOS)} "
-        "(those of this matrix: two per family), so that they add little to the run: their "
-        f"runs took {arm_time:.1f} s of run time here ({len(arm_rows)} runs).",
+        "(those of this matrix: two per family, the scenarios of the cheaper families capped "
+        "at their steps as every run of them is), to keep `make bench` near its 10 minutes: "
+        f"their {len(arm_rows)} runs took {arm_time:.1f} s of run time (`run_time_s`) of the "
+        f"{all_time:.1f} s of every run here; the cold and warm arms of a native that sets its "
+        "model up again every step cost most. `--no-arms` leaves them out.",
         "",
         "Ratios are of medians over the family's arm scenarios solved by both arms (arm / cold: "
         "below 1, the arm saves); the 95 % intervals are percentile bootstraps over those "
