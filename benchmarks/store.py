@@ -29,7 +29,8 @@ from pathlib import Path
 
 import numpy as np
 
-from benchmarks.measure import COLUMN_TYPES, COLUMNS, default_start
+from benchmarks.measure import COLUMN_TYPES, COLUMNS
+from benchmarks.run_keys import KEY, LEGACY, Rows, row_key, run_name
 from statadj import SolverError
 from statadj.atomic import (
     atomic_write,
@@ -53,10 +54,6 @@ __all__ = [
     "write_rows",
 ]
 
-#: The columns that identify a row; they may not be blank.
-KEY = ("solver", "preset", "scenario", "n_steps", "start")
-#: Key columns an older bench.csv may lack, each with how a row's value is derived.
-LEGACY = {"start": lambda row: default_start(row["solver"])}
 #: The type of each column (measure.COLUMN_TYPES; blank allowed but in REQUIRED). A column
 #: missing there (one another harness change adds) is read as a float when it parses as one,
 #: else as text.
@@ -93,47 +90,11 @@ def _unusable(path: Path, exc: OSError, fix: str = "move it away") -> StoreError
     return StoreError(f"{path} {exc.strerror or exc}: {fix}, or choose another --out")
 
 
-def _key(row: dict) -> tuple[str, str, str, int, str]:
-    start = row.get("start") or default_start(row["solver"])
-    return (row["solver"], row["preset"], row["scenario"], int(row["n_steps"]), start)
-
-
-def _full(key) -> tuple:
-    """``key`` with its start: a key of the older form (no start) means the solver's default."""
-    key = tuple(key)
-    return (*key, default_start(key[0])) if len(key) == len(KEY) - 1 else key
-
-
-class _Rows(dict):
-    """Rows by key; a key without its start (the older form) is read as the default start's."""
-
-    def __getitem__(self, key):
-        return super().__getitem__(_full(key))
-
-    def __setitem__(self, key, value) -> None:
-        super().__setitem__(_full(key), value)
-
-    def __contains__(self, key) -> bool:
-        return super().__contains__(_full(key))
-
-    def get(self, key, default=None):
-        return super().get(_full(key), default)
-
-
 def failure_path(out_dir: Path, key: tuple) -> Path:
     """Where the failed run ``key``'s QP is saved: ``failures/solver@preset@scenario@N.npz``
     for the solver's default start, ``…@N@start.npz`` for another arm; ValueError if the names
     would put it outside ``failures/``."""
     return child(Path(out_dir) / "failures", run_name(key) + ".npz")
-
-
-def run_name(key: tuple) -> str:
-    """A run's name in files and messages: ``solver@preset@scenario@N``, ``…@N@start`` for a
-    start arm other than the solver's default."""
-    parts = list(key)
-    if len(parts) == len(KEY) and parts[-1] == default_start(parts[0]):
-        parts.pop()
-    return "@".join(map(str, parts))
 
 
 def _parse(column: str, text: str):
@@ -196,7 +157,7 @@ def read_rows(path: Path) -> dict[tuple, dict]:
             f"{'; unknown: ' + ', '.join(unknown[:3]) if unknown else ''}): move it away or "
             "choose another --out"
         )
-    rows: dict[tuple, dict] = _Rows()
+    rows: dict[tuple, dict] = Rows()
     for cells in lines:
         line = lines.line_num
         if len(cells) != len(header):
@@ -209,18 +170,18 @@ def read_rows(path: Path) -> dict[tuple, dict]:
                 typed[column] = LEGACY[column](typed)
         except ValueError as exc:
             raise StoreError(f"{path} line {line}: {exc}: {recover}") from None
-        rows[_key(typed)] = {c: typed.get(c, "") for c in COLUMNS}
+        rows[row_key(typed)] = {c: typed.get(c, "") for c in COLUMNS}
     return rows
 
 
 def write_rows(path: Path, rows) -> None:
     """Write ``rows`` to ``path`` as bench.csv, sorted by key, atomically (:func:`read_rows`'s
     inverse for rows it read; a row without a start has its solver's default)."""
-    rows = [{**r, "start": r.get("start") or default_start(r["solver"])} for r in rows]
+    rows = [{**r, "start": row_key(r)[-1]} for r in rows]
     buf = io.StringIO()
     writer = csv.DictWriter(buf, fieldnames=COLUMNS, extrasaction="ignore", lineterminator="\n")
     writer.writeheader()
-    for row in sorted(rows, key=_key):
+    for row in sorted(rows, key=row_key):
         writer.writerow({c: _format(row.get(c, "")) for c in COLUMNS})
     atomic_write_text(path, buf.getvalue(), newline="")
 
@@ -321,7 +282,7 @@ class Store:
         self.retry = retry
         self.warn = warn or (lambda message: print(message, file=sys.stderr))
         self.rows: dict[tuple, dict] = (
-            read_rows(self.csv_path) if os.path.lexists(self.csv_path) else _Rows()
+            read_rows(self.csv_path) if os.path.lexists(self.csv_path) else Rows()
         )
         matrix = matrix or {}
         previous = self._read_marker()
@@ -379,7 +340,7 @@ class Store:
         """
         row = dict(row)
         error = row.pop("error", None)
-        key = _key(row)
+        key = row_key(row)
         row["start"] = key[-1]
         # What is kept in memory is what bench.csv holds: the same rounding, the same types.
         row["run_id"] = self.run_id
