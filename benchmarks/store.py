@@ -1,8 +1,10 @@
 """Benchmark results on disk: bench.csv rewritten atomically after every finished run.
 
-One row per (solver, preset, scenario, n_steps), the latest run of that key, stamped with its
-run id; an invocation skips the keys bench.csv holds (all of them again with ``rerun``), and an
-interrupted one leaves a marker that the next run of the same matrix resumes from. Traces live in
+One row per (solver, preset, scenario, n_steps, start), the latest run of that key, stamped
+with its run id (an older bench.csv without the ``start`` column is read with each row's start
+the solver's default, :func:`~benchmarks.measure.default_start`, which is what it ran); an
+invocation skips the keys bench.csv holds (all of them again with ``rerun``), and an interrupted
+one leaves a marker that the next run of the same matrix resumes from. Traces live in
 ``traces/``, failed QPs in ``failures/``; the folder is locked while in use (:class:`FolderLock`),
 and a damaged or foreign file is refused in one line (:class:`StoreError`).
 
@@ -28,6 +30,7 @@ from pathlib import Path
 import numpy as np
 
 from benchmarks.measure import COLUMN_TYPES, COLUMNS
+from benchmarks.run_keys import KEY, LEGACY, Rows, row_key, run_name
 from statadj import SolverError
 from statadj.atomic import (
     atomic_write,
@@ -51,8 +54,6 @@ __all__ = [
     "write_rows",
 ]
 
-#: The columns that identify a row; they may not be blank.
-KEY = ("solver", "preset", "scenario", "n_steps")
 #: The type of each column (measure.COLUMN_TYPES; blank allowed but in REQUIRED). A column
 #: missing there (one another harness change adds) is read as a float when it parses as one,
 #: else as text.
@@ -89,14 +90,11 @@ def _unusable(path: Path, exc: OSError, fix: str = "move it away") -> StoreError
     return StoreError(f"{path} {exc.strerror or exc}: {fix}, or choose another --out")
 
 
-def _key(row: dict) -> tuple[str, str, str, int]:
-    return (row["solver"], row["preset"], row["scenario"], int(row["n_steps"]))
-
-
 def failure_path(out_dir: Path, key: tuple) -> Path:
-    """Where the failed run ``key``'s QP is saved: ``failures/solver@preset@scenario@N.npz``;
-    ValueError if the names would put it outside ``failures/``."""
-    return child(Path(out_dir) / "failures", "@".join(map(str, key)) + ".npz")
+    """Where the failed run ``key``'s QP is saved: ``failures/solver@preset@scenario@N.npz``
+    for the solver's default start, ``…@N@start.npz`` for another arm; ValueError if the names
+    would put it outside ``failures/``."""
+    return child(Path(out_dir) / "failures", run_name(key) + ".npz")
 
 
 def _parse(column: str, text: str):
@@ -152,13 +150,14 @@ def read_rows(path: Path) -> dict[tuple, dict]:
     lines = csv.reader(io.StringIO(text, newline=""))
     header = next(lines, [])
     unknown = [c for c in header if c not in COLUMNS]
-    if not header or unknown or not REQUIRED <= set(header):
+    legacy = [c for c in LEGACY if c not in header]
+    if not header or unknown or not REQUIRED - set(legacy) <= set(header):
         raise StoreError(
             f"{path} is not a bench.csv of this benchmark (columns {', '.join(header[:4])}, …"
             f"{'; unknown: ' + ', '.join(unknown[:3]) if unknown else ''}): move it away or "
             "choose another --out"
         )
-    rows: dict[tuple, dict] = {}
+    rows: dict[tuple, dict] = Rows()
     for cells in lines:
         line = lines.line_num
         if len(cells) != len(header):
@@ -167,19 +166,22 @@ def read_rows(path: Path) -> dict[tuple, dict]:
             )
         try:
             typed = {c: _parse(c, v) for c, v in zip(header, cells, strict=True)}
+            for column in legacy:
+                typed[column] = LEGACY[column](typed)
         except ValueError as exc:
             raise StoreError(f"{path} line {line}: {exc}: {recover}") from None
-        rows[_key(typed)] = {c: typed.get(c, "") for c in COLUMNS}
+        rows[row_key(typed)] = {c: typed.get(c, "") for c in COLUMNS}
     return rows
 
 
 def write_rows(path: Path, rows) -> None:
     """Write ``rows`` to ``path`` as bench.csv, sorted by key, atomically (:func:`read_rows`'s
-    inverse for rows it read)."""
+    inverse for rows it read; a row without a start has its solver's default)."""
+    rows = [{**r, "start": row_key(r)[-1]} for r in rows]
     buf = io.StringIO()
     writer = csv.DictWriter(buf, fieldnames=COLUMNS, extrasaction="ignore", lineterminator="\n")
     writer.writeheader()
-    for row in sorted(rows, key=_key):
+    for row in sorted(rows, key=row_key):
         writer.writerow({c: _format(row.get(c, "")) for c in COLUMNS})
     atomic_write_text(path, buf.getvalue(), newline="")
 
@@ -280,7 +282,7 @@ class Store:
         self.retry = retry
         self.warn = warn or (lambda message: print(message, file=sys.stderr))
         self.rows: dict[tuple, dict] = (
-            read_rows(self.csv_path) if os.path.lexists(self.csv_path) else {}
+            read_rows(self.csv_path) if os.path.lexists(self.csv_path) else Rows()
         )
         matrix = matrix or {}
         previous = self._read_marker()
@@ -338,12 +340,13 @@ class Store:
         """
         row = dict(row)
         error = row.pop("error", None)
-        key = _key(row)
+        key = row_key(row)
+        row["start"] = key[-1]
         # What is kept in memory is what bench.csv holds: the same rounding, the same types.
         row["run_id"] = self.run_id
         self.rows[key] = {c: _parse(c, _format(row.get(c, ""))) for c in COLUMNS}
         self._write()
-        run = "@".join(map(str, key))
+        run = run_name(key)
         try:
             self._save_failure(key, error, row)
         except (OSError, ValueError) as exc:
