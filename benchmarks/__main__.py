@@ -16,7 +16,7 @@ from benchmarks.measure import E47_ENGINE
 from benchmarks.plots import plot_accuracy, plot_clocks, plot_conditioning, plot_times
 from benchmarks.report import PRESET_ORDER, write_report
 from benchmarks.results import Results
-from benchmarks.runner import REPLAY_REPEATS, SETUP_TIMEOUT, Matrix, run_matrix
+from benchmarks.runner import REPLAY_REPEATS, ROUTE_PRESET, SETUP_TIMEOUT, Matrix, run_matrix
 from benchmarks.scenarios import (
     ACCURACY_SCENARIO,
     FAMILIES,
@@ -26,6 +26,7 @@ from benchmarks.scenarios import (
 from benchmarks.store import FolderLock, Store, StoreError
 from statadj.qp.presets import PRESETS
 from statadj.solvers import bench_exclusion
+from statadj.solvers.backends import BACKENDS
 
 DEFAULT_RANDOM = 5
 #: Start/goal pairs per robot of the urdf family.
@@ -118,6 +119,12 @@ def _parser() -> _Parser:
         " engine beside e47 through Solver.solve)",
     )
     p.add_argument("--presets", type=_names, help="comma-separated presets (default: all)")
+    p.add_argument(
+        "--all-presets",
+        action="store_true",
+        help="run the qpsolvers route of a backend that has a native adapter at every preset"
+        f" too (by default at {ROUTE_PRESET} only, unless --presets or --solvers is given)",
+    )
     p.add_argument("--scenarios", type=_names, help="comma-separated scenario names (default: all)")
     _count_option(
         p, "--random", DEFAULT_RANDOM, f"random start/goal pairs (default {DEFAULT_RANDOM})"
@@ -231,6 +238,18 @@ def _matrix(p: _Parser, args: argparse.Namespace) -> Matrix:
         plugins=tuple(args.plugin),
         replay_repeats=args.replay_repeats,
         arms=not args.no_arms,
+        routes=frozenset() if args.all_presets or args.presets or args.solvers else routes(solvers),
+    )
+
+
+def routes(solvers: list[str]) -> frozenset[str]:
+    """The solvers that are the qpsolvers route of a backend with a native adapter: the default
+    matrix runs them at :data:`~benchmarks.runner.ROUTE_PRESET` only. Their answers are their
+    native's (the same backend at the same options), and what the route adds, qpsolvers' Problem
+    build and Python layer, does not depend on the preset, while it is most of ``make bench``'s
+    time (about 1 ms a step for clarabel or gurobi, whose Problem is rebuilt every call)."""
+    return frozenset(
+        s for s in solvers if s in BACKENDS and BACKENDS[s].qpsolvers and BACKENDS[s].native
     )
 
 
@@ -248,6 +267,7 @@ def _is_default(args: argparse.Namespace) -> bool:
         and args.max_steps is None
         and args.replay_repeats == REPLAY_REPEATS
         and not args.no_arms
+        and not args.all_presets
     )
 
 

@@ -196,6 +196,22 @@ def _bar(family: str, bar) -> str:
     )
 
 
+def _one_preset_note(results: Results, presets: list[str]) -> str:
+    """Which solvers ran at one preset of several (the qpsolvers routes of the default matrix)."""
+    by_solver: dict[str, set] = {}
+    for solver, preset in results.distinct("solver", "preset"):
+        by_solver.setdefault(solver, set()).add(preset)
+    one = sorted(s for s, ps in by_solver.items() if len(ps) == 1 < len(presets))
+    if not one:
+        return ""
+    return (
+        f", but {', '.join(f'`{s}`' for s in one)} at `{min(by_solver[one[0]])}` only: the"
+        " qpsolvers route of a backend with a native adapter answers as its native does, and what"
+        " it adds (qpsolvers' build and Python layer) does not depend on the preset but is most"
+        " of the run's time (`--all-presets` runs it at every preset)"
+    )
+
+
 def _wall_time(wall_time: float | None, full: bool, resumed: int) -> list[str]:
     """The run's wall time against the 10-minute bar, which only a whole default run can meet."""
     if wall_time is None:
@@ -397,12 +413,12 @@ def write_report(
         f" `python -m benchmarks`. {len(results)} runs: {len(solvers)} solvers ×"
         f" {len(presets)} presets × {len(scenarios)} scenarios in"
         f" {len(families)} families (each ranked on its own)"
-        f" (h = {H * 1e3:g} ms).",
+        f" (h = {H * 1e3:g} ms)" + _one_preset_note(results, presets) + ".",
         "",
         "Every step's QP is validated independently of the solver (bound violation, KKT residual,"
         " distance to the exact optimum); a run succeeds when every step is solved and"
         " validated. Each solver runs in its own process, one run at a time, after a discarded"
-        " warm-up run per preset, robot and kind of W. Three clocks are kept per step (bench.csv"
+        " warm-up run per robot and kind of W. Three clocks are kept per step (bench.csv"
         " has them all): statadj's interface wall time, which for a qpsolvers row includes"
         " building the qpsolvers Problem and qpsolvers' Python layer, and for a native row the"
         " update and solve calls and reading the answer back; the solver's own clock where it"

@@ -32,8 +32,12 @@ __all__ = ["Job", "Matrix", "run_matrix"]
 
 Job = tuple[str, Scenario, str]  # (preset, scenario, start) of one solver
 
-#: Steps of the discarded warm-up run before a (solver, preset, robot, kind of W)'s timed runs.
+#: Steps of the discarded warm-up run before a (solver, robot, kind of W)'s timed runs.
 WARMUP_STEPS = 100
+#: The one preset at which the default matrix runs a route of :attr:`Matrix.routes` (the
+#: qpsolvers route of a backend that also has a native adapter): the preset of the bars, the
+#: replays and the clock tables.
+ROUTE_PRESET = "high"
 #: Default repeats of the replay of each paper scenario's QP sequence (min per QP is kept).
 REPLAY_REPEATS = 2
 #: The preset whose runs are replayed: the one bench.md's bars and clock tables are at (replaying
@@ -55,6 +59,7 @@ class Matrix:
     ``replay_repeats`` times (0: no replay). Every run is at each solver's default start; with
     ``arms``, the other starts it can run are added on the trimmed matrix of
     :func:`benchmarks.starts.arm_jobs`. ``jobs``, when given, are the only runs (a cluster group).
+    The solvers of ``routes`` run at :data:`ROUTE_PRESET` only (:meth:`presets_of`).
     """
 
     solvers: tuple[str, ...]
@@ -67,6 +72,7 @@ class Matrix:
     setup_timeout: float = SETUP_TIMEOUT
     arms: bool = True
     jobs: tuple[Job, ...] | None = None
+    routes: frozenset[str] = frozenset()
 
     def limit(self, phase: str, repeats: int | None = None) -> float:
         """Seconds the worker may spend in ``phase``: "" (a run), "replaying" (what follows a
@@ -93,9 +99,16 @@ class Matrix:
         """Every run of ``solver``: each (preset, scenario) at its default start, then its arms."""
         if self.jobs is not None:
             return list(self.jobs)
-        main = [(p, c, default_start(solver)) for p in self.presets for c in self.scenarios]
+        start = default_start(solver)
+        main = [(p, c, start) for p in self.presets_of(solver) for c in self.scenarios]
         arms = arm_jobs(solver, self.presets, self.scenarios) if self.arms else []
         return main + arms
+
+    def presets_of(self, solver: str) -> tuple[str, ...]:
+        """The presets ``solver`` runs at: all of them, or :data:`ROUTE_PRESET` for a route."""
+        if solver in self.routes:
+            return tuple(p for p in self.presets if p == ROUTE_PRESET)
+        return self.presets
 
     def main_keys(self) -> list[tuple]:
         """The keys of the runs at each solver's default start (bench.md's tables but one)."""
@@ -129,6 +142,7 @@ class Matrix:
             "max_steps": self.max_steps,
             "replay_repeats": self.replay_repeats,
             "arms": self.arms,
+            "routes": sorted(self.routes),
         }
 
 
@@ -136,11 +150,12 @@ def _worker(solver: str, jobs: Sequence[Job], matrix: Matrix, out: mp.Queue) -> 
     for name in matrix.plugins:
         importlib.import_module(name)
     paper = {s.name for s in paper_scenarios()}
-    warmed: set[tuple[str, str, str]] = set()
+    warmed: set[tuple[str, str]] = set()
     for preset, scenario, start in jobs:
         # JIT, caches and first-call set-up stay out of the timings; what they compile depends on
-        # the robot and the kind of W (the engine's kernels for a URDF robot's M(θ), say).
-        warm = (preset, scenario.robot, scenario.weight_kind)
+        # the robot and the kind of W (the engine's kernels for a URDF robot's M(θ), say), not
+        # on the preset, whose tolerances are arguments of the same compiled code.
+        warm = (scenario.robot, scenario.weight_kind)
         if warm not in warmed:
             out.put((_PHASE, "warming up", matrix.limit("warming up")))
             run_one(solver, preset, scenario, WARMUP_STEPS)

@@ -523,9 +523,10 @@ def test_the_wall_time_is_held_to_the_bar_only_for_a_whole_default_run(
     assert f"- Wall time of this `python -m benchmarks` {says}" in path.read_text()
 
 
-def test_a_warm_up_run_precedes_each_new_preset_robot_and_kind_of_w(monkeypatch):
+def test_a_warm_up_run_precedes_each_new_robot_and_kind_of_w(monkeypatch):
     # What a warm-up compiles depends on the robot and the kind of W (the engine's kernels for
-    # them), so a run of a new (preset, robot, kind of W) never pays for it in its timings.
+    # them), not on the preset (its tolerances are arguments), so a run of a new (robot, kind of
+    # W) never pays for it in its timings, and a new preset costs no second warm-up.
     from benchmarks import runner
     from benchmarks.scenarios import conditioned_scenarios, paper_scenarios, weighted_scenarios
 
@@ -533,15 +534,58 @@ def test_a_warm_up_run_precedes_each_new_preset_robot_and_kind_of_w(monkeypatch)
     monkeypatch.setattr(runner, "run_one", lambda *args: calls.append(args) or ({}, None))
     paper, inertia, cond = paper_scenarios()[3:5], weighted_scenarios()[3], conditioned_scenarios()
     jobs = [("high", paper[0]), ("high", paper[1]), ("high", inertia), ("high", cond[0])]
-    jobs += [("high", cond[1]), ("mid", paper[0])]
+    jobs += [("high", cond[1]), ("mid", paper[0]), ("mid", inertia)]
     jobs = [(p, c, "warm") for p, c in jobs]
     matrix = runner.Matrix(("e47",), ("high", "mid"), (), replay_repeats=0)
     runner._worker("e47", jobs, matrix, type("Out", (), {"put": lambda self, item: None})())
     warm = [(a[1], a[2].name) for a in calls if a[3] == runner.WARMUP_STEPS]
-    assert warm == [
-        ("high", paper[0].name),
-        ("high", inertia.name),
-        ("high", cond[0].name),
-        ("mid", paper[0].name),
-    ]
+    assert warm == [("high", paper[0].name), ("high", inertia.name), ("high", cond[0].name)]
     assert len(calls) == len(jobs) + len(warm)
+
+
+def test_the_default_matrix_runs_a_qpsolvers_route_at_high_only():
+    """The qpsolvers route of a backend with a native adapter runs at ROUTE_PRESET in the
+    default matrix; a backend reached through qpsolvers alone, and every native, at every preset;
+    --all-presets, --presets or --solvers lift the trim."""
+    from benchmarks import __main__ as bench
+    from benchmarks.runner import ROUTE_PRESET, Matrix
+    from benchmarks.scenarios import paper_scenarios
+
+    assert bench.routes(["clarabel", "clarabel.native", "cvxopt", "e47", "daqp"]) == {
+        "clarabel",
+        "daqp",
+    }
+    presets = ("default", "high", "mid", "low")
+    matrix = Matrix(("daqp", "daqp.native"), presets, tuple(paper_scenarios()[:2]), arms=False)
+    trimmed = type(matrix)(**{**matrix.__dict__, "routes": frozenset({"daqp"})})
+    assert {p for p, _, _ in trimmed.runs("daqp")} == {ROUTE_PRESET}
+    assert {p for p, _, _ in trimmed.runs("daqp.native")} == set(presets)
+    assert trimmed.describe()["routes"] == ["daqp"]
+
+    parser = bench._parser()
+    default = bench._matrix(parser, parser.parse_args(["--families", "paper"]))
+    assert default.routes == bench.routes(bench.default_solvers()) and default.routes
+    for lifted in (["--all-presets"], ["--presets", "high,low"], ["--solvers", "daqp"]):
+        args = parser.parse_args(["--families", "paper", *lifted])
+        assert bench._matrix(parser, args).routes == frozenset(), lifted
+        assert not bench._is_default(args)
+
+
+def test_bench_md_names_the_solvers_run_at_one_preset():
+    from benchmarks.report import _one_preset_note
+
+    class Rows:
+        def __init__(self, pairs):
+            self.pairs = set(pairs)
+
+        def distinct(self, *columns):
+            assert columns == ("solver", "preset")
+            return self.pairs
+
+    presets = ["default", "high", "mid", "low"]
+    full = [("daqp.native", p) for p in presets]
+    note = _one_preset_note(Rows([*full, ("daqp", "high"), ("osqp", "high")]), presets)
+    assert note.startswith(", but `daqp`, `osqp` at `high` only: the qpsolvers route")
+    assert "--all-presets" in note
+    assert _one_preset_note(Rows(full), presets) == ""
+    assert _one_preset_note(Rows([("daqp", "high")]), ["high"]) == ""
