@@ -289,8 +289,10 @@ def test_corrupt_marker_is_refused_in_one_line(tmp_path, capsys):
 def test_two_concurrent_runs_lose_no_row(tmp_path):
     """Two runs of different solver sets into one folder at once: every row of both is kept."""
     common = [sys.executable, "-m", "benchmarks", *SMOKE, "--out", str(tmp_path)]
-    # The first holds the folder for at least the 4 s that `hang` takes to time out.
+    # The first holds the folder for at least the 4 s that `hang` takes to time out (it hangs in
+    # its warm-up, which --setup-timeout bounds: at its 120 s default this test took 130 s).
     hold = ["--plugin", "tests.bench_plugin", "--solvers", "e47,hang", "--timeout", "4"]
+    hold += ["--setup-timeout", "4"]
     first = subprocess.Popen([*common, *hold], cwd=ROOT, stderr=subprocess.DEVNULL)
     deadline = time.monotonic() + 120
     while not (tmp_path / ".bench-run.json").exists():  # the first holds the folder
