@@ -84,32 +84,27 @@ def bootstrap_ratio(
     return ratio, float(low), float(high)
 
 
+def _number(value) -> float:
+    """A bench.csv cell as a float; NaN when it is blank or not a number."""
+    numeric = isinstance(value, (int, float)) and not isinstance(value, bool)
+    return float(value) if numeric else math.nan
+
+
 def _own_time(row: dict) -> float:
     """A row's own-clock median, µs: the backend's clock, or for E47 (through ``Solver.solve``)
     its step time, which is timed around its kernel alone; NaN when it keeps none."""
-    value = row.get("backend_time_median_us")
-    if row["solver"] == "e47":
-        value = row.get("step_time_median_us")
-    return (
-        float(value)
-        if isinstance(value, (int, float)) and not isinstance(value, bool)
-        else (math.nan)
-    )
+    column = "step_time_median_us" if row["solver"] == "e47" else "backend_time_median_us"
+    return _number(row.get(column))
 
 
 def _wall(row: dict) -> float:
     """A row's interface wall time per step, median, µs (every solver has one)."""
-    value = row.get("step_time_median_us")
-    return (
-        float(value)
-        if isinstance(value, (int, float)) and not isinstance(value, bool)
-        else (math.nan)
-    )
+    return _number(row.get("step_time_median_us"))
 
 
 def _iterations(row: dict) -> float:
-    value = row.get("iterations_mean")
-    return float(value) if isinstance(value, (int, float)) and value else math.nan
+    """A row's mean iterations per step; NaN when it reports none (0 or blank)."""
+    return _number(row.get("iterations_mean")) or math.nan
 
 
 def payoff_rows(rows: Iterable[dict]) -> list[dict]:
