@@ -33,14 +33,12 @@ from benchmarks.measure import COLUMN_TYPES, COLUMNS
 from benchmarks.run_keys import KEY, LEGACY, Rows, row_key, run_name
 from statadj import SolverError
 from statadj.atomic import (
+    FileLock,
     atomic_write,
     atomic_write_text,
     child,
-    lock,
-    open_regular,
     read_regular,
     real_folder,
-    try_lock,
 )
 
 __all__ = [
@@ -203,42 +201,34 @@ class FolderLock:
         self.path = Path(out_dir) / ".bench.lock"
         self.wait = wait
         self.on_wait = on_wait
-        self._fd: int | None = None
+        self._lock = FileLock(self.path)
 
     def __enter__(self) -> FolderLock:
-        try:  # written in place: never through a link, a hard link or into a folder or FIFO
-            fd = open_regular(self.path, os.O_RDWR | os.O_CREAT, 0o644)
+        try:
+            holder = self._lock.try_acquire()
         except OSError as exc:
             raise _unusable(
                 self.path, exc, "remove it (the benchmark makes its own lock)"
             ) from None
-        try:
-            if not try_lock(fd):
-                os.lseek(fd, 0, os.SEEK_SET)
-                holder = os.read(fd, 200).decode(errors="replace").strip() or "pid unknown"
-                message = (
-                    f"{self.path.parent} is in use by another benchmark run ({holder}); "
-                    "it never overwrites that run's rows"
-                )
-                if not self.wait:
-                    raise StoreError(f"{message}: wait for it, or choose another --out")
-                if self.on_wait is not None:
-                    self.on_wait(f"waiting: {message}")
-                lock(fd)
-            os.ftruncate(fd, 0)
-            os.lseek(fd, 0, os.SEEK_SET)
-            os.write(fd, f"pid {os.getpid()}".encode())
-        except BaseException:
-            os.close(fd)
-            raise
-        self._fd = fd
+        if holder is not None:
+            message = (
+                f"{self.path.parent} is in use by another benchmark run ({holder}); "
+                "it never overwrites that run's rows"
+            )
+            if not self.wait:
+                self._lock.release()
+                raise StoreError(f"{message}: wait for it, or choose another --out")
+            if self.on_wait is not None:
+                self.on_wait(f"waiting: {message}")
+            try:
+                self._lock.wait()
+            except BaseException:  # Ctrl-C while waiting
+                self._lock.release()
+                raise
         return self
 
     def __exit__(self, *exc) -> None:
-        if self._fd is not None:
-            os.ftruncate(self._fd, 0)
-            os.close(self._fd)  # closing releases the lock
-            self._fd = None
+        self._lock.release()
 
 
 class Store:

@@ -14,7 +14,8 @@ is created and renamed through one open descriptor of the folder (so both stay i
 if its path is swapped meanwhile), and the rename replaces a link at the target's name, never the
 file it points to. A file written in place (a lock, :func:`open_regular`) and a file read back
 (:func:`read_regular`) refuse a link or anything but a regular file, and :func:`child` keeps a name
-inside its folder.
+inside its folder. :class:`FileLock` is the one lock of a results folder (the benchmark's and a
+sweep's).
 """
 
 from __future__ import annotations
@@ -22,6 +23,7 @@ from __future__ import annotations
 import contextlib
 import errno
 import os
+import platform
 import secrets
 import stat
 from collections.abc import Iterator
@@ -36,8 +38,7 @@ __all__ = [
     "open_regular",
     "read_regular",
     "real_folder",
-    "try_lock",
-    "lock",
+    "FileLock",
 ]
 
 #: Flags every open of a file in a results folder adds: never through a link, never inherited by
@@ -245,7 +246,7 @@ def atomic_write_bytes(path: str | os.PathLike, data: bytes) -> Path:
     return Path(path)
 
 
-def try_lock(fd: int) -> bool:
+def _try_lock(fd: int) -> bool:
     """Take an exclusive lock on the open file ``fd`` without waiting; False if another process
     holds it. The system releases it when the file is closed or its holder ends."""
     try:
@@ -266,8 +267,8 @@ def try_lock(fd: int) -> bool:
         return False
 
 
-def lock(fd: int) -> None:
-    """Take an exclusive lock on ``fd`` (:func:`try_lock`), waiting as long as it takes."""
+def _lock(fd: int) -> None:
+    """Take an exclusive lock on ``fd`` (:func:`_try_lock`), waiting as long as it takes."""
     try:
         import fcntl
     except ImportError:  # pragma: no cover - Windows
@@ -282,3 +283,52 @@ def lock(fd: int) -> None:
             except OSError:
                 time.sleep(0.5)
     fcntl.flock(fd, fcntl.LOCK_EX)
+
+
+class FileLock:
+    """An exclusive lock on the regular file ``path`` (created if absent), naming its holder.
+
+    The lock of a results folder (the benchmark's ``.bench.lock``, a sweep's ``.sweep.lock``): the
+    system releases it when its holder ends, however it ends, so a file left by a dead process is
+    taken over at once. It is opened by :func:`open_regular`: never through a link, and only a
+    regular file without other hard links (it is written in place).
+    """
+
+    def __init__(self, path: str | os.PathLike) -> None:
+        self.path = Path(path)
+        self._fd: int | None = None
+        self._held = False
+
+    def try_acquire(self) -> str | None:
+        """Take the lock: None when taken, else what the file says of its holder (the file stays
+        open for :meth:`wait`; :meth:`release` closes it). OSError if the file is unusable."""
+        self._fd = open_regular(self.path, os.O_RDWR | os.O_CREAT)
+        try:
+            if not _try_lock(self._fd):
+                os.lseek(self._fd, 0, os.SEEK_SET)
+                holder = os.read(self._fd, 200).decode(errors="replace").strip()
+                return holder or "pid unknown"
+            self._stamp()
+        except BaseException:
+            self.release()
+            raise
+        return None
+
+    def wait(self) -> None:
+        """Wait for the holder :meth:`try_acquire` found, then take the lock."""
+        _lock(self._fd)
+        self._stamp()
+
+    def _stamp(self) -> None:
+        self._held = True
+        os.ftruncate(self._fd, 0)
+        os.lseek(self._fd, 0, os.SEEK_SET)
+        os.write(self._fd, f"pid {os.getpid()} on {platform.node()}".encode())
+
+    def release(self) -> None:
+        """Release the lock (the file stays, emptied, if this process held it)."""
+        if self._fd is not None:
+            if self._held:
+                os.ftruncate(self._fd, 0)
+            os.close(self._fd)  # closing releases the lock
+            self._fd, self._held = None, False

@@ -187,3 +187,39 @@ def test_the_bench_store_marker_is_atomic(tmp_path, failing_rename):
     with pytest.raises(KeyboardInterrupt):
         Store(tmp_path, {"matrix": 1})  # writes its run marker first
     assert not (tmp_path / ".bench-run.json").exists() and _leftovers(tmp_path) == []
+
+
+def test_file_lock_names_its_holder_and_is_taken_over_when_it_ends(tmp_path):
+    """The one lock both results folders use: a second holder is told who holds it; when the
+    holder's process ends the lock is free at once, and a released lock file is left empty."""
+    import platform
+    import subprocess
+    import sys
+
+    from statadj.atomic import FileLock
+
+    path = tmp_path / ".lock"
+    holder = subprocess.Popen(
+        [
+            sys.executable,
+            "-c",
+            "import sys, time; from statadj.atomic import FileLock\n"
+            f"lock = FileLock({str(path)!r}); assert lock.try_acquire() is None\n"
+            "print('held', flush=True); time.sleep(60)",
+        ],
+        stdout=subprocess.PIPE,
+        text=True,
+    )
+    try:
+        assert holder.stdout.readline().strip() == "held"
+        second = FileLock(path)
+        assert second.try_acquire() == f"pid {holder.pid} on {platform.node()}"
+        second.release()
+        assert path.read_text().startswith(f"pid {holder.pid}")  # a refused lock leaves it be
+    finally:
+        holder.kill()
+        holder.wait()
+    mine = FileLock(path)
+    assert mine.try_acquire() is None  # the dead holder's lock is free
+    mine.release()
+    assert path.read_text() == ""

@@ -11,7 +11,6 @@ its chunk index and its row range in its Parquet metadata, so that a rerun and
 from __future__ import annotations
 
 import json
-import os
 import re
 from collections.abc import Iterator, Sequence
 from pathlib import Path
@@ -19,7 +18,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from statadj.atomic import atomic_write, atomic_write_bytes, open_regular, try_lock
+from statadj.atomic import FileLock, atomic_write, atomic_write_bytes
 from statadj.exceptions import DependencyError, InputError
 from statadj.sweep.grid import SweepSpec
 
@@ -49,47 +48,32 @@ def _pyarrow():
 
 
 class SweepLock:
-    """The exclusive lock on a sweep folder (``DIR/.sweep.lock``), held while a sweep runs.
-
-    The operating system releases it when its holder ends, however it ends, so a lock file left
-    by a dead process is taken over at once; the file (which names its holder) stays. It is
-    opened as the benchmark's lock is (:func:`statadj.atomic.open_regular`): never through a
-    symbolic link, and only a regular file without other hard links.
-    """
+    """The exclusive lock on a sweep folder (``DIR/.sweep.lock``), held while a sweep runs: a
+    :class:`statadj.atomic.FileLock`, as the benchmark's folder lock is."""
 
     def __init__(self, out: Path) -> None:
         self.path = Path(out) / LOCK
-        self._fd: int | None = None
+        self._lock = FileLock(self.path)
 
     def acquire(self) -> None:
         """Take the lock, or raise InputError naming it and its holder if another sweep has it."""
         try:
-            fd = open_regular(self.path, os.O_RDWR | os.O_CREAT)
+            holder = self._lock.try_acquire()
         except OSError as exc:
             raise InputError(
                 f"cannot open the sweep lock {self.path}: {exc.strerror} (it must be a regular "
                 "file, not a link or a folder)"
             ) from None
-        try:
-            if not try_lock(fd):
-                holder = os.pread(fd, 200, 0).decode(errors="replace").strip() or "pid unknown"
-                raise InputError(
-                    f"{self.path.parent} is in use by another sweep ({holder} holds {self.path}); "
-                    "wait for it to end, or choose another --out"
-                )
-            os.ftruncate(fd, 0)
-            os.pwrite(fd, f"pid {os.getpid()} on {os.uname().nodename}".encode(), 0)
-        except BaseException:
-            os.close(fd)
-            raise
-        self._fd = fd
+        if holder is not None:
+            self._lock.release()
+            raise InputError(
+                f"{self.path.parent} is in use by another sweep ({holder} holds {self.path}); "
+                "wait for it to end, or choose another --out"
+            )
 
     def release(self) -> None:
         """Release the lock (the file stays, emptied)."""
-        if self._fd is not None:
-            os.ftruncate(self._fd, 0)
-            os.close(self._fd)  # closing releases the lock
-            self._fd = None
+        self._lock.release()
 
 
 class SweepFolder:
