@@ -11,7 +11,7 @@ import time
 from pathlib import Path
 
 import statadj
-from benchmarks import cluster
+from benchmarks import cluster, confirm
 from benchmarks.measure import E47_ENGINE
 from benchmarks.plots import plot_accuracy, plot_clocks, plot_conditioning, plot_times
 from benchmarks.report import PRESET_ORDER, write_report
@@ -194,6 +194,7 @@ def _parser() -> _Parser:
         metavar="MODULE",
         help="import MODULE in every worker first (to register extra solvers)",
     )
+    confirm.add_arguments(p)
     cluster.add_arguments(p)
     return p
 
@@ -239,6 +240,7 @@ def _matrix(p: _Parser, args: argparse.Namespace) -> Matrix:
         replay_repeats=args.replay_repeats,
         arms=not args.no_arms,
         routes=frozenset() if args.all_presets or args.presets or args.solvers else routes(solvers),
+        pin=args.pin,
     )
 
 
@@ -268,6 +270,7 @@ def _is_default(args: argparse.Namespace) -> bool:
         and args.replay_repeats == REPLAY_REPEATS
         and not args.no_arms
         and not args.all_presets
+        and args.repeats == confirm.DEFAULT_REPEATS
     )
 
 
@@ -339,8 +342,14 @@ def _run(store: Store, matrix: Matrix, args: argparse.Namespace, full: bool) -> 
     t0 = time.perf_counter()
     bar, skipped = _progress_bar(store, keys)
     runner = run_matrix if args.scheduler is None else cluster.ClusterRunner(args.scheduler)
+    progress = bar.update if bar is not None else None
     try:
-        runner(store, matrix, progress=bar.update if bar is not None else None)
+        runner(store, matrix, progress=progress)
+        again = confirm.candidate_jobs(store.matrix_rows(keys), matrix)
+        if args.repeats > 1 and bar is not None:
+            bar.total += (args.repeats - 1) * sum(map(len, again.values()))
+            bar.refresh()
+        confirm.run_repeats(store, matrix, again, args.repeats, runner, progress)
     except KeyboardInterrupt:
         print(
             f"\ninterrupted: finished runs are in {store.csv_path}; run the same command "

@@ -50,6 +50,7 @@ COLUMN_TYPES: dict[str, type] = {
     "family": str,
     "n_steps": int,
     "start": str,
+    "repeat": int,
     "package": str,
     "version": str,
     "warm_starts": bool,
@@ -226,6 +227,7 @@ def run_one(
     trace: bool = False,
     replay_repeats: int = 0,
     start: str | None = None,
+    repeat: int = 0,
 ) -> tuple[dict, dict | None]:
     """Run ``scenario`` with a fresh ``solver`` at ``preset``, started ``start``; never raises.
 
@@ -250,6 +252,7 @@ def run_one(
         "family": scenario.family,
         "n_steps": n_steps,
         "start": start,
+        "repeat": repeat,
         "package": spec.package,
         "version": spec.version or "",
         "warm_starts": spec.warm_starts,

@@ -17,12 +17,14 @@ from __future__ import annotations
 
 import importlib
 import multiprocessing as mp
+import os
 import queue
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass, replace
 
 from benchmarks.measure import default_start, registry_name, run_one
+from benchmarks.run_keys import START
 from benchmarks.scenarios import ACCURACY_SCENARIO, Scenario, paper_scenarios
 from benchmarks.starts import arm_jobs
 from benchmarks.store import TIMED_OUT, Store
@@ -59,7 +61,10 @@ class Matrix:
     ``replay_repeats`` times (0: no replay). Every run is at each solver's default start; with
     ``arms``, the other starts it can run are added on the trimmed matrix of
     :func:`benchmarks.starts.arm_jobs`. ``jobs``, when given, are the only runs (a cluster group).
-    The solvers of ``routes`` run at :data:`ROUTE_PRESET` only (:meth:`presets_of`).
+    The solvers of ``routes`` run at :data:`ROUTE_PRESET` only (:meth:`presets_of`). ``repeat``
+    numbers this matrix's runs among the runs of their keys (0: the first; a confirmation pass
+    of :mod:`benchmarks.confirm` runs its jobs again at 1, 2, …); ``pin``, if given, is the CPU
+    each worker is pinned to (``os.sched_setaffinity``), so that timings do not hop cores.
     """
 
     solvers: tuple[str, ...]
@@ -73,6 +78,8 @@ class Matrix:
     arms: bool = True
     jobs: tuple[Job, ...] | None = None
     routes: frozenset[str] = frozenset()
+    repeat: int = 0
+    pin: int | None = None
 
     def limit(self, phase: str, repeats: int | None = None) -> float:
         """Seconds the worker may spend in ``phase``: "" (a run), "replaying" (what follows a
@@ -90,10 +97,11 @@ class Matrix:
 
     def key(
         self, solver: str, preset: str, scenario: Scenario, start: str | None = None
-    ) -> tuple[str, str, str, int, str]:
+    ) -> tuple[str, str, str, int, str, int]:
         """The bench.csv key of one run (``start`` None: the solver's default)."""
         n_steps = scenario.n_steps(H, self.max_steps)
-        return (solver, preset, scenario.name, n_steps, start or default_start(solver))
+        start = start or default_start(solver)
+        return (solver, preset, scenario.name, n_steps, start, self.repeat)
 
     def runs(self, solver: str) -> list[Job]:
         """Every run of ``solver``: each (preset, scenario) at its default start, then its arms."""
@@ -112,7 +120,7 @@ class Matrix:
 
     def main_keys(self) -> list[tuple]:
         """The keys of the runs at each solver's default start (bench.md's tables but one)."""
-        return [k for k in self.keys() if k[-1] == default_start(k[0])]
+        return [k for k in self.keys() if k[START] == default_start(k[0])]
 
     def keys(self) -> list[tuple]:
         """Every run's key, solver by solver, preset by preset, the arms after."""
@@ -143,10 +151,13 @@ class Matrix:
             "replay_repeats": self.replay_repeats,
             "arms": self.arms,
             "routes": sorted(self.routes),
+            "repeat": self.repeat,
         }
 
 
 def _worker(solver: str, jobs: Sequence[Job], matrix: Matrix, out: mp.Queue) -> None:
+    if matrix.pin is not None:
+        os.sched_setaffinity(0, {matrix.pin})
     for name in matrix.plugins:
         importlib.import_module(name)
     paper = {s.name for s in paper_scenarios()}
@@ -160,16 +171,18 @@ def _worker(solver: str, jobs: Sequence[Job], matrix: Matrix, out: mp.Queue) -> 
             out.put((_PHASE, "warming up", matrix.limit("warming up")))
             run_one(solver, preset, scenario, WARMUP_STEPS)
             warmed.add(warm)
-        # The arms (a start not the solver's default) are neither replayed nor traced: bench.md's
-        # clock tables and figures are of the default starts.
-        main = start == default_start(solver)
+        # The arms (a start not the solver's default) and the repeats are neither replayed nor
+        # traced: bench.md's clock tables and figures are of the default starts' first runs.
+        main = start == default_start(solver) and matrix.repeat == 0
         replayed = main and scenario.name in paper and preset == REPLAY_PRESET
         repeats = matrix.replay_repeats if replayed else 0
         trace = main and scenario.name == ACCURACY_SCENARIO
         after = (_PHASE, "replaying", matrix.limit("replaying", repeats))
         watched = _Watched(scenario, lambda after=after: out.put(after))
         out.put((_PHASE, "", matrix.limit("")))
-        out.put(run_one(solver, preset, watched, matrix.max_steps, trace, repeats, start))
+        out.put(
+            run_one(solver, preset, watched, matrix.max_steps, trace, repeats, start, matrix.repeat)
+        )
 
 
 class _Watched:
@@ -204,6 +217,7 @@ def _failure_row(
         "family": scenario.family,
         "n_steps": scenario.n_steps(H, matrix.max_steps),
         "start": start,
+        "repeat": matrix.repeat,
         "package": spec.package,
         "version": spec.version or "",
         "warm_starts": spec.warm_starts,

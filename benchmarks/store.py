@@ -1,8 +1,9 @@
 """Benchmark results on disk: bench.csv rewritten atomically after every finished run.
 
-One row per (solver, preset, scenario, n_steps, start), the latest run of that key, stamped
-with its run id (an older bench.csv without the ``start`` column is read with each row's start
-the solver's default, :func:`~benchmarks.measure.default_start`, which is what it ran); an
+One row per (solver, preset, scenario, n_steps, start, repeat), the latest run of that key,
+stamped with its run id (an older bench.csv without the ``start`` or ``repeat`` column is read
+with each row's start the solver's default, :func:`~benchmarks.measure.default_start`, which is
+what it ran, and its repeat 0); an
 invocation skips the keys bench.csv holds (all of them again with ``rerun``), and an interrupted
 one leaves a marker that the next run of the same matrix resumes from. Traces live in
 ``traces/``, failed QPs in ``failures/``; the folder is locked while in use (:class:`FolderLock`),
@@ -30,7 +31,7 @@ from pathlib import Path
 import numpy as np
 
 from benchmarks.measure import COLUMN_TYPES, COLUMNS
-from benchmarks.run_keys import KEY, LEGACY, Rows, row_key, run_name
+from benchmarks.run_keys import KEY, LEGACY, REPEAT, START, Rows, row_key, run_name
 from statadj import SolverError
 from statadj.atomic import (
     FileLock,
@@ -175,7 +176,7 @@ def read_rows(path: Path) -> dict[tuple, dict]:
 def write_rows(path: Path, rows) -> None:
     """Write ``rows`` to ``path`` as bench.csv, sorted by key, atomically (:func:`read_rows`'s
     inverse for rows it read; a row without a start has its solver's default)."""
-    rows = [{**r, "start": row_key(r)[-1]} for r in rows]
+    rows = [{**r, "start": row_key(r)[START], "repeat": row_key(r)[REPEAT]} for r in rows]
     buf = io.StringIO()
     writer = csv.DictWriter(buf, fieldnames=COLUMNS, extrasaction="ignore", lineterminator="\n")
     writer.writeheader()
@@ -331,7 +332,7 @@ class Store:
         row = dict(row)
         error = row.pop("error", None)
         key = row_key(row)
-        row["start"] = key[-1]
+        row["start"], row["repeat"] = key[START], key[REPEAT]
         # What is kept in memory is what bench.csv holds: the same rounding, the same types.
         row["run_id"] = self.run_id
         self.rows[key] = {c: _parse(c, _format(row.get(c, ""))) for c in COLUMNS}

@@ -13,6 +13,7 @@ import pytest
 from benchmarks.__main__ import main
 from benchmarks.measure import COLUMNS, E47_CLOCK, E47_ENGINE, E47_ENGINE_CLOCK
 from benchmarks.results import Results
+from benchmarks.run_keys import START
 from benchmarks.store import write_rows
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -265,7 +266,7 @@ def test_typed_rows_and_float_format(good_csv, tmp_path):
     text = good_csv
     (tmp_path / "bench.csv").write_text(text)
     rows = read_rows(tmp_path / "bench.csv")  # e47 at its default start, and its cold arm
-    assert sorted(k[-1] for k in rows) == ["cold", "warm"]
+    assert sorted(k[START] for k in rows) == ["cold", "warm"]
     row = rows[("e47", "high", "situation-2", 50, "warm")]
     assert row["success"] is True and row["n_steps"] == 50
     assert isinstance(row["step_time_median_us"], float)

@@ -9,6 +9,7 @@ import io
 from benchmarks.__main__ import main
 from benchmarks.measure import COLUMN_TYPES, COLUMNS, default_start, solver_starts
 from benchmarks.results import Results
+from benchmarks.run_keys import START
 from benchmarks.runner import Matrix
 from benchmarks.scenarios import paper_scenarios
 from benchmarks.starts import (
@@ -80,8 +81,8 @@ def test_the_arms_run_on_the_trimmed_matrix_only():
     assert arm_jobs("osqp.native", ("default",), scenarios) == []
     assert arm_jobs("quadprog.native", ("high",), scenarios) == []  # cold only: no arm
     matrix = Matrix(("e47",), ("high",), tuple(SITUATION_2))
-    assert [k[-1] for k in matrix.keys()] == ["warm", "cold"]
-    assert [k[-1] for k in matrix.main_keys()] == ["warm"]
+    assert [k[START] for k in matrix.keys()] == ["warm", "cold"]
+    assert [k[START] for k in matrix.main_keys()] == ["warm"]
 
 
 def test_bootstrap_ratio_on_a_hand_checked_input():
@@ -152,13 +153,13 @@ def test_results_keep_the_arms_apart_and_save_them_too(tmp_path):
     results = Results.from_rows(rows)
     assert len(results) == 1 and [r["start"] for r in results.arms] == ["cold"]
     results.save(tmp_path / "bench.csv")
-    assert {k[-1] for k in read_rows(tmp_path / "bench.csv")} == {"hot", "cold"}
+    assert {k[START] for k in read_rows(tmp_path / "bench.csv")} == {"hot", "cold"}
 
 
 def test_a_quick_run_has_cold_and_warm_rows_and_the_payoff_table(tmp_path):
     args = ["--quick", "--solvers", "e47,osqp.native", "--presets", "high", "--max-steps", "30"]
     assert main([*args, "--scenarios", "situation-2", "--out", str(tmp_path)]) == 0
-    starts = {(k[0], k[-1]) for k in read_rows(tmp_path / "bench.csv")}
+    starts = {(k[0], k[START]) for k in read_rows(tmp_path / "bench.csv")}
     assert starts == {("e47", "warm"), ("e47", "cold"), ("osqp.native", "hot"),
                       ("osqp.native", "cold"), ("osqp.native", "warm")}  # fmt: skip
     report = (tmp_path / "bench.md").read_text()

@@ -36,8 +36,10 @@ def check_spd(name: str, W: object, n: int) -> np.ndarray:
     if not np.isfinite(W).all():
         raise InputError(f"{name} must be finite, got {W.tolist()}")
     scale = max(1.0, float(np.abs(W).max()))
-    if not np.allclose(W, W.T, rtol=0.0, atol=1e-12 * scale):
-        i, j = np.unravel_index(np.argmax(np.abs(W - W.T)), W.shape)
+    asymmetry = np.abs(W - W.T)
+    # Not np.allclose: its broadcasting and NaN handling cost ~100 µs, a step's budget under W(θ).
+    if asymmetry.max() > 1e-12 * scale:
+        i, j = np.unravel_index(np.argmax(asymmetry), W.shape)
         raise InputError(
             f"{name} must be symmetric: W[{i}, {j}] = {W[i, j]!r} but W[{j}, {i}] = {W[j, i]!r}"
         )
@@ -109,13 +111,16 @@ class Weight:
         if self.matrix is not None:
             return self.matrix
         name = "W(theta)" if self.kind == STATE else "the robot's inertia M(theta)"
-        where = ", ".join(f"{v:.6g}" for v in theta)
         try:
-            W = check_spd(f"{name} at theta = [{where}]", self.fn(theta), self.n)
+            W = check_spd(name, self.fn(theta), self.n)
             return 0.5 * (W + W.T)
-        except InputError:
-            raise
-        except Exception as exc:  # a user's callable failing
+        except Exception as exc:  # a user's callable failing, or a W check_spd refuses
+            # θ is formatted only here: a step's budget under W(θ) is tens of µs.
+            where = ", ".join(f"{v:.6g}" for v in theta)
+            if isinstance(exc, InputError):
+                raise InputError(
+                    str(exc).replace(name, f"{name} at theta = [{where}]", 1)
+                ) from None
             raise InputError(
                 f"{name} raised {type(exc).__name__} at theta = [{where}]: {exc}"
             ) from exc

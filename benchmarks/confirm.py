@@ -1,0 +1,157 @@
+"""The confirmation pass: the verdict's candidates run again, interleaved with each other.
+
+A ratio of two solvers' times measured once each says nothing of how much it moves from one
+run to the next on a shared machine. After the matrix, per group (a family, or one robot of it)
+and preset, the :data:`CANDIDATES` fastest solvers that pass every run of the group run all
+that group's runs again, ``repeats - 1`` more times, each repeat a pass over the candidates in
+the matrix's order: A, B, …, A, B, …, so that a drift of the machine falls on every candidate
+alike. bench.md's verdict (:mod:`benchmarks.verdict`) bootstraps over scenarios and these
+repeats, and flags a run whose repeats disagree.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+from collections import defaultdict
+from dataclasses import replace
+
+from benchmarks.measure import default_start
+from benchmarks.run_keys import REPEAT
+from benchmarks.runner import Matrix, run_matrix
+from benchmarks.summary import sgm
+
+__all__ = [
+    "CANDIDATES",
+    "DEFAULT_REPEATS",
+    "add_arguments",
+    "candidate_jobs",
+    "repeat_keys",
+    "run_repeats",
+]
+
+#: Solvers per (group, preset) that run again: the winner and the runner-up the verdict compares.
+CANDIDATES = 2
+#: Runs of each candidate's key, the first included (``--repeats``).
+DEFAULT_REPEATS = 2
+
+
+def _cpu(text: str) -> int:
+    """``--pin``'s CPU: one this process may run on."""
+    allowed = sorted(os.sched_getaffinity(0))
+    try:
+        cpu = int(text)
+    except ValueError:
+        cpu = None
+    if cpu not in allowed:
+        raise argparse.ArgumentTypeError(
+            f"--pin must be a CPU this process may run on ({', '.join(map(str, allowed))}),"
+            f" got {text!r}"
+        )
+    return cpu
+
+
+def _repeats(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        value = 0
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"--repeats must be a whole number >= 1, got {text!r}")
+    return value
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """``--repeats`` and ``--pin``: how the timings are taken."""
+    parser.add_argument(
+        "--repeats",
+        type=_repeats,
+        default=DEFAULT_REPEATS,
+        metavar="R",
+        help=f"runs of each verdict candidate's keys ({CANDIDATES} fastest that pass, per group"
+        f" and preset), interleaved; 1: no confirmation pass (default {DEFAULT_REPEATS})",
+    )
+    parser.add_argument(
+        "--pin",
+        type=_cpu,
+        metavar="CPU",
+        help="pin every worker to this CPU (os.sched_setaffinity), so that timings do not hop"
+        " cores (default: not pinned)",
+    )
+
+
+def group_of(row: dict) -> str:
+    """The group a row is ranked in: its family, or ``family:robot`` beyond the MDPR."""
+    robot = row.get("robot") or "mdpr"
+    return row["family"] if robot == "mdpr" else f"{row['family']}:{robot}"
+
+
+def passers(rows: list[dict]) -> list[str]:
+    """The solvers of ``rows`` (one group and preset) that pass every run, fastest first by the
+    shifted geometric mean of their median step times (the rankings' measure)."""
+    runs: dict[str, list[dict]] = defaultdict(list)
+    for r in rows:
+        runs[r["solver"]].append(r)
+    scenarios = {r["scenario"] for r in rows}
+    ok = {
+        s: sgm([r["step_time_median_us"] for r in mine])
+        for s, mine in runs.items()
+        if len(mine) == len(scenarios)
+        and all(r["success"] and r.get("accurate", True) is not False for r in mine)
+    }
+    return sorted(ok, key=ok.get)
+
+
+def candidate_jobs(rows: list[dict], matrix: Matrix) -> dict[str, list[tuple]]:
+    """Per solver, the (preset, scenario, start) jobs of the groups where it is a candidate:
+    one of the :data:`CANDIDATES` fastest of :func:`passers`, among the
+    first runs (repeat 0) at each solver's default start of ``matrix``'s solvers and presets."""
+    scenarios = {c.name: c for c in matrix.scenarios}
+    mine = [
+        r
+        for r in rows
+        if r["repeat"] == 0
+        and r["start"] == default_start(r["solver"])
+        and r["solver"] in matrix.solvers
+        and r["preset"] in matrix.presets
+        and r["scenario"] in scenarios
+    ]
+    groups: dict[tuple, list[dict]] = defaultdict(list)
+    for r in mine:
+        groups[(group_of(r), r["preset"])].append(r)
+    jobs: dict[str, list[tuple]] = defaultdict(list)
+    for (_, preset), group in groups.items():
+        for solver in passers(group)[:CANDIDATES]:
+            start = default_start(solver)
+            names = sorted({r["scenario"] for r in group if r["solver"] == solver})
+            jobs[solver] += [(preset, scenarios[name], start) for name in names]
+    return {s: jobs[s] for s in matrix.solvers if s in jobs}
+
+
+def run_repeats(
+    store,
+    matrix: Matrix,
+    jobs: dict[str, list[tuple]],
+    repeats: int,
+    runner=run_matrix,
+    progress=None,
+) -> int:
+    """Run ``jobs`` (:func:`candidate_jobs`) of ``matrix`` into ``store`` at repeats 1 to
+    ``repeats - 1``, each repeat a pass over the solvers in order; return how many runs ran.
+
+    ``runner`` is :func:`~benchmarks.runner.run_matrix` or a cluster's, ``progress`` as theirs.
+    """
+    done = 0
+    for repeat in range(1, repeats):
+        for solver, todo in jobs.items():
+            again = replace(
+                matrix, solvers=(solver,), jobs=tuple(todo), repeat=repeat, replay_repeats=0
+            )
+            done += runner(store, again, progress=progress)
+    return done
+
+
+def repeat_keys(store, matrix: Matrix) -> list[tuple]:
+    """The keys of the repeats (repeat > 0) ``store`` holds for ``matrix``'s keys."""
+    first = {k[:REPEAT] for k in matrix.keys()}
+    return [k for k in store.rows if k[REPEAT] > 0 and k[:REPEAT] in first]

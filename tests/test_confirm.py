@@ -1,0 +1,140 @@
+"""The confirmation pass (benchmarks.confirm) and the repeat in bench.csv's key."""
+
+from __future__ import annotations
+
+import csv
+
+import pytest
+
+from benchmarks.__main__ import main
+from benchmarks.confirm import CANDIDATES, candidate_jobs, passers, run_repeats
+from benchmarks.measure import default_start
+from benchmarks.run_keys import KEY, full_key, run_name
+from benchmarks.runner import Matrix
+from benchmarks.scenarios import paper_scenarios
+from benchmarks.store import read_rows, write_rows
+
+SCENARIOS = tuple(paper_scenarios()[:2])
+
+
+def _row(solver, scenario, median, success=True, preset="high", **extra):
+    return {
+        "solver": solver,
+        "preset": preset,
+        "scenario": scenario,
+        "family": "paper",
+        "n_steps": 10,
+        "start": default_start(solver),
+        "repeat": 0,
+        "success": success,
+        "step_time_median_us": median,
+        **extra,
+    }
+
+
+def _rows(times: dict[str, float], failing=()):
+    return [
+        _row(s, c.name, t, success=not (s in failing and c is SCENARIOS[1]))
+        for s, t in times.items()
+        for c in SCENARIOS
+    ]
+
+
+def test_passers_rank_the_solvers_that_pass_every_run_fastest_first():
+    rows = _rows({"daqp": 5.0, "osqp": 50.0, "e47": 1.0, "scs": 2.0}, failing=("scs",))
+    assert passers(rows) == ["e47", "daqp", "osqp"]
+
+
+def test_a_run_that_misses_the_exact_optimum_does_not_pass():
+    rows = _rows({"daqp": 5.0, "e47": 1.0})
+    next(r for r in rows if r["solver"] == "e47")["accurate"] = False
+    assert passers(rows) == ["daqp"]
+
+
+def test_the_candidates_are_the_fastest_passers_of_each_group_and_preset():
+    matrix = Matrix(("e47", "daqp", "osqp", "scs"), ("high", "low"), SCENARIOS)
+    rows = _rows({"daqp": 5.0, "osqp": 50.0, "e47": 1.0, "scs": 2.0}, failing=("scs",))
+    low = [{**r, "preset": "low"} for r in _rows({"osqp": 1.0, "daqp": 2.0, "e47": 3.0})]
+    jobs = candidate_jobs(rows + low, matrix)
+    assert CANDIDATES == 2
+    assert {s: sorted({p for p, _, _ in j}) for s, j in jobs.items()} == {
+        "e47": ["high"],
+        "daqp": ["high", "low"],
+        "osqp": ["low"],
+    }
+    assert list(jobs) == ["e47", "daqp", "osqp"]  # the matrix's order: the pass's order
+    assert all(len(j) == len(SCENARIOS) * len({p for p, _, _ in j}) for j in jobs.values())
+
+
+def test_the_repeats_are_passes_over_the_candidates_in_order():
+    calls = []
+
+    def runner(store, matrix, progress=None):
+        calls.append((matrix.repeat, matrix.solvers, matrix.jobs, matrix.replay_repeats))
+        return len(matrix.jobs)
+
+    matrix = Matrix(("e47", "daqp"), ("high",), SCENARIOS)
+    jobs = {s: [("high", SCENARIOS[0], default_start(s))] for s in ("e47", "daqp")}
+    assert run_repeats(None, matrix, jobs, 3, runner) == 4
+    assert [(r, s) for r, s, _, _ in calls] == [
+        (1, ("e47",)),
+        (1, ("daqp",)),
+        (2, ("e47",)),
+        (2, ("daqp",)),
+    ]
+    assert {replays for *_, replays in calls} == {0}  # a repeat is never replayed
+    assert run_repeats(None, matrix, jobs, 1, runner) == 0
+
+
+def test_the_key_ends_with_the_repeat_and_an_older_key_means_the_first_run():
+    assert KEY[-1] == "repeat"
+    assert full_key(("e47", "high", "situation-2", 20)) == (
+        "e47",
+        "high",
+        "situation-2",
+        20,
+        "warm",
+        0,
+    )
+    assert run_name(("e47", "high", "situation-2", 20, "warm", 0)) == "e47@high@situation-2@20"
+    assert run_name(("e47", "high", "situation-2", 20, "warm", 1)) == (
+        "e47@high@situation-2@20@warm@1"
+    )
+
+
+def test_a_bench_csv_without_the_repeat_column_reads_as_first_runs(tmp_path):
+    path = tmp_path / "bench.csv"
+    write_rows(path, [{**_row("e47", "situation-2", 1.0), "run_id": "20261221T000000.000000Z"}])
+    with open(path, newline="") as f:
+        lines = list(csv.reader(f))
+    at = lines[0].index("repeat")
+    with open(path, "w", newline="") as f:
+        csv.writer(f).writerows([[c for i, c in enumerate(line) if i != at] for line in lines])
+    (key,) = read_rows(path)
+    assert key[-1] == 0
+
+
+@pytest.mark.parametrize(
+    "option, message",
+    [
+        (["--repeats", "0"], "--repeats must be a whole number >= 1, got '0'"),
+        (["--repeats", "two"], "--repeats must be a whole number >= 1"),
+        (["--pin", "4096"], "--pin must be a CPU this process may run on"),
+    ],
+)
+def test_bad_timing_options_are_one_line(option, message, tmp_path, capsys):
+    with pytest.raises(SystemExit) as exit_:
+        main([*option, "--out", str(tmp_path)])
+    err = capsys.readouterr().err
+    assert exit_.value.code == 2 and message in err and "Traceback" not in err
+
+
+def test_a_bench_run_repeats_its_candidates_pinned(tmp_path):
+    out = tmp_path / "out"
+    args = ["--solvers", "e47,daqp.native,quadprog.native", "--presets", "high"]
+    args += ["--scenarios", "situation-2", "--max-steps", "30", "--no-arms", "--pin", "0"]
+    assert main([*args, "--out", str(out), "--replay-repeats", "0"]) == 0
+    rows = read_rows(out / "bench.csv")
+    again = sorted(k[0] for k in rows if k[-1] == 1)
+    assert len(again) == CANDIDATES and set(again) < {"e47", "daqp.native", "quadprog.native"}
+    assert len(rows) == 3 + CANDIDATES
