@@ -23,7 +23,7 @@ from benchmarks.sequence_replay import e47_kernel_time, replay
 from statadj import QPResult, Solver, SolverError
 from statadj.model.paper import H  # the sampling gap: the deadline each step's solve must meet
 from statadj.qp.check import OPTIMALITY_SLACK, residuals
-from statadj.qp.presets import acceptance
+from statadj.qp.presets import acceptance, distance
 from statadj.solvers import make_solver
 from statadj.solvers.backends import BACKENDS
 
@@ -58,6 +58,11 @@ COLUMN_TYPES: dict[str, type] = {
     "failed_step": int,
     "final_error": float,
     "max_dev_exact": float,
+    "max_dev_rel": float,
+    "accuracy_delta": float,
+    "accurate": bool,
+    "repeat_spread": float,
+    "noisy": bool,
     "max_bound_violation": float,
     "max_joint_violation": float,
     "step_time_median_us": float,
@@ -193,19 +198,23 @@ def _clocks(results: list[QPResult], wall: np.ndarray) -> dict:
     }
 
 
-def _deviations(traj: statadj.Trajectory, scenario: Scenario) -> tuple[float, float, float]:
-    """Max ‖x − x*‖∞ to the exact optimum, max bound violation, max joint-limit violation."""
+def _deviations(traj: statadj.Trajectory, scenario: Scenario) -> tuple[float, ...]:
+    """Max ‖x − x*‖∞ to the exact optimum, the same relative to max(1, ‖x*‖∞) per step, max
+    bound violation, max joint-limit violation."""
     robot = scenario.make_robot()
     # Each step's x* from its QP (W_k, z_k = λW_k(θk − θd), box [lower, upper]): the clip of −z
     # for W = I, the exact oracle otherwise.
-    dev = float(np.max(np.abs(traj.theta_dot - scenario.exact_velocities(traj))))
+    exact = scenario.exact_velocities(traj)
+    step_dev = np.max(np.abs(traj.theta_dot - exact), axis=1)
+    dev = float(step_dev.max())
+    rel = float(np.max(step_dev / np.maximum(1.0, np.max(np.abs(exact), axis=1))))
     bound = float(
         max(0.0, np.max(traj.lower - traj.theta_dot), np.max(traj.theta_dot - traj.upper))
     )
     joint = float(
         max(0.0, np.max(robot.theta_lo - traj.theta), np.max(traj.theta - robot.theta_hi))
     )
-    return dev, bound, joint
+    return dev, rel, bound, joint
 
 
 def _check_measures(qps: list, x: np.ndarray, preset: str) -> dict:
@@ -282,7 +291,7 @@ def run_one(
         last = traceback.format_exception_only(type(exc), exc)[-1].strip()
         row["failure"] = f"{solver} raised {last}"
         return row, None
-    row.update(_run_measures(traj, scenario, run_time))
+    row.update(_run_measures(traj, scenario, run_time, preset))
     if recorder is not None:
         row.update(_clocks(recorder.results, traj.solve_time))
     qps = scenario.recorded_qps(traj)
@@ -304,14 +313,20 @@ def _kernel_measures(qps: list, traj: statadj.Trajectory, solver, repeats: int) 
     }
 
 
-def _run_measures(traj: statadj.Trajectory, scenario: Scenario, run_time: float) -> dict:
-    """The columns of a successful run: accuracy, per-step times, iterations, deadline misses."""
-    dev, bound, joint = _deviations(traj, scenario)
+def _run_measures(
+    traj: statadj.Trajectory, scenario: Scenario, run_time: float, preset: str
+) -> dict:
+    """The columns of a successful run: accuracy (the distance verdict against the preset's δ),
+    per-step times, iterations, deadline misses."""
+    dev, rel, bound, joint = _deviations(traj, scenario)
     st = traj.solve_time
     return dict(
         success=True,
         final_error=float(traj.final_error.max()),
         max_dev_exact=dev,
+        max_dev_rel=rel,
+        accuracy_delta=distance(preset),
+        accurate=rel <= distance(preset),
         max_bound_violation=bound,
         max_joint_violation=joint,
         step_time_median_us=float(np.median(st) * 1e6),

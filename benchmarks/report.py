@@ -30,6 +30,7 @@ from benchmarks.summary import (
     rank_by_clock,
     time_shares,
 )
+from benchmarks.verdict import verdict_section
 from statadj.atomic import atomic_write_text
 from statadj.io.render import md_table
 from statadj.model.paper import H
@@ -406,9 +407,8 @@ def write_report(
     versions = sorted(results.distinct("solver", "package", "version"))
     families = set(results.families())
     paper_rows = results.of_family("paper")
-    lines = [
-        "# statadj solver benchmark",
-        "",
+    lines = ["# statadj solver benchmark", "", *verdict_section(results)]
+    lines += [
         f"Generated {dt.datetime.now(dt.timezone.utc):%Y-%m-%d %H:%M UTC} by"
         f" `python -m benchmarks`. {len(results)} runs: {len(solvers)} solvers ×"
         f" {len(presets)} presets × {len(scenarios)} scenarios in"

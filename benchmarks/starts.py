@@ -65,23 +65,52 @@ def arm_jobs(solver: str, presets: Sequence[str], scenarios: Sequence) -> list[t
 
 
 def bootstrap_ratio(
-    num: Sequence[float], den: Sequence[float], resamples: int = BOOTSTRAP_RESAMPLES
+    num: Sequence, den: Sequence, resamples: int = BOOTSTRAP_RESAMPLES, centre=np.median
 ) -> tuple[float, float, float]:
-    """median(num) / median(den) and its 95 % percentile-bootstrap interval.
+    """centre(num) / centre(den) and its 95 % percentile-bootstrap interval.
 
-    ``num[i]`` and ``den[i]`` are one scenario's values under the two arms; the scenarios are
-    resampled with replacement, in pairs, ``resamples`` times from a generator seeded with
-    :data:`BOOTSTRAP_SEED` (so the interval is the same every run). NaN when there is no pair.
+    ``num[i]`` and ``den[i]`` are one scenario's values under the two arms: a number, or the
+    values of its repeated runs (the scenario's value is their mean). The scenarios are resampled
+    with replacement, in pairs, and within each pick each arm's repeats with replacement,
+    ``resamples`` times from a generator seeded with :data:`BOOTSTRAP_SEED` (so the interval is
+    the same every run). ``centre(values, axis=-1)`` summarises the scenarios' values: the
+    median, or the verdict's shifted geometric mean. NaN when there is no pair.
     """
-    num, den = np.asarray(num, dtype=float), np.asarray(den, dtype=float)
-    if num.size == 0 or num.size != den.size:
+    (num, num_repeats), (den, den_repeats) = _by_repeat(num), _by_repeat(den)
+    if len(num) == 0 or len(num) != len(den):
         return math.nan, math.nan, math.nan
-    ratio = float(np.median(num) / np.median(den))
+    ratio = float(
+        centre(np.nanmean(num, axis=1), axis=-1) / centre(np.nanmean(den, axis=1), axis=-1)
+    )
     rng = np.random.default_rng(BOOTSTRAP_SEED)
-    picks = rng.integers(0, num.size, size=(resamples, num.size))
-    ratios = np.median(num[picks], axis=1) / np.median(den[picks], axis=1)
+    picks = rng.integers(0, len(num), size=(resamples, len(num)))
+    ratios = centre(_resampled(num, num_repeats, picks, rng), axis=-1) / centre(
+        _resampled(den, den_repeats, picks, rng), axis=-1
+    )
     low, high = np.percentile(ratios, [2.5, 97.5])
     return ratio, float(low), float(high)
+
+
+def _by_repeat(values: Sequence) -> tuple[np.ndarray, np.ndarray]:
+    """Per scenario its repeats' values, as a (scenarios, most repeats) array padded with NaN,
+    and how many each has."""
+    runs = [np.atleast_1d(np.asarray(v, dtype=float)) for v in values]
+    counts = np.array([r.size for r in runs], dtype=int)
+    table = np.full((len(runs), max(counts, default=1)), np.nan)
+    for i, r in enumerate(runs):
+        table[i, : r.size] = r
+    return table, counts
+
+
+def _resampled(table: np.ndarray, counts: np.ndarray, picks: np.ndarray, rng) -> np.ndarray:
+    """The value of each picked scenario with its repeats resampled: the mean of as many draws
+    (with replacement) from them as it has."""
+    if table.shape[1] == 1:
+        return table[picks, 0]
+    n = counts[picks][..., None]
+    draws = (rng.random((*picks.shape, table.shape[1])) * n).astype(int)
+    used = np.arange(table.shape[1]) < n  # the first n draws of a scenario with n repeats
+    return np.where(used, table[picks[..., None], draws], 0.0).sum(axis=-1) / n[..., 0]
 
 
 def _number(value) -> float:
