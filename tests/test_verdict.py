@@ -73,6 +73,11 @@ def test_the_bootstrap_interval_holds_a_known_ratio_and_narrows_with_scenarios()
     assert many[2] - many[1] < few[2] - few[1]
 
 
+def test_the_vectorised_sgm_is_the_rankings():
+    values = np.random.default_rng(0).uniform(0.1, 500, (4, 7))
+    assert sgm_along(values) == pytest.approx([sgm(list(v)) for v in values], rel=1e-12)
+
+
 def test_the_bootstrap_is_seeded_and_resamples_repeats():
     num, den = [[1.0, 1.2], [2.0, 2.6], [3.0]], [1.0, 2.0, 3.0]
     assert bootstrap_ratio(num, den) == bootstrap_ratio(num, den)
