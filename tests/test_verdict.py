@@ -19,8 +19,10 @@ from benchmarks.verdict import NOISE_SPREAD, flag_noise, verdict_section, verdic
 from benchmarks.verdict import _sgm_axis as sgm_along
 from statadj.model.paper import H
 from statadj.qp.presets import DISTANCE, PRESETS, acceptance, distance
+from statadj.solvers import make_solver
 
-SITUATION_2 = {s.name: s for s in paper_scenarios()}["situation-2"]
+PAPER = {s.name: s for s in paper_scenarios()}
+SITUATION_2 = PAPER["situation-2"]
 
 
 def _row(solver, scenario, t, *, repeat=0, success=True, accurate=True, **extra):
@@ -166,16 +168,29 @@ def test_noisy_solvers_are_marked_in_the_table():
     assert "`e47` (noisy)" in table and "| `e47` |" in table
 
 
-@pytest.mark.parametrize("solver", ["e47", "daqp.native"])
-def test_distance_columns_recomputed_on_a_tiny_run(solver):
-    row, _ = run_one(solver, "high", SITUATION_2, 30)
-    traj = SITUATION_2.simulate(solver, 30, H, compiled=False)  # the same deterministic run
+@pytest.mark.parametrize(
+    ("solver", "scenario", "preset"),
+    [
+        ("e47", "situation-2", "high"),
+        ("daqp.native", "situation-2", "high"),
+        ("e47", "no-ramp-lam2-tau10", "low"),  # ‖x*‖∞ up to 1.75 rad/s: relative there
+    ],
+)
+def test_distance_columns_recomputed_on_a_tiny_run(solver, scenario, preset):
+    task = PAPER[scenario]
+    row, _ = run_one(solver, preset, task, 30)
+    # The same deterministic run, with a solver made as run_one makes it.
+    traj = task.simulate(make_solver(solver, preset=preset), 30, H, compiled=False)
     theta = traj.theta[:-1]
-    exact = np.clip(-SITUATION_2.lam * (theta - traj.theta_d), traj.lower, traj.upper)  # W = I
-    rel = np.abs(traj.theta_dot - exact).max(axis=1) / np.maximum(1.0, np.abs(exact).max(axis=1))
+    exact = np.clip(-task.lam * (theta - traj.theta_d), traj.lower, traj.upper)  # W = I
+    dev = np.abs(traj.theta_dot - exact).max(axis=1)
+    rel = dev / np.maximum(1.0, np.abs(exact).max(axis=1))
     assert row["max_dev_rel"] == pytest.approx(rel.max(), rel=1e-9, abs=1e-15)
-    assert row["max_dev_rel"] <= row["max_dev_exact"]
-    assert (row["accuracy_delta"], row["accurate"]) == (1e-6, True)
+    assert row["max_dev_exact"] == pytest.approx(dev.max(), rel=1e-9, abs=1e-15)
+    assert row["accuracy_delta"] == DISTANCE[preset]
+    assert row["accurate"] is bool(rel.max() <= DISTANCE[preset])
+    if scenario == "no-ramp-lam2-tau10":
+        assert row["max_dev_rel"] < row["max_dev_exact"]
 
 
 def test_a_run_farther_than_delta_is_not_accurate(monkeypatch):
