@@ -24,6 +24,7 @@ from benchmarks.scenarios import (
     family_scenarios,
 )
 from benchmarks.store import FolderLock, Store, StoreError
+from benchmarks.verdict import flag_noise
 from statadj.qp.presets import PRESETS
 from statadj.solvers import bench_exclusion
 from statadj.solvers.backends import BACKENDS
@@ -362,6 +363,9 @@ def _run(store: Store, matrix: Matrix, args: argparse.Namespace, full: bool) -> 
             bar.close()
     store.complete()
     wall = time.perf_counter() - t0
+    keys += confirm.repeat_keys(store, matrix)
+    flag_noise(store.matrix_rows(keys))  # in place: the rows the store holds
+    store.save()
     results = Results.from_rows(store.matrix_rows(keys))
     _write_report(store, results, matrix, args.seed, wall, full, skipped)
     out = store.out_dir

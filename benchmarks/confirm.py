@@ -19,7 +19,7 @@ from dataclasses import replace
 from benchmarks.measure import default_start
 from benchmarks.run_keys import REPEAT
 from benchmarks.runner import Matrix, run_matrix
-from benchmarks.summary import sgm
+from benchmarks.verdict import groups, ranked
 
 __all__ = [
     "CANDIDATES",
@@ -80,31 +80,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
 
 
-def group_of(row: dict) -> str:
-    """The group a row is ranked in: its family, or ``family:robot`` beyond the MDPR."""
-    robot = row.get("robot") or "mdpr"
-    return row["family"] if robot == "mdpr" else f"{row['family']}:{robot}"
-
-
-def passers(rows: list[dict]) -> list[str]:
-    """The solvers of ``rows`` (one group and preset) that pass every run, fastest first by the
-    shifted geometric mean of their median step times (the rankings' measure)."""
-    runs: dict[str, list[dict]] = defaultdict(list)
-    for r in rows:
-        runs[r["solver"]].append(r)
-    scenarios = {r["scenario"] for r in rows}
-    ok = {
-        s: sgm([r["step_time_median_us"] for r in mine])
-        for s, mine in runs.items()
-        if len(mine) == len(scenarios)
-        and all(r["success"] and r.get("accurate", True) is not False for r in mine)
-    }
-    return sorted(ok, key=ok.get)
-
-
 def candidate_jobs(rows: list[dict], matrix: Matrix) -> dict[str, list[tuple]]:
     """Per solver, the (preset, scenario, start) jobs of the groups where it is a candidate:
-    one of the :data:`CANDIDATES` fastest of :func:`passers`, among the
+    one of the :data:`CANDIDATES` fastest of :func:`benchmarks.verdict.ranked`, among the
     first runs (repeat 0) at each solver's default start of ``matrix``'s solvers and presets."""
     scenarios = {c.name: c for c in matrix.scenarios}
     mine = [
@@ -116,12 +94,9 @@ def candidate_jobs(rows: list[dict], matrix: Matrix) -> dict[str, list[tuple]]:
         and r["preset"] in matrix.presets
         and r["scenario"] in scenarios
     ]
-    groups: dict[tuple, list[dict]] = defaultdict(list)
-    for r in mine:
-        groups[(group_of(r), r["preset"])].append(r)
     jobs: dict[str, list[tuple]] = defaultdict(list)
-    for (_, preset), group in groups.items():
-        for solver in passers(group)[:CANDIDATES]:
+    for (_, preset), group in groups(mine).items():
+        for solver in ranked(group)[:CANDIDATES]:
             start = default_start(solver)
             names = sorted({r["scenario"] for r in group if r["solver"] == solver})
             jobs[solver] += [(preset, scenarios[name], start) for name in names]

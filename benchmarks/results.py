@@ -36,11 +36,14 @@ class Results:
         arms' is of.
     arms : list of dict
         The runs at the other starts (:mod:`benchmarks.starts`), as :meth:`records` gives rows.
+    repeats : list of dict
+        The repeated runs (repeat > 0, :mod:`benchmarks.confirm`), which only the verdict reads.
     """
 
-    def __init__(self, df, arms: list[dict] | None = None) -> None:
+    def __init__(self, df, arms: list[dict] | None = None, repeats: list[dict] | None = None):
         self.df = df
         self.arms = arms or []
+        self.repeats = repeats or []
 
     @classmethod
     def from_rows(cls, rows: Iterable[dict]) -> Results:
@@ -49,6 +52,8 @@ class Results:
         import pandas as pd
 
         rows = list(rows)
+        repeats = [r for r in rows if r.get("repeat") or 0]
+        rows = [r for r in rows if not (r.get("repeat") or 0)]
         defaults = {s: default_start(s) for s in {r["solver"] for r in rows}}
         arms = [r for r in rows if r.get("start", "") not in ("", defaults[r["solver"]])]
         main = [r for r in rows if r.get("start", "") in ("", defaults[r["solver"]])]
@@ -59,7 +64,8 @@ class Results:
                 df[column] = cells.where(cells.notna(), "").astype(object)
             else:
                 df[column] = cells.where(cells.ne("")).astype(DTYPES[kind])
-        return cls(df.reset_index(drop=True), [{c: r.get(c, "") for c in COLUMNS} for r in arms])
+        blank = [[{c: r.get(c, "") for c in COLUMNS} for r in part] for part in (arms, repeats)]
+        return cls(df.reset_index(drop=True), *blank)
 
     @classmethod
     def read(cls, path: str | Path) -> Results:
@@ -68,7 +74,7 @@ class Results:
 
     def save(self, path: str | Path) -> None:
         """Write the rows to ``path`` as bench.csv (atomically, by key, 6 significant digits)."""
-        write_rows(Path(path), self.records() + self.arms)
+        write_rows(Path(path), self.records() + self.arms + self.repeats)
 
     def records(self) -> list[dict]:
         """The rows (the default starts') as dicts of Python values, "" for blank: what the store

@@ -375,6 +375,13 @@ class Store:
         """The rows of ``keys`` that bench.csv holds, whichever run wrote them: the report's."""
         return [self.rows[k] for k in keys if k in self.rows]
 
+    def save(self) -> None:
+        """Rewrite bench.csv from the rows held (after :func:`benchmarks.verdict.flag_noise`
+        annotated them in place)."""
+        for key, row in self.rows.items():
+            self.rows[key] = {c: _parse(c, _format(row.get(c, ""))) for c in COLUMNS}
+        self._write()
+
     def complete(self) -> None:
         """Mark the run finished: the next run gets a new id."""
         self.marker.unlink(missing_ok=True)

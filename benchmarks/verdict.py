@@ -34,6 +34,8 @@ __all__ = [
     "NOT_RANKED",
     "Verdict",
     "flag_noise",
+    "groups",
+    "ranked",
     "verdicts",
     "verdict_table",
     "verdict_section",
@@ -123,7 +125,7 @@ class Verdict:
         return self.ratio is not None and self.ratio[1] <= 1.0 <= self.ratio[2]
 
 
-def _groups(rows: list[dict]) -> dict[tuple[str, str], list[dict]]:
+def groups(rows: list[dict]) -> dict[tuple[str, str], list[dict]]:
     """The rows by (group, preset): the family, or "family / robot" where it has several."""
     robots: dict[str, set] = defaultdict(set)
     for r in rows:
@@ -183,9 +185,7 @@ def _verdict(group: str, preset: str, rows: list[dict]) -> Verdict:
         {"success": len(ok), "accurate": len(accurate), "both": len(both)},
         noisy=sorted(s for s in runs if any(_true(r.get("noisy")) for r in _flat(runs[s]))),
     )
-    # Per candidate, per scenario (in one order for all), its repeats' median step times.
-    times = {s: [[r["step_time_median_us"] for r in runs[s][c]] for c in scenarios] for s in both}
-    sgm_of = {s: sgm([np.mean(t) for t in times[s]]) for s in both}
+    times, sgm_of = _times(runs, scenarios, both)
     ranked = sorted(both, key=lambda s: (sgm_of[s], s))
     if not ranked:
         return verdict
@@ -199,6 +199,26 @@ def _verdict(group: str, preset: str, rows: list[dict]) -> Verdict:
     return verdict
 
 
+def _times(runs: dict, scenarios: list, solvers: set[str]) -> tuple[dict, dict]:
+    """Per solver of ``solvers``, per scenario (in one order for all), its repeats' median step
+    times; and the shifted geometric mean over scenarios of their means (the ranking's)."""
+    times = {
+        s: [[r["step_time_median_us"] for r in runs[s][c]] for c in scenarios] for s in solvers
+    }
+    return times, {s: sgm([np.mean(t) for t in times[s]]) for s in solvers}
+
+
+def ranked(rows: list[dict]) -> list[str]:
+    """The solvers of one group's rows at one preset that pass both verdicts on every run,
+    fastest first (the verdict's candidates; :mod:`benchmarks.confirm` repeats the first two)."""
+    rows = _rows(rows)
+    scenarios = sorted({_task(r) for r in rows})
+    runs = _by_solver(rows)
+    both = _passing(runs, scenarios, "success") & _passing(runs, scenarios, "accurate")
+    _, sgm_of = _times(runs, scenarios, both)
+    return sorted(both, key=lambda s: (sgm_of[s], s))
+
+
 def _flat(by_scenario: dict[str, list[dict]]) -> list[dict]:
     return [r for v in by_scenario.values() for r in v]
 
@@ -207,7 +227,7 @@ def _rows(results_or_rows) -> list[dict]:
     """The candidate rows at their solver's default start."""
     rows = results_or_rows
     if isinstance(rows, Results):
-        rows = rows.records() + rows.arms
+        rows = rows.records() + rows.arms + rows.repeats
     return [
         r
         for r in rows
@@ -219,7 +239,7 @@ def _rows(results_or_rows) -> list[dict]:
 def verdicts(results_or_rows: Results | Iterable[dict]) -> list[Verdict]:
     """Every group's :class:`Verdict` per preset, in family then preset order: from a
     :class:`~benchmarks.results.Results` or bench.csv rows (a robot report's own)."""
-    groups = _groups(_rows(results_or_rows))
+    by_group = groups(_rows(results_or_rows))
     order = {f: i for i, f in enumerate(FAMILIES)}
     presets = list(PRESETS)
 
@@ -227,7 +247,7 @@ def verdicts(results_or_rows: Results | Iterable[dict]) -> list[Verdict]:
         family = key[0].split(" / ")[0]
         return (order.get(family, len(order)), key[0], presets.index(key[1]))
 
-    return [_verdict(g, p, groups[(g, p)]) for g, p in sorted(groups, key=place)]
+    return [_verdict(g, p, by_group[(g, p)]) for g, p in sorted(by_group, key=place)]
 
 
 def _us(value: float | None) -> str:

@@ -17,7 +17,7 @@ from benchmarks.run_keys import START
 from benchmarks.store import write_rows
 
 ROOT = Path(__file__).resolve().parents[1]
-SMOKE = ["--scenarios", "situation-2", "--max-steps", "50", "--presets", "high"]
+SMOKE = ["--scenarios", "situation-2", "--max-steps", "50", "--presets", "high", "--repeats", "1"]
 
 
 def _rows(out):

@@ -7,12 +7,14 @@ import csv
 import pytest
 
 from benchmarks.__main__ import main
-from benchmarks.confirm import CANDIDATES, candidate_jobs, passers, run_repeats
+from benchmarks.confirm import CANDIDATES, candidate_jobs, run_repeats
 from benchmarks.measure import default_start
+from benchmarks.results import Results
 from benchmarks.run_keys import KEY, full_key, run_name
 from benchmarks.runner import Matrix
 from benchmarks.scenarios import paper_scenarios
 from benchmarks.store import read_rows, write_rows
+from benchmarks.verdict import verdicts
 
 SCENARIOS = tuple(paper_scenarios()[:2])
 
@@ -28,6 +30,7 @@ def _row(solver, scenario, median, success=True, preset="high", **extra):
         "repeat": 0,
         "success": success,
         "step_time_median_us": median,
+        "accurate": True,
         **extra,
     }
 
@@ -40,15 +43,11 @@ def _rows(times: dict[str, float], failing=()):
     ]
 
 
-def test_passers_rank_the_solvers_that_pass_every_run_fastest_first():
+def test_a_solver_that_fails_a_run_or_misses_the_optimum_is_no_candidate():
+    matrix = Matrix(("e47", "daqp", "osqp", "scs"), ("high",), SCENARIOS)
     rows = _rows({"daqp": 5.0, "osqp": 50.0, "e47": 1.0, "scs": 2.0}, failing=("scs",))
-    assert passers(rows) == ["e47", "daqp", "osqp"]
-
-
-def test_a_run_that_misses_the_exact_optimum_does_not_pass():
-    rows = _rows({"daqp": 5.0, "e47": 1.0})
     next(r for r in rows if r["solver"] == "e47")["accurate"] = False
-    assert passers(rows) == ["daqp"]
+    assert list(candidate_jobs(rows, matrix)) == ["daqp", "osqp"]
 
 
 def test_the_candidates_are_the_fastest_passers_of_each_group_and_preset():
@@ -138,3 +137,18 @@ def test_a_bench_run_repeats_its_candidates_pinned(tmp_path):
     again = sorted(k[0] for k in rows if k[-1] == 1)
     assert len(again) == CANDIDATES and set(again) < {"e47", "daqp.native", "quadprog.native"}
     assert len(rows) == 3 + CANDIDATES
+    # Both runs of a candidate carry their spread; the other solver's is blank (one run).
+    spread = {k[0]: r["repeat_spread"] for k, r in rows.items()}
+    assert all(isinstance(spread[s], float) for s in again)
+    (alone,) = {k[0] for k in rows} - set(again)
+    assert spread[alone] == ""
+    assert "## Verdict" in (out / "bench.md").read_text()
+
+
+def test_the_repeats_are_the_verdicts_only():
+    rows = _rows({"daqp": 5.0, "e47": 1.0})
+    again = [{**r, "repeat": 1, "step_time_median_us": 2 * r["step_time_median_us"]} for r in rows]
+    results = Results.from_rows(rows + again)
+    assert len(results) == len(rows) and len(results.repeats) == len(again)
+    (high,) = verdicts(results)
+    assert high.winner == "e47" and high.repeats == 2

@@ -19,7 +19,7 @@ from benchmarks.store import Store, read_rows
 
 ROOT = Path(__file__).resolve().parents[2]
 RUN = ["--solvers", "exact", "--scenarios", "situation-2", "--presets", "high"]
-RUN += ["--max-steps", "20", "--replay-repeats", "0"]
+RUN += ["--max-steps", "20", "--replay-repeats", "0", "--repeats", "1"]
 KEY = ("exact", "high", "situation-2", 20)
 HEADER = ",".join(COLUMNS) + "\n"  # an empty bench.csv: one that a run would read and use
 MARKER = json.dumps({"run_id": "20261214T011209.722151Z", "matrix": {}})
