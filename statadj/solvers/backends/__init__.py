@@ -1,9 +1,10 @@
 """The QP backends statadj knows: one module each, found by scanning, plus any plug-in.
 
-Each module of this package describes one backend (its facts, its options per preset and its
-native adapter) and registers it with :func:`statadj.solvers.backends.base.declare`; the
-shared machinery is :mod:`.base`. A distribution outside statadj adds a backend with a module of
-the same form named in the entry-point group :data:`ENTRY_POINT_GROUP` (``statadj.backends``,
+Each module of this package but :data:`MACHINERY` describes one backend (its facts, its options
+per preset and its native adapter) and registers it with
+:func:`statadj.solvers.backends.base.declare`; the shared machinery is :mod:`.base` and
+:mod:`.shared`. A distribution outside statadj adds a backend with a module of the same form
+named in the entry-point group :data:`ENTRY_POINT_GROUP` (``statadj.backends``,
 ``name = "package.module"``): no other file changes. :data:`BACKENDS` is the read-only table
 the registry, the presets, the adapters, the benchmark and the tests read. See README, *Solvers*.
 """
@@ -24,6 +25,7 @@ from statadj.solvers.backends.base import STEP_TIME_LIMIT, Backend, check_start,
 __all__ = [
     "BACKENDS",
     "ENTRY_POINT_GROUP",
+    "MACHINERY",
     "Backend",
     "STEP_TIME_LIMIT",
     "backend_options",
@@ -41,12 +43,16 @@ log = logging.getLogger(__name__)
 ENTRY_POINT_GROUP = "statadj.backends"
 
 
+#: The modules of this package that describe no backend: the shared machinery.
+MACHINERY = ("base", "shared")
+
+
 def builtin_modules() -> list[str]:
-    """The dotted names of statadj's own backend modules (every module here but ``base``)."""
+    """The dotted names of statadj's own backend modules (every module here but MACHINERY)."""
     return [
         f"{__name__}.{m.name}"
         for m in pkgutil.iter_modules(__path__)
-        if m.name != "base" and not m.ispkg
+        if m.name not in MACHINERY and not m.ispkg
     ]
 
 

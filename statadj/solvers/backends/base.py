@@ -1,7 +1,8 @@
 """The shared machinery of the backend modules: a backend's facts, its registration, its adapter.
 
-Every module of :mod:`statadj.solvers.backends` (and every module a third-party distribution
-names in the ``statadj.backends`` entry-point group) describes ONE backend: it builds a
+Every module of :mod:`statadj.solvers.backends` but this one and :mod:`.shared` (whose option
+builders and readers it re-exports), and every module a third-party distribution names in the
+``statadj.backends`` entry-point group, describes ONE backend: it builds a
 :class:`Backend` with every fact statadj uses about it (package, qpsolvers name, extra, options
 per preset, time limit, own clock, what it can start from and update in place) and its native
 adapter, a :class:`NativeSolver` subclass, and hands it to :func:`declare`, which registers it.
@@ -22,6 +23,16 @@ import numpy as np
 
 from statadj.qp.presets import PRESETS, check_preset
 from statadj.qp.problem import BoundQP, QPResult, Solver, Status
+from statadj.solvers.backends.shared import (
+    csc_entries,
+    dict_keys,
+    eps_abs_rel,
+    finite_rows,
+    info_attr,
+    jax_float64,
+    pattern_values,
+    with_gap,
+)
 from statadj.solvers.own_residuals import own_residuals
 
 __all__ = [
@@ -33,11 +44,13 @@ __all__ = [
     "Starts",
     "check_start",
     "declare",
+    "csc_entries",
     "declared",
     "dict_keys",
     "eps_abs_rel",
     "finite_rows",
     "info_attr",
+    "pattern_values",
     "jax_float64",
     "with_gap",
 ]
@@ -85,6 +98,9 @@ class Starts:
     persistent : bool
         It keeps one model across steps, updated in place, though ``hot`` names nothing (an
         interior-point model whose set-up is kept): it can run the ``hot`` arm.
+    updates_weight : bool
+        Its kept model takes a new W in place (its adapter's ``_update_weight``); False: a new W
+        sets the model up again, still handed the warm start.
     """
 
     warm_primal: bool = False
@@ -92,6 +108,7 @@ class Starts:
     hot: str = ""
     updates: str = ""
     persistent: bool = False
+    updates_weight: bool = False
 
     @property
     def arms(self) -> tuple[str, ...]:
@@ -239,67 +256,6 @@ def declared() -> dict[str, Backend]:
     return _DECLARED
 
 
-# --- Readers and option builders shared by several backend modules ---------------------------
-
-
-def eps_abs_rel(eps: float) -> dict:
-    """OSQP-style absolute tolerance ε and zero relative tolerance."""
-    return {"eps_abs": eps, "eps_rel": 0.0}
-
-
-def with_gap(eps: float) -> dict:
-    """ProxQP/PIQP: ``eps_abs_rel`` and the gap tolerances, which act only with
-    ``check_duality_gap`` on (qpbenchmark sets it too)."""
-    return {
-        **eps_abs_rel(eps),
-        "eps_duality_gap_abs": eps,
-        "eps_duality_gap_rel": 0.0,
-        "check_duality_gap": True,
-    }
-
-
-def info_attr(*names: str, scale: float = 1.0) -> Callable[[dict], float]:
-    """A reader of ``extras["info"].<name> + …`` (times in units of ``scale`` s)."""
-
-    def read(extras: dict) -> float:
-        info = extras.get("info") if isinstance(extras, dict) else None
-        if info is None:
-            return math.nan
-        return scale * sum(float(getattr(info, n)) for n in names)
-
-    return read
-
-
-def dict_keys(*names: str, scale: float = 1.0) -> Callable[[dict], float]:
-    """A reader of ``extras[<name>] + …`` (times in units of ``scale`` s)."""
-
-    def read(extras: dict) -> float:
-        if not isinstance(extras, dict) or not all(n in extras for n in names):
-            return math.nan
-        return scale * sum(float(extras[n]) for n in names)
-
-    return read
-
-
-def jax_float64() -> None:
-    """Switch JAX to double precision (``jax_enable_x64``), process-wide.
-
-    The JAX backends (``jaxopt_osqp``, ``qpax``) run in float32 by default, which cannot reach
-    even the ``default`` acceptance of 1e-6 (jaxopt's OSQP answered 4.4e-4 outside the box at
-    step 0 that way). Their modules call this as their ``prepare`` step, when one of their
-    adapters is built (not at ``import statadj``: it changes every later JAX computation of the
-    process, as :mod:`statadj.verify.peers` also does for its jaxopt peer).
-    """
-    import jax
-
-    jax.config.update("jax_enable_x64", True)
-
-
-def finite_rows(qp: BoundQP) -> tuple[bytes, bytes]:
-    """The finite-bound pattern (upper, lower) of ``qp``: the structure of a row-per-bound model."""
-    return np.isfinite(qp.upper).tobytes(), np.isfinite(qp.lower).tobytes()
-
-
 # --- The native adapters' base class ----------------------------------------------------------
 
 
@@ -328,13 +284,16 @@ class Answer(NamedTuple):
 class NativeSolver(Solver):
     """A backend driven through its own API: one model, set up once and updated every step.
 
-    A subclass fills in :meth:`_import`, :meth:`_setup`, :meth:`_update` (z and the bounds; W is
-    fixed) and :meth:`_solve` (an :class:`Answer`; on a ``fresh`` model with ``self._x`` set, the
-    warm arm's point, which it hands the backend if it takes one); :func:`declare` ties it to its
-    :class:`Backend` (``row``). This class sets up again on a new W array or :meth:`_structure`
-    (and every step but in the hot arm), times the call, keeps the warm start and turns the
-    multipliers into qpsolvers' residuals.
-    W must not be modified in place between steps.
+    A subclass fills in :meth:`_import`, :meth:`_setup`, :meth:`_update` (z and the bounds),
+    :meth:`_solve` (an :class:`Answer`; on a ``fresh`` model with ``self._x`` set, the warm
+    arm's point, which it hands the backend if it takes one) and, where the backend can change
+    its Hessian in place, :meth:`_update_weight`; :func:`declare` ties it to its
+    :class:`Backend` (``row``). This class sets up again on another :meth:`_structure` (another
+    problem: nothing carries over) and every step but in the hot arm, times the call, keeps the
+    warm start and turns the multipliers into qpsolvers' residuals. A new W array (W = M(θ) is
+    one every step) is the same problem: the warm start is kept, and a kept model takes it
+    through :meth:`_update_weight` or, where the backend cannot, is set up again with the warm
+    start handed over. W must not be modified in place between steps (a new W is another array).
 
     Parameters
     ----------
@@ -344,7 +303,8 @@ class NativeSolver(Solver):
         The start arm (:data:`START_ARMS`, one of ``row.native_starts.arms``; default its first):
         ``cold`` sets the model up again every step with no initial point, ``warm`` sets it up
         again and hands it the previous x (and multipliers where it takes them), ``hot`` keeps
-        the model and updates it (a backend that keeps no model is not set up again).
+        the model and updates it, W too where it can (a backend that keeps no model is not set
+        up again).
     **settings
         Further backend settings; they override the preset's, the per-step time limit
         (:data:`STEP_TIME_LIMIT`, where the backend offers one) and the adapter's defaults.
@@ -396,7 +356,13 @@ class NativeSolver(Solver):
 
     @abstractmethod
     def _update(self, qp: BoundQP) -> None:
-        """Hand the model ``qp``'s z and bounds (W and the structure are unchanged)."""
+        """Hand the model ``qp``'s z and bounds (the structure is unchanged)."""
+
+    def _update_weight(self, qp: BoundQP) -> bool:
+        """Hand the kept model ``qp``'s new W in place; False (the default) when it cannot, and
+        then it is set up again. Called before :meth:`_update`; it leaves the model as it was
+        when it returns False."""
+        return False
 
     @abstractmethod
     def _solve(self, qp: BoundQP, fresh: bool) -> Answer:
@@ -407,15 +373,16 @@ class NativeSolver(Solver):
         if self.start == "cold":
             self._x = self._z_box = None
         key = self._structure(qp)
-        same = self._model is not None and qp.W is self._W and key == self._key
-        fresh = not same or self._rebuild
+        if self._model is None or key != self._key:  # another problem: nothing carries over
+            self._x = self._z_box = None
+            fresh = True
+        else:  # the same problem, W perhaps another array: the warm start is kept
+            fresh = self._rebuild or (qp.W is not self._W and not self._update_weight(qp))
         if fresh:
-            if not same:  # another problem: nothing of the previous one carries over
-                self._x = self._z_box = None
-            self._model = self._setup(qp)
-            self._W, self._key = qp.W, key
+            self._model, self._key = self._setup(qp), key
         else:
             self._update(qp)
+        self._W = qp.W
         answer = self._solve(qp, fresh)
         elapsed = time.perf_counter() - t0
         if answer.x is None:

@@ -18,9 +18,11 @@ from statadj.solvers.backends.base import (
     Backend,
     NativeSolver,
     Starts,
+    csc_entries,
     declare,
     dict_keys,
     finite_rows,
+    pattern_values,
 )
 
 __all__ = ["BACKEND", "ClarabelNative"]
@@ -56,9 +58,16 @@ class ClarabelNative(NativeSolver):
         for name, value in self.settings.items():
             setattr(settings, name, value)
         cones = [clarabel.NonnegativeConeT(A.shape[0])] if A.shape[0] else []
-        return clarabel.DefaultSolver(
-            spa.triu(qp.W, format="csc"), qp.z, A, self._b(qp), cones, settings
-        )
+        P = spa.triu(qp.W, format="csc")
+        self._pattern = csc_entries(P)  # its stored entries, in Clarabel's order
+        return clarabel.DefaultSolver(P, qp.z, A, self._b(qp), cones, settings)
+
+    def _update_weight(self, qp: BoundQP) -> bool:
+        P = pattern_values(qp.W, *self._pattern)
+        if P is None:  # a nonzero where the set-up W had none: Clarabel cannot take it in place
+            return False
+        self._model.update(P=P)
+        return True
 
     def _update(self, qp: BoundQP) -> None:
         self._model.update(q=qp.z, b=self._b(qp))
@@ -83,9 +92,14 @@ BACKEND = declare(
         tolerance=lambda eps: {"tol_feas": eps, "tol_gap_abs": eps, "tol_gap_rel": 0.0},
         time_limit="time_limit",
         native=ClarabelNative,
-        native_what="clarabel.DefaultSolver built once, update(q, b), presolve off",
+        native_what="clarabel.DefaultSolver built once, update(q, b) (and update(P) for a new W), "
+        "presolve off",
         # Interior point: the kept solver saves the setup, not iterations (no warm start).
-        native_starts=Starts(updates="q and b (the cone rows' right-hand sides)", persistent=True),
+        native_starts=Starts(
+            updates="q and b (the cone rows' right-hand sides); P for a new W",
+            persistent=True,
+            updates_weight=True,
+        ),
         clock="DefaultSolution.solve_time (setup and solve of a fresh solver)",
         # For a solver kept across solves, Clarabel's solve_time is a running total: the setup,
         # the latest solve and every post-process so far (that timer grew by about 0.2 µs a

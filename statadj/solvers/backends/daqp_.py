@@ -38,6 +38,10 @@ class DAQPNative(NativeSolver):
             model.settings = dict(self.settings)
         return model
 
+    def _update_weight(self, qp: BoundQP) -> bool:
+        # Without ``sense`` the previous active set is kept: still a hot start.
+        return self._model.update(H=np.ascontiguousarray(qp.W, dtype=np.float64)) >= 0
+
     def _update(self, qp: BoundQP) -> None:
         self._model.update(f=qp.z, bupper=qp.upper, blower=qp.lower)
 
@@ -58,8 +62,10 @@ BACKEND = declare(
         time_limit="time_limit",
         native=DAQPNative,
         native_what="daqp.Model set up once (the box as simple bounds), update(f, bupper, blower), "
-        "hot-started from the previous active set",
-        native_starts=Starts(hot="active set", updates="f, bupper, blower"),
+        "hot-started from the previous active set (kept through update(H) for a new W)",
+        native_starts=Starts(
+            hot="active set", updates="f, bupper, blower; H for a new W", updates_weight=True
+        ),
         clock="info setup_time + solve_time",
     )
 )

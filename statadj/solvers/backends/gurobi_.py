@@ -72,9 +72,18 @@ class GurobiNative(NativeSolver):
         lower = np.where(np.isfinite(qp.lower), qp.lower, -grb.INFINITY)
         upper = np.where(np.isfinite(qp.upper), qp.upper, grb.INFINITY)
         self._var = model.addMVar(qp.n, lb=lower, ub=upper)
-        W = np.asarray(qp.W, dtype=np.float64)
-        model.setObjective(0.5 * (self._var @ W @ self._var) + qp.z @ self._var, grb.MINIMIZE)
+        self._objective(model, qp)
         return model
+
+    def _objective(self, model, qp: BoundQP) -> None:
+        W = np.asarray(qp.W, dtype=np.float64)
+        model.setObjective(
+            0.5 * (self._var @ W @ self._var) + qp.z @ self._var, self._gurobipy.GRB.MINIMIZE
+        )
+
+    def _update_weight(self, qp: BoundQP) -> bool:
+        self._objective(self._model, qp)  # the kept model's objective set anew (Obj again next)
+        return True
 
     def _update(self, qp: BoundQP) -> None:
         grb = self._gurobipy.GRB
@@ -104,8 +113,12 @@ BACKEND = declare(
         unusable=licence_problem,
         native=GurobiNative,
         native_what="one gurobipy.Model (the box as variable bounds), its Obj, LB and UB set "
-        "each step, optimize() again",
-        native_starts=Starts(updates="the variables' Obj, LB and UB", persistent=True),
+        "each step (the objective set anew for a new W), optimize() again",
+        native_starts=Starts(
+            updates="the variables' Obj, LB and UB; the objective for a new W",
+            persistent=True,
+            updates_weight=True,
+        ),
         native_clock="Model.Runtime",
         # qpsolvers keeps only the status in Solution.extras: no own clock through it.
     )

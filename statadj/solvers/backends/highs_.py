@@ -1,9 +1,11 @@
 """HiGHS through its own API: one ``highspy.Highs`` model, updated in place each step.
 
 W (its lower triangle) and the box of Eq. (14) as column bounds are passed once; each step changes
-the column costs and bounds and calls ``run()`` again, which saves building the model, not
-iterations (no warm start). Own clock: ``getRunTime()`` across ``run()``; box multipliers: the
-negated column duals. See README, *How each part works: Solvers and adapters*.
+the column costs and bounds (and a new W, with ``passHessian``) and calls ``run()`` again, which
+saves building the model, not iterations (no warm start). HiGHS checks ``time_limit`` against
+its run clock, which a kept model accumulates over every ``run()``, so each run is given the
+clock's reading plus the per-step limit. Own clock: ``getRunTime()`` across ``run()``; box
+multipliers: the negated column duals. See README, *How each part works: Solvers and adapters*.
 """
 
 from __future__ import annotations
@@ -47,8 +49,24 @@ class HiGHSNative(NativeSolver):
         solver = highspy.Highs()
         for option, value in self.settings.items():
             solver.setOptionValue(option, value)
+        self._limit = float(self.settings.get("time_limit", np.inf))
         solver.passModel(model)
         return solver
+
+    def _update_weight(self, qp: BoundQP) -> bool:
+        import scipy.sparse as spa
+
+        highspy = self._highspy
+        lower = spa.tril(qp.W, format="csc")  # any pattern: HiGHS takes a whole new Hessian
+        status = self._model.passHessian(
+            qp.n,
+            lower.nnz,
+            highspy.HessianFormat.kTriangular,
+            lower.indptr.astype(np.int32),
+            lower.indices.astype(np.int32),
+            lower.data,
+        )
+        return status == highspy.HighsStatus.kOk
 
     def _update(self, qp: BoundQP) -> None:
         n = qp.n
@@ -58,6 +76,7 @@ class HiGHSNative(NativeSolver):
     def _solve(self, qp: BoundQP, fresh: bool) -> Answer:
         model = self._model
         start = model.getRunTime()
+        model.setOptionValue("time_limit", start + self._limit)  # this run's own limit
         model.run()
         own = model.getRunTime() - start
         info = model.getInfo()
@@ -80,11 +99,16 @@ BACKEND = declare(
         },
         time_limit="time_limit",
         native=HiGHSNative,
-        native_what="one highspy.Highs model, changeColsCost/changeColsBounds, run() again "
-        "(this saves the model building, not iterations: HiGHS's QP solver does not hot-start)",
+        native_what="one highspy.Highs model, changeColsCost/changeColsBounds (passHessian for a "
+        "new W), run() again (this saves the model building, not iterations: HiGHS's QP solver "
+        "does not hot-start)",
         # Not warm: HiGHS's QP solver takes as many iterations on the kept model as on a fresh
         # one (measured with highspy 1.16 on a drifting 30-variable sequence).
-        native_starts=Starts(updates="column costs and bounds", persistent=True),
+        native_starts=Starts(
+            updates="column costs and bounds; the Hessian for a new W",
+            persistent=True,
+            updates_weight=True,
+        ),
         clock="Highs.getRunTime() around run()",
     )
 )

@@ -14,9 +14,11 @@ from statadj.solvers.backends.base import (
     Backend,
     NativeSolver,
     Starts,
+    csc_entries,
     declare,
     eps_abs_rel,
     info_attr,
+    pattern_values,
 )
 
 __all__ = ["BACKEND", "OSQPNative"]
@@ -35,9 +37,11 @@ class OSQPNative(NativeSolver):
     def _setup(self, qp: BoundQP):
         import scipy.sparse as spa
 
+        P = spa.triu(qp.W, format="csc")  # OSQP takes the upper triangle of P
+        self._pattern = csc_entries(P)  # its stored entries, in OSQP's order
         solver = self._osqp.OSQP()
         solver.setup(
-            P=spa.triu(qp.W, format="csc"),  # OSQP takes the upper triangle of P
+            P=P,
             q=qp.z,
             A=spa.identity(qp.n, format="csc"),
             l=qp.lower,
@@ -45,6 +49,13 @@ class OSQPNative(NativeSolver):
             **self.settings,
         )
         return solver
+
+    def _update_weight(self, qp: BoundQP) -> bool:
+        Px = pattern_values(qp.W, *self._pattern)
+        if Px is None:  # a nonzero where the set-up W had none: OSQP cannot take it in place
+            return False
+        self._model.update(Px=Px)  # refactorises the KKT matrix; x and y are kept
+        return True
 
     def _update(self, qp: BoundQP) -> None:
         self._model.update(q=qp.z, l=qp.lower, u=qp.upper)
@@ -66,10 +77,15 @@ BACKEND = declare(
         tolerance=eps_abs_rel,
         time_limit="time_limit",
         native=OSQPNative,
-        native_what="osqp.OSQP set up once, update(q, l, u) each step, warm-started",
+        native_what="osqp.OSQP set up once, update(q, l, u) each step (and update(Px) for a new "
+        "W), warm-started",
         # OSQP keeps its previous x and y, and its KKT factorisation (W and A = I never change).
         native_starts=Starts(
-            warm_primal=True, warm_dual=True, hot="KKT factorisation", updates="q, l, u"
+            warm_primal=True,
+            warm_dual=True,
+            hot="KKT factorisation",
+            updates="q, l, u; Px for a new W (refactorised)",
+            updates_weight=True,
         ),
         clock="info.run_time (setup or update, solve and polish)",
         qpsolvers_clock=info_attr("run_time"),

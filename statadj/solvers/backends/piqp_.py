@@ -41,6 +41,10 @@ class PIQPNative(NativeSolver):
         solver.setup(P=np.asfortranarray(qp.W), c=qp.z, x_l=qp.lower, x_u=qp.upper)
         return solver
 
+    def _update_weight(self, qp: BoundQP) -> bool:
+        self._model.update(P=np.asfortranarray(qp.W))
+        return True
+
     def _update(self, qp: BoundQP) -> None:
         self._model.update(c=qp.z, x_l=qp.lower, x_u=qp.upper)
 
@@ -63,8 +67,10 @@ BACKEND = declare(
         sparse=False,
         tolerance=with_gap,
         native=PIQPNative,
-        native_what="piqp.DenseSolver set up once, update(c, x_l, x_u)",
-        native_starts=Starts(updates="c, x_l, x_u", persistent=True),
+        native_what="piqp.DenseSolver set up once, update(c, x_l, x_u) (and update(P) for a new W)",
+        native_starts=Starts(
+            updates="c, x_l, x_u; P for a new W", persistent=True, updates_weight=True
+        ),
         clock="result.info.run_time (setup or update, and solve; compute_timings on)",
         qpsolvers_clock=info_attr("run_time"),
         qpsolvers_iterations=info_attr("iter"),

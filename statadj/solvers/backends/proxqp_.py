@@ -58,6 +58,10 @@ class ProxQPNative(NativeSolver):
         )
         return model
 
+    def _update_weight(self, qp: BoundQP) -> bool:
+        self._model.update(H=qp.W)  # the preconditioner of the set-up W is kept
+        return True
+
     def _update(self, qp: BoundQP) -> None:
         self._model.update(g=qp.z, l_box=qp.lower, u_box=qp.upper)
 
@@ -97,9 +101,15 @@ BACKEND = declare(
         sparse=False,
         tolerance=with_gap,
         native=ProxQPNative,
-        native_what="proxsuite.proxqp.dense.QP with native box constraints, init once, update, "
-        "warm-started from the previous x (re-solved cold if that answer fails the checks)",
-        native_starts=Starts(warm_primal=True, updates="g, l_box, u_box", persistent=True),
+        native_what="proxsuite.proxqp.dense.QP with native box constraints, init once, update "
+        "(H too for a new W), warm-started from the previous x (re-solved cold if that answer "
+        "fails the checks)",
+        native_starts=Starts(
+            warm_primal=True,
+            updates="g, l_box, u_box; H for a new W",
+            persistent=True,
+            updates_weight=True,
+        ),
         clock="results.info.run_time (setup or update, and solve; compute_timings on; µs)",
         qpsolvers_clock=info_attr("run_time", scale=1e-6),
         qpsolvers_iterations=info_attr("iter"),

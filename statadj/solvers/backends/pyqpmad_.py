@@ -40,6 +40,12 @@ class QpmadNative(NativeSolver):
         self._H = np.array(qp.W, dtype=np.float64, order="F")  # becomes its Cholesky factor
         return pyqpmad.Solver()
 
+    def _update_weight(self, qp: BoundQP) -> bool:
+        # The workspace is kept; the new W is factorised on the next solve, as after a setup.
+        self._H = np.array(qp.W, dtype=np.float64, order="F")
+        self._params.hessian_type = self._pyqpmad.HessianType.HESSIAN_LOWER_TRIANGULAR
+        return True
+
     def _update(self, qp: BoundQP) -> None:
         """Nothing to hand over: z and the bounds go to each solve; the factor is kept."""
 
@@ -51,8 +57,8 @@ class QpmadNative(NativeSolver):
                                        self._params)  # fmt: skip
         except (RuntimeError, ValueError):  # qpmad raises on an infeasible box
             status = None
-        if fresh:  # self._H now holds the factor: hand it over as such from now on
-            self._params.hessian_type = pyqpmad.HessianType.HESSIAN_CHOLESKY_FACTOR
+        # self._H now holds the factor (after a setup or a new W): hand it over as such from now on
+        self._params.hessian_type = pyqpmad.HessianType.HESSIAN_CHOLESKY_FACTOR
         iterations = int(self._model.get_num_iterations())
         if status != pyqpmad.ReturnStatus.OK:
             self._model = None  # set up again (from W) at the next step
@@ -74,7 +80,11 @@ BACKEND = declare(
         qpsolvers_times=False,  # qpsolvers 4.13.0's adapter leaves build_time, solve_time None
         native=QpmadNative,
         native_what="one pyqpmad.Solver, the box as simple bounds, W's Cholesky factor computed "
-        "once and handed back every step",
-        native_starts=Starts(hot="factorisation of W", updates="nothing (z and the box per call)"),
+        "once (again for a new W, the solver kept) and handed back every step",
+        native_starts=Starts(
+            hot="factorisation of W",
+            updates="nothing (z and the box per call); a new W is factorised in the kept solver",
+            updates_weight=True,
+        ),
     )
 )

@@ -15,9 +15,11 @@ from statadj.solvers.backends.base import (
     Backend,
     NativeSolver,
     Starts,
+    csc_entries,
     declare,
     eps_abs_rel,
     info_attr,
+    pattern_values,
 )
 
 __all__ = ["BACKEND", "QPALMNative"]
@@ -39,7 +41,8 @@ class QPALMNative(NativeSolver):
 
         qpalm = self._qpalm
         data = qpalm.Data(qp.n, qp.n)
-        data.Q = spa.csc_matrix(qp.W)
+        data.Q = spa.triu(qp.W, format="csc")  # what QPALM keeps of a symmetric Q
+        self._pattern = csc_entries(data.Q)
         data.q = qp.z
         data.A = spa.identity(qp.n, format="csc")
         data.bmin = qp.lower
@@ -50,6 +53,13 @@ class QPALMNative(NativeSolver):
         if self._x is None:
             self._y = None
         return qpalm.Solver(data, settings)
+
+    def _update_weight(self, qp: BoundQP) -> bool:
+        Q = pattern_values(qp.W, *self._pattern)
+        if Q is None:  # a nonzero where the set-up W had none: QPALM cannot take it in place
+            return False
+        self._model.update_Q_A(Q, np.ones(qp.n))  # A = I is unchanged
+        return True
 
     def _update(self, qp: BoundQP) -> None:
         model = self._model
@@ -82,10 +92,14 @@ BACKEND = declare(
         tolerance=eps_abs_rel,
         time_limit="time_limit",
         native=QPALMNative,
-        native_what="qpalm.Solver set up once, update_q/update_bounds, warm-started from the "
-        "previous x and y",
+        native_what="qpalm.Solver set up once, update_q/update_bounds (and update_Q_A for a new "
+        "W), warm-started from the previous x and y",
         native_starts=Starts(
-            warm_primal=True, warm_dual=True, updates="q, bmin, bmax", persistent=True
+            warm_primal=True,
+            warm_dual=True,
+            updates="q, bmin, bmax; Q for a new W",
+            persistent=True,
+            updates_weight=True,
         ),
         clock="info.run_time (setup or update, plus solve)",
         qpsolvers_clock=info_attr("run_time"),

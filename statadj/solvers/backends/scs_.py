@@ -87,9 +87,13 @@ BACKEND = declare(
         tolerance=eps_abs_rel,
         time_limit="time_limit_secs",
         native=SCSNative,
-        native_what="scs.SCS set up once, update(b, c), warm-started from the previous x, y and s",
+        native_what="scs.SCS set up once, update(b, c), warm-started from the previous x, y and s "
+        "(set up again for a new W, which it cannot update, and handed them)",
         native_starts=Starts(
-            warm_primal=True, warm_dual=True, hot="KKT factorisation", updates="b, c"
+            warm_primal=True,
+            warm_dual=True,
+            hot="KKT factorisation",
+            updates="b, c (a new W: set up again)",
         ),
         clock="info setup_time + solve_time (ms)",
         qpsolvers_clock=dict_keys("setup_time", "solve_time", scale=1e-3),
