@@ -1,9 +1,10 @@
 """Clarabel through its own API: ``clarabel.DefaultSolver`` built once, then ``update(q=, b=)``.
 
 The box of Eq. (14) becomes nonnegative-cone rows, one per finite bound (presolve off, as data
-updates need). Interior point: the update saves the setup, not iterations. No own clock: for a
-kept solver, Clarabel's ``solve_time`` is a running total. See README, *How each part works:
-Solvers and adapters*.
+updates need); a new W with ``update(P=)``, its values on the set-up upper triangle's pattern (a
+nonzero outside it sets the solver up again). Interior point: the update saves the setup, not
+iterations. No own clock: for a kept solver, Clarabel's ``solve_time`` is a running total. See
+README, *How each part works: Solvers and adapters*.
 """
 
 from __future__ import annotations

@@ -1,10 +1,11 @@
 """DAQP through its own API: one ``daqp.Model`` set up once, ``update(f=, bupper=, blower=)``.
 
 The box of Eq. (14) is handed over as DAQP's simple bounds (no constraint matrix: ``A`` has zero
-rows, so every entry of ``bupper``/``blower`` bounds one variable). ``update`` leaves the
-constraint senses alone, so each solve starts from the previous step's active set: a hot start
-of DAQP's dual active-set method. Infinite bounds are passed as they are (DAQP treats them as
-absent). Own clock: ``info`` setup_time + solve_time; the box multipliers are ``info["lam"]``.
+rows, so every entry of ``bupper``/``blower`` bounds one variable). ``update`` leaves the constraint
+senses alone, so each solve starts from the previous step's active set: a hot start of DAQP's dual
+active-set method, kept through ``update(H=)`` for a new W. Infinite bounds are passed as they are
+(DAQP treats them as absent). Own clock: ``info`` setup_time + solve_time; the box multipliers are
+``info["lam"]``.
 """
 
 from __future__ import annotations

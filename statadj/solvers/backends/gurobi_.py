@@ -3,7 +3,8 @@
 Options per preset as qpbenchmark maps them: ``FeasibilityTol`` (primal) and ``OptimalityTol``
 (dual) = ε, ``TimeLimit`` the per-step limit. The native adapter builds one ``gurobipy.Model``
 (the box as the variables' own bounds, ½ xᵀWx + zᵀx as the objective) and each step sets only the
-variables' ``Obj``, ``LB`` and ``UB`` before ``optimize()`` again; Gurobi reuses the previous basis
+variables' ``Obj``, ``LB`` and ``UB`` (and, for a new W, the objective anew) before
+``optimize()`` again; Gurobi reuses the previous basis
 only when its simplex runs (``Method`` 0 or 1), not with the barrier it picks for QPs by default,
 so the adapter declares no warm start; its hot arm is the model kept (``persistent``), its cold
 arm the model built again every step. Own clock: ``Model.Runtime``. Gurobi returns no

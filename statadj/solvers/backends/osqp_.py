@@ -2,7 +2,9 @@
 
 The box of Eq. (14) is OSQP's constraint l ≤ A x ≤ u with A = I, so its multipliers y are the box
 multipliers. OSQP keeps its previous primal and dual iterates between ``solve`` calls, so every
-step after the first is warm-started. Own clock: ``info.run_time`` (setup, or update, plus solve
+step after the first is warm-started. A new W goes in as ``update(Px=)``, its values on the set-up
+upper triangle's pattern (OSQP refactorises; a nonzero outside that pattern sets it up again,
+warm-started). Own clock: ``info.run_time`` (setup, or update, plus solve
 and polish).
 """
 
@@ -79,7 +81,7 @@ BACKEND = declare(
         native=OSQPNative,
         native_what="osqp.OSQP set up once, update(q, l, u) each step (and update(Px) for a new "
         "W), warm-started",
-        # OSQP keeps its previous x and y, and its KKT factorisation (W and A = I never change).
+        # OSQP keeps its previous x and y, and its KKT factorisation (redone only for a new W).
         native_starts=Starts(
             warm_primal=True,
             warm_dual=True,

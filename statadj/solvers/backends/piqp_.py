@@ -1,9 +1,9 @@
 """PIQP through its own API: ``piqp.DenseSolver`` set up once, then ``update(c=, x_l=, x_u=)``.
 
 PIQP takes the box of Eq. (14) natively (x_l ≤ x ≤ x_u, ±inf allowed), with multipliers z_bl,
-z_bu ≥ 0 of its lower and upper bounds. It is an interior-point method: the update saves the
-setup, not iterations, so it does not warm-start. Own clock: ``result.info.run_time`` (setup or
-update, plus solve; ``compute_timings`` on).
+z_bu ≥ 0 of its lower and upper bounds; a new W goes in with ``update(P=)``. It is an interior-point
+method: the update saves the setup, not iterations, so it does not warm-start. Own clock:
+``result.info.run_time`` (setup or update, plus solve; ``compute_timings`` on).
 """
 
 from __future__ import annotations

@@ -1,10 +1,11 @@
 """ProxQP through its own API: ``proxsuite.proxqp.dense.QP`` with native box constraints.
 
-Built and ``init`` once (keyword arguments, empty blocks), then ``update(g=, l_box=, u_box=)``
-each step, warm-started from the previous x passed explicitly (never
-``WARM_START_WITH_PREVIOUS_RESULT``); an answer that fails :mod:`statadj.qp.check` is solved again
-cold. Own clock: ``results.info.run_time``. See README, *How each part works: Solvers and
-adapters* (proxsuite 0.8's pitfalls).
+Built and ``init`` once (keyword arguments, empty blocks), then ``update(g=, l_box=, u_box=)`` each
+step, warm-started from the previous x passed explicitly (never ``WARM_START_WITH_PREVIOUS_RESULT``;
+its box multipliers cannot be handed over), a new W with ``update(H=)`` (the set-up W's
+preconditioner kept); an answer that fails :mod:`statadj.qp.check` is solved again cold. Own clock:
+``results.info.run_time``. See README, *How each part works: Solvers and adapters* (proxsuite 0.8's
+pitfalls).
 """
 
 from __future__ import annotations

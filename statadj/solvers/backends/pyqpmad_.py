@@ -8,7 +8,8 @@ from the unconstrained optimum): no warm start that way.
 
 The native adapter keeps one ``pyqpmad.Solver`` (its workspace) and W's Cholesky factor: qpmad
 factorises the Hessian in place on the first solve, and every later solve hands it that factor
-(``HESSIAN_CHOLESKY_FACTOR``), a hot start of the factorisation. Box multipliers from
+(``HESSIAN_CHOLESKY_FACTOR``), a hot start of the factorisation; a new W is copied into the kept
+solver's factor and factorised on its next solve. Box multipliers from
 ``get_inequality_dual``. No own clock.
 """
 

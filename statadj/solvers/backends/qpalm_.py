@@ -1,8 +1,10 @@
 """QPALM through its own API: one ``qpalm.Solver``, ``update_q``/``update_bounds`` each step.
 
-The box of Eq. (14) is QPALM's constraint bmin ≤ A x ≤ bmax with A = I, so its multipliers y are
-the box multipliers. Each step after the first is warm-started from the previous step's x and y
-(``warm_start``). Own clock: ``info.run_time`` (setup, or the updates, plus solve).
+The box of Eq. (14) is QPALM's constraint bmin ≤ A x ≤ bmax with A = I, so its multipliers y are the
+box multipliers. Each step after the first is warm-started from the previous step's x and y
+(``warm_start``). A new W goes in with ``update_Q_A``, its values on the upper triangle QPALM keeps
+of the set-up Q (a nonzero outside it sets it up again). Own clock: ``info.run_time`` (setup, or the
+updates, plus solve).
 """
 
 from __future__ import annotations

@@ -3,7 +3,8 @@
 The box of Eq. (14) becomes the positive-cone rows x ≤ upper and −x ≤ −lower, one row per finite
 bound (set up again if that pattern changes, which the scheme never does), so the multipliers of
 the rows are those of the bounds. SCS keeps the previous solution and warm-starts from it
-(``solve(warm_start=True)``). Own clock: ``info`` setup_time + solve_time (ms; the setup only on
+(``solve(warm_start=True)``). SCS cannot update P: a new W sets the workspace up again, handed
+the previous x, y and s. Own clock: ``info`` setup_time + solve_time (ms; the setup only on
 the first step).
 """
 
