@@ -1,10 +1,11 @@
 """DAQP through its own API: one ``daqp.Model`` set up once, ``update(f=, bupper=, blower=)``.
 
 The box of Eq. (14) is handed over as DAQP's simple bounds (no constraint matrix: ``A`` has zero
-rows, so every entry of ``bupper``/``blower`` bounds one variable). ``update`` leaves the
-constraint senses alone, so each solve starts from the previous step's active set: a hot start
-of DAQP's dual active-set method. Infinite bounds are passed as they are (DAQP treats them as
-absent). Own clock: ``info`` setup_time + solve_time; the box multipliers are ``info["lam"]``.
+rows, so every entry of ``bupper``/``blower`` bounds one variable). ``update`` leaves the constraint
+senses alone, so each solve starts from the previous step's active set: a hot start of DAQP's dual
+active-set method, kept through ``update(H=)`` for a new W. Infinite bounds are passed as they are
+(DAQP treats them as absent). Own clock: ``info`` setup_time + solve_time; the box multipliers are
+``info["lam"]``.
 """
 
 from __future__ import annotations
@@ -38,6 +39,10 @@ class DAQPNative(NativeSolver):
             model.settings = dict(self.settings)
         return model
 
+    def _update_weight(self, qp: BoundQP) -> bool:
+        # Without ``sense`` the previous active set is kept: still a hot start.
+        return self._model.update(H=np.ascontiguousarray(qp.W, dtype=np.float64)) >= 0
+
     def _update(self, qp: BoundQP) -> None:
         self._model.update(f=qp.z, bupper=qp.upper, blower=qp.lower)
 
@@ -58,8 +63,10 @@ BACKEND = declare(
         time_limit="time_limit",
         native=DAQPNative,
         native_what="daqp.Model set up once (the box as simple bounds), update(f, bupper, blower), "
-        "hot-started from the previous active set",
-        native_starts=Starts(hot="active set", updates="f, bupper, blower"),
+        "hot-started from the previous active set (kept through update(H) for a new W)",
+        native_starts=Starts(
+            hot="active set", updates="f, bupper, blower; H for a new W", updates_weight=True
+        ),
         clock="info setup_time + solve_time",
     )
 )

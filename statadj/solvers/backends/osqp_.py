@@ -2,7 +2,9 @@
 
 The box of Eq. (14) is OSQP's constraint l ≤ A x ≤ u with A = I, so its multipliers y are the box
 multipliers. OSQP keeps its previous primal and dual iterates between ``solve`` calls, so every
-step after the first is warm-started. Own clock: ``info.run_time`` (setup, or update, plus solve
+step after the first is warm-started. A new W goes in as ``update(Px=)``, its values on the set-up
+upper triangle's pattern (OSQP refactorises; a nonzero outside that pattern sets it up again,
+warm-started). Own clock: ``info.run_time`` (setup, or update, plus solve
 and polish).
 """
 
@@ -14,9 +16,11 @@ from statadj.solvers.backends.base import (
     Backend,
     NativeSolver,
     Starts,
+    csc_entries,
     declare,
     eps_abs_rel,
     info_attr,
+    pattern_values,
 )
 
 __all__ = ["BACKEND", "OSQPNative"]
@@ -35,9 +39,11 @@ class OSQPNative(NativeSolver):
     def _setup(self, qp: BoundQP):
         import scipy.sparse as spa
 
+        P = spa.triu(qp.W, format="csc")  # OSQP takes the upper triangle of P
+        self._pattern = csc_entries(P)  # its stored entries, in OSQP's order
         solver = self._osqp.OSQP()
         solver.setup(
-            P=spa.triu(qp.W, format="csc"),  # OSQP takes the upper triangle of P
+            P=P,
             q=qp.z,
             A=spa.identity(qp.n, format="csc"),
             l=qp.lower,
@@ -45,6 +51,13 @@ class OSQPNative(NativeSolver):
             **self.settings,
         )
         return solver
+
+    def _update_weight(self, qp: BoundQP) -> bool:
+        Px = pattern_values(qp.W, *self._pattern)
+        if Px is None:  # a nonzero where the set-up W had none: OSQP cannot take it in place
+            return False
+        self._model.update(Px=Px)  # refactorises the KKT matrix; x and y are kept
+        return True
 
     def _update(self, qp: BoundQP) -> None:
         self._model.update(q=qp.z, l=qp.lower, u=qp.upper)
@@ -66,10 +79,15 @@ BACKEND = declare(
         tolerance=eps_abs_rel,
         time_limit="time_limit",
         native=OSQPNative,
-        native_what="osqp.OSQP set up once, update(q, l, u) each step, warm-started",
-        # OSQP keeps its previous x and y, and its KKT factorisation (W and A = I never change).
+        native_what="osqp.OSQP set up once, update(q, l, u) each step (and update(Px) for a new "
+        "W), warm-started",
+        # OSQP keeps its previous x and y, and its KKT factorisation (redone only for a new W).
         native_starts=Starts(
-            warm_primal=True, warm_dual=True, hot="KKT factorisation", updates="q, l, u"
+            warm_primal=True,
+            warm_dual=True,
+            hot="KKT factorisation",
+            updates="q, l, u; Px for a new W (refactorised)",
+            updates_weight=True,
         ),
         clock="info.run_time (setup or update, solve and polish)",
         qpsolvers_clock=info_attr("run_time"),

@@ -1,9 +1,9 @@
 """PIQP through its own API: ``piqp.DenseSolver`` set up once, then ``update(c=, x_l=, x_u=)``.
 
 PIQP takes the box of Eq. (14) natively (x_l ≤ x ≤ x_u, ±inf allowed), with multipliers z_bl,
-z_bu ≥ 0 of its lower and upper bounds. It is an interior-point method: the update saves the
-setup, not iterations, so it does not warm-start. Own clock: ``result.info.run_time`` (setup or
-update, plus solve; ``compute_timings`` on).
+z_bu ≥ 0 of its lower and upper bounds; a new W goes in with ``update(P=)``. It is an interior-point
+method: the update saves the setup, not iterations, so it does not warm-start. Own clock:
+``result.info.run_time`` (setup or update, plus solve; ``compute_timings`` on).
 """
 
 from __future__ import annotations
@@ -41,6 +41,10 @@ class PIQPNative(NativeSolver):
         solver.setup(P=np.asfortranarray(qp.W), c=qp.z, x_l=qp.lower, x_u=qp.upper)
         return solver
 
+    def _update_weight(self, qp: BoundQP) -> bool:
+        self._model.update(P=np.asfortranarray(qp.W))
+        return True
+
     def _update(self, qp: BoundQP) -> None:
         self._model.update(c=qp.z, x_l=qp.lower, x_u=qp.upper)
 
@@ -63,8 +67,10 @@ BACKEND = declare(
         sparse=False,
         tolerance=with_gap,
         native=PIQPNative,
-        native_what="piqp.DenseSolver set up once, update(c, x_l, x_u)",
-        native_starts=Starts(updates="c, x_l, x_u", persistent=True),
+        native_what="piqp.DenseSolver set up once, update(c, x_l, x_u) (and update(P) for a new W)",
+        native_starts=Starts(
+            updates="c, x_l, x_u; P for a new W", persistent=True, updates_weight=True
+        ),
         clock="result.info.run_time (setup or update, and solve; compute_timings on)",
         qpsolvers_clock=info_attr("run_time"),
         qpsolvers_iterations=info_attr("iter"),
