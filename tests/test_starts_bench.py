@@ -61,8 +61,8 @@ def test_an_older_bench_csv_without_start_resumes_without_redoing_its_rows(tmp_p
     (tmp_path / "bench.csv").write_text(buf.getvalue())  # as an older harness wrote it
     assert "start" not in (tmp_path / "bench.csv").read_text().splitlines()[0].split(",")
     read = read_rows(tmp_path / "bench.csv")
-    assert set(read) == {("e47", "high", "situation-2", 20, "warm"),
-                         ("exact", "high", "situation-2", 20, "cold")}  # fmt: skip
+    assert set(read) == {("e47", "high", "situation-2", 20, "warm", 0),
+                         ("exact", "high", "situation-2", 20, "cold", 0)}  # fmt: skip
     store = Store(tmp_path, matrix.describe())
     assert matrix.todo(store, "e47") == [] and matrix.todo(store, "exact") == []
     # With the arms, only E47's cold arm is left to run.
