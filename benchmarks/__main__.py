@@ -29,7 +29,8 @@ from statadj.qp.presets import PRESETS
 from statadj.solvers import bench_exclusion
 from statadj.solvers.backends import BACKENDS
 
-DEFAULT_RANDOM = 5
+#: Random start/goal pairs joining the paper family: 2 keeps `make bench` within 10 minutes.
+DEFAULT_RANDOM = 2
 #: Start/goal pairs per robot of the urdf family.
 DEFAULT_URDF_PAIRS = 2
 
@@ -246,13 +247,18 @@ def _matrix(p: _Parser, args: argparse.Namespace) -> Matrix:
 
 
 def routes(solvers: list[str]) -> frozenset[str]:
-    """The solvers that are the qpsolvers route of a backend with a native adapter: the default
-    matrix runs them at :data:`~benchmarks.runner.ROUTE_PRESET` only. Their answers are their
-    native's (the same backend at the same options), and what the route adds, qpsolvers' Problem
-    build and Python layer, does not depend on the preset, while it is most of ``make bench``'s
-    time (about 1 ms a step for clarabel or gurobi, whose Problem is rebuilt every call)."""
+    """The solvers the default matrix runs at :data:`~benchmarks.runner.ROUTE_PRESET` only: the
+    qpsolvers route of a backend with a native adapter, and a backend that says why
+    (:attr:`~statadj.solvers.backends.base.Backend.one_preset`). A route answers as its native
+    does (the same backend at the same options), and what it adds, qpsolvers' Problem build and
+    Python layer, does not depend on the preset, while it is most of ``make bench``'s time
+    (about 1 ms a step for clarabel or gurobi, whose Problem is rebuilt every call)."""
     return frozenset(
-        s for s in solvers if s in BACKENDS and BACKENDS[s].qpsolvers and BACKENDS[s].native
+        s
+        for s in solvers
+        if s in BACKENDS
+        and BACKENDS[s].qpsolvers
+        and (BACKENDS[s].native or BACKENDS[s].one_preset)
     )
 
 

@@ -35,7 +35,7 @@ __all__ = ["Job", "Matrix", "run_matrix"]
 Job = tuple[str, Scenario, str]  # (preset, scenario, start) of one solver
 
 #: Steps of the discarded warm-up run before a (solver, robot, kind of W)'s timed runs.
-WARMUP_STEPS = 100
+WARMUP_STEPS = 20
 #: The one preset at which the default matrix runs a route of :attr:`Matrix.routes` (the
 #: qpsolvers route of a backend that also has a native adapter): the preset of the bars, the
 #: replays and the clock tables.

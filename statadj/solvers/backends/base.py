@@ -176,6 +176,9 @@ class Backend:
         4.13.0's pyqpmad adapter does not).
     bench : str
         "" when its adapters belong in the benchmark's default matrix; else why not.
+    one_preset : str
+        Why the default matrix runs its qpsolvers adapter at one preset only (``high``), as it
+        does every qpsolvers route of a backend with a native adapter; "" for every preset.
     """
 
     name: str
@@ -198,6 +201,7 @@ class Backend:
     qpsolvers_iterations: Callable[[dict], float] | None = None
     qpsolvers_options: Mapping[str, object] = field(default_factory=dict)
     bench: str = ""
+    one_preset: str = ""
     qpsolvers: bool = True
     qpsolvers_times: bool = True
 
