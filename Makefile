@@ -4,7 +4,7 @@ VENV := .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 
-.PHONY: help setup test lint format bench paper baselines verify sweep engine clean
+.PHONY: help setup test lint format bench paper baselines verify sweep engine docs clean
 
 help:
 	@echo "make bench   set up .venv and run the benchmark"
@@ -14,6 +14,7 @@ help:
 	@echo "make baselines  the QP scheme against ruckig, TOPP-RA, the trapezoid, and the real pulse loop: results/baselines.md"
 	@echo "make verify  10,000 random adjustments batched, every guarantee checked: results/verify.md, .png"
 	@echo "make engine  the engine against a bare compiled loop: results/engine.md"
+	@echo "make docs    the documentation site into site/ (mkdocs build --strict); open site/index.html"
 	@echo "make sweep   a 12-point grid x 1000 pairs, in-process and on 1 and 2 Dask workers: results/sweep.md, .png, sweep_scaling.png"
 
 $(STAMP): pyproject.toml
@@ -52,6 +53,9 @@ sweep: $(STAMP)
 
 engine: $(STAMP)
 	$(PY) -m benchmarks.engine_speed --out results
+
+docs: $(STAMP)
+	$(VENV)/bin/mkdocs build --strict
 
 # The kernels' disk cache is keyed on the sources (statadj/compiled.py), so no edit needs a clean;
 # `make clean` still drops it (<package>/__pycache__/compiled) with the venv, and any cache numba

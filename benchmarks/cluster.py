@@ -4,7 +4,8 @@ Each (solver, preset) group is one Dask task pinned to a host, and each host run
 time, so that no two timed runs share a machine. On the worker a group runs as on one machine
 (:func:`benchmarks.runner.run_matrix` in a fresh interpreter); the driver adds each group's rows
 and traces to the ``--out`` store as it finishes, so an interrupted run resumes like any other.
-Workers must import this checkout's ``benchmarks`` package (the README says how to start them).
+Workers must import this checkout's ``benchmarks`` package (docs/guide/benchmark.md says how to
+start them).
 """
 
 from __future__ import annotations

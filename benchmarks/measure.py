@@ -116,7 +116,7 @@ def registry_name(solver: str) -> str:
 
 
 def solver_starts(solver: str) -> tuple[str, ...]:
-    """The start arms the bench row ``solver`` can run, its default first (README, *Benchmark*):
+    """The start arms the bench row ``solver`` can run, its default first (docs/guide/benchmark.md):
     the registry's :attr:`~statadj.solvers.SolverSpec.starts`; :data:`E47_ENGINE` only ``warm``
     (the engine starts each step from the previous x); ``("cold",)`` for one not registered."""
     if solver == E47_ENGINE:

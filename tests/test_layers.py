@@ -18,8 +18,8 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 
-#: The README's layer order (its Layout section states it): a module may import its own layer and
-#: the ones before it, never one after it. A top-level module of the package is its own entry
+#: The layer order (docs/contributing.md, *Layout*, states it): a module may import its own layer
+#: and the ones before it, never one after it. A top-level module of the package is its own entry
 #: (``exceptions``, ``optional``, ``atomic``, ``command``, ``compiled``: the base; ``validation``
 #: checks a robot argument, so it sits on the model); ``statadj`` is the package's ``__init__``
 #: (the public names); ``io`` is files in and out of the runs (export, replay) that the reports
@@ -223,7 +223,7 @@ def test_the_benchmark_and_the_reproduction_use_the_library_not_its_cli():
 
 
 def test_the_readme_states_the_same_layer_order():
-    readme = (ROOT / "README.md").read_text(encoding="utf-8")
+    readme = (ROOT / "docs" / "contributing.md").read_text(encoding="utf-8")
     order = " < ".join(", ".join(names) for names in LAYERS)
     assert f"`{order}`" in readme
 

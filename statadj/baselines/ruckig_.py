@@ -2,8 +2,8 @@
 
 All joints arrive together, the slowest in minimal time, under velocity, acceleration and jerk
 limits; the velocity limit is Appendix A's θ̇min+ (Eq. 16 at θ = 0, the VJVL's smallest on the
-MDPR's joint ranges), so the open-loop plan never exceeds the true VJVL. See README, *How each
-part works: Baselines*.
+MDPR's joint ranges), so the open-loop plan never exceeds the true VJVL. See docs/theory.md
+(*ruckig*).
 """
 
 from __future__ import annotations

@@ -2,8 +2,8 @@
 
 :func:`sampled_trajectory` records a continuous plan θ(t) at t_k = k h in statadj's convention,
 θ_{k+1} = θ_k + h θ̇_k, with θ_k = θ(t_k) and θ̇_k the sample's mean velocity, so that a pulse
-schedule sends exactly the plan's motion and every limit the plan respects is kept. See README,
-*How each part works: Baselines*.
+schedule sends exactly the plan's motion and every limit the plan respects is kept. See
+docs/theory.md (*Sampling at h*).
 """
 
 from __future__ import annotations

@@ -3,7 +3,7 @@
 The path θ(s) = θ(0) + s (θd − θ(0)), the true VJVL θ̇±(θ(s)) of Eqs. (15)–(16) and a constant
 acceleration limit, rest to rest, no jerk limit. The guarantee: the velocity limit at s is the
 VJVL's smallest value on [s − δ, s + δ] (δ: a grid interval plus one sample's advance), so it also
-holds between grid points and over every sample. See README, *How each part works: Baselines*.
+holds between grid points and over every sample. See docs/theory.md (*TOPP-RA*).
 """
 
 from __future__ import annotations

@@ -3,7 +3,7 @@
 Each joint accelerates with slope 4θ̇min+_i/τ for t_inc = √(|Δθ_i| τ / (12 θ̇min+_i)), cruises and
 decelerates symmetrically (one sixth, two thirds, one sixth of Δθ_i), below θ̇min+_i as long as
 τ ≥ 4|Δθ_i|/(3θ̇min+_i). Open loop: rounding t_inc to h (as the paper does) ends the run off
-target. See README, *How each part works: Baselines*.
+target. See docs/theory.md (*The trapezoid*).
 """
 
 from __future__ import annotations

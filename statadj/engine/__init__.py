@@ -7,7 +7,7 @@ parallel), :mod:`~statadj.engine.stepwise` (the robot's limits or W in Python, t
 step of all rows), :mod:`~statadj.engine.resources` (memory and step-count guards, and their
 limits ``MEMORY_SHARE`` and ``MAX_STEPS``, set there),
 :mod:`~statadj.engine.run` (choosing the path, :func:`run` and :func:`raise_failure`) and
-:mod:`~statadj.engine.progress` (the progress line on stderr). See README, *The engine*.
+:mod:`~statadj.engine.progress` (the progress line on stderr). See docs/guide/library.md.
 """
 
 from statadj.engine.resources import guard

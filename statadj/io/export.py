@@ -3,7 +3,7 @@
 Step k's QP is ``Scheme.qp(t_k, θ_k)`` (Eqs. 11–14) at the state θ_k of the exact oracle's
 trajectory, so every solver that solves each step to ε sees these QPs up to O(ε). A qpbenchmark
 test set is a Parquet problem list (``ProblemList`` format) and a module ``<set>.py`` defining its
-``ParquetTestSet``. See README, *Interop: qpsolvers, qpbenchmark, replayable failures*.
+``ParquetTestSet``. See docs/guide/export.md.
 """
 
 from __future__ import annotations

@@ -3,7 +3,7 @@
 Link i is a uniform bar of mass m_i, length l_i and in-plane width w_i hinged at its proximal end;
 M(θ) = Lᵀ M^φ(θ) L with φ the absolute link angles, symmetric positive definite for positive
 masses and a function of θ_2..θ_n only. The kernel is compiled (numba) so that a compiled loop
-can call it every step. See README, *How each part works: Inertia of a planar chain*.
+can call it every step. See docs/theory.md (*Inertia of a planar chain*).
 """
 
 from __future__ import annotations

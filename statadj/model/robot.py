@@ -4,7 +4,7 @@ A :class:`Robot` is all the scheme needs: θ± (Eq. 2), θ̇±(θ) (Eq. 3) and, 
 M(θ). :class:`MDPR` is the paper's six-link push-rod arm (Table I, Eqs. 15–16, 23–24); URDF arms
 come from :meth:`URDFRobot.from_urdf` (:mod:`~statadj.model.urdf`). Limits given as a joint table
 run in the compiled engine (:func:`joint_velocity_limits`; see :meth:`Robot.compiled_limits`).
-See README, *The MDPR model* and *The engine*.
+See docs/guide/robots.md and docs/guide/library.md (*The engine*).
 """
 
 from __future__ import annotations

@@ -3,8 +3,7 @@
 Needs the ``robots`` extra (pinocchio, and example-robot-data for :func:`named_robot`); only the
 kinematic tree and the inertial parameters are read, so loading works offline. Every actuated
 joint must be revolute or prismatic with finite position limits and a positive velocity limit
-(Eqs. 2–3, 10); lock any other (``lock=[...]``). See README, *Inertia, the exact oracle for any
-W, and robots from URDF*.
+(Eqs. 2–3, 10); lock any other (``lock=[...]``). See docs/guide/robots.md.
 """
 
 from __future__ import annotations

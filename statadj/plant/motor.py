@@ -3,7 +3,7 @@
 A motor's position in pulses is P_1(θ) = γθ_1/2π (Eq. 23) or P_{i+1}(θ) = 6400 c_{i+1}(θ)/s
 (Eq. 24), c_{i+1} = √(a² + b² + 2ab sin θ_{i+1}) its push rod's length; :func:`motor_schedule`
 sends P(θ_{k+1}) − P(θ_k) per sample, remainders carried. :class:`Motors` is the plant, with the
-imperfections of :class:`MotorModel`. See README, *How each part works: Pulses and motors*.
+imperfections of :class:`MotorModel`. See docs/theory.md (*Pulses and motors*).
 """
 
 from __future__ import annotations

@@ -2,8 +2,8 @@
 
 :func:`pulse_schedule` takes h·PPS at each sample's midpoint θ as its real-valued pulses and
 rounds their running total, carrying each sample's remainder into the next, so that the counts add
-up to the run's total within half a pulse per joint. See README, *How each part works: Pulses and
-motors*.
+up to the run's total within half a pulse per joint. See docs/theory.md (*Pulses
+and motors*).
 """
 
 from __future__ import annotations

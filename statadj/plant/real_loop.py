@@ -3,7 +3,7 @@
 :func:`closed_loop` solves the scheme's QP (Eqs. 13–14) at the measured θ every h and sends its
 motion as pulses, so the scheme corrects what the motors did not do; :func:`open_loop` sends a
 plan's pulses (:func:`~statadj.plant.motor.motor_schedule`) whatever the motors do. Each returns a
-:class:`LoopRun`. See README, *How each part works: Pulses and motors*.
+:class:`LoopRun`. See docs/guide/real-loop.md and docs/theory.md.
 """
 
 from __future__ import annotations

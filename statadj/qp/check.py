@@ -3,8 +3,8 @@
 One compiled pass (:func:`residuals`) measures the bound violation, the dual residual and the
 complementarity gap of the best multipliers x admits, the natural residual ‖E(x)‖∞ of Eq. (18)
 and, for diagonal W, the distance to the exact optimum; x passes at ε when the violation is ≤ ε
-and the dual residual and gap are ≤ :data:`OPTIMALITY_SLACK` · ε · max(1, ‖z‖∞). See README,
-*How each part works: The answer check*.
+and the dual residual and gap are ≤ :data:`OPTIMALITY_SLACK` · ε · max(1, ‖z‖∞). See
+docs/benchmark-method.md (*Validation: the answer check*).
 """
 
 from __future__ import annotations

@@ -3,7 +3,7 @@
 Every control step poses minimize ½ xᵀWx + zᵀx subject to lower ≤ x ≤ upper (Eqs. 11–14), W
 symmetric positive definite. A :class:`Solver` is handed these instances one step after the other,
 so it may keep state (a warm start, a factorisation, a backend object) between steps;
-:meth:`Solver.reset` starts a new sequence. See README, *Solvers*.
+:meth:`Solver.reset` starts a new sequence. See docs/solvers/index.md.
 """
 
 from __future__ import annotations

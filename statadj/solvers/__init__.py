@@ -4,7 +4,7 @@
 qpsolvers name (module ``qpsolvers_``, the problem rebuilt on every call) and its native adapter
 as ``<backend>.native`` (subpackage ``native``, set up once), both from :data:`.backends.BACKENDS`.
 :func:`make_solver` builds a fresh instance by name at a preset; backends are imported only then,
-so ``import statadj`` works without the ``backends`` extra. See README, *Solvers*.
+so ``import statadj`` works without the ``backends`` extra. See docs/solvers/index.md.
 """
 
 from __future__ import annotations
@@ -55,7 +55,7 @@ class SolverSpec:
         Whether it uses the previous step's solution.
     description : str
         What it is, in one line: the one description of the solver, which ``statadj solvers``
-        prints and the README's solver table repeats (a test holds them equal).
+        prints and the docs' solver table repeats (generated from it).
     requires : tuple of str
         Further modules it needs (``("qpsolvers",)`` for the qpsolvers backends).
     unusable : callable or None
@@ -65,7 +65,7 @@ class SolverSpec:
         Why it is left out of the benchmark's default matrix even when installed ("" when it is
         in; see :func:`bench_exclusion`).
     starts : tuple of str
-        The start arms it can run (``cold``, ``warm``, ``hot``: README, *Benchmark*), its
+        The start arms it can run (``cold``, ``warm``, ``hot``: docs/guide/benchmark.md), its
         default first; :func:`make_solver`'s ``start`` picks one.
     """
 

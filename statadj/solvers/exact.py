@@ -3,7 +3,7 @@
 For diagonal W the projection x* = P_Ω[−W⁻¹z] (Eq. 17); for any other SPD W the dual active-set
 method of Goldfarb and Idnani on the bounds (:func:`box_qp_active_set`, compiled), which
 terminates finitely, recomputes x* from its active set by one Cholesky solve and verifies KKT.
-See README, *How each part works: The exact oracle*.
+See docs/theory.md (*The exact oracle*).
 """
 
 from __future__ import annotations

@@ -5,7 +5,7 @@ take a box-only problem, its finite bounds as ``G x ≤ h``) and calls ``solve_p
 from scratch each call); options, warm start and W's matrix type (converted once per W array)
 come from the backend's module (:data:`statadj.solvers.backends.BACKENDS`). Each answer carries
 three clocks and the residuals of the backend's own multipliers; qpsolvers is imported on first
-use. See README, *How each part works: Solvers and adapters* and *Timing: three clocks*.
+use. See docs/solvers/index.md and docs/benchmark-method.md (*Timing: three clocks*).
 """
 
 from __future__ import annotations

@@ -2,8 +2,8 @@
 
 :func:`sweep` checks the settings and the folder, runs the chunks not yet on disk
 (:func:`~statadj.sweep.chunks.run_chunk`) in-process or on Dask (:mod:`statadj.sweep.dask_`),
-and writes each as one Parquet file, once; a rerun skips the chunks on disk. See README,
-*Sweeps, in-process or on Dask*.
+and writes each as one Parquet file, once; a rerun skips the chunks on disk. See
+docs/guide/sweeps.md.
 """
 
 from __future__ import annotations

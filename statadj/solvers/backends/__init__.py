@@ -5,7 +5,8 @@ native adapter) and registers it with :func:`statadj.solvers.backends.base.decla
 shared machinery is :mod:`.base`. A distribution outside statadj adds a backend with a module of
 the same form named in the entry-point group :data:`ENTRY_POINT_GROUP` (``statadj.backends``,
 ``name = "package.module"``): no other file changes. :data:`BACKENDS` is the read-only table
-the registry, the presets, the adapters, the benchmark and the tests read. See README, *Solvers*.
+the registry, the presets, the adapters, the benchmark, the tests and the docs read. See
+docs/solvers/index.md.
 """
 
 from __future__ import annotations

@@ -6,7 +6,7 @@ names in the ``statadj.backends`` entry-point group) describes ONE backend: it b
 per preset, time limit, own clock, what it can start from and update in place) and its native
 adapter, a :class:`NativeSolver` subclass, and hands it to :func:`declare`, which registers it.
 A backend module imports this module only (never the package ``statadj.solvers.backends``, which
-is still being built while it runs). See README, *Solvers*.
+is still being built while it runs). See docs/solvers/index.md.
 """
 
 from __future__ import annotations
@@ -48,7 +48,7 @@ __all__ = [
 STEP_TIME_LIMIT = 1.0
 
 
-#: The start arms (README, *Benchmark*): ``cold`` from scratch every step, ``warm`` the previous
+#: The start arms (docs/guide/benchmark.md): ``cold`` from scratch every step, ``warm`` the previous
 #: x (and multipliers) handed to a fresh solve, ``hot`` the model kept and updated in place.
 START_ARMS = ("cold", "warm", "hot")
 
@@ -139,7 +139,7 @@ class Backend:
     native : type or None
         Its native adapter (a :class:`NativeSolver` subclass), registered as ``<name>.native``.
     native_what : str
-        What the native adapter does: its registry description (``statadj solvers``, README).
+        What the native adapter does: its registry description (``statadj solvers``, the docs).
     native_starts : Starts
         What the native adapter starts from and updates in place; ``native_warm`` is its
         ``warm_primal``.

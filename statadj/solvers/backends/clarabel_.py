@@ -2,8 +2,8 @@
 
 The box of Eq. (14) becomes nonnegative-cone rows, one per finite bound (presolve off, as data
 updates need). Interior point: the update saves the setup, not iterations. No own clock: for a
-kept solver, Clarabel's ``solve_time`` is a running total. See README, *How each part works:
-Solvers and adapters*.
+kept solver, Clarabel's ``solve_time`` is a running total. See docs/solvers/ (its
+page).
 """
 
 from __future__ import annotations

@@ -1,6 +1,6 @@
 """CVXOPT, through qpsolvers only: an interior-point cone solver (no native adapter: ``cvxopt.
 solvers.qp`` keeps nothing between calls). qpsolvers hands it the box as G x ≤ h and forwards
-``initvals`` as its primal starting point. See README, *Solvers*.
+``initvals`` as its primal starting point. See docs/solvers/.
 """
 
 from __future__ import annotations

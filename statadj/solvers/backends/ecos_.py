@@ -1,6 +1,6 @@
 """ECOS, through qpsolvers only: qpsolvers hands it the QP as a second-order cone program, the box
 as G x ≤ h rows (no native adapter, no warm start). The presets only ever tighten ECOS's gap
-tolerances from its own defaults. See README, *Solvers*.
+tolerances from its own defaults. See docs/solvers/.
 """
 
 from __future__ import annotations

@@ -3,7 +3,7 @@
 W (its lower triangle) and the box of Eq. (14) as column bounds are passed once; each step changes
 the column costs and bounds and calls ``run()`` again, which saves building the model, not
 iterations (no warm start). Own clock: ``getRunTime()`` across ``run()``; box multipliers: the
-negated column duals. See README, *How each part works: Solvers and adapters*.
+negated column duals. See docs/solvers/ (its page).
 """
 
 from __future__ import annotations

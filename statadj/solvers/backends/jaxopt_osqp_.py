@@ -14,7 +14,7 @@ new ``jaxopt.OSQP`` on every call, so JAX traces and compiles its solve loop aga
 1.28 s a step on this machine (2 cores, loaded; 20 steps of Situation 2 at ``high`` after a
 warm-up, through ``statadj.simulate``; 8e-12 rad from ``exact``), so one 1000-step
 paper run would take about 20 minutes. At ``default`` it keeps jaxopt's tol = 1e-3 and fails the
-checks at step 0 (4.4e-4 outside the box), as OSQP does at its defaults. See README, *Solvers*.
+checks at step 0 (4.4e-4 outside the box), as OSQP does at its defaults. See docs/solvers/.
 """
 
 from __future__ import annotations

@@ -3,7 +3,7 @@ nothing between calls). qpsolvers hands it the box as G x ≤ h and forwards ``i
 primal starting point. Options per preset: qpbenchmark sets ``feastol`` = ε; as for CVXOPT,
 which stops on an absolute *or* a relative gap, ``abstol`` = ε and ``reltol`` = 0 are set too
 (at its defaults it answered 8e-4 off on a 6-variable box QP). Own clock: none (qpsolvers keeps
-its iteration count only). See README, *Solvers*.
+its iteration count only). See docs/solvers/.
 """
 
 from __future__ import annotations

@@ -3,8 +3,8 @@
 Built and ``init`` once (keyword arguments, empty blocks), then ``update(g=, l_box=, u_box=)``
 each step, warm-started from the previous x passed explicitly (never
 ``WARM_START_WITH_PREVIOUS_RESULT``); an answer that fails :mod:`statadj.qp.check` is solved again
-cold. Own clock: ``results.info.run_time``. See README, *How each part works: Solvers and
-adapters* (proxsuite 0.8's pitfalls).
+cold. Own clock: ``results.info.run_time``. See docs/solvers/ (its page's
+notes: proxsuite 0.8's pitfalls).
 """
 
 from __future__ import annotations

@@ -8,7 +8,7 @@ an adapter is built; see there why not at import). Options per preset as qpbench
 
 Not in the benchmark's default matrix (:attr:`~.base.Backend.bench`): each call through qpsolvers
 took about 1.5 s here (6 variables, after a first call of 4.8 s: JAX traces the solve again every
-call), so one paper run of 1,000 steps would take about 25 minutes. See README, *Solvers*.
+call), so one paper run of 1,000 steps would take about 25 minutes. See docs/solvers/.
 """
 
 from __future__ import annotations

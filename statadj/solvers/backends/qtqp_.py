@@ -8,7 +8,7 @@ defaults it answered 3e-4 off on a 6-variable box QP through qpsolvers' earlier 
 
 The native adapter builds a ``qtqp.QTQP`` for each step's data (it takes no data update) and
 solves it warm-started from the previous step's x, y and s (``solve(warm_start=)``). No own
-clock. See README, *Solvers*.
+clock. See docs/solvers/.
 """
 
 from __future__ import annotations

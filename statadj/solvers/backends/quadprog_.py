@@ -3,7 +3,7 @@
 Goldfarb–Idnani from scratch on every call (no state, no warm start, no own clock). A fixed
 coordinate (lower == upper, as the ramp makes at t = 0) is one equality, not two opposite
 inequalities (which quadprog may report infeasible); the constraint matrix is built once per
-pattern of fixed and finite bounds. See README, *How each part works: Solvers and adapters*.
+pattern of fixed and finite bounds. See docs/solvers/ (its page).
 """
 
 from __future__ import annotations
