@@ -207,10 +207,12 @@ def _argument(action: argparse.Action) -> str:
     if action.nargs == 0:
         return ""
     if action.metavar:
-        return str(action.metavar)
-    if action.choices:
-        return "|".join(map(str, action.choices))
-    return action.dest.upper()
+        name = str(action.metavar)
+    elif action.choices:
+        name = "|".join(map(str, action.choices))
+    else:
+        name = action.dest.upper()
+    return f"{name} ..." if action.nargs in ("+", "*") else name
 
 
 def cli_table(command: str) -> str:
@@ -225,22 +227,36 @@ def cli_table(command: str) -> str:
         help_text = (a.help or "") % {"default": a.default, "prog": parser.prog}
         rows.append((names, f"`{arg}`" if arg else "", help_text))
     intro = f"`{parser.prog}`: {parser.description}\n\n" if parser.description else ""
+    if not rows:
+        return intro + "No options."
     return intro + table(("option", "argument", "what"), rows)
 
 
 def cli_all() -> str:
-    """A section per ``statadj`` subcommand, with its options."""
-    return "\n\n".join(f"## statadj {c}\n\n{cli_table(c)}" for c in cli_commands())
+    """A section per ``statadj`` subcommand: its help line and its options."""
+    helps = _command_helps()
+    return "\n\n".join(
+        f"## statadj {c}\n\n{_sentence(helps.get(c))}\n\n{cli_table(c)}" for c in cli_commands()
+    )
 
 
-def cli_summary() -> str:
-    """One line per ``statadj`` subcommand: its help line."""
+def _sentence(text: str | None) -> str:
+    return f"{text[:1].upper()}{text[1:]}." if text else ""
+
+
+def _command_helps() -> dict[str, str]:
+    """Subcommand → its ``--help`` line."""
     from statadj.cli import build_parser
 
     parser = build_parser()
     sub = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
-    helps = {a.dest: a.help for a in sub._choices_actions}
-    rows = [(f"[`statadj {c}`](#statadj-{c})", helps.get(c, "")) for c in sub.choices]
+    return {a.dest: a.help for a in sub._choices_actions}
+
+
+def cli_summary() -> str:
+    """One line per ``statadj`` subcommand: its help line."""
+    helps = _command_helps()
+    rows = [(f"[`statadj {c}`](#statadj-{c})", helps.get(c) or "") for c in cli_commands()]
     return table(("command", "what"), rows)
 
 
@@ -298,8 +314,29 @@ def api_page() -> str:
     ]
     for module in sorted(groups):
         out += [f"## `{module}`", ""]
-        out += [f"::: statadj.{name}\n" for name in groups[module]]
+        out += [_api_entry(module, name) for name in groups[module]]
     return "\n".join(out)
+
+
+def _api_entry(module: str, name: str) -> str:
+    """The mkdocstrings directive of ``statadj.NAME``, imported from ``module``.
+
+    A name that is also a submodule's (``statadj.baselines.trapezoid``, the module and its
+    function) would resolve to the module: it is rendered by its object's own path, under an
+    anchor ``statadj.NAME`` as every other entry has.
+    """
+    import importlib.util
+
+    import statadj
+
+    try:
+        submodule = importlib.util.find_spec(f"{module}.{name}") is not None
+    except ModuleNotFoundError:  # ``module`` is a module, not a package: no submodules
+        submodule = False
+    if not submodule:
+        return f"::: statadj.{name}\n"
+    obj = getattr(statadj, name)
+    return f'<a id="statadj.{name}"></a>\n\n::: {obj.__module__}.{obj.__qualname__}\n'
 
 
 # ---- reports -------------------------------------------------------------------------------

@@ -5,7 +5,8 @@
 - ``on_files`` adds those pages, the API reference and the committed reports of ``results/``
   (Markdown and figures) as generated files;
 - ``on_page_markdown`` replaces every ``<!-- gen: NAME ARGS -->`` by what
-  :data:`docgen.GENERATORS` makes of it; an unknown name fails the build.
+  :data:`docgen.GENERATORS` makes of it; an unknown name fails the build;
+- ``on_page_content`` shows the docstrings' Sphinx roles (``:func:`x```) as plain code.
 """
 
 from __future__ import annotations
@@ -26,6 +27,8 @@ PLACEHOLDER = re.compile(r"<!-- gen: ([\w-]+)((?: [\w.*/-]+)*) -->")
 SOLVERS_SECTION = "Solvers"
 RESULTS_SECTION = "Results"
 REPORT_SUFFIXES = (".md", ".png")
+#: A Sphinx role left in a rendered docstring (the docstrings cross-reference as Sphinx does).
+ROLE = re.compile(r":(?:func|class|data|meth|mod|attr|exc|obj):<code>(~?)\.?([^<]*)</code>")
 
 
 def _backends() -> list[str]:
@@ -79,3 +82,13 @@ def _expand(match: re.Match, page) -> str:
 
 def on_page_markdown(markdown, page, config, files):
     return PLACEHOLDER.sub(lambda m: _expand(m, page), markdown)
+
+
+def _role(match: re.Match) -> str:
+    name = match.group(2)
+    return f"<code>{name.rsplit('.', 1)[-1] if match.group(1) else name}</code>"
+
+
+def on_page_content(html, page, config, files):
+    """The docstrings' Sphinx roles as plain code (``~a.b`` shows ``b``, as Sphinx does)."""
+    return ROLE.sub(_role, html)
