@@ -55,7 +55,7 @@ engine: $(STAMP)
 	$(PY) -m benchmarks.engine_speed --out results
 
 docs: $(STAMP)
-	$(VENV)/bin/mkdocs build --strict
+	NO_MKDOCS_2_WARNING=1 $(VENV)/bin/mkdocs build --strict
 
 # The kernels' disk cache is keyed on the sources (statadj/compiled.py), so no edit needs a clean;
 # `make clean` still drops it (<package>/__pycache__/compiled) with the venv, and any cache numba

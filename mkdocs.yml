@@ -13,6 +13,7 @@ hooks:
   - docs/_gen/hooks.py
 theme:
   name: material
+  font: false  # the system's fonts: the site opens offline, from the disk
   features:
     - navigation.sections
     - navigation.top

@@ -62,9 +62,10 @@ def test_both_of_statadj_s_solvers_take_any_spd_w(name):
 
 
 def test_no_description_anywhere_limits_exact_to_a_diagonal_w():
-    """The words the CLI once printed for ``exact`` are gone from the code and the README."""
+    """The words the CLI once printed for ``exact`` are gone from the code, README and docs."""
     texts = [
         ROOT / "README.md",
+        *(ROOT / "docs").rglob("*.md"),
         *(ROOT / "statadj").rglob("*.py"),
         *(ROOT / "benchmarks").rglob("*.py"),
     ]

@@ -343,14 +343,13 @@ def _api_entry(module: str, name: str) -> str:
 
 
 def reports_table() -> str:
-    """Every committed report of ``results/``, with the line that says how it was made."""
+    """Every committed report of ``results/``, with its first paragraph: how it was made."""
     rows = []
     for path in sorted((ROOT / "results").glob("*.md")):
-        lines = path.read_text(encoding="utf-8").splitlines()
-        title = lines[0].lstrip("# ") if lines else path.stem
-        made = next((ln for ln in lines[1:] if ln.strip()), "")
-        rows.append((f"[{title}](results/{path.name})", _code(f"results/{path.name}"), made))
-    return table(("report", "file", "how it was made"), rows)
+        title, _, rest = path.read_text(encoding="utf-8").partition("\n")
+        made = rest.strip().split("\n\n", 1)[0]
+        rows.append((f"[{title.lstrip('# ')}](results/{path.name})", made))
+    return table(("report", "how it was made"), rows)
 
 
 def value(dotted: str) -> str:
