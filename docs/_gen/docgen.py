@@ -172,9 +172,18 @@ def backend_page(name: str) -> str:
 
 
 def _rst(doc: str) -> str:
-    """A docstring's reST roles (``:func:`x```) and literals as Markdown code."""
+    """A docstring's reST roles (``:func:`x```) and literals as Markdown code, without its
+    pointer to the docs (the page it is shown on)."""
     doc = re.sub(r":\w+:`~?([^`]+)`", r"`\1`", doc)
+    doc = re.sub(r"\s*See docs/.*?\.(?=\s|$)", "", doc, flags=re.S)
     return doc.replace("``", "`").strip()
+
+
+def stale_notes() -> list[str]:
+    """The notes of ``notes/`` that name no backend of the table (a backend renamed or gone)."""
+    from statadj.solvers.backends import BACKENDS
+
+    return sorted(p.name for p in (HERE / "notes").glob("*.md") if p.stem not in BACKENDS)
 
 
 # ---- CLI -----------------------------------------------------------------------------------

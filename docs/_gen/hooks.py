@@ -55,6 +55,8 @@ def _section(config, title: str) -> list:
 
 
 def on_files(files, config):
+    if docgen.stale_notes():
+        raise PluginError(f"docs/_gen/notes/ {docgen.stale_notes()} name no backend")
     for name in _backends():
         files.append(
             File.generated(config, f"solvers/{name}.md", content=docgen.backend_page(name))
