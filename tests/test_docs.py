@@ -111,6 +111,7 @@ def test_the_api_reference_lists_every_public_name(site):
     ids = set(re.findall(r'id="(statadj\.\w+)"', page))
     missing = sorted(f"statadj.{n}" for n in statadj.__all__ if f"statadj.{n}" not in ids)
     assert not missing, f"the API reference does not document {missing}"
+    assert "statadj.Solver.solve" in ids  # the method every adapter implements
 
 
 def test_every_backend_has_a_page(site):
