@@ -108,7 +108,7 @@ def test_a_broken_link_fails_the_build(tmp_path):
 
 def test_the_api_reference_lists_every_public_name(site):
     page = (site / "api.html").read_text(encoding="utf-8")
-    ids = set(re.findall(r'id="(statadj\.\w+)"', page))
+    ids = set(re.findall(r'id="(statadj\.[\w.]+)"', page))
     missing = sorted(f"statadj.{n}" for n in statadj.__all__ if f"statadj.{n}" not in ids)
     assert not missing, f"the API reference does not document {missing}"
     assert "statadj.Solver.solve" in ids  # the method every adapter implements
