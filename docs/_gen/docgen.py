@@ -93,6 +93,19 @@ def preset_options_table() -> str:
     return table(("backend", "options a preset sets", "per-solve time limit option"), rows)
 
 
+def clocks_table() -> str:
+    """Each backend's own clock, through qpsolvers and in its native adapter (for a top page)."""
+    from statadj.solvers.backends import BACKENDS
+
+    rows = []
+    for b in BACKENDS.values():
+        through = (b.clock if b.qpsolvers_clock else "none (qpsolvers drops it)") if b.clock else ""
+        native = (b.native_own_clock or "none") if b.native else "no native adapter"
+        qpsolvers = (through or "none") if b.qpsolvers else "not through qpsolvers"
+        rows.append((f"[`{b.name}`](solvers/{b.name}.md)", qpsolvers, native))
+    return table(("backend", "own clock through qpsolvers", "own clock of the native"), rows)
+
+
 def backend_facts(name: str) -> str:
     """The facts table of one backend, from its module's :class:`Backend`."""
     from statadj.qp.presets import PRESETS
@@ -390,6 +403,7 @@ GENERATORS = {
     "solvers": solvers_table,
     "presets": presets_table,
     "preset-options": preset_options_table,
+    "clocks": clocks_table,
     "cli": cli_table,
     "cli-summary": cli_summary,
     "cli-all": cli_all,
