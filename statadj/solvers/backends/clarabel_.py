@@ -4,7 +4,7 @@ The box of Eq. (14) becomes nonnegative-cone rows, one per finite bound (presolv
 updates need); a new W with ``update(P=)``, its values on the set-up upper triangle's pattern (a
 nonzero outside it sets the solver up again). Interior point: the update saves the setup, not
 iterations. No own clock: for a kept solver, Clarabel's ``solve_time`` is a running total. See
-README, *How each part works: Solvers and adapters*.
+docs/solvers/ (its page).
 """
 
 from __future__ import annotations

@@ -5,7 +5,7 @@ the column costs and bounds (and a new W, with ``passHessian``) and calls ``run(
 saves building the model, not iterations (no warm start). HiGHS checks ``time_limit`` against
 its run clock, which a kept model accumulates over every ``run()``, so each run is given the
 clock's reading plus the per-step limit. Own clock: ``getRunTime()`` across ``run()``; box
-multipliers: the negated column duals. See README, *How each part works: Solvers and adapters*.
+multipliers: the negated column duals. See docs/solvers/ (its page).
 """
 
 from __future__ import annotations
