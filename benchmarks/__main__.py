@@ -11,7 +11,7 @@ import time
 from pathlib import Path
 
 import statadj
-from benchmarks import cluster
+from benchmarks import cluster, one_robot
 from benchmarks.measure import E47_ENGINE
 from benchmarks.plots import plot_accuracy, plot_clocks, plot_conditioning, plot_times
 from benchmarks.report import PRESET_ORDER, write_report
@@ -195,7 +195,30 @@ def _parser() -> _Parser:
         help="import MODULE in every worker first (to register extra solvers)",
     )
     cluster.add_arguments(p)
+    one_robot.add_arguments(p, names=_names, count=_count)
     return p
+
+
+def _check_robot_options(p: _Parser, args: argparse.Namespace) -> None:
+    """Exit 2 through ``p`` for an option of one robot without ``--robot``, or one of the default
+    families' with it."""
+    if args.robot is None:
+        given = [o for o in one_robot.ROBOT_OPTIONS if getattr(args, o) is not None]
+        if given:
+            flag = "--" + given[0].replace("_", "-")
+            p.error(f"argument {flag}: needs --robot (it sets up the matrix of one robot)")
+        return
+    family_options = {
+        "--families": args.families != list(FAMILIES),
+        "--random": args.random != DEFAULT_RANDOM,
+        "--urdf-pairs": args.urdf_pairs != DEFAULT_URDF_PAIRS,
+        "--quick": args.quick,
+    }
+    given = [flag for flag, on in family_options.items() if on]
+    if given:
+        p.error(
+            f"argument {given[0]}: is for the default families, not --robot (use --pairs, --steps)"
+        )
 
 
 def _matrix(p: _Parser, args: argparse.Namespace) -> Matrix:
@@ -207,14 +230,14 @@ def _matrix(p: _Parser, args: argparse.Namespace) -> Matrix:
             p.error(f"argument --plugin: cannot import {name!r}: {exc}")
     solvers = args.solvers or default_solvers()
     presets = args.presets or [q for q in PRESET_ORDER if q in PRESETS]
-    n_random, max_steps = (2, 100) if args.quick else (args.random, args.max_steps)
-    bad = [f for f in args.families if f not in FAMILIES]
-    if bad:
-        p.error(f"unknown family {bad[0]!r}; allowed: {', '.join(FAMILIES)}")
-    try:
-        scenarios = family_scenarios(args.families, n_random, args.seed, args.urdf_pairs)
-    except statadj.InputError as exc:  # the urdf family without the robots extra
-        p.error(f"{exc} (or leave the urdf family out: --families paper,weighted,conditioned)")
+    max_steps = 100 if args.quick else args.max_steps
+    if args.robot is None:
+        scenarios = _family_scenarios(p, args)
+    else:
+        try:
+            scenarios = one_robot.robot_scenarios(args)
+        except statadj.InputError as exc:
+            p.error(str(exc))
     if args.quick and not args.scenarios:
         args.scenarios = [ACCURACY_SCENARIO] + [s.name for s in scenarios if "random" in s.name]
     by_name = {s.name: s for s in scenarios}
@@ -242,6 +265,18 @@ def _matrix(p: _Parser, args: argparse.Namespace) -> Matrix:
     )
 
 
+def _family_scenarios(p: _Parser, args: argparse.Namespace) -> list:
+    """The scenarios of ``--families``; a bad one exits 2 through ``p``."""
+    bad = [f for f in args.families if f not in FAMILIES]
+    if bad:
+        p.error(f"unknown family {bad[0]!r}; allowed: {', '.join(FAMILIES)}")
+    n_random = 2 if args.quick else args.random
+    try:
+        return family_scenarios(args.families, n_random, args.seed, args.urdf_pairs)
+    except statadj.InputError as exc:  # the urdf family without the robots extra
+        p.error(f"{exc} (or leave the urdf family out: --families paper,weighted,conditioned)")
+
+
 def routes(solvers: list[str]) -> frozenset[str]:
     """The solvers that are the qpsolvers route of a backend with a native adapter: the default
     matrix runs them at :data:`~benchmarks.runner.ROUTE_PRESET` only. Their answers are their
@@ -256,7 +291,8 @@ def routes(solvers: list[str]) -> frozenset[str]:
 def _is_default(args: argparse.Namespace) -> bool:
     """True when the options ask for the default matrix (the one the 10-minute bar is for)."""
     return (
-        not args.solvers
+        args.robot is None
+        and not args.solvers
         and not args.presets
         and not args.scenarios
         and not args.quick
@@ -275,9 +311,10 @@ def main(argv: list[str] | None = None) -> int:
     """``python -m benchmarks``: run the runs of the matrix bench.csv lacks, then the report."""
     p = _parser()
     args = p.parse_args(argv)
+    _check_robot_options(p, args)
     full = _is_default(args)  # before _matrix: --quick fills in args.scenarios
     matrix = _matrix(p, args)
-    out = args.out
+    out = args.out if args.robot is None else args.out / "robots" / one_robot.robot_folder(args)
     try:
         out.mkdir(parents=True, exist_ok=True)
     except OSError as exc:

@@ -15,8 +15,8 @@ from benchmarks.measure import E47_ENGINE
 from benchmarks.results import Results
 from benchmarks.scenarios import (
     BEYOND_PAPER_STEPS,
-    FAMILIES,
-    FAMILY_DESCRIPTIONS,
+    family_description,
+    ordered_families,
     paper_scenarios,
 )
 from benchmarks.starts import payoff_section
@@ -366,13 +366,13 @@ def _failures(results: Results) -> list[str]:
 def _family_rankings(results: Results, presets: list[str], families: set[str]) -> list[str]:
     """A ranking per family and preset, each family on its own."""
     lines = []
-    for fam in [f for f in FAMILIES if f in families]:
+    for fam in ordered_families(families):
         fam_rows = results.of_family(fam)
         for preset in presets:
             lines += [
                 f"## Ranking at `{preset}`, family `{fam}`",
                 "",
-                f"Family `{fam}`: {FAMILY_DESCRIPTIONS[fam]}. Solvers by success rate, then by"
+                f"Family `{fam}`: {family_description(fam)}. Solvers by success rate, then by"
                 f" sgm ratio: the shifted geometric mean (shift {SHIFT_US:g} µs) of each run's"
                 " median per-step interface wall time (for E47 in the compiled engine, its whole"
                 " run's wall time over its steps, one value per step), failures counted at"

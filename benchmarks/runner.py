@@ -202,6 +202,7 @@ def _failure_row(
         "preset": preset,
         "scenario": scenario.name,
         "family": scenario.family,
+        "robot": scenario.robot,
         "n_steps": scenario.n_steps(H, matrix.max_steps),
         "start": start,
         "package": spec.package,

@@ -9,13 +9,16 @@ and its W as data, so that it pickles to the benchmark's worker processes.
 from __future__ import annotations
 
 import functools
+import zlib
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 
 import statadj
-from statadj import MDPR, Robot
+from statadj import MDPR, InputError, Robot
 from statadj.model.paper import LAM, RUNS, TAU
+from statadj.model.urdf import URDFRobot
 from statadj.qp.problem import BoundQP
 from statadj.runs.options import robot_from_spec
 from statadj.scheme.weight import CONSTANT, IDENTITY, INERTIA
@@ -25,6 +28,8 @@ __all__ = [
     "Scenario",
     "FAMILIES",
     "FAMILY_DESCRIPTIONS",
+    "ordered_families",
+    "family_description",
     "CONDITION_NUMBERS",
     "URDF_ROBOTS",
     "paper_scenarios",
@@ -32,6 +37,10 @@ __all__ = [
     "weighted_scenarios",
     "conditioned_scenarios",
     "urdf_scenarios",
+    "load_robot",
+    "robot_label",
+    "pair_scenarios",
+    "given_scenario",
     "conditioned_weight",
     "family_scenarios",
     "ACCURACY_SCENARIO",
@@ -49,6 +58,22 @@ FAMILY_DESCRIPTIONS = {
 }
 FAMILIES = tuple(FAMILY_DESCRIPTIONS)
 
+
+def ordered_families(families) -> list[str]:
+    """``families`` in bench.md's order: those of FAMILIES first, then any other (a robot of
+    ``--robot``, whose family is its name) by name."""
+    return [f for f in FAMILIES if f in families] + sorted(set(families) - set(FAMILIES))
+
+
+def family_description(family: str) -> str:
+    """The family's line in bench.md; a ``--robot`` report's family is its robot."""
+    return FAMILY_DESCRIPTIONS.get(
+        family,
+        f"the robot `{family}` of `python -m benchmarks --robot`, its start/goal pairs in the"
+        " middle 80 % of each joint's range (or the one given)",
+    )
+
+
 #: cond(W) of the conditioned family's constant weights.
 CONDITION_NUMBERS = (1e1, 1e2, 1e3, 1e4, 1e5, 1e6)
 
@@ -61,16 +86,25 @@ URDF_ROBOTS = ("panda", "ur5")
 
 
 @functools.cache
-def _robot(spec: str) -> Robot:
-    """One robot per spec and process: loading a URDF is done once."""
-    return robot_from_spec(spec)
+def load_robot(spec: str, lock: tuple[str, ...] = ()) -> Robot:
+    """One robot per spec and locked joints, per process: loading a URDF is done once.
+
+    ``lock``'s joints are held at the middle of their ranges (:meth:`URDFRobot.locked`).
+    """
+    robot = robot_from_spec(spec)
+    if not lock:
+        return robot
+    if not isinstance(robot, URDFRobot):
+        raise InputError(f"--lock needs a URDF robot (panda, ur5, urdf:PATH), not {spec!r}")
+    return robot.locked(lock)
 
 
 @dataclass(frozen=True)
 class Scenario:
     """One adjustment task: θ(0) → θd with λ (1/s), τ (s), the ramp on or off, a robot and a W.
 
-    ``robot`` is a ``--robot`` spec (:func:`statadj.runs.options.robot_from_spec`); ``weight`` is
+    ``robot`` is a ``--robot`` spec (:func:`statadj.runs.options.robot_from_spec`), ``lock`` the
+    joints of it held at mid-range (:meth:`~statadj.model.urdf.URDFRobot.locked`); ``weight`` is
     None (W = I), ``"inertia"`` (W = M(θ)) or a constant SPD W as a tuple of rows; ``cond`` is
     cond(W) for the conditioned family (else None); ``steps`` caps the run's steps (else τ/h).
     """
@@ -86,10 +120,11 @@ class Scenario:
     weight: str | tuple[tuple[float, ...], ...] | None = None
     cond: float | None = None
     steps: int | None = None
+    lock: tuple[str, ...] = ()
 
     def make_robot(self) -> Robot:
         """The scenario's robot (cached per process)."""
-        return _robot(self.robot)
+        return load_robot(self.robot, self.lock)
 
     @property
     def weight_kind(self) -> str:
@@ -246,36 +281,86 @@ def conditioned_scenarios(seed: int = 0) -> list[Scenario]:
     return out
 
 
-def urdf_scenarios(count: int = 2, seed: int = 0) -> list[Scenario]:
-    """``count`` start/goal pairs per robot of URDF_ROBOTS with W = M(θ); λ = 1, τ = 10 s, ramp.
+def robot_label(spec: str) -> str:
+    """The short name of a ``--robot`` spec: ``mdpr``, ``panda``, ``ur5``, or a URDF's file stem."""
+    return Path(spec.removeprefix("urdf:")).stem if spec.startswith("urdf:") else spec
+
+
+def _stream(spec: str) -> int:
+    """The seed stream of a robot's pairs: the urdf family's robots keep their index (the pairs
+    bench.csv holds), any other robot its name's CRC (the same pairs from any path to it)."""
+    if spec in URDF_ROBOTS:
+        return URDF_ROBOTS.index(spec)
+    return zlib.crc32(robot_label(spec).encode())
+
+
+def pair_scenarios(
+    spec: str,
+    count: int,
+    seed: int = 0,
+    *,
+    family: str = "urdf",
+    weight: str | None = "inertia",
+    steps: int = BEYOND_PAPER_STEPS,
+    lock: tuple[str, ...] = (),
+) -> list[Scenario]:
+    """``count`` seeded start/goal pairs of the robot ``spec``: ``<label>-<seed>-<i>``; λ = 1,
+    τ = 10 s, ramp, at most ``steps`` steps, W = M(θ) (``weight="inertia"``) or I (None).
 
     θ(0) and θd are drawn uniformly in the middle 80 % of each joint's range, so that the start is
-    not pressed against a limit. Needs the ``robots`` extra (InputError otherwise).
+    not pressed against a limit; ``lock``'s joints are held at mid-range first. Needs the
+    ``robots`` extra for a URDF robot (InputError otherwise).
     """
+    robot = load_robot(spec, lock)
+    rng = np.random.default_rng([seed, _stream(spec)])
+    margin = 0.1 * (robot.theta_hi - robot.theta_lo)
     out = []
-    for spec in URDF_ROBOTS:
-        robot = _robot(spec)
-        rng = np.random.default_rng([seed, URDF_ROBOTS.index(spec)])
-        margin = 0.1 * (robot.theta_hi - robot.theta_lo)
-        for i in range(count):
-            theta0, theta_d = rng.uniform(
-                robot.theta_lo + margin, robot.theta_hi - margin, size=(2, robot.n)
-            )
-            out.append(
-                Scenario(
-                    f"{spec}-{seed}-{i:03d}",
-                    tuple(theta0),
-                    tuple(theta_d),
-                    LAM,
-                    TAU,
-                    True,
-                    "urdf",
-                    robot=spec,
-                    weight="inertia",
-                    steps=BEYOND_PAPER_STEPS,
-                )
-            )
+    for i in range(count):
+        theta0, theta_d = rng.uniform(
+            robot.theta_lo + margin, robot.theta_hi - margin, size=(2, robot.n)
+        )
+        name = f"{robot_label(spec)}-{seed}-{i:03d}"
+        out.append(_robot_scenario(name, spec, theta0, theta_d, family, weight, steps, lock))
     return out
+
+
+def given_scenario(
+    spec: str,
+    theta0,
+    theta_d,
+    *,
+    family: str,
+    weight: str | None,
+    steps: int,
+    lock: tuple[str, ...] = (),
+) -> Scenario:
+    """The one task θ(0) → θd of the robot ``spec``, named ``<label>-pair-<CRC of the angles>``
+    (another pair is another scenario of bench.csv); otherwise as :func:`pair_scenarios`'s."""
+    theta0, theta_d = tuple(map(float, theta0)), tuple(map(float, theta_d))
+    crc = zlib.crc32(repr((theta0, theta_d)).encode())
+    name = f"{robot_label(spec)}-pair-{crc:08x}"
+    return _robot_scenario(name, spec, theta0, theta_d, family, weight, steps, lock)
+
+
+def _robot_scenario(name, spec, theta0, theta_d, family, weight, steps, lock) -> Scenario:
+    return Scenario(
+        name,
+        tuple(map(float, theta0)),
+        tuple(map(float, theta_d)),
+        LAM,
+        TAU,
+        True,
+        family,
+        robot=spec,
+        weight=weight,
+        steps=steps,
+        lock=tuple(lock),
+    )
+
+
+def urdf_scenarios(count: int = 2, seed: int = 0) -> list[Scenario]:
+    """``count`` start/goal pairs per robot of URDF_ROBOTS, W = M(θ) (:func:`pair_scenarios`)."""
+    return [s for spec in URDF_ROBOTS for s in pair_scenarios(spec, count, seed)]
 
 
 def family_scenarios(

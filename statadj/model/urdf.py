@@ -101,6 +101,26 @@ class URDFRobot(Robot):
         """The robot's name in messages: the named robot's, or the URDF file's stem."""
         return self._name
 
+    def locked(self, joints: Sequence[str]) -> URDFRobot:
+        """This arm with ``joints`` held at the middle of their ranges (removed from θ).
+
+        Their links still count in M(θ). Raises :class:`InputError` naming the joints there are,
+        for a name that is not one of them, or when no joint would be left.
+        """
+        joints = tuple(dict.fromkeys(joints))
+        missing = [j for j in joints if j not in self.joint_names]
+        if missing:
+            raise InputError(
+                f"{self.name}: no joint named {missing[0]!r} to lock; its joints are "
+                f"{', '.join(self.joint_names)}"
+            )
+        if len(joints) == self.n:
+            raise InputError(f"{self.name}: cannot lock all {self.n} joints; leave one free")
+        ids = [self.model.getJointId(j) for j in joints]
+        middle = (self.theta_lo + self.theta_hi) / 2  # every joint here has one coordinate
+        model = _pinocchio().buildReducedModel(self.model, ids, middle)
+        return URDFRobot(model, self.path, self.name)
+
     def _crba(self, theta: np.ndarray) -> np.ndarray:
         """M(θ) by the composite rigid body algorithm; CRBA fills the upper triangle only."""
         pin = _pinocchio()

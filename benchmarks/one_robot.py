@@ -1,0 +1,138 @@
+"""``python -m benchmarks --robot SPEC``: the whole matrix on one arm, in a folder of its own.
+
+The arm is a ``--robot`` spec (:func:`statadj.runs.options.robot_from_spec`), some of its joints
+optionally held at mid-range (``--lock``); its scenarios are seeded start/goal pairs in the middle
+of each joint's range (:func:`~benchmarks.scenarios.pair_scenarios`) or the one pair given, and
+its family is the robot. Its bench.csv and bench.md go to ``OUT/robots/<folder>/``
+(:func:`robot_folder`), beside the default report, which they leave alone.
+"""
+
+from __future__ import annotations
+
+import argparse
+import re
+
+import numpy as np
+
+from benchmarks.scenarios import (
+    BEYOND_PAPER_STEPS,
+    Scenario,
+    given_scenario,
+    load_robot,
+    pair_scenarios,
+    robot_label,
+)
+from statadj.exceptions import InputError
+from statadj.model.robot import Robot
+from statadj.runs.options import ROBOT_SPECS, WEIGHT_SPECS, joint_vector, weight_from_spec
+
+__all__ = [
+    "DEFAULT_PAIRS",
+    "DEFAULT_STEPS",
+    "ROBOT_OPTIONS",
+    "add_arguments",
+    "default_weight",
+    "robot_folder",
+    "robot_scenarios",
+]
+
+#: Start/goal pairs, and steps per run, unless ``--pairs`` / ``--steps`` say otherwise.
+DEFAULT_PAIRS = 2
+DEFAULT_STEPS = BEYOND_PAPER_STEPS
+#: The options that only ``--robot`` takes (argparse dests, None when not given).
+ROBOT_OPTIONS = ("lock", "weight", "pairs", "steps", "theta0", "theta_d")
+
+
+def add_arguments(p: argparse.ArgumentParser, *, names, count) -> None:
+    """``--robot`` and the options only it takes (:data:`ROBOT_OPTIONS`, None when not given);
+    ``names`` and ``count`` are ``python -m benchmarks``'s parsers of a list and of a count."""
+    g = p.add_argument_group(
+        "one robot", "the whole matrix on one arm, into OUT/robots/NAME/ (the default report stays)"
+    )
+    g.add_argument("--robot", metavar="SPEC", help=f"the arm: {ROBOT_SPECS}")
+    g.add_argument(
+        "--lock", type=names, metavar="JOINT,...", help="joints of --robot held at mid-range"
+    )
+    g.add_argument(
+        "--weight",
+        choices=list(WEIGHT_SPECS),
+        help="W of the QP: identity or inertia, M(theta) (default inertia; identity for mdpr)",
+    )
+    g.add_argument(
+        "--pairs",
+        type=count(1),
+        metavar="N",
+        help=f"seeded start/goal pairs mid-range of each joint ({DEFAULT_PAIRS})",
+    )
+    g.add_argument(
+        "--steps", type=count(1), metavar="N", help=f"steps of each run ({DEFAULT_STEPS})"
+    )
+    g.add_argument(
+        "--theta0", type=joint_vector, metavar="V,...", help="the one start, rad (with --theta-d)"
+    )
+    g.add_argument("--theta-d", type=joint_vector, metavar="V,...", help="its goal, rad")
+
+
+def default_weight(spec: str) -> str:
+    """``--weight``'s default: ``identity`` (the paper's W = I) for the MDPR, ``inertia``
+    (W = M(θ), the case a URDF arm's controller is in) for any other robot."""
+    return "identity" if spec == "mdpr" else "inertia"
+
+
+def _weight(args: argparse.Namespace) -> str:
+    return args.weight or default_weight(args.robot)
+
+
+def robot_folder(args: argparse.Namespace) -> str:
+    """The folder under ``OUT/robots/`` of a ``--robot`` run, also its family: the robot's label
+    (``panda``, ``ur5``, ``mdpr`` or the URDF's stem), ``-lock-<joints>`` when joints are locked,
+    and ``-<weight>`` when W is not the robot's default; so that a resumed run never takes rows
+    of another arm or another W for its own."""
+    parts = [robot_label(args.robot)]
+    if args.lock:
+        parts += ["lock", *args.lock]
+    if _weight(args) != default_weight(args.robot):
+        parts.append(_weight(args))
+    return "-".join(re.sub(r"[^\w.]+", "_", part) for part in parts)
+
+
+def robot_scenarios(args: argparse.Namespace) -> list[Scenario]:
+    """The scenarios of a ``--robot`` run: ``--pairs`` seeded pairs (``--seed``), or the one of
+    ``--theta0``/``--theta-d``; each of ``--steps`` steps at ``--weight``'s W.
+
+    Raises :class:`InputError` in one line: a robot that cannot be loaded, an unknown joint to
+    lock, one of ``--theta0``/``--theta-d`` without the other or with ``--pairs``, a vector of
+    the wrong length or outside the joint limits.
+    """
+    lock = tuple(args.lock or ())
+    robot = load_robot(args.robot, lock)
+    common = dict(
+        family=robot_folder(args),
+        weight=weight_from_spec(_weight(args)),
+        steps=args.steps or DEFAULT_STEPS,
+        lock=lock,
+    )
+    given = {"--theta0": args.theta0, "--theta-d": args.theta_d}
+    if all(v is None for v in given.values()):
+        return pair_scenarios(args.robot, args.pairs or DEFAULT_PAIRS, args.seed, **common)
+    missing = [flag for flag, v in given.items() if v is None]
+    if missing:
+        raise InputError(f"{missing[0]} is needed too: --theta0 and --theta-d go together")
+    if args.pairs is not None:
+        raise InputError("--pairs draws pairs; --theta0/--theta-d give the one pair: not both")
+    for flag, theta in given.items():
+        _check_angles(robot, flag, theta)
+    return [given_scenario(args.robot, args.theta0, args.theta_d, **common)]
+
+
+def _check_angles(robot: Robot, flag: str, theta: np.ndarray) -> None:
+    """InputError unless ``theta`` has one angle per joint, each inside its limits."""
+    names = getattr(robot, "joint_names", None) or [f"θ{i + 1}" for i in range(robot.n)]
+    if theta.shape != (robot.n,):
+        raise InputError(
+            f"{flag} has {theta.size} values; {robot.name} has {robot.n} joints"
+            f" ({', '.join(names)})"
+        )
+    for name, v, lo, hi in zip(names, theta, robot.theta_lo, robot.theta_hi, strict=True):
+        if not lo <= v <= hi:
+            raise InputError(f"{flag}: joint {name} = {v:g} is outside its limits [{lo:g}, {hi:g}]")

@@ -1,0 +1,188 @@
+"""``python -m benchmarks --robot``: one arm's matrix in its own folder (issue 22, item 1)."""
+
+import numpy as np
+import pytest
+
+from benchmarks import one_robot
+from benchmarks.__main__ import _parser, main
+from benchmarks.measure import COLUMNS
+from benchmarks.results import Results
+from benchmarks.runner import Matrix, _failure_row
+from benchmarks.scenarios import load_robot, pair_scenarios, urdf_scenarios
+
+#: The URDF of example-robot-data these tests run (no other test names it).
+Z1 = "z1_description/urdf/z1.urdf"
+Z1_JOINTS = ("joint1", "joint2", "joint3", "joint4", "joint5", "joint6", "jointGripper")
+
+
+@pytest.fixture(scope="module")
+def z1() -> str:
+    """``urdf:PATH`` of the Unitree Z1 (7 joints, the gripper's included)."""
+    pytest.importorskip("pinocchio")
+    from statadj.model.urdf import robots_directory
+
+    return f"urdf:{robots_directory() / Z1}"
+
+
+def _args(*argv: str):
+    return _parser().parse_args(list(argv))
+
+
+Z1_ERRORS = [
+    (["--lock", "nosuch"], "z1: no joint named 'nosuch' to lock; its joints are joint1, joint2"),
+    (["--lock", ",".join(Z1_JOINTS)], "cannot lock all 7 joints"),
+    (["--theta0", "0,1,-1,0,0,0,-0.5"], "--theta-d is needed too"),
+    (["--theta-d", "0,1,-1,0,0,0,-0.5"], "--theta0 is needed too"),
+    (["--theta0", "0,1", "--theta-d", "0,1"], "--theta0 has 2 values; z1 has 7 joints (joint1,"),
+    (
+        ["--theta0", "0,1,-1,0,0,0,-0.5", "--theta-d", "0,-1,-1,0,0,0,-0.5"],
+        "--theta-d: joint joint2 = -1 is outside its limits [0, 2.96706]",
+    ),
+    (
+        ["--pairs", "3", "--theta0", "0,1,-1,0,0,0,-0.5", "--theta-d", "0,1,-1,0,0,0,-0.5"],
+        "--pairs draws pairs; --theta0/--theta-d give the one pair: not both",
+    ),
+]
+
+ERRORS = [
+    (["--robot", "nosuch"], "--robot must be mdpr, panda, ur5, iiwa or urdf:PATH, got 'nosuch'"),
+    (["--robot", "urdf:"], "--robot urdf:PATH needs a path after 'urdf:'"),
+    (["--robot", "urdf:/no/such.urdf"], "no URDF file at '/no/such.urdf'"),
+    (["--robot", "mdpr", "--lock", "theta1"], "--lock needs a URDF robot"),
+    (["--robot", "mdpr", "--lock", ","], "argument --lock: is empty"),
+    (["--robot", "mdpr", "--weight", "heavy"], "argument --weight: invalid choice: 'heavy'"),
+    (["--robot", "mdpr", "--pairs", "0"], "argument --pairs: must be >= 1, got 0"),
+    (["--robot", "mdpr", "--steps", "many"], "argument --steps: expected an integer"),
+    (["--robot", "mdpr", "--theta0", "0,a"], "argument --theta0: expected comma-separated"),
+    (["--robot", "mdpr", "--families", "paper"], "argument --families: is for the default"),
+    (["--robot", "mdpr", "--random", "3"], "argument --random: is for the default families"),
+    (["--robot", "mdpr", "--urdf-pairs", "1"], "argument --urdf-pairs: is for the default"),
+    (["--robot", "mdpr", "--quick"], "argument --quick: is for the default families"),
+    (
+        ["--robot", "mdpr", "--theta0", "0,0,0", "--theta-d", "0,0,0"],
+        "--theta0 has 3 values; MDPR has 6 joints (θ1, θ2,",
+    ),
+]
+ERRORS += [
+    ([flag, value], f"argument {flag}: needs --robot")
+    for flag, value in [
+        ("--lock", "joint1"),
+        ("--weight", "inertia"),
+        ("--pairs", "2"),
+        ("--steps", "10"),
+        ("--theta0", "0,0,0"),
+        ("--theta-d", "0,0,0"),
+    ]
+]
+
+
+def _exits_2(argv, says, out, capsys):
+    with pytest.raises(SystemExit) as info:
+        main([*argv, "--out", str(out)])
+    assert info.value.code == 2
+    err = capsys.readouterr().err.strip()
+    assert err.startswith("benchmarks: error: ") and len(err.splitlines()) == 1, err
+    assert "Traceback" not in err and says in err, err
+    assert not out.exists()  # nothing is written for a bad command
+
+
+@pytest.mark.parametrize(("bad", "says"), ERRORS)
+def test_bad_robot_options_exit_2_in_one_line(bad, says, tmp_path, capsys):
+    if any(a.startswith("urdf:/") for a in bad):
+        pytest.importorskip("pinocchio")
+    _exits_2(bad, says, tmp_path / "out", capsys)
+
+
+@pytest.mark.parametrize(("bad", "says"), Z1_ERRORS)
+def test_bad_options_of_a_urdf_robot_exit_2_in_one_line(bad, says, z1, tmp_path, capsys):
+    _exits_2(["--robot", z1, *bad], says, tmp_path / "out", capsys)
+
+
+def test_weight_and_steps_defaults_depend_on_the_robot(z1):
+    (mdpr,) = one_robot.robot_scenarios(_args("--robot", "mdpr", "--pairs", "1"))
+    assert mdpr.weight is None and mdpr.steps == one_robot.DEFAULT_STEPS == 300
+    assert mdpr.name == "mdpr-0-000" and mdpr.family == "mdpr" and len(mdpr.theta0) == 6
+    arm = one_robot.robot_scenarios(_args("--robot", z1))
+    assert [s.name for s in arm] == ["z1-0-000", "z1-0-001"]  # DEFAULT_PAIRS
+    assert {(s.weight, s.family, s.robot) for s in arm} == {("inertia", "z1", z1)}
+    (light,) = one_robot.robot_scenarios(
+        _args("--robot", z1, "--weight", "identity", "--pairs", "1")
+    )
+    assert light.weight is None and light.family == "z1-identity"  # a folder of its own
+    assert one_robot.robot_folder(_args("--robot", "mdpr", "--weight", "inertia")) == "mdpr-inertia"
+
+
+def test_pairs_are_drawn_mid_range_and_seeded(z1):
+    args = _args("--robot", z1, "--pairs", "20", "--seed", "3", "--lock", "jointGripper")
+    scenarios = one_robot.robot_scenarios(args)
+    assert [s.name for s in scenarios[:2]] == ["z1-3-000", "z1-3-001"]
+    theta = np.array([s.theta0 for s in scenarios] + [s.theta_d for s in scenarios])
+    arm = scenarios[0].make_robot()
+    margin = 0.1 * (arm.theta_hi - arm.theta_lo)
+    assert (theta >= arm.theta_lo + margin).all() and (theta <= arm.theta_hi - margin).all()
+    assert scenarios == one_robot.robot_scenarios(args)  # the same pairs again
+    # --robot panda draws the urdf family's Panda pairs: one function for both.
+    panda = pair_scenarios("panda", 2, 0)
+    assert panda == [s for s in urdf_scenarios(2, 0) if s.robot == "panda"]
+
+
+def test_lock_reduces_the_joints_at_mid_range(z1):
+    args = _args("--robot", z1, "--lock", "jointGripper,joint6", "--pairs", "1")
+    (s,) = one_robot.robot_scenarios(args)
+    arm = s.make_robot()
+    assert arm.n == 5 and arm.joint_names == Z1_JOINTS[:5] and len(s.theta0) == 5
+    assert s.lock == ("jointGripper", "joint6") and s.family == "z1-lock-jointGripper-joint6"
+    # M(θ) is the whole arm's with joint6 (range ±2.79) and the gripper ([-1.5707, 0]) mid-range.
+    q = np.r_[0.1, 1.0, -1.0, 0.2, 0.3, 0.0, -1.5707 / 2]
+    assert np.allclose(arm.inertia(q[:5]), load_robot(z1).inertia(q)[:5, :5])
+    panda = one_robot.robot_scenarios(_args("--robot", "panda", "--lock", "panda_joint7"))[0]
+    assert panda.make_robot().n == 6  # the fingers stay locked as well
+
+
+def test_theta0_and_theta_d_give_one_scenario_with_those_values(z1):
+    theta0, theta_d = "0,1,-1,0,0,0,-0.5", "0.5,2,-2,0.1,0.2,0.3,-1"
+    args = _args("--robot", z1, "--theta0", theta0, "--theta-d", theta_d, "--steps", "40")
+    (s,) = one_robot.robot_scenarios(args)
+    assert s.theta0 == (0, 1, -1, 0, 0, 0, -0.5) and s.theta_d == (0.5, 2, -2, 0.1, 0.2, 0.3, -1)
+    assert s.name.startswith("z1-pair-") and s.steps == 40
+    other = one_robot.robot_scenarios(
+        _args("--robot", z1, "--theta0", theta_d, "--theta-d", theta0)
+    )
+    assert other[0].name != s.name  # another pair is another bench.csv key
+
+
+def test_a_failure_row_carries_the_robot():
+    (s,) = one_robot.robot_scenarios(_args("--robot", "mdpr", "--pairs", "1"))
+    row = _failure_row("e47", "high", s, Matrix(("e47",), ("high",), (s,)), "died", "warm")
+    assert row["robot"] == "mdpr" and COLUMNS.index("robot") == COLUMNS.index("family") + 1
+
+
+def test_a_robot_run_writes_its_own_csv_and_report(z1, tmp_path, capsys):
+    argv = ["--robot", z1, "--solvers", "e47,daqp.native", "--presets", "high"]
+    argv += ["--pairs", "1", "--steps", "30", "--out", str(tmp_path)]
+    assert main(argv) == 0
+    folder = tmp_path / "robots" / "z1"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["robots"]  # the main report untouched
+    rows = Results.read(folder / "bench.csv").records()
+    assert {(r["solver"], r["scenario"]) for r in rows} == {
+        ("e47", "z1-0-000"),
+        ("daqp.native", "z1-0-000"),
+    }
+    for r in rows:
+        assert r["success"] is True and r["n_steps"] == 30, r
+        assert (r["family"], r["robot"]) == ("z1", z1)
+        assert r["max_dev_exact"] < 1e-6, r
+    report = (folder / "bench.md").read_text()
+    assert "## Ranking at `high`, family `z1`" in report and "`daqp.native`" in report
+    capsys.readouterr()
+    assert main(argv) == 0  # resumable like the main one: nothing runs again
+    assert "2 of 2 runs are already in" in capsys.readouterr().err
+
+
+def test_a_locked_run_with_a_given_pair_writes_beside_it(z1, tmp_path):
+    theta0, theta_d = "0,1,-1,0,0,0", "0.5,2,-2,0.1,0.2,0.3"
+    argv = ["--robot", z1, "--lock", "jointGripper", "--theta0", theta0, "--theta-d", theta_d]
+    argv += ["--solvers", "daqp.native", "--presets", "high", "--steps", "10"]
+    assert main([*argv, "--out", str(tmp_path)]) == 0
+    (row,) = Results.read(tmp_path / "robots" / "z1-lock-jointGripper" / "bench.csv").records()
+    assert row["success"] is True and row["n_steps"] == 10 and row["scenario"].startswith("z1-pair")
