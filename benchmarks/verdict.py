@@ -337,8 +337,10 @@ def verdict_section(results_or_rows: Results | Iterable[dict]) -> list[str]:
         "clock and on its own clock (the backend's, `backend_time_*`; — where it keeps none). "
         "The ratio runner-up / winner of those means has a 95 % percentile-bootstrap interval "
         f"({BOOTSTRAP_RESAMPLES} resamples, seed {BOOTSTRAP_SEED}) over the scenarios and, "
-        "within each, the repeats; with one run a scenario it reflects the spread over "
-        "scenarios only. **Tied**: the interval contains 1. A solver is marked *noisy* when a "
+        "within each, the repeats: after the matrix, the two fastest that pass in each group "
+        "and preset run all its runs again (`--repeats`), the candidates one after another in "
+        "each repeat (A, B, A, B), so that a drift of the machine falls on both; with one run "
+        "a scenario the interval reflects the spread over scenarios only. **Tied**: the interval contains 1. A solver is marked *noisy* when a "
         "run of it in the group has repeats whose median step times spread more than "
         f"{NOISE_SPREAD:.0%} ((max − min) / min, `repeat_spread`); it is ranked, not hidden. "
         f"Only runs at each solver's default start count. Not candidates: {skipped}.",

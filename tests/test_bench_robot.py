@@ -1,5 +1,7 @@
 """``python -m benchmarks --robot``: one arm's matrix in its own folder (issue 22, item 1)."""
 
+import re
+
 import numpy as np
 import pytest
 
@@ -174,6 +176,13 @@ def test_a_robot_run_writes_its_own_csv_and_report(z1, tmp_path, capsys):
         assert r["max_dev_exact"] < 1e-6, r
     report = (folder / "bench.md").read_text()
     assert "## Ranking at `high`, family `z1`" in report and "`daqp.native`" in report
+    # It opens with the verdict: a winner, the runner-up's ratio with its interval, over both
+    # runs of each (the confirmation pass repeats the two candidates).
+    assert report.split("\n## ")[1].startswith("Verdict")
+    (line,) = [x for x in report.splitlines() if x.startswith("| z1 | high |")]
+    cells = [c.strip() for c in line.strip("|").split("|")]
+    assert cells[2] == "1 × 2" and cells[4] in ("`e47`", "`daqp.native`")
+    assert re.fullmatch(r"[\d.]+ \[[\d.]+, [\d.]+\]", cells[9]), cells
     capsys.readouterr()
     assert main(argv) == 0  # resumable like the main one: nothing runs again
     assert "2 of 2 runs are already in" in capsys.readouterr().err
