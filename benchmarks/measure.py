@@ -72,6 +72,7 @@ COLUMN_TYPES: dict[str, type] = {
     "step_time_max_us": float,
     "solve_time_total_s": float,
     "run_time_s": float,
+    "outside_solve_mean_us": float,
     "iterations_mean": float,
     "iterations_max": int,
     "deadline_misses": int,
@@ -339,6 +340,10 @@ def _run_measures(
         step_time_max_us=float(st.max() * 1e6),
         solve_time_total_s=float(st.sum()),
         run_time_s=run_time,
+        # Never inside a solver's time: building each step's QP (the bounds, W(θ)), checking the
+        # answer and the Euler step, the same code for every solver through Solver.solve (next
+        # to nothing for e47.engine, whose step time is its whole run's).
+        outside_solve_mean_us=max(0.0, run_time - float(st.sum())) / len(st) * 1e6,
         # Blank when the solver reports no count (the qpsolvers adapter, the exact oracle).
         iterations_mean=float(traj.iterations.mean()) if traj.iterations.any() else None,
         iterations_max=int(traj.iterations.max()) if traj.iterations.any() else None,
