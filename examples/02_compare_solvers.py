@@ -9,7 +9,11 @@ for name in ["e47", "daqp", "osqp.native", "proxqp.native"]:
     if name not in statadj.available_solvers():
         print(f"{name:>14}: not installed (pip install 'statadj[backends]')")
         continue
-    traj = statadj.simulate(statadj.THETA0, statadj.THETA_D, solver=name, preset="high")
+    # A first short run pays for imports, compiling and first-call set-up: time the second,
+    # step by step through Solver.solve for every solver (E47 included).
+    run = dict(solver=name, preset="high", compiled=False)
+    statadj.simulate(statadj.THETA0, statadj.THETA_D, duration=0.1, **run)
+    traj = statadj.simulate(statadj.THETA0, statadj.THETA_D, **run)
     deviation = np.abs(traj.theta - exact.theta).max()
     print(
         f"{name:>14}: median solve {1e6 * np.median(traj.solve_time):6.1f} µs, "
