@@ -47,7 +47,7 @@ Z1_ERRORS = [
 ]
 
 ERRORS = [
-    (["--robot", "nosuch"], "--robot must be mdpr, panda, ur5, iiwa or urdf:PATH, got 'nosuch'"),
+    (["--robot", "nosuch"], "--robot must be mdpr, panda, ur5 or urdf:PATH, got 'nosuch'"),
     (["--robot", "urdf:"], "--robot urdf:PATH needs a path after 'urdf:'"),
     (["--robot", "urdf:/no/such.urdf"], "no URDF file at '/no/such.urdf'"),
     (["--robot", "mdpr", "--lock", "theta1"], "--lock needs a URDF robot"),

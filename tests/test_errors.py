@@ -81,7 +81,7 @@ CLI_BAD = {
     "preset": (["simulate", "--preset", "ultra"], "unknown preset 'ultra'; allowed: default, high"),
     "unknown robot": (
         ["simulate", "--robot", "puma"],
-        "argument --robot: --robot must be mdpr, panda, ur5, iiwa or urdf:PATH, got 'puma'",
+        "argument --robot: --robot must be mdpr, panda, ur5 or urdf:PATH, got 'puma'",
     ),
     "unknown weight": (["simulate", "--weight", "mass"], "--weight must be identity or inertia"),
     "urdf without a path": (["simulate", "--robot", "urdf:"], "needs a path after 'urdf:'"),

@@ -120,6 +120,6 @@ def test_named_panda_reads_its_urdf_limits():
 
 
 def test_unknown_named_robot():
-    with pytest.raises(InputError, match="unknown robot 'puma'; named robots are panda, ur5, iiwa"):
+    with pytest.raises(InputError, match="unknown robot 'puma'; named robots are panda, ur5"):
         named_robot("puma")
-    assert set(NAMED_ROBOTS) == {"panda", "ur5", "iiwa"}
+    assert set(NAMED_ROBOTS) == {"panda", "ur5"}

@@ -28,7 +28,6 @@ NAMED_ROBOTS: dict[str, tuple[str, tuple[str, ...], str]] = {
         "Franka Emika Panda, 7-DOF (fingers locked closed)",
     ),
     "ur5": ("ur_description/urdf/ur5_robot.urdf", (), "Universal Robots UR5, 6-DOF"),
-    "iiwa": ("iiwa_description/urdf/iiwa14.urdf", (), "KUKA LBR iiwa 14, 7-DOF"),
 }
 
 
@@ -212,10 +211,11 @@ def robots_directory() -> Path:
 
 
 def named_robot(name: str) -> URDFRobot:
-    """``"panda"``, ``"ur5"`` or ``"iiwa"`` from example-robot-data, as a :class:`URDFRobot`.
+    """``"panda"`` or ``"ur5"`` from example-robot-data, as a :class:`URDFRobot`.
 
     Raises :class:`InputError` for another name, or when the installed example-robot-data does not
-    ship that model (release 6.0.0 has no KUKA iiwa: load its URDF with :func:`load_urdf`).
+    ship that model. (Release 6.0.0 has no KUKA iiwa, so none is offered: load any other arm's
+    URDF with :func:`load_urdf`, ``--robot urdf:PATH``.)
     """
     if name not in NAMED_ROBOTS:
         raise InputError(f"unknown robot {name!r}; named robots are {', '.join(NAMED_ROBOTS)}")

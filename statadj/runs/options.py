@@ -35,12 +35,12 @@ __all__ = [
 ]
 
 #: What ``--robot`` accepts, and what ``--weight`` accepts (the name of the W it selects).
-ROBOT_SPECS = "mdpr, panda, ur5, iiwa or urdf:PATH"
+ROBOT_SPECS = "mdpr, panda, ur5 or urdf:PATH"
 WEIGHT_SPECS = {"identity": None, "inertia": "inertia"}
 
 
 def robot_from_spec(text: str) -> Robot:
-    """The robot a ``--robot`` value names: ``mdpr``, ``panda``, ``ur5``, ``iiwa``, ``urdf:PATH``.
+    """The robot a ``--robot`` value names: ``mdpr``, ``panda``, ``ur5``, ``urdf:PATH``.
 
     Raises :class:`InputError` saying what is allowed, or why the robot cannot be loaded (no
     pinocchio, a model example-robot-data does not ship, a URDF without finite limits).
