@@ -35,6 +35,8 @@ __all__ = [
     "E47_ENGINE_CLOCK",
     "registry_name",
     "clock_of",
+    "HIST_EDGES_US",
+    "step_histogram",
     "default_start",
     "solver_starts",
     "run_one",
@@ -63,6 +65,9 @@ COLUMN_TYPES: dict[str, type] = {
     "step_time_median_us": float,
     "step_time_p99_us": float,
     "step_time_max_us": float,
+    "step_time_p999_us": float,
+    "step_time_hist": str,
+    "final_error_time_s": float,
     "solve_time_total_s": float,
     "run_time_s": float,
     "iterations_mean": float,
@@ -89,6 +94,11 @@ COLUMN_TYPES: dict[str, type] = {
     "run_id": str,
 }
 COLUMNS = list(COLUMN_TYPES)
+
+#: Edges (µs) of the bins of ``step_time_hist``: 4 a decade from 0.1 µs to 100 ms, so that the
+#: report can draw a family's histogram of per-step times from bench.csv alone; a time outside
+#: them is counted in the first or last bin.
+HIST_EDGES_US = np.logspace(-1, 5, 25)
 
 #: Fewest runs of E47's compiled kernel loop per run (the fastest is kept): one loop over a short
 #: run lasts tens of µs, and one preemption on a shared machine would inflate a single one.
@@ -282,7 +292,7 @@ def run_one(
         last = traceback.format_exception_only(type(exc), exc)[-1].strip()
         row["failure"] = f"{solver} raised {last}"
         return row, None
-    row.update(_run_measures(traj, scenario, run_time))
+    row.update(_run_measures(traj, scenario, run_time, qp_solver))
     if recorder is not None:
         row.update(_clocks(recorder.results, traj.solve_time))
     qps = scenario.recorded_qps(traj)
@@ -304,26 +314,41 @@ def _kernel_measures(qps: list, traj: statadj.Trajectory, solver, repeats: int) 
     }
 
 
-def _run_measures(traj: statadj.Trajectory, scenario: Scenario, run_time: float) -> dict:
+def _run_measures(
+    traj: statadj.Trajectory, scenario: Scenario, run_time: float, solver: Solver
+) -> dict:
     """The columns of a successful run: accuracy, per-step times, iterations, deadline misses."""
     dev, bound, joint = _deviations(traj, scenario)
     st = traj.solve_time
+    # Blank only when the solver reports no count (a qpsolvers backend whose extras carry none);
+    # a count of 0 at every step is a count.
+    counts = traj.iterations if getattr(solver, "reports_iterations", True) else None
     return dict(
         success=True,
         final_error=float(traj.final_error.max()),
+        final_error_time_s=float(traj.t[-1]),
         max_dev_exact=dev,
         max_bound_violation=bound,
         max_joint_violation=joint,
         step_time_median_us=float(np.median(st) * 1e6),
         step_time_p99_us=float(np.percentile(st, 99) * 1e6),
+        step_time_p999_us=float(np.percentile(st, 99.9) * 1e6),
         step_time_max_us=float(st.max() * 1e6),
+        step_time_hist=step_histogram(st),
         solve_time_total_s=float(st.sum()),
         run_time_s=run_time,
-        # Blank when the solver reports no count (the qpsolvers adapter, the exact oracle).
-        iterations_mean=float(traj.iterations.mean()) if traj.iterations.any() else None,
-        iterations_max=int(traj.iterations.max()) if traj.iterations.any() else None,
+        iterations_mean=None if counts is None else float(counts.mean()),
+        iterations_max=None if counts is None else int(counts.max()),
         deadline_misses=int((st > H).sum()),
     )
+
+
+def step_histogram(step_times: np.ndarray) -> str:
+    """Per-step times (s) counted in the bins of :data:`HIST_EDGES_US`, as space-separated counts
+    (the ``step_time_hist`` cell)."""
+    us = np.clip(step_times * 1e6, HIST_EDGES_US[0], HIST_EDGES_US[-1])
+    counts, _ = np.histogram(us, HIST_EDGES_US)
+    return " ".join(str(int(c)) for c in counts)
 
 
 def _replay_measures(solver: str, preset: str, qps: list, repeats: int) -> dict:

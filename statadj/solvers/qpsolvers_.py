@@ -78,6 +78,9 @@ class QpsolversSolver(Solver):
         self._W: np.ndarray | None = None  # the W that _P was converted from
         self._P = None
         self._x: np.ndarray | None = None
+        #: Whether the backend gave an iteration count in its extras (None before a solve): a
+        #: backend that gives none has its bench.csv iterations blank, not 0.
+        self.reports_iterations: bool | None = None
 
     def reset(self) -> None:
         self._x = None
@@ -117,17 +120,47 @@ class QpsolversSolver(Solver):
             "backend_solve_time": _seconds(solution.solve_time),
         }
         x = solution.x
+        count = _iterations(self.name, solution.extras)
+        self.reports_iterations = bool(self.reports_iterations) or count is not None
+        iterations = count or 0
         if not solution.found or x is None:
             self._x = None
-            iterations = qpsolvers_iterations(self.name, solution.extras)
             return QPResult(np.full(qp.n, np.nan), iterations, Status.FAILED, elapsed, **clocks)
         x = np.asarray(x, dtype=np.float64).reshape(qp.n)
         self._x = x.copy()  # the caller may write into the x it is given
         z_box = _z_box_of_rows(qp, solution.z) if self._as_g else solution.z_box
-        iterations = qpsolvers_iterations(self.name, solution.extras)  # 0: it reports none
         return QPResult(
             x, iterations, Status.SOLVED, elapsed, **clocks, **_own_residuals(qp, x, z_box)
         )
+
+
+#: Where qpsolvers' interfaces put the backend's iteration count in ``Solution.extras`` (measured
+#: with qpsolvers 4.13.0), for the backends whose module declares no reader: ``iterations``
+#: (cvxopt, kvxopt; quadprog's is [iterations, deleted constraints]), ``iter`` (ecos, scs),
+#: ``num_iterations`` (pyqpmad), ``iter_num`` (jaxopt_osqp), ``info["iterations"]`` (qpax).
+#: clarabel, daqp, gurobi, highs and qtqp put none there.
+_COUNT_KEYS = ("iterations", "iter", "num_iterations", "iter_num")
+
+
+def _iterations(backend: str, extras) -> int | None:
+    """The iteration count the backend reported through qpsolvers, None when it gave none: the
+    reader its module declares (:data:`~statadj.solvers.backends.BACKENDS`), else
+    :data:`_COUNT_KEYS` in ``extras`` or its ``info`` dict."""
+    row = BACKENDS.get(backend)
+    if row is not None and row.qpsolvers_iterations is not None:
+        return qpsolvers_iterations(backend, extras)
+    if not isinstance(extras, dict):
+        return None
+    info = extras.get("info")
+    for where in (extras, info if isinstance(info, dict) else {}):
+        for key in _COUNT_KEYS:
+            try:
+                value = np.ravel(np.asarray(where.get(key, []), dtype=np.float64))
+            except (TypeError, ValueError):  # a key of that name holding something else
+                continue
+            if value.size and math.isfinite(value[0]):
+                return int(value[0])
+    return None
 
 
 def _box_rows(qp: BoundQP) -> tuple[np.ndarray, np.ndarray]:
