@@ -14,12 +14,12 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from types import MappingProxyType
 
-__all__ = ["Finding", "HIGH_FAILURES", "high_failure"]
+__all__ = ["Finding", "HIGH_FAILURES", "FAILURES", "high_failure", "failure_finding"]
 
 
 @dataclass(frozen=True)
 class Finding:
-    """Why a backend fails statadj's checks at ``high``, as measured.
+    """Why a backend fails statadj's checks (at ``high``, or where :data:`FAILURES` says).
 
     Attributes
     ----------
@@ -34,6 +34,8 @@ class Finding:
         ("" when it is not).
     text : str
         What was found.
+    native : bool
+        Whether the backend's native adapter shares it (False: the qpsolvers route only).
     """
 
     backend: str
@@ -41,6 +43,7 @@ class Finding:
     version: str
     text: str
     qpsolvers: str = ""
+    native: bool = True
 
     def measured_on(self) -> str:
         """ "<package> <version>" (and qpsolvers' version where it matters)."""
@@ -100,12 +103,50 @@ HIGH_FAILURES: Mapping[str, Finding] = _table(
 )
 
 
+#: Backend → why its runs fail where they fail, beyond :data:`HIGH_FAILURES` (Failures quotes
+#: both).
+FAILURES: Mapping[str, Finding] = _table(
+    Finding(
+        "quadprog",
+        "quadprog",
+        "0.1.14",
+        "every failure is at step 0, where the ramp makes every box [0, 0]: qpsolvers hands"
+        " quadprog the box as 2n opposite inequalities G x ≤ h with h = 0, and for a W far from"
+        " diagonal (the conditioned family's cond(W) = 1e5, the Panda's M(θ)) quadprog's dual"
+        " active-set method raises 'constraints are inconsistent, no solution', which qpsolvers"
+        " reports as no solution; for W = I it solves, and so does quadprog.native, which passes"
+        " a fixed coordinate as one equality (replayed with `statadj replay --solver quadprog` on"
+        " results/failures/quadprog@high@*.npz);",
+        qpsolvers="4.13.0",
+        native=False,
+    ),
+)
+
+
+def _finding(solver: str, table: Mapping[str, Finding]) -> Finding | None:
+    """``table``'s finding on ``solver``'s backend, if it holds for that adapter."""
+    finding = table.get(solver.removesuffix(".native"))
+    if finding is None or (solver.endswith(".native") and not finding.native):
+        return None
+    return finding
+
+
+def failure_finding(solver: str) -> str:
+    """The findings on ``solver``'s failures (:data:`HIGH_FAILURES`, :data:`FAILURES`), each with
+    the version it was measured on (:func:`high_failure`); "" when there is none."""
+    return " ".join(_quoted(f) for t in (HIGH_FAILURES, FAILURES) if (f := _finding(solver, t)))
+
+
 def high_failure(solver: str) -> str:
     """The finding on ``solver``'s backend (its qpsolvers or native adapter) with the version it
     was measured on, and the installed version where that differs; "" when there is none."""
-    finding = HIGH_FAILURES.get(solver.removesuffix(".native"))
-    if finding is None:
-        return ""
+    finding = _finding(solver, HIGH_FAILURES)
+    return "" if finding is None else _quoted(finding)
+
+
+def _quoted(finding: Finding) -> str:
+    """``finding``'s text with the version it was measured on, and the installed one where that
+    differs."""
     try:
         installed = importlib.metadata.version(finding.package)
     except importlib.metadata.PackageNotFoundError:

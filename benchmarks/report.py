@@ -5,13 +5,23 @@ from __future__ import annotations
 import datetime as dt
 import os
 import platform
-import re
-from collections import defaultdict
 
 import numpy as np
 
 from benchmarks.findings import high_failure
 from benchmarks.measure import E47_ENGINE
+from benchmarks.report_tables import (
+    PRESET_ORDER,
+    RANK_ALIGN,
+    RANK_HEAD,
+    clock_rankings,
+    correct_rate,
+    failures,
+    fmt,
+    rank_cells,
+    time_table,
+    worst_case,
+)
 from benchmarks.results import Results
 from benchmarks.scenarios import (
     BEYOND_PAPER_STEPS,
@@ -20,23 +30,12 @@ from benchmarks.scenarios import (
     paper_scenarios,
 )
 from benchmarks.starts import payoff_section
-from benchmarks.summary import (
-    CLOCKS,
-    SHIFT_US,
-    claimed_but_invalid,
-    e47_bars,
-    e47_ratios,
-    rank,
-    rank_by_clock,
-    time_shares,
-)
+from benchmarks.summary import CLOCKS, SHIFT_US, e47_bars, e47_ratios, rank
 from statadj.atomic import atomic_write_text
 from statadj.io.render import md_table
 from statadj.model.paper import H
 
-__all__ = ["machine", "write_report"]
-
-PRESET_ORDER = ["default", "high", "mid", "low"]
+__all__ = ["PRESET_ORDER", "machine", "write_report"]
 
 
 def _cpu() -> str:
@@ -64,28 +63,16 @@ def machine() -> dict[str, str]:
     }
 
 
-def _fmt(x: float, spec: str = ".3g") -> str:
-    return "—" if x != x else format(x, spec)  # NaN → dash
-
-
-#: The header of a ranking table before its time columns, and its alignment.
-_RANK_HEAD, _RANK_ALIGN = ["#", "solver", "success", "sgm ratio"], "rlrr"
-
-
-def _rank_cells(i: int, r) -> list[str]:
-    return [str(i), f"`{r.solver}`", f"{r.successes}/{r.runs}", _fmt(r.ratio, ".2f")]
-
-
 def _ranking_table(results: Results, preset: str) -> list[str]:
-    header = _RANK_HEAD + ["median step (µs)", "p99 step (µs)", "max ‖x − x*‖∞"]
+    header = RANK_HEAD + ["median step (µs)", "p99 step (µs)", "max ‖x − x*‖∞"]
     header += ["final error, Situation 2 (rad)", "deadline misses"]
     cells = [
-        _rank_cells(i, r)
-        + [_fmt(r.median_us, ".1f"), _fmt(r.p99_us, ".1f"), _fmt(r.max_dev, ".1e")]
-        + [_fmt(r.final_error_sit2, ".2e"), str(r.deadline_misses)]
+        rank_cells(i, r)
+        + [fmt(r.median_us, ".1f"), fmt(r.p99_us, ".1f"), fmt(r.max_dev, ".1e")]
+        + [fmt(r.final_error_sit2, ".2e"), str(r.deadline_misses)]
         for i, r in enumerate(rank(results, preset), start=1)
     ]
-    return md_table(header, cells, _RANK_ALIGN + "rrrrr")
+    return md_table(header, cells, RANK_ALIGN + "rrrrr")
 
 
 def _clock_ratios(results: Results) -> list[str]:
@@ -255,114 +242,6 @@ def _success_at_high(results: Results) -> list[str]:
     return lines
 
 
-def _time_table(results: Results, preset: str = "high") -> list[str]:
-    shares = time_shares(results, preset)
-    if not shares:
-        return []
-    lines = [
-        f"## Where the time goes (at `{preset}`)",
-        "",
-        "Per solver row, medians over its solved runs of each run's median per-step time: the"
-        " step time (statadj's interface wall time, the whole `Solver.solve` call; for E47 in"
-        " the compiled engine, its whole run's wall time over its steps, not a per-call time),"
-        " the solver's own clock (which one in the last column; E47's is the kernel the engine"
-        " runs for the run's W in a compiled loop over the run's QPs, a mean per QP), the"
-        " overhead share (the part of the step time outside the own clock, from each run's"
-        " totals: for E47 through `Solver.solve`, what its `E47Solver.solve` call costs beyond"
-        " that kernel; for E47 in the compiled engine, the rest of the engine's step: the bounds,"
-        " z, the check of every answer, the Euler step), qpsolvers' own build_time and"
-        " solve_time for the qpsolvers rows, and the replay's per-QP minima (paper scenarios,"
-        " warm-started in order; the engine has no per-QP call to replay). Fastest own clock"
-        " first; solvers without an own clock last.",
-        "",
-    ]
-    header = ["solver", "step time (µs)", "own clock (µs)", "overhead", "qpsolvers build (µs)"]
-    header += ["qpsolvers solve (µs)", "replay interface (µs)", "replay own (µs)", "own clock"]
-    cells = [
-        [f"`{t.solver}`", _fmt(t.wall_us), _fmt(t.own_us)]
-        + [_fmt(100 * t.overhead, ".0f") + ("" if t.overhead != t.overhead else " %")]
-        + [_fmt(t.build_us), _fmt(t.qps_solve_us), _fmt(t.replay_wall_us), _fmt(t.replay_own_us)]
-        + [_cell(t.clock) or "none"]
-        for t in shares
-    ]
-    return lines + md_table(header, cells, "lrrrrrrrl") + [""]
-
-
-def _clock_rankings(results: Results, preset: str = "high") -> list[str]:
-    lines = []
-    for clock, what in CLOCKS.items():
-        if clock == "step_time_median_us":
-            continue  # the per-preset rankings above
-        ranking = rank_by_clock(results, preset, clock)
-        if not ranking:
-            continue
-        lines += [
-            f"## Ranking at `{preset}` by {what}",
-            "",
-            "As the rankings above, on this clock; only solvers that have it.",
-            "",
-        ]
-        cells = [_rank_cells(i, r) + [_fmt(r.median_us)] for i, r in enumerate(ranking, start=1)]
-        lines += md_table(_RANK_HEAD + ["median (µs)"], cells, _RANK_ALIGN + "r") + [""]
-    return lines
-
-
-def _correct_rate(results: Results) -> list[str]:
-    counts = claimed_but_invalid(results)
-    wrong = {s: c for s, c in counts.items() if c[0]}
-    lines = [
-        "## Correct rate",
-        "",
-        "qpbenchmark's correct rate, over every preset: of the runs a solver claimed to solve at"
-        " every step, those where statadj's checks then rejected an answer it reported as solved.",
-        "",
-    ]
-    if not wrong:
-        return lines + ["No solver claimed an answer that the checks rejected.", ""]
-    header = ["solver", "claimed solved, rejected", "claimed solved", "correct rate"]
-    cells = [
-        [f"`{solver}`", str(bad), str(claimed), f"{100 * (1 - bad / claimed):.0f} %"]
-        for solver, (bad, claimed) in sorted(wrong.items())
-    ]
-    return lines + md_table(header, cells, "lrrr") + [""]
-
-
-def _cell(text: str) -> str:
-    """A failure message fit for one Markdown table cell."""
-    return text.replace("|", "/").replace("\n", " ")
-
-
-def failure_kind(message: str) -> str:
-    """The message without the solver, step and numbers: what kind of failure it was."""
-    body = re.sub(r"^solver '[^']*'( at step \d+)?: ", "", message)
-    return re.sub(r"-?\d+(\.\d+)?(e[-+]?\d+)?", "#", body)
-
-
-def _failures(results: Results) -> list[str]:
-    groups: dict[tuple[str, str], list[dict]] = defaultdict(list)
-    for r in results.failed().records():
-        groups[(r["solver"], failure_kind(r["failure"]))].append(r)
-    if not groups:
-        return ["## Failures", "", "None: every run solved and validated every step.", ""]
-    lines = [
-        "## Failures",
-        "",
-        "Failed runs grouped by solver and kind of failure (numbers elided as #), with how many"
-        " runs each preset lost that way and one example; bench.csv has every message.",
-        "",
-    ]
-    cells = []
-    for (solver, kind), rs in sorted(groups.items()):
-        counts = defaultdict(int)
-        for r in rs:
-            counts[r["preset"]] += 1
-        lost = ", ".join(f"{p} {counts[p]}" for p in PRESET_ORDER if counts[p])
-        ex = rs[0]
-        example = f"{ex['preset']}:{ex['scenario']}: {ex['failure']}"
-        cells.append([f"`{solver}`", _cell(kind), lost, _cell(example)])
-    return lines + md_table(["solver", "failure", "runs lost", "example"], cells) + [""]
-
-
 def _family_rankings(results: Results, presets: list[str], families: set[str]) -> list[str]:
     """A ranking per family and preset, each family on its own."""
     lines = []
@@ -380,11 +259,26 @@ def _family_rankings(results: Results, presets: list[str], families: set[str]) -
                 " preset. Median and p99 step: medians over the solved runs of each run's"
                 " median and p99; max"
                 " ‖x − x*‖∞: the largest per-step distance to the exact optimum over the solved"
-                " runs; deadline misses: steps whose solve took longer than h.",
+                " runs (success is the ε-KKT verdict of every step: at `low` a solved run may"
+                " still be far from x*, which this column shows); deadline misses: steps whose"
+                " solve took longer than h." + _final_error_note(fam_rows.at(preset), fam),
                 "",
             ]
             lines += _ranking_table(fam_rows, preset) + [""]
     return lines
+
+
+def _final_error_note(runs: Results, family: str) -> str:
+    """Outside the paper family, when bench.csv's ``final_error`` is taken: at the step cap."""
+    times = sorted({t for t in runs.values("final_error_time_s") if t == t})
+    if family == "paper" or not times:
+        return ""
+    at = " or ".join(f"{t:g}" for t in times)
+    return (
+        f" These runs stop at the step cap, so bench.csv's `final_error` here is max_i |θi − θdi|"
+        f" at t = {at} s (`final_error_time_s`), not at T = τ: the error left when the run stops,"
+        " not a divergence."
+    )
 
 
 def write_report(
@@ -436,12 +330,13 @@ def write_report(
     ]
     lines += [f"- {k}: {v}" for k, v in machine().items()] + [""]
     lines += _bars(results, wall_time, full, resumed)
-    lines += _time_table(paper_rows)
+    lines += time_table(paper_rows)
     lines += _family_rankings(results, presets, families)
-    lines += _clock_rankings(paper_rows)
-    lines += _correct_rate(results)
+    lines += worst_case(results)
+    lines += clock_rankings(paper_rows)
+    lines += correct_rate(results)
     lines += payoff_section(results.records() + results.arms)
-    lines += _failures(results)
+    lines += failures(results)
     lines += ["## Versions", ""]
     lines += md_table(["solver", "package", "version"], [[f"`{s}`", p, v] for s, p, v in versions])
     lines += [""]

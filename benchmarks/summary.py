@@ -25,7 +25,9 @@ __all__ = [
     "e47_ratios",
     "clock_values",
     "time_shares",
-    "claimed_but_invalid",
+    "replayed_scenarios",
+    "CorrectRate",
+    "correct_rates",
 ]
 
 #: Shift of the shifted geometric mean, in µs of per-step time (qpbenchmark's convention of a
@@ -183,14 +185,26 @@ def clock_values(results: Results, clock: str):
 
 
 def rank_by_clock(results: Results, preset: str, clock: str) -> list[Ranking]:
-    """:func:`rank` on ``clock``, over the solvers that have that clock (failures at h)."""
+    """:func:`rank` on ``clock``, over the solvers that have that clock (failures at h); on a
+    replay clock, over the replayed scenarios only (:func:`replayed_scenarios`): a run of a
+    scenario no solver replayed has no replay to fail."""
     at = results.at(preset)
+    if clock.startswith("replay_"):
+        at = at.on(replayed_scenarios(at))
     value = clock_values(at, clock)
     ok = at.df["success"].astype(bool)
     keep = ~ok | value.notna()  # a solved run without such a clock (no own clock, no replay)
     df = at.df.assign(step_time_median_us=value.where(ok, FAIL_US))[keep]
     has_clock = set(df["solver"][df["success"].astype(bool)])
     return rank(Results(df[df["solver"].isin(has_clock)]), preset)
+
+
+def replayed_scenarios(results: Results) -> set[str]:
+    """The scenarios some run of ``results`` was replayed on (``replay_repeats`` > 0, or a replay
+    time)."""
+    df = results.df
+    replayed = (df["replay_repeats"].fillna(0) > 0) | df["replay_wall_median_us"].notna()
+    return set(df["scenario"][replayed])
 
 
 @dataclass
@@ -289,15 +303,36 @@ def e47_ratios(results: Results, preset: str = "high") -> dict[str, ClockRatio |
     return out
 
 
-def claimed_but_invalid(results: Results) -> dict[str, tuple[int, int]]:
-    """qpbenchmark's correct rate: per solver, (runs it claimed solved but failed the checks,
-    runs it claimed solved). A run claims success up to the step where it fails."""
-    df = results.df
+@dataclass
+class CorrectRate:
+    """qpbenchmark's correct rate of one solver at one preset, over its problems (scenarios): a
+    problem is answered correctly unless the solver claimed a solution that statadj's checks
+    then rejected; a failure the solver admitted (a failed status, the iteration cap, a crash)
+    counts as correct."""
+
+    solver: str
+    preset: str
+    problems: int
+    incorrect: int  # claimed solved, rejected
+    admitted: int  # failures the solver reported itself
+
+    @property
+    def rate(self) -> float:
+        return 1.0 - self.incorrect / self.problems
+
+
+def correct_rates(results: Results) -> list[CorrectRate]:
+    """:class:`CorrectRate` per (solver, preset) of ``results``, in the order they first
+    appear; each scenario counts once (its last row where one repeats)."""
+    df = results.df.drop_duplicates(["solver", "preset", "scenario"], keep="last")
     wrong = df["claimed_but_invalid"].fillna(False).astype(bool)
-    claimed = df["success"].astype(bool) | wrong
+    admitted = ~df["success"].astype(bool) & ~wrong
     counts = (
-        df.assign(wrong=wrong, claimed=claimed)
-        .groupby("solver", sort=False)[["wrong", "claimed"]]
+        df.assign(wrong=wrong, admitted=admitted, problems=1)
+        .groupby(["solver", "preset"], sort=False)[["problems", "wrong", "admitted"]]
         .sum()
     )
-    return {s: (int(c.wrong), int(c.claimed)) for s, c in counts.iterrows()}
+    return [
+        CorrectRate(solver, preset, int(c.problems), int(c.wrong), int(c.admitted))
+        for (solver, preset), c in counts.iterrows()
+    ]

@@ -9,8 +9,8 @@ from benchmarks.report import write_report
 from benchmarks.results import Results
 from benchmarks.summary import (
     CLOCKS,
-    claimed_but_invalid,
     clock_values,
+    correct_rates,
     e47_bars,
     e47_ratios,
     kind,
@@ -127,9 +127,12 @@ def test_both_e47_rows_are_ranked_and_barred_as_core_rows(rows):
 
 
 def test_correct_rate_counts_claimed_but_rejected_runs(rows):
-    counts = claimed_but_invalid(rows)
-    assert counts["scs"] == (1, 2)  # one rejected, one solved; the refusal claimed nothing
-    assert counts["e47"] == (0, 2)
+    rates = {r.solver: r for r in correct_rates(rows)}
+    # One rejected claim, one admitted failure (counted correct, as qpbenchmark does), one solved.
+    scs = rates["scs"]
+    assert (scs.problems, scs.incorrect, scs.admitted) == (3, 1, 1)
+    assert scs.rate == pytest.approx(2 / 3)
+    assert rates["e47"].rate == 1.0 and rates["e47"].problems == 2
 
 
 def test_report_has_every_clock_section(rows, tmp_path):
@@ -146,4 +149,4 @@ def test_report_has_every_clock_section(rows, tmp_path):
     # Each E47 row's overhead as measure.py computed it, neither negative nor re-derived.
     assert f"| `{E47_ENGINE}` | 1 | 0.8 | 20 % |" in text and "| `e47` | 1.6 | 0.8 | 50 % |" in text
     assert "called from Python" not in text
-    assert "| `scs` | 1 | 2 | 50 % |" in text
+    assert "| `scs` | 67 % (1, 1, of 3) |" in text
