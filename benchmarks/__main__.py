@@ -13,7 +13,7 @@ from pathlib import Path
 import statadj
 from benchmarks import cluster
 from benchmarks.measure import E47_ENGINE
-from benchmarks.plots import plot_accuracy, plot_clocks, plot_conditioning, plot_times
+from benchmarks.plots import write_figures
 from benchmarks.report import PRESET_ORDER, write_report
 from benchmarks.results import Results
 from benchmarks.runner import REPLAY_REPEATS, ROUTE_PRESET, SETUP_TIMEOUT, Matrix, run_matrix
@@ -371,17 +371,8 @@ def _write_report(
     """bench.md and the figures of ``results`` into the store's folder."""
     out = store.out_dir
     traces = store.traces(results.on([ACCURACY_SCENARIO]).records())
-    figures = []
-    if traces:
-        plot_times(traces, out / "bench_time.png", list(matrix.presets))
-        plot_accuracy(traces, out / "bench_accuracy.png")
-        figures = ["bench_time.png", "bench_accuracy.png"]
     conds = {c.name: c.cond for c in conditioned_scenarios(seed)}
-    if plot_conditioning(results, out / "bench_conditioning.png", conds):
-        figures.append("bench_conditioning.png")
-    if len(results.at("high").solved()):
-        plot_clocks(results, out / "bench_clocks.png")
-        figures.append("bench_clocks.png")
+    figures = write_figures(results, traces, out, list(matrix.presets), conds)
     write_report(
         results, out / "bench.md", wall_time=wall, full=full, resumed=resumed, figures=figures
     )
