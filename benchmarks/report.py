@@ -269,11 +269,17 @@ def _family_rankings(results: Results, presets: list[str], families: set[str]) -
 
 
 def _final_error_note(runs: Results, family: str) -> str:
-    """Outside the paper family, when bench.csv's ``final_error`` is taken: at the step cap."""
+    """When bench.csv's ``final_error`` of these runs is taken: T = τ in the paper family unless
+    ``--max-steps`` capped it, at the step cap beyond it."""
     times = sorted({t for t in runs.values("final_error_time_s") if t == t})
-    if family == "paper" or not times:
+    if not times:
         return ""
     at = " or ".join(f"{t:g}" for t in times)
+    if family == "paper":
+        return (
+            f" bench.csv's `final_error` here is max_i |θi − θdi| at t = {at} s"
+            " (`final_error_time_s`): T = τ, unless `--max-steps` capped the run."
+        )
     return (
         f" These runs stop at the step cap, so bench.csv's `final_error` here is max_i |θi − θdi|"
         f" at t = {at} s (`final_error_time_s`), not at T = τ: the error left when the run stops,"
