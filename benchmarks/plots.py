@@ -17,8 +17,8 @@ import numpy as np
 
 from benchmarks.measure import HIST_EDGES_US
 from benchmarks.results import Results
-from benchmarks.scenarios import ACCURACY_SCENARIO, FAMILIES
-from benchmarks.summary import E47_ROWS, FAIL_US, kind, rank, time_shares
+from benchmarks.scenarios import ACCURACY_SCENARIO
+from benchmarks.summary import E47_ROWS, FAIL_US, families_in, kind, rank, time_shares
 from statadj.io.render import pyplot, save_figure
 from statadj.model.paper import H
 
@@ -192,7 +192,7 @@ def plot_clocks(results: Results, path: Path, preset: str = "high") -> None:
     time) and own clock per step (log scale); a solver with no solved run there is an ✕ at h."""
     plt = pyplot()
     at = results.at(preset)
-    fams = [f for f in FAMILIES if f in set(at.families())]
+    fams = families_in(at)
     sizes = [len(at.of_family(f).distinct("solver")) for f in fams]
     fig, axes = plt.subplots(
         len(fams),
@@ -326,7 +326,7 @@ def write_figures(
     if len(results.at("high").solved()):
         plot_clocks(results, out / "bench_clocks.png")
         figures.append("bench_clocks.png")
-    for fam in FAMILIES:
+    for fam in families_in(results):
         if plot_family_times(results, out / f"bench_time_{fam}.png", fam):
             figures.append(f"bench_time_{fam}.png")
         if plot_family_hist(results, out / f"bench_hist_{fam}.png", fam):

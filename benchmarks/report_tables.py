@@ -10,8 +10,7 @@ import numpy as np
 
 from benchmarks.findings import failure_finding
 from benchmarks.results import Results
-from benchmarks.scenarios import FAMILIES
-from benchmarks.summary import CLOCKS, correct_rates, rank_by_clock, time_shares
+from benchmarks.summary import CLOCKS, correct_rates, families_in, rank_by_clock, time_shares
 from statadj.io.render import md_table
 from statadj.model.paper import H
 
@@ -139,7 +138,7 @@ def _worst_rows(runs: Results) -> list[list[str]]:
 def worst_case(results: Results, preset: str = "high") -> list[str]:
     """Per family, the worst per-step interface times of each solver at ``preset``."""
     at = results.at(preset)
-    fams = [f for f in FAMILIES if f in set(at.families())]
+    fams = families_in(at)
     if not fams:
         return []
     lines = [

@@ -9,7 +9,7 @@ import numpy as np
 
 from benchmarks.measure import E47_ENGINE
 from benchmarks.results import Results
-from benchmarks.scenarios import ACCURACY_SCENARIO
+from benchmarks.scenarios import ACCURACY_SCENARIO, FAMILIES
 from statadj.model.paper import H
 
 __all__ = [
@@ -20,6 +20,7 @@ __all__ = [
     "rank",
     "rank_by_clock",
     "kind",
+    "families_in",
     "sgm",
     "e47_bars",
     "e47_ratios",
@@ -44,6 +45,13 @@ def kind(solver: str) -> str:
     if solver.endswith(".native"):
         return "native"
     return "core" if solver in (*E47_ROWS, "exact") else "qpsolvers"
+
+
+def families_in(results: Results) -> list[str]:
+    """The families ``results`` has runs of: those of FAMILIES in its order, then any other (a
+    robot's own run) by name."""
+    present = set(results.families())
+    return [f for f in FAMILIES if f in present] + sorted(present - set(FAMILIES))
 
 
 def sgm(values_us: list[float], shift: float = SHIFT_US) -> float:

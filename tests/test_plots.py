@@ -48,7 +48,8 @@ def _row(solver, scenario, family, preset, median_us, ok=True):
 @pytest.fixture
 def results():
     rows = []
-    for family, scenario in (("paper", "situation-2"), ("weighted", "w-1"), ("urdf", "panda-1")):
+    # fr3: a family beyond FAMILIES, as a robot's own run (--robot) has.
+    for family, scenario in (("paper", "situation-2"), ("fr3", "fr3-1"), ("urdf", "panda-1")):
         for preset in ("high", "low"):
             for i, solver in enumerate(SOLVERS):
                 rows.append(_row(solver, scenario, family, preset, 2.0 * (i + 1)))
@@ -82,7 +83,7 @@ def test_panels_hold_one_kind_and_at_most_8_series():
 
 def test_every_family_has_its_figures_titled_and_its_failures_drawn(results, drawn, tmp_path):
     names = plots.write_figures(results, {}, tmp_path, ["high", "low"], {})
-    for family in ("paper", "weighted", "urdf"):
+    for family in ("paper", "fr3", "urdf"):
         assert f"bench_time_{family}.png" in names and f"bench_hist_{family}.png" in names
         times = drawn[f"bench_time_{family}.png"]
         titles = [ax.get_title() for ax in times.axes]
@@ -104,8 +105,8 @@ def test_bench_clocks_has_a_panel_per_family_with_its_failures(results, drawn, t
     fig = drawn["bench_clocks.png"]
     assert [ax.get_title().split(",")[0] for ax in fig.axes] == [
         "family paper",
-        "family weighted",
         "family urdf",
+        "family fr3",
     ]
     # ecos solved some runs of each family, so it has bars; a solver with none is an ✕ at h.
     only_failed = Results.from_rows(
