@@ -76,7 +76,8 @@ def plot_times(
             ((s, tr["solve_time"] * 1e6) for (s, p), tr in traces.items() if p == preset),
             key=lambda kv: np.median(kv[1]),
         )
-        names = [s for s, _ in items] + sorted({s for s, p, _ in failed if p == preset})
+        names = [s for s, _ in items]
+        names += sorted({s for s, p, _ in failed if p == preset} - set(names))
         ax.boxplot([v for _, v in items], whis=(1, 99), showfliers=False)
         for i in range(len(items), len(names)):
             ax.scatter([i + 1], [FAIL_US], **_FAILED)
