@@ -24,7 +24,6 @@ from benchmarks.report_tables import (
 )
 from benchmarks.results import Results
 from benchmarks.scenarios import (
-    BEYOND_PAPER_STEPS,
     family_description,
     ordered_families,
     paper_scenarios,
@@ -35,6 +34,7 @@ from benchmarks.verdict import verdict_section
 from statadj.atomic import atomic_write_text
 from statadj.io.render import md_table
 from statadj.model.paper import H
+from statadj.solvers.backends import BACKENDS
 
 __all__ = ["PRESET_ORDER", "machine", "write_report"]
 
@@ -185,18 +185,51 @@ def _bar(family: str, bar) -> str:
 
 
 def _one_preset_note(results: Results, presets: list[str]) -> str:
-    """Which solvers ran at one preset of several (the qpsolvers routes of the default matrix)."""
+    """Which solvers ran at one preset of several, and why (the default matrix's
+    :func:`benchmarks.__main__.routes`)."""
     by_solver: dict[str, set] = {}
     for solver, preset in results.distinct("solver", "preset"):
         by_solver.setdefault(solver, set()).add(preset)
     one = sorted(s for s, ps in by_solver.items() if len(ps) == 1 < len(presets))
     if not one:
         return ""
+    declared = [s for s in one if s in BACKENDS and BACKENDS[s].one_preset]
+    routes = [s for s in one if s not in declared]
+    parts = []
+    if routes:
+        parts.append(
+            f"{_names(routes)}: the qpsolvers route of a backend with a native adapter answers as"
+            " its native does, and what it adds (qpsolvers' build and Python layer) does not"
+            " depend on the preset but is most of the run's time"
+        )
+    parts += [f"`{s}`: {BACKENDS[s].one_preset}" for s in declared]
     return (
-        f", but {', '.join(f'`{s}`' for s in one)} at `{min(by_solver[one[0]])}` only: the"
-        " qpsolvers route of a backend with a native adapter answers as its native does, and what"
-        " it adds (qpsolvers' build and Python layer) does not depend on the preset but is most"
-        " of the run's time (`--all-presets` runs it at every preset)"
+        f", but {_names(one)} at `{min(by_solver[one[0]])}` only ("
+        + "; ".join(parts)
+        + "; `--all-presets` runs them at every preset)"
+    )
+
+
+def _names(solvers: list[str]) -> str:
+    return ", ".join(f"`{s}`" for s in solvers)
+
+
+def _budget(results: Results) -> str:
+    """What the matrix trims to keep ``make bench`` within 10 minutes."""
+    beyond = sorted({r["n_steps"] for r in results.records() if r["family"] != "paper"})
+    random = sum(1 for s in results.distinct("scenario") if s.startswith("random-"))
+    steps = f"the first {', '.join(map(str, beyond))} steps of each task" if beyond else ""
+    return (
+        "To keep `make bench` within 10 minutes: "
+        + (
+            f"the families beyond `paper` run {steps} (the ramp and the steps where the bounds"
+            " bind, where W matters); "
+            if steps
+            else ""
+        )
+        + f"the `paper` family has {random} random pairs (`--random`); the start arms run at"
+        " `high` on two scenarios per family; only the verdict's two candidates per group and"
+        " preset run again (`--repeats`); and some solvers run at one preset (above)."
     )
 
 
@@ -327,9 +360,7 @@ def write_report(
         + " The rankings per preset use the interface wall time; the tables after them the other"
         " clocks.",
         "",
-        "To keep `make bench` within 10 minutes, the families beyond `paper` run the first"
-        f" {BEYOND_PAPER_STEPS} steps of each task (the ramp and the steps where the bounds bind,"
-        " where W matters), and the `paper` family has a few random pairs (`--random`).",
+        _budget(results),
         "",
         "## Machine",
         "",

@@ -19,6 +19,7 @@ import importlib
 import multiprocessing as mp
 import os
 import queue
+import sys
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass, replace
@@ -29,6 +30,8 @@ from benchmarks.scenarios import ACCURACY_SCENARIO, Scenario, paper_scenarios
 from benchmarks.starts import arm_jobs
 from benchmarks.store import TIMED_OUT, Store
 from statadj.model.paper import H
+from statadj.solvers.backends import BACKENDS
+from statadj.solvers.backends.shared import jax_float64
 
 __all__ = ["Job", "Matrix", "run_matrix"]
 
@@ -41,7 +44,7 @@ WARMUP_STEPS = 20
 #: replays and the clock tables.
 ROUTE_PRESET = "high"
 #: Default repeats of the replay of each paper scenario's QP sequence (min per QP is kept).
-REPLAY_REPEATS = 2
+REPLAY_REPEATS = 1
 #: The preset whose runs are replayed: the one bench.md's bars and clock tables are at (replaying
 #: every preset would add about 2 minutes to `make bench` for tables nobody reads).
 REPLAY_PRESET = "high"
@@ -155,9 +158,24 @@ class Matrix:
         }
 
 
+def _hide_jax(solver: str) -> None:
+    """Make ``import jax`` fail in this worker unless ``solver`` is a JAX backend's.
+
+    qpsolvers imports every backend it can when it is imported, JAX among them for its jaxopt
+    and qpax adapters: 4–5 s of every qpsolvers worker's start-up, a fifth of ``make bench``'s
+    overhead, for nothing. A solver the backend table does not know (a plugin's) sees JAX.
+    """
+    name = registry_name(solver)
+    row = BACKENDS.get(name.removesuffix(".native"))
+    builtin = row is not None or name in ("e47", "exact")
+    if builtin and (row is None or row.prepare is not jax_float64):
+        sys.modules.setdefault("jax", None)  # None in sys.modules: import raises ImportError
+
+
 def _worker(solver: str, jobs: Sequence[Job], matrix: Matrix, out: mp.Queue) -> None:
     if matrix.pin is not None:
         os.sched_setaffinity(0, {matrix.pin})
+    _hide_jax(solver)
     for name in matrix.plugins:
         importlib.import_module(name)
     paper = {s.name for s in paper_scenarios()}

@@ -153,9 +153,10 @@ def _iterations(backend: str, extras) -> int | None:
         return None
     info = extras.get("info")
     for where in (extras, info if isinstance(info, dict) else {}):
-        for key in _COUNT_KEYS:
+        # Only the keys present: this runs every step, and a conversion costs microseconds.
+        for key in (k for k in _COUNT_KEYS if k in where):
             try:
-                value = np.ravel(np.asarray(where.get(key, []), dtype=np.float64))
+                value = np.ravel(np.asarray(where[key], dtype=np.float64))
             except (TypeError, ValueError):  # a key of that name holding something else
                 continue
             if value.size and math.isfinite(value[0]):
