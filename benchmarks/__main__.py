@@ -14,7 +14,7 @@ import statadj
 from benchmarks import cluster, confirm, one_robot
 from benchmarks.measure import E47_ENGINE
 from benchmarks.plots import write_figures
-from benchmarks.report import PRESET_ORDER, write_report
+from benchmarks.report import write_report
 from benchmarks.results import Results
 from benchmarks.runner import REPLAY_REPEATS, ROUTE_PRESET, SETUP_TIMEOUT, Matrix, run_matrix
 from benchmarks.scenarios import (
@@ -31,6 +31,9 @@ from statadj.solvers.backends import BACKENDS
 
 #: Random start/goal pairs joining the paper family: 2 keeps `make bench` within 10 minutes.
 DEFAULT_RANDOM = 2
+#: The presets of the default matrix: qpbenchmark's but ``mid`` (ε = 1e-6, which ``default``'s
+#: acceptance already asks), left out to keep ``make bench`` within 10 minutes (``--presets``).
+DEFAULT_PRESETS = ("default", "high", "low")
 #: Start/goal pairs per robot of the urdf family.
 DEFAULT_URDF_PAIRS = 2
 
@@ -120,12 +123,18 @@ def _parser() -> _Parser:
         help="comma-separated names (default: installed, and e47.engine: E47 in the compiled"
         " engine beside e47 through Solver.solve)",
     )
-    p.add_argument("--presets", type=_names, help="comma-separated presets (default: all)")
+    p.add_argument(
+        "--presets",
+        type=_names,
+        help=f"comma-separated presets (default: {', '.join(DEFAULT_PRESETS)}; all: "
+        f"{', '.join(PRESETS)})",
+    )
     p.add_argument(
         "--all-presets",
         action="store_true",
-        help="run the qpsolvers route of a backend that has a native adapter at every preset"
-        f" too (by default at {ROUTE_PRESET} only, unless --presets or --solvers is given)",
+        help="every preset (mid too), and the qpsolvers route of a backend that has a native"
+        f" adapter at every preset and family too (by default at {ROUTE_PRESET} on the paper"
+        " family only, unless --presets or --solvers is given)",
     )
     p.add_argument("--scenarios", type=_names, help="comma-separated scenario names (default: all)")
     _count_option(
@@ -232,7 +241,7 @@ def _matrix(p: _Parser, args: argparse.Namespace) -> Matrix:
         except ImportError as exc:
             p.error(f"argument --plugin: cannot import {name!r}: {exc}")
     solvers = args.solvers or default_solvers()
-    presets = args.presets or [q for q in PRESET_ORDER if q in PRESETS]
+    presets = args.presets or list(PRESETS if args.all_presets else DEFAULT_PRESETS)
     max_steps = 100 if args.quick else args.max_steps
     if args.robot is None:
         scenarios = _family_scenarios(p, args)
@@ -282,18 +291,25 @@ def _family_scenarios(p: _Parser, args: argparse.Namespace) -> list:
 
 
 def routes(solvers: list[str]) -> frozenset[str]:
-    """The solvers the default matrix runs at :data:`~benchmarks.runner.ROUTE_PRESET` only: the
-    qpsolvers route of a backend with a native adapter, and a backend that says why
+    """The solvers the default matrix runs at :data:`~benchmarks.runner.ROUTE_PRESET` on
+    :data:`~benchmarks.runner.ROUTE_FAMILIES` only: the qpsolvers route of a backend with a
+    native adapter, and a backend that says why
     (:attr:`~statadj.solvers.backends.base.Backend.one_preset`). A route answers as its native
     does (the same backend at the same options), and what it adds, qpsolvers' Problem build and
     Python layer, does not depend on the preset, while it is most of ``make bench``'s time
-    (about 1 ms a step for clarabel or gurobi, whose Problem is rebuilt every call)."""
+    (about 1 ms a step for clarabel or gurobi, whose Problem is rebuilt every call). And
+    :data:`~benchmarks.measure.E47_ENGINE`: its step time is its whole run's over its steps, no
+    per-call time, so it is no verdict candidate; its row is the engine's bar, at that preset on
+    that family."""
     return frozenset(
         s
         for s in solvers
-        if s in BACKENDS
-        and BACKENDS[s].qpsolvers
-        and (BACKENDS[s].native or BACKENDS[s].one_preset)
+        if s == E47_ENGINE
+        or (
+            s in BACKENDS
+            and BACKENDS[s].qpsolvers
+            and (BACKENDS[s].native or BACKENDS[s].one_preset)
+        )
     )
 
 

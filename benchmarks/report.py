@@ -194,8 +194,13 @@ def _one_preset_note(results: Results, presets: list[str]) -> str:
     if not one:
         return ""
     declared = [s for s in one if s in BACKENDS and BACKENDS[s].one_preset]
-    routes = [s for s in one if s not in declared]
+    routes = [s for s in one if s not in declared and s != E47_ENGINE]
     parts = []
+    if E47_ENGINE in one:
+        parts.append(
+            f"`{E47_ENGINE}`: its step time is its whole run's over its steps, no per-call time;"
+            " its row is the compiled engine's bar"
+        )
     if routes:
         parts.append(
             f"{_names(routes)}: the qpsolvers route of a backend with a native adapter answers as"
@@ -204,7 +209,7 @@ def _one_preset_note(results: Results, presets: list[str]) -> str:
         )
     parts += [f"`{s}`: {BACKENDS[s].one_preset}" for s in declared]
     return (
-        f", but {_names(one)} at `{min(by_solver[one[0]])}` only ("
+        f", but {_names(one)} at `{min(by_solver[one[0]])}` on the paper family only ("
         + "; ".join(parts)
         + "; `--all-presets` runs them at every preset)"
     )

@@ -43,6 +43,9 @@ WARMUP_STEPS = 20
 #: qpsolvers route of a backend that also has a native adapter): the preset of the bars, the
 #: replays and the clock tables.
 ROUTE_PRESET = "high"
+#: The families a route of :attr:`Matrix.routes` runs on: the paper family's, where the bars,
+#: the replays and the clock tables are (beyond it a route answers as its native does).
+ROUTE_FAMILIES = ("paper",)
 #: Default repeats of the replay of each paper scenario's QP sequence (min per QP is kept).
 REPLAY_REPEATS = 1
 #: The preset whose runs are replayed: the one bench.md's bars and clock tables are at (replaying
@@ -64,7 +67,8 @@ class Matrix:
     ``replay_repeats`` times (0: no replay). Every run is at each solver's default start; with
     ``arms``, the other starts it can run are added on the trimmed matrix of
     :func:`benchmarks.starts.arm_jobs`. ``jobs``, when given, are the only runs (a cluster group).
-    The solvers of ``routes`` run at :data:`ROUTE_PRESET` only (:meth:`presets_of`). ``repeat``
+    The solvers of ``routes`` run at :data:`ROUTE_PRESET` on :data:`ROUTE_FAMILIES` only
+    (:meth:`presets_of`, :meth:`scenarios_of`). ``repeat``
     numbers this matrix's runs among the runs of their keys (0: the first; a confirmation pass
     of :mod:`benchmarks.confirm` runs its jobs again at 1, 2, …); ``pin``, if given, is the CPU
     each worker is pinned to (``os.sched_setaffinity``), so that timings do not hop cores.
@@ -111,8 +115,9 @@ class Matrix:
         if self.jobs is not None:
             return list(self.jobs)
         start = default_start(solver)
-        main = [(p, c, start) for p in self.presets_of(solver) for c in self.scenarios]
-        arms = arm_jobs(solver, self.presets, self.scenarios) if self.arms else []
+        scenarios = self.scenarios_of(solver)
+        main = [(p, c, start) for p in self.presets_of(solver) for c in scenarios]
+        arms = arm_jobs(solver, self.presets, scenarios) if self.arms else []
         return main + arms
 
     def presets_of(self, solver: str) -> tuple[str, ...]:
@@ -120,6 +125,14 @@ class Matrix:
         if solver in self.routes:
             return tuple(p for p in self.presets if p == ROUTE_PRESET)
         return self.presets
+
+    def scenarios_of(self, solver: str) -> tuple[Scenario, ...]:
+        """The scenarios ``solver`` runs: all of them, or for a route those of
+        :data:`ROUTE_FAMILIES` (all, when the matrix has none of those)."""
+        if solver in self.routes:
+            chosen = tuple(c for c in self.scenarios if c.family in ROUTE_FAMILIES)
+            return chosen or self.scenarios
+        return self.scenarios
 
     def main_keys(self) -> list[tuple]:
         """The keys of the runs at each solver's default start (bench.md's tables but one)."""

@@ -79,9 +79,10 @@ def family_description(family: str) -> str:
 #: cond(W) of the conditioned family's constant weights.
 CONDITION_NUMBERS = (1e1, 1e2, 1e3, 1e4, 1e5, 1e6)
 
-#: Steps of the scenarios beyond the paper family: the first 3 s of each run (the ramp and the
-#: steps where the bounds bind, where W matters), so that ``make bench`` stays within 10 minutes.
-BEYOND_PAPER_STEPS = 300
+#: Steps of the scenarios beyond the paper family: the first 2 s of each run (the start of the
+#: ramp and the steps where the bounds bind, where W matters), so that ``make bench`` stays within
+#: 10 minutes.
+BEYOND_PAPER_STEPS = 200
 
 #: The urdf family's robots (``--robot`` specs).
 URDF_ROBOTS = ("panda", "ur5")

@@ -102,7 +102,7 @@ def test_bad_options_of_a_urdf_robot_exit_2_in_one_line(bad, says, z1, tmp_path,
 
 def test_weight_and_steps_defaults_depend_on_the_robot(z1):
     (mdpr,) = one_robot.robot_scenarios(_args("--robot", "mdpr", "--pairs", "1"))
-    assert mdpr.weight is None and mdpr.steps == one_robot.DEFAULT_STEPS == 300
+    assert mdpr.weight is None and mdpr.steps == one_robot.DEFAULT_STEPS == 200
     assert mdpr.name == "mdpr-0-000" and mdpr.family == "mdpr" and len(mdpr.theta0) == 6
     arm = one_robot.robot_scenarios(_args("--robot", z1))
     assert [s.name for s in arm] == ["z1-0-000", "z1-0-001"]  # DEFAULT_PAIRS

@@ -177,8 +177,9 @@ class Backend:
     bench : str
         "" when its adapters belong in the benchmark's default matrix; else why not.
     one_preset : str
-        Why the default matrix runs its qpsolvers adapter at one preset only (``high``), as it
-        does every qpsolvers route of a backend with a native adapter; "" for every preset.
+        Why the default matrix runs its qpsolvers adapter at one preset (``high``) on the paper
+        family only, as it does every qpsolvers route of a backend with a native adapter; "" for
+        every preset and family.
     """
 
     name: str

@@ -21,6 +21,6 @@ BACKEND = declare(
         # A fresh dense interior-point solve every step, through qpsolvers: the slowest
         # backend, and never in contention, so `make bench` spends its 10 minutes elsewhere.
         one_preset="a fresh dense interior-point solve every step through qpsolvers, the slowest"
-        " backend (about 1 ms a step): it is timed at high, where the bars are",
+        " backend (about 1 ms a step): it is timed where the bars are",
     )
 )
