@@ -133,8 +133,8 @@ def _parser() -> _Parser:
         "--all-presets",
         action="store_true",
         help="every preset (mid too), and the qpsolvers route of a backend that has a native"
-        f" adapter at every preset and family too (by default at {ROUTE_PRESET} on the paper"
-        " family only, unless --presets or --solvers is given)",
+        f" adapter at every preset and scenario too (by default at {ROUTE_PRESET} on Situations"
+        " 1-3 only, unless --presets or --solvers is given)",
     )
     p.add_argument("--scenarios", type=_names, help="comma-separated scenario names (default: all)")
     _count_option(
@@ -292,7 +292,7 @@ def _family_scenarios(p: _Parser, args: argparse.Namespace) -> list:
 
 def routes(solvers: list[str]) -> frozenset[str]:
     """The solvers the default matrix runs at :data:`~benchmarks.runner.ROUTE_PRESET` on
-    :data:`~benchmarks.runner.ROUTE_FAMILIES` only: the qpsolvers route of a backend with a
+    :data:`~benchmarks.runner.ROUTE_SCENARIOS` only: the qpsolvers route of a backend with a
     native adapter, and a backend that says why
     (:attr:`~statadj.solvers.backends.base.Backend.one_preset`). A route answers as its native
     does (the same backend at the same options), and what it adds, qpsolvers' Problem build and

@@ -209,7 +209,7 @@ def _one_preset_note(results: Results, presets: list[str]) -> str:
         )
     parts += [f"`{s}`: {BACKENDS[s].one_preset}" for s in declared]
     return (
-        f", but {_names(one)} at `{min(by_solver[one[0]])}` on the paper family only ("
+        f", but {_names(one)} at `{min(by_solver[one[0]])}` on Situations 1–3 only ("
         + "; ".join(parts)
         + "; `--all-presets` runs them at every preset)"
     )

@@ -43,9 +43,11 @@ WARMUP_STEPS = 20
 #: qpsolvers route of a backend that also has a native adapter): the preset of the bars, the
 #: replays and the clock tables.
 ROUTE_PRESET = "high"
-#: The families a route of :attr:`Matrix.routes` runs on: the paper family's, where the bars,
-#: the replays and the clock tables are (beyond it a route answers as its native does).
-ROUTE_FAMILIES = ("paper",)
+#: The scenarios a route of :attr:`Matrix.routes` runs: Situations 1–3 of Table III, of the
+#: paper family, where the bars, the replays and the clock tables are (elsewhere a route answers
+#: as its native does). A route costs 1–5 ms a step, and the paper family's other runs are most
+#: of its steps (the no-ramp run alone is 3,000).
+ROUTE_SCENARIOS = ("situation-1", "situation-2", "situation-3")
 #: Default repeats of the replay of each paper scenario's QP sequence (min per QP is kept).
 REPLAY_REPEATS = 1
 #: The preset whose runs are replayed: the one bench.md's bars and clock tables are at (replaying
@@ -67,7 +69,7 @@ class Matrix:
     ``replay_repeats`` times (0: no replay). Every run is at each solver's default start; with
     ``arms``, the other starts it can run are added on the trimmed matrix of
     :func:`benchmarks.starts.arm_jobs`. ``jobs``, when given, are the only runs (a cluster group).
-    The solvers of ``routes`` run at :data:`ROUTE_PRESET` on :data:`ROUTE_FAMILIES` only
+    The solvers of ``routes`` run at :data:`ROUTE_PRESET` on :data:`ROUTE_SCENARIOS` only
     (:meth:`presets_of`, :meth:`scenarios_of`). ``repeat``
     numbers this matrix's runs among the runs of their keys (0: the first; a confirmation pass
     of :mod:`benchmarks.confirm` runs its jobs again at 1, 2, …); ``pin``, if given, is the CPU
@@ -127,10 +129,10 @@ class Matrix:
         return self.presets
 
     def scenarios_of(self, solver: str) -> tuple[Scenario, ...]:
-        """The scenarios ``solver`` runs: all of them, or for a route those of
-        :data:`ROUTE_FAMILIES` (all, when the matrix has none of those)."""
+        """The scenarios ``solver`` runs: all of them, or for a route :data:`ROUTE_SCENARIOS`
+        (all, when the matrix has none of those)."""
         if solver in self.routes:
-            chosen = tuple(c for c in self.scenarios if c.family in ROUTE_FAMILIES)
+            chosen = tuple(c for c in self.scenarios if c.name in ROUTE_SCENARIOS)
             return chosen or self.scenarios
         return self.scenarios
 

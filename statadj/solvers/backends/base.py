@@ -177,9 +177,9 @@ class Backend:
     bench : str
         "" when its adapters belong in the benchmark's default matrix; else why not.
     one_preset : str
-        Why the default matrix runs its qpsolvers adapter at one preset (``high``) on the paper
-        family only, as it does every qpsolvers route of a backend with a native adapter; "" for
-        every preset and family.
+        Why the default matrix runs its qpsolvers adapter at one preset (``high``) on Situations
+        1–3 only, as it does every qpsolvers route of a backend with a native adapter; "" for
+        every preset and scenario.
     """
 
     name: str
