@@ -16,7 +16,14 @@ from benchmarks.measure import E47_ENGINE
 from benchmarks.plots import write_figures
 from benchmarks.report import write_report
 from benchmarks.results import Results
-from benchmarks.runner import REPLAY_REPEATS, ROUTE_PRESET, SETUP_TIMEOUT, Matrix, run_matrix
+from benchmarks.runner import (
+    REPLAY_REPEATS,
+    ROUTE_PRESET,
+    SETUP_TIMEOUT,
+    Matrix,
+    routes,
+    run_matrix,
+)
 from benchmarks.scenarios import (
     ACCURACY_SCENARIO,
     FAMILIES,
@@ -27,7 +34,6 @@ from benchmarks.store import FolderLock, Store, StoreError
 from benchmarks.verdict import flag_noise
 from statadj.qp.presets import PRESETS
 from statadj.solvers import bench_exclusion
-from statadj.solvers.backends import BACKENDS
 
 #: Random start/goal pairs joining the paper family: 2 keeps `make bench` within 10 minutes.
 DEFAULT_RANDOM = 2
@@ -288,29 +294,6 @@ def _family_scenarios(p: _Parser, args: argparse.Namespace) -> list:
         return family_scenarios(args.families, n_random, args.seed, args.urdf_pairs)
     except statadj.InputError as exc:  # the urdf family without the robots extra
         p.error(f"{exc} (or leave the urdf family out: --families paper,weighted,conditioned)")
-
-
-def routes(solvers: list[str]) -> frozenset[str]:
-    """The solvers the default matrix runs at :data:`~benchmarks.runner.ROUTE_PRESET` on
-    :data:`~benchmarks.runner.ROUTE_SCENARIOS` only: the qpsolvers route of a backend with a
-    native adapter, and a backend that says why
-    (:attr:`~statadj.solvers.backends.base.Backend.one_preset`). A route answers as its native
-    does (the same backend at the same options), and what it adds, qpsolvers' Problem build and
-    Python layer, does not depend on the preset, while it is most of ``make bench``'s time
-    (about 1 ms a step for clarabel or gurobi, whose Problem is rebuilt every call). And
-    :data:`~benchmarks.measure.E47_ENGINE`: its step time is its whole run's over its steps, no
-    per-call time, so it is no verdict candidate; its row is the engine's bar, at that preset on
-    that family."""
-    return frozenset(
-        s
-        for s in solvers
-        if s == E47_ENGINE
-        or (
-            s in BACKENDS
-            and BACKENDS[s].qpsolvers
-            and (BACKENDS[s].native or BACKENDS[s].one_preset)
-        )
-    )
 
 
 def _is_default(args: argparse.Namespace) -> bool:

@@ -24,7 +24,7 @@ import time
 from collections.abc import Sequence
 from dataclasses import dataclass, replace
 
-from benchmarks.measure import default_start, registry_name, run_one
+from benchmarks.measure import E47_ENGINE, default_start, registry_name, run_one
 from benchmarks.run_keys import START
 from benchmarks.scenarios import ACCURACY_SCENARIO, Scenario, paper_scenarios
 from benchmarks.starts import arm_jobs
@@ -33,7 +33,7 @@ from statadj.model.paper import H
 from statadj.solvers.backends import BACKENDS
 from statadj.solvers.backends.shared import jax_float64
 
-__all__ = ["Job", "Matrix", "run_matrix"]
+__all__ = ["Job", "Matrix", "routes", "run_matrix"]
 
 Job = tuple[str, Scenario, str]  # (preset, scenario, start) of one solver
 
@@ -171,6 +171,29 @@ class Matrix:
             "routes": sorted(self.routes),
             "repeat": self.repeat,
         }
+
+
+def routes(solvers: list[str]) -> frozenset[str]:
+    """The solvers the default matrix runs at :data:`ROUTE_PRESET` on
+    :data:`ROUTE_SCENARIOS` only: the qpsolvers route of a backend with a
+    native adapter, and a backend that says why
+    (:attr:`~statadj.solvers.backends.base.Backend.one_preset`). A route answers as its native
+    does (the same backend at the same options), and what it adds, qpsolvers' Problem build and
+    Python layer, does not depend on the preset, while it is most of ``make bench``'s time
+    (about 1 ms a step for clarabel or gurobi, whose Problem is rebuilt every call). And
+    :data:`~benchmarks.measure.E47_ENGINE`: its step time is its whole run's over its steps, no
+    per-call time, so it is no verdict candidate; its row is the engine's bar, at that preset on
+    that family."""
+    return frozenset(
+        s
+        for s in solvers
+        if s == E47_ENGINE
+        or (
+            s in BACKENDS
+            and BACKENDS[s].qpsolvers
+            and (BACKENDS[s].native or BACKENDS[s].one_preset)
+        )
+    )
 
 
 def _hide_jax(solver: str) -> None:

@@ -14,6 +14,7 @@ from benchmarks.__main__ import main
 from benchmarks.measure import COLUMNS, E47_CLOCK, E47_ENGINE, E47_ENGINE_CLOCK
 from benchmarks.results import Results
 from benchmarks.run_keys import START
+from benchmarks.runner import REPLAY_REPEATS
 from benchmarks.store import write_rows
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -36,7 +37,7 @@ def test_smoke_run_writes_csv_and_report(tmp_path):
         assert r["success"] is True and r["n_steps"] == 50, r
         assert r["max_dev_exact"] < 1e-8
         assert r["step_time_median_us"] > 0
-        assert r["replay_repeats"] == 2 and r["replay_wall_median_us"] > 0  # the default
+        assert r["replay_repeats"] == REPLAY_REPEATS and r["replay_wall_median_us"] > 0
     report = (tmp_path / "bench.md").read_text()
     assert "`e47`" in report and "`exact`" in report
     assert "## Machine" in report and "## Ranking at `high`" in report
@@ -396,7 +397,7 @@ def test_both_e47_rows_in_a_quick_runs_csv_and_report(tmp_path):
         assert call["step_time_p99_us"] > call["step_time_median_us"]  # one time per call
         assert engine["step_time_p99_us"] == engine["step_time_median_us"]  # one share per run
         assert engine["replay_repeats"] == ""  # the engine has no per-QP call to replay
-    assert by[("e47", "situation-2")]["replay_repeats"] == 2
+    assert by[("e47", "situation-2")]["replay_repeats"] == REPLAY_REPEATS
     report = (tmp_path / "bench.md").read_text()
     for line in (
         "- `e47` (E47 through `Solver.solve`) vs the fastest native adapter (`daqp.native`",
@@ -547,22 +548,24 @@ def test_a_warm_up_run_precedes_each_new_robot_and_kind_of_w(monkeypatch):
 
 
 def test_the_default_matrix_runs_a_qpsolvers_route_at_high_only():
-    """The qpsolvers route of a backend with a native adapter runs at ROUTE_PRESET in the
-    default matrix; a backend reached through qpsolvers alone, and every native, at every preset;
+    """The qpsolvers route of a backend with a native adapter, a backend that says why, and the
+    compiled engine's row run at ROUTE_PRESET on ROUTE_SCENARIOS in the default matrix; another
+    backend reached through qpsolvers alone, and every native, at every preset and scenario;
     --all-presets, --presets or --solvers lift the trim."""
     from benchmarks import __main__ as bench
-    from benchmarks.runner import ROUTE_PRESET, Matrix
+    from benchmarks.runner import ROUTE_PRESET, ROUTE_SCENARIOS, Matrix
     from benchmarks.scenarios import paper_scenarios
 
-    assert bench.routes(["clarabel", "clarabel.native", "cvxopt", "e47", "daqp"]) == {
-        "clarabel",
-        "daqp",
-    }
+    solvers = ["clarabel", "clarabel.native", "cvxopt", "ecos", "e47", E47_ENGINE, "daqp"]
+    assert bench.routes(solvers) == {"clarabel", "cvxopt", E47_ENGINE, "daqp"}
     presets = ("default", "high", "mid", "low")
-    matrix = Matrix(("daqp", "daqp.native"), presets, tuple(paper_scenarios()[:2]), arms=False)
+    scenarios = tuple(paper_scenarios())
+    matrix = Matrix(("daqp", "daqp.native"), presets, scenarios, arms=False)
     trimmed = type(matrix)(**{**matrix.__dict__, "routes": frozenset({"daqp"})})
     assert {p for p, _, _ in trimmed.runs("daqp")} == {ROUTE_PRESET}
+    assert {c.name for _, c, _ in trimmed.runs("daqp")} == set(ROUTE_SCENARIOS)
     assert {p for p, _, _ in trimmed.runs("daqp.native")} == set(presets)
+    assert {c.name for _, c, _ in trimmed.runs("daqp.native")} == {c.name for c in scenarios}
     assert trimmed.describe()["routes"] == ["daqp"]
 
     parser = bench._parser()
@@ -588,7 +591,7 @@ def test_bench_md_names_the_solvers_run_at_one_preset():
     presets = ["default", "high", "mid", "low"]
     full = [("daqp.native", p) for p in presets]
     note = _one_preset_note(Rows([*full, ("daqp", "high"), ("osqp", "high")]), presets)
-    assert note.startswith(", but `daqp`, `osqp` at `high` only: the qpsolvers route")
+    assert note.startswith(", but `daqp`, `osqp` at `high` on Situations 1–3 only (`daqp`,")
     assert "--all-presets" in note
     assert _one_preset_note(Rows(full), presets) == ""
     assert _one_preset_note(Rows([("daqp", "high")]), ["high"]) == ""

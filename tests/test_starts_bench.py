@@ -157,7 +157,17 @@ def test_results_keep_the_arms_apart_and_save_them_too(tmp_path):
 
 
 def test_a_quick_run_has_cold_and_warm_rows_and_the_payoff_table(tmp_path):
-    args = ["--quick", "--solvers", "e47,osqp.native", "--presets", "high", "--max-steps", "30", "--repeats", "1"]
+    args = [
+        "--quick",
+        "--solvers",
+        "e47,osqp.native",
+        "--presets",
+        "high",
+        "--max-steps",
+        "30",
+        "--repeats",
+        "1",
+    ]
     assert main([*args, "--scenarios", "situation-2", "--out", str(tmp_path)]) == 0
     starts = {(k[0], k[START]) for k in read_rows(tmp_path / "bench.csv")}
     assert starts == {("e47", "warm"), ("e47", "cold"), ("osqp.native", "hot"),
