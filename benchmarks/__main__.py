@@ -11,12 +11,19 @@ import time
 from pathlib import Path
 
 import statadj
-from benchmarks import cluster
+from benchmarks import cluster, confirm, one_robot
 from benchmarks.measure import E47_ENGINE
-from benchmarks.plots import plot_accuracy, plot_clocks, plot_conditioning, plot_times
-from benchmarks.report import PRESET_ORDER, write_report
+from benchmarks.plots import write_figures
+from benchmarks.report import write_report
 from benchmarks.results import Results
-from benchmarks.runner import REPLAY_REPEATS, ROUTE_PRESET, SETUP_TIMEOUT, Matrix, run_matrix
+from benchmarks.runner import (
+    REPLAY_REPEATS,
+    ROUTE_PRESET,
+    SETUP_TIMEOUT,
+    Matrix,
+    routes,
+    run_matrix,
+)
 from benchmarks.scenarios import (
     ACCURACY_SCENARIO,
     FAMILIES,
@@ -24,11 +31,15 @@ from benchmarks.scenarios import (
     family_scenarios,
 )
 from benchmarks.store import FolderLock, Store, StoreError
+from benchmarks.verdict import flag_noise
 from statadj.qp.presets import PRESETS
 from statadj.solvers import bench_exclusion
-from statadj.solvers.backends import BACKENDS
 
-DEFAULT_RANDOM = 5
+#: Random start/goal pairs joining the paper family: 2 keeps `make bench` within 10 minutes.
+DEFAULT_RANDOM = 2
+#: The presets of the default matrix: qpbenchmark's but ``mid`` (ε = 1e-6, which ``default``'s
+#: acceptance already asks), left out to keep ``make bench`` within 10 minutes (``--presets``).
+DEFAULT_PRESETS = ("default", "high", "low")
 #: Start/goal pairs per robot of the urdf family.
 DEFAULT_URDF_PAIRS = 2
 
@@ -118,12 +129,18 @@ def _parser() -> _Parser:
         help="comma-separated names (default: installed, and e47.engine: E47 in the compiled"
         " engine beside e47 through Solver.solve)",
     )
-    p.add_argument("--presets", type=_names, help="comma-separated presets (default: all)")
+    p.add_argument(
+        "--presets",
+        type=_names,
+        help=f"comma-separated presets (default: {', '.join(DEFAULT_PRESETS)}; all: "
+        f"{', '.join(PRESETS)})",
+    )
     p.add_argument(
         "--all-presets",
         action="store_true",
-        help="run the qpsolvers route of a backend that has a native adapter at every preset"
-        f" too (by default at {ROUTE_PRESET} only, unless --presets or --solvers is given)",
+        help="every preset (mid too), and the qpsolvers route of a backend that has a native"
+        f" adapter at every preset and scenario too (by default at {ROUTE_PRESET} on Situations"
+        " 1-3 only, unless --presets or --solvers is given)",
     )
     p.add_argument("--scenarios", type=_names, help="comma-separated scenario names (default: all)")
     _count_option(
@@ -194,8 +211,32 @@ def _parser() -> _Parser:
         metavar="MODULE",
         help="import MODULE in every worker first (to register extra solvers)",
     )
+    confirm.add_arguments(p)
     cluster.add_arguments(p)
+    one_robot.add_arguments(p, names=_names, count=_count)
     return p
+
+
+def _check_robot_options(p: _Parser, args: argparse.Namespace) -> None:
+    """Exit 2 through ``p`` for an option of one robot without ``--robot``, or one of the default
+    families' with it."""
+    if args.robot is None:
+        given = [o for o in one_robot.ROBOT_OPTIONS if getattr(args, o) is not None]
+        if given:
+            flag = "--" + given[0].replace("_", "-")
+            p.error(f"argument {flag}: needs --robot (it sets up the matrix of one robot)")
+        return
+    family_options = {
+        "--families": args.families != list(FAMILIES),
+        "--random": args.random != DEFAULT_RANDOM,
+        "--urdf-pairs": args.urdf_pairs != DEFAULT_URDF_PAIRS,
+        "--quick": args.quick,
+    }
+    given = [flag for flag, on in family_options.items() if on]
+    if given:
+        p.error(
+            f"argument {given[0]}: is for the default families, not --robot (use --pairs, --steps)"
+        )
 
 
 def _matrix(p: _Parser, args: argparse.Namespace) -> Matrix:
@@ -206,15 +247,15 @@ def _matrix(p: _Parser, args: argparse.Namespace) -> Matrix:
         except ImportError as exc:
             p.error(f"argument --plugin: cannot import {name!r}: {exc}")
     solvers = args.solvers or default_solvers()
-    presets = args.presets or [q for q in PRESET_ORDER if q in PRESETS]
-    n_random, max_steps = (2, 100) if args.quick else (args.random, args.max_steps)
-    bad = [f for f in args.families if f not in FAMILIES]
-    if bad:
-        p.error(f"unknown family {bad[0]!r}; allowed: {', '.join(FAMILIES)}")
-    try:
-        scenarios = family_scenarios(args.families, n_random, args.seed, args.urdf_pairs)
-    except statadj.InputError as exc:  # the urdf family without the robots extra
-        p.error(f"{exc} (or leave the urdf family out: --families paper,weighted,conditioned)")
+    presets = args.presets or list(PRESETS if args.all_presets else DEFAULT_PRESETS)
+    max_steps = 100 if args.quick else args.max_steps
+    if args.robot is None:
+        scenarios = _family_scenarios(p, args)
+    else:
+        try:
+            scenarios = one_robot.robot_scenarios(args)
+        except statadj.InputError as exc:
+            p.error(str(exc))
     if args.quick and not args.scenarios:
         args.scenarios = [ACCURACY_SCENARIO] + [s.name for s in scenarios if "random" in s.name]
     by_name = {s.name: s for s in scenarios}
@@ -239,24 +280,27 @@ def _matrix(p: _Parser, args: argparse.Namespace) -> Matrix:
         replay_repeats=args.replay_repeats,
         arms=not args.no_arms,
         routes=frozenset() if args.all_presets or args.presets or args.solvers else routes(solvers),
+        pin=args.pin,
     )
 
 
-def routes(solvers: list[str]) -> frozenset[str]:
-    """The solvers that are the qpsolvers route of a backend with a native adapter: the default
-    matrix runs them at :data:`~benchmarks.runner.ROUTE_PRESET` only. Their answers are their
-    native's (the same backend at the same options), and what the route adds, qpsolvers' Problem
-    build and Python layer, does not depend on the preset, while it is most of ``make bench``'s
-    time (about 1 ms a step for clarabel or gurobi, whose Problem is rebuilt every call)."""
-    return frozenset(
-        s for s in solvers if s in BACKENDS and BACKENDS[s].qpsolvers and BACKENDS[s].native
-    )
+def _family_scenarios(p: _Parser, args: argparse.Namespace) -> list:
+    """The scenarios of ``--families``; a bad one exits 2 through ``p``."""
+    bad = [f for f in args.families if f not in FAMILIES]
+    if bad:
+        p.error(f"unknown family {bad[0]!r}; allowed: {', '.join(FAMILIES)}")
+    n_random = 2 if args.quick else args.random
+    try:
+        return family_scenarios(args.families, n_random, args.seed, args.urdf_pairs)
+    except statadj.InputError as exc:  # the urdf family without the robots extra
+        p.error(f"{exc} (or leave the urdf family out: --families paper,weighted,conditioned)")
 
 
 def _is_default(args: argparse.Namespace) -> bool:
     """True when the options ask for the default matrix (the one the 10-minute bar is for)."""
     return (
-        not args.solvers
+        args.robot is None
+        and not args.solvers
         and not args.presets
         and not args.scenarios
         and not args.quick
@@ -268,6 +312,7 @@ def _is_default(args: argparse.Namespace) -> bool:
         and args.replay_repeats == REPLAY_REPEATS
         and not args.no_arms
         and not args.all_presets
+        and args.repeats == confirm.DEFAULT_REPEATS
     )
 
 
@@ -275,9 +320,10 @@ def main(argv: list[str] | None = None) -> int:
     """``python -m benchmarks``: run the runs of the matrix bench.csv lacks, then the report."""
     p = _parser()
     args = p.parse_args(argv)
+    _check_robot_options(p, args)
     full = _is_default(args)  # before _matrix: --quick fills in args.scenarios
     matrix = _matrix(p, args)
-    out = args.out
+    out = args.out if args.robot is None else args.out / "robots" / one_robot.robot_folder(args)
     try:
         out.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
@@ -339,8 +385,14 @@ def _run(store: Store, matrix: Matrix, args: argparse.Namespace, full: bool) -> 
     t0 = time.perf_counter()
     bar, skipped = _progress_bar(store, keys)
     runner = run_matrix if args.scheduler is None else cluster.ClusterRunner(args.scheduler)
+    progress = bar.update if bar is not None else None
     try:
-        runner(store, matrix, progress=bar.update if bar is not None else None)
+        runner(store, matrix, progress=progress)
+        again = confirm.candidate_jobs(store.matrix_rows(keys), matrix)
+        if args.repeats > 1 and bar is not None:
+            bar.total += (args.repeats - 1) * sum(map(len, again.values()))
+            bar.refresh()
+        confirm.run_repeats(store, matrix, again, args.repeats, runner, progress)
     except KeyboardInterrupt:
         print(
             f"\ninterrupted: finished runs are in {store.csv_path}; run the same command "
@@ -353,6 +405,9 @@ def _run(store: Store, matrix: Matrix, args: argparse.Namespace, full: bool) -> 
             bar.close()
     store.complete()
     wall = time.perf_counter() - t0
+    keys += confirm.repeat_keys(store, matrix)
+    flag_noise(store.matrix_rows(keys))  # in place: the rows the store holds
+    store.save()
     results = Results.from_rows(store.matrix_rows(keys))
     _write_report(store, results, matrix, args.seed, wall, full, skipped)
     out = store.out_dir
@@ -371,17 +426,8 @@ def _write_report(
     """bench.md and the figures of ``results`` into the store's folder."""
     out = store.out_dir
     traces = store.traces(results.on([ACCURACY_SCENARIO]).records())
-    figures = []
-    if traces:
-        plot_times(traces, out / "bench_time.png", list(matrix.presets))
-        plot_accuracy(traces, out / "bench_accuracy.png")
-        figures = ["bench_time.png", "bench_accuracy.png"]
     conds = {c.name: c.cond for c in conditioned_scenarios(seed)}
-    if plot_conditioning(results, out / "bench_conditioning.png", conds):
-        figures.append("bench_conditioning.png")
-    if len(results.at("high").solved()):
-        plot_clocks(results, out / "bench_clocks.png")
-        figures.append("bench_clocks.png")
+    figures = write_figures(results, traces, out, list(matrix.presets), conds)
     write_report(
         results, out / "bench.md", wall_time=wall, full=full, resumed=resumed, figures=figures
     )

@@ -23,7 +23,7 @@ from benchmarks.sequence_replay import e47_kernel_time, replay
 from statadj import QPResult, Solver, SolverError
 from statadj.model.paper import H  # the sampling gap: the deadline each step's solve must meet
 from statadj.qp.check import OPTIMALITY_SLACK, residuals
-from statadj.qp.presets import acceptance
+from statadj.qp.presets import acceptance, distance
 from statadj.solvers import make_solver
 from statadj.solvers.backends import BACKENDS
 
@@ -35,6 +35,8 @@ __all__ = [
     "E47_ENGINE_CLOCK",
     "registry_name",
     "clock_of",
+    "HIST_EDGES_US",
+    "step_histogram",
     "default_start",
     "solver_starts",
     "run_one",
@@ -48,8 +50,10 @@ COLUMN_TYPES: dict[str, type] = {
     "preset": str,
     "scenario": str,
     "family": str,
+    "robot": str,
     "n_steps": int,
     "start": str,
+    "repeat": int,
     "package": str,
     "version": str,
     "warm_starts": bool,
@@ -58,13 +62,22 @@ COLUMN_TYPES: dict[str, type] = {
     "failed_step": int,
     "final_error": float,
     "max_dev_exact": float,
+    "max_dev_rel": float,
+    "accuracy_delta": float,
+    "accurate": bool,
+    "repeat_spread": float,
+    "noisy": bool,
     "max_bound_violation": float,
     "max_joint_violation": float,
     "step_time_median_us": float,
     "step_time_p99_us": float,
     "step_time_max_us": float,
+    "step_time_p999_us": float,
+    "step_time_hist": str,
+    "final_error_time_s": float,
     "solve_time_total_s": float,
     "run_time_s": float,
+    "outside_solve_mean_us": float,
     "iterations_mean": float,
     "iterations_max": int,
     "deadline_misses": int,
@@ -89,6 +102,11 @@ COLUMN_TYPES: dict[str, type] = {
     "run_id": str,
 }
 COLUMNS = list(COLUMN_TYPES)
+
+#: Edges (µs) of the bins of ``step_time_hist``: 4 a decade from 0.1 µs to 100 ms, so that the
+#: report can draw a family's histogram of per-step times from bench.csv alone; a time outside
+#: them is counted in the first or last bin.
+HIST_EDGES_US = np.logspace(-1, 5, 25)
 
 #: Fewest runs of E47's compiled kernel loop per run (the fastest is kept): one loop over a short
 #: run lasts tens of µs, and one preemption on a shared machine would inflate a single one.
@@ -116,7 +134,7 @@ def registry_name(solver: str) -> str:
 
 
 def solver_starts(solver: str) -> tuple[str, ...]:
-    """The start arms the bench row ``solver`` can run, its default first (README, *Benchmark*):
+    """The start arms the bench row ``solver`` can run, its default first (docs/guide/benchmark.md):
     the registry's :attr:`~statadj.solvers.SolverSpec.starts`; :data:`E47_ENGINE` only ``warm``
     (the engine starts each step from the previous x); ``("cold",)`` for one not registered."""
     if solver == E47_ENGINE:
@@ -193,19 +211,23 @@ def _clocks(results: list[QPResult], wall: np.ndarray) -> dict:
     }
 
 
-def _deviations(traj: statadj.Trajectory, scenario: Scenario) -> tuple[float, float, float]:
-    """Max ‖x − x*‖∞ to the exact optimum, max bound violation, max joint-limit violation."""
+def _deviations(traj: statadj.Trajectory, scenario: Scenario) -> tuple[float, ...]:
+    """Max ‖x − x*‖∞ to the exact optimum, the same relative to max(1, ‖x*‖∞) per step, max
+    bound violation, max joint-limit violation."""
     robot = scenario.make_robot()
     # Each step's x* from its QP (W_k, z_k = λW_k(θk − θd), box [lower, upper]): the clip of −z
     # for W = I, the exact oracle otherwise.
-    dev = float(np.max(np.abs(traj.theta_dot - scenario.exact_velocities(traj))))
+    exact = scenario.exact_velocities(traj)
+    step_dev = np.max(np.abs(traj.theta_dot - exact), axis=1)
+    dev = float(step_dev.max())
+    rel = float(np.max(step_dev / np.maximum(1.0, np.max(np.abs(exact), axis=1))))
     bound = float(
         max(0.0, np.max(traj.lower - traj.theta_dot), np.max(traj.theta_dot - traj.upper))
     )
     joint = float(
         max(0.0, np.max(robot.theta_lo - traj.theta), np.max(traj.theta - robot.theta_hi))
     )
-    return dev, bound, joint
+    return dev, rel, bound, joint
 
 
 def _check_measures(qps: list, x: np.ndarray, preset: str) -> dict:
@@ -226,6 +248,7 @@ def run_one(
     trace: bool = False,
     replay_repeats: int = 0,
     start: str | None = None,
+    repeat: int = 0,
 ) -> tuple[dict, dict | None]:
     """Run ``scenario`` with a fresh ``solver`` at ``preset``, started ``start``; never raises.
 
@@ -248,8 +271,10 @@ def run_one(
         "preset": preset,
         "scenario": scenario.name,
         "family": scenario.family,
+        "robot": scenario.robot,
         "n_steps": n_steps,
         "start": start,
+        "repeat": repeat,
         "package": spec.package,
         "version": spec.version or "",
         "warm_starts": spec.warm_starts,
@@ -282,7 +307,7 @@ def run_one(
         last = traceback.format_exception_only(type(exc), exc)[-1].strip()
         row["failure"] = f"{solver} raised {last}"
         return row, None
-    row.update(_run_measures(traj, scenario, run_time))
+    row.update(_run_measures(traj, scenario, run_time, preset, qp_solver))
     if recorder is not None:
         row.update(_clocks(recorder.results, traj.solve_time))
     qps = scenario.recorded_qps(traj)
@@ -304,26 +329,49 @@ def _kernel_measures(qps: list, traj: statadj.Trajectory, solver, repeats: int) 
     }
 
 
-def _run_measures(traj: statadj.Trajectory, scenario: Scenario, run_time: float) -> dict:
-    """The columns of a successful run: accuracy, per-step times, iterations, deadline misses."""
-    dev, bound, joint = _deviations(traj, scenario)
+def _run_measures(
+    traj: statadj.Trajectory, scenario: Scenario, run_time: float, preset: str, solver: Solver
+) -> dict:
+    """The columns of a successful run: accuracy (the distance verdict against the preset's δ),
+    per-step times, iterations, deadline misses."""
+    dev, rel, bound, joint = _deviations(traj, scenario)
     st = traj.solve_time
+    # Blank only when the solver reports no count (a qpsolvers backend whose extras carry none);
+    # a count of 0 at every step is a count.
+    counts = traj.iterations if getattr(solver, "reports_iterations", True) else None
     return dict(
         success=True,
         final_error=float(traj.final_error.max()),
+        final_error_time_s=float(traj.t[-1]),
         max_dev_exact=dev,
+        max_dev_rel=rel,
+        accuracy_delta=distance(preset),
+        accurate=rel <= distance(preset),
         max_bound_violation=bound,
         max_joint_violation=joint,
         step_time_median_us=float(np.median(st) * 1e6),
         step_time_p99_us=float(np.percentile(st, 99) * 1e6),
+        step_time_p999_us=float(np.percentile(st, 99.9) * 1e6),
         step_time_max_us=float(st.max() * 1e6),
+        step_time_hist=step_histogram(st),
         solve_time_total_s=float(st.sum()),
         run_time_s=run_time,
-        # Blank when the solver reports no count (the qpsolvers adapter, the exact oracle).
-        iterations_mean=float(traj.iterations.mean()) if traj.iterations.any() else None,
-        iterations_max=int(traj.iterations.max()) if traj.iterations.any() else None,
+        # Never inside a solver's time: building each step's QP (the bounds, W(θ)), checking the
+        # answer and the Euler step, the same code for every solver through Solver.solve (next
+        # to nothing for e47.engine, whose step time is its whole run's).
+        outside_solve_mean_us=max(0.0, run_time - float(st.sum())) / len(st) * 1e6,
+        iterations_mean=None if counts is None else float(counts.mean()),
+        iterations_max=None if counts is None else int(counts.max()),
         deadline_misses=int((st > H).sum()),
     )
+
+
+def step_histogram(step_times: np.ndarray) -> str:
+    """Per-step times (s) counted in the bins of :data:`HIST_EDGES_US`, as space-separated counts
+    (the ``step_time_hist`` cell)."""
+    us = np.clip(step_times * 1e6, HIST_EDGES_US[0], HIST_EDGES_US[-1])
+    counts, _ = np.histogram(us, HIST_EDGES_US)
+    return " ".join(str(int(c)) for c in counts)
 
 
 def _replay_measures(solver: str, preset: str, qps: list, repeats: int) -> dict:

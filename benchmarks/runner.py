@@ -17,29 +17,39 @@ from __future__ import annotations
 
 import importlib
 import multiprocessing as mp
+import os
 import queue
+import sys
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass, replace
 
-from benchmarks.measure import default_start, registry_name, run_one
+from benchmarks.measure import E47_ENGINE, default_start, registry_name, run_one
+from benchmarks.run_keys import START
 from benchmarks.scenarios import ACCURACY_SCENARIO, Scenario, paper_scenarios
 from benchmarks.starts import arm_jobs
 from benchmarks.store import TIMED_OUT, Store
 from statadj.model.paper import H
+from statadj.solvers.backends import BACKENDS
+from statadj.solvers.backends.shared import jax_float64
 
-__all__ = ["Job", "Matrix", "run_matrix"]
+__all__ = ["Job", "Matrix", "routes", "run_matrix"]
 
 Job = tuple[str, Scenario, str]  # (preset, scenario, start) of one solver
 
 #: Steps of the discarded warm-up run before a (solver, robot, kind of W)'s timed runs.
-WARMUP_STEPS = 100
+WARMUP_STEPS = 20
 #: The one preset at which the default matrix runs a route of :attr:`Matrix.routes` (the
 #: qpsolvers route of a backend that also has a native adapter): the preset of the bars, the
 #: replays and the clock tables.
 ROUTE_PRESET = "high"
+#: The scenarios a route of :attr:`Matrix.routes` runs: Situations 1–3 of Table III, of the
+#: paper family, where the bars, the replays and the clock tables are (elsewhere a route answers
+#: as its native does). A route costs 1–5 ms a step, and the paper family's other runs are most
+#: of its steps (the no-ramp run alone is 3,000).
+ROUTE_SCENARIOS = ("situation-1", "situation-2", "situation-3")
 #: Default repeats of the replay of each paper scenario's QP sequence (min per QP is kept).
-REPLAY_REPEATS = 2
+REPLAY_REPEATS = 1
 #: The preset whose runs are replayed: the one bench.md's bars and clock tables are at (replaying
 #: every preset would add about 2 minutes to `make bench` for tables nobody reads).
 REPLAY_PRESET = "high"
@@ -59,7 +69,11 @@ class Matrix:
     ``replay_repeats`` times (0: no replay). Every run is at each solver's default start; with
     ``arms``, the other starts it can run are added on the trimmed matrix of
     :func:`benchmarks.starts.arm_jobs`. ``jobs``, when given, are the only runs (a cluster group).
-    The solvers of ``routes`` run at :data:`ROUTE_PRESET` only (:meth:`presets_of`).
+    The solvers of ``routes`` run at :data:`ROUTE_PRESET` on :data:`ROUTE_SCENARIOS` only
+    (:meth:`presets_of`, :meth:`scenarios_of`). ``repeat``
+    numbers this matrix's runs among the runs of their keys (0: the first; a confirmation pass
+    of :mod:`benchmarks.confirm` runs its jobs again at 1, 2, …); ``pin``, if given, is the CPU
+    each worker is pinned to (``os.sched_setaffinity``), so that timings do not hop cores.
     """
 
     solvers: tuple[str, ...]
@@ -73,6 +87,8 @@ class Matrix:
     arms: bool = True
     jobs: tuple[Job, ...] | None = None
     routes: frozenset[str] = frozenset()
+    repeat: int = 0
+    pin: int | None = None
 
     def limit(self, phase: str, repeats: int | None = None) -> float:
         """Seconds the worker may spend in ``phase``: "" (a run), "replaying" (what follows a
@@ -90,18 +106,20 @@ class Matrix:
 
     def key(
         self, solver: str, preset: str, scenario: Scenario, start: str | None = None
-    ) -> tuple[str, str, str, int, str]:
+    ) -> tuple[str, str, str, int, str, int]:
         """The bench.csv key of one run (``start`` None: the solver's default)."""
         n_steps = scenario.n_steps(H, self.max_steps)
-        return (solver, preset, scenario.name, n_steps, start or default_start(solver))
+        start = start or default_start(solver)
+        return (solver, preset, scenario.name, n_steps, start, self.repeat)
 
     def runs(self, solver: str) -> list[Job]:
         """Every run of ``solver``: each (preset, scenario) at its default start, then its arms."""
         if self.jobs is not None:
             return list(self.jobs)
         start = default_start(solver)
-        main = [(p, c, start) for p in self.presets_of(solver) for c in self.scenarios]
-        arms = arm_jobs(solver, self.presets, self.scenarios) if self.arms else []
+        scenarios = self.scenarios_of(solver)
+        main = [(p, c, start) for p in self.presets_of(solver) for c in scenarios]
+        arms = arm_jobs(solver, self.presets, scenarios) if self.arms else []
         return main + arms
 
     def presets_of(self, solver: str) -> tuple[str, ...]:
@@ -110,9 +128,17 @@ class Matrix:
             return tuple(p for p in self.presets if p == ROUTE_PRESET)
         return self.presets
 
+    def scenarios_of(self, solver: str) -> tuple[Scenario, ...]:
+        """The scenarios ``solver`` runs: all of them, or for a route :data:`ROUTE_SCENARIOS`
+        (all, when the matrix has none of those)."""
+        if solver in self.routes:
+            chosen = tuple(c for c in self.scenarios if c.name in ROUTE_SCENARIOS)
+            return chosen or self.scenarios
+        return self.scenarios
+
     def main_keys(self) -> list[tuple]:
         """The keys of the runs at each solver's default start (bench.md's tables but one)."""
-        return [k for k in self.keys() if k[-1] == default_start(k[0])]
+        return [k for k in self.keys() if k[START] == default_start(k[0])]
 
     def keys(self) -> list[tuple]:
         """Every run's key, solver by solver, preset by preset, the arms after."""
@@ -143,10 +169,51 @@ class Matrix:
             "replay_repeats": self.replay_repeats,
             "arms": self.arms,
             "routes": sorted(self.routes),
+            "repeat": self.repeat,
         }
 
 
+def routes(solvers: list[str]) -> frozenset[str]:
+    """The solvers the default matrix runs at :data:`ROUTE_PRESET` on
+    :data:`ROUTE_SCENARIOS` only: the qpsolvers route of a backend with a
+    native adapter, and a backend that says why
+    (:attr:`~statadj.solvers.backends.base.Backend.one_preset`). A route answers as its native
+    does (the same backend at the same options), and what it adds, qpsolvers' Problem build and
+    Python layer, does not depend on the preset, while it is most of ``make bench``'s time
+    (about 1 ms a step for clarabel or gurobi, whose Problem is rebuilt every call). And
+    :data:`~benchmarks.measure.E47_ENGINE`: its step time is its whole run's over its steps, no
+    per-call time, so it is no verdict candidate; its row is the engine's bar, at that preset on
+    that family."""
+    return frozenset(
+        s
+        for s in solvers
+        if s == E47_ENGINE
+        or (
+            s in BACKENDS
+            and BACKENDS[s].qpsolvers
+            and (BACKENDS[s].native or BACKENDS[s].one_preset)
+        )
+    )
+
+
+def _hide_jax(solver: str) -> None:
+    """Make ``import jax`` fail in this worker unless ``solver`` is a JAX backend's.
+
+    qpsolvers imports every backend it can when it is imported, JAX among them for its jaxopt
+    and qpax adapters: 4–5 s of every qpsolvers worker's start-up, a fifth of ``make bench``'s
+    overhead, for nothing. A solver the backend table does not know (a plugin's) sees JAX.
+    """
+    name = registry_name(solver)
+    row = BACKENDS.get(name.removesuffix(".native"))
+    builtin = row is not None or name in ("e47", "exact")
+    if builtin and (row is None or row.prepare is not jax_float64):
+        sys.modules.setdefault("jax", None)  # None in sys.modules: import raises ImportError
+
+
 def _worker(solver: str, jobs: Sequence[Job], matrix: Matrix, out: mp.Queue) -> None:
+    if matrix.pin is not None:
+        os.sched_setaffinity(0, {matrix.pin})
+    _hide_jax(solver)
     for name in matrix.plugins:
         importlib.import_module(name)
     paper = {s.name for s in paper_scenarios()}
@@ -160,16 +227,18 @@ def _worker(solver: str, jobs: Sequence[Job], matrix: Matrix, out: mp.Queue) -> 
             out.put((_PHASE, "warming up", matrix.limit("warming up")))
             run_one(solver, preset, scenario, WARMUP_STEPS)
             warmed.add(warm)
-        # The arms (a start not the solver's default) are neither replayed nor traced: bench.md's
-        # clock tables and figures are of the default starts.
-        main = start == default_start(solver)
+        # The arms (a start not the solver's default) and the repeats are neither replayed nor
+        # traced: bench.md's clock tables and figures are of the default starts' first runs.
+        main = start == default_start(solver) and matrix.repeat == 0
         replayed = main and scenario.name in paper and preset == REPLAY_PRESET
         repeats = matrix.replay_repeats if replayed else 0
         trace = main and scenario.name == ACCURACY_SCENARIO
         after = (_PHASE, "replaying", matrix.limit("replaying", repeats))
         watched = _Watched(scenario, lambda after=after: out.put(after))
         out.put((_PHASE, "", matrix.limit("")))
-        out.put(run_one(solver, preset, watched, matrix.max_steps, trace, repeats, start))
+        out.put(
+            run_one(solver, preset, watched, matrix.max_steps, trace, repeats, start, matrix.repeat)
+        )
 
 
 class _Watched:
@@ -202,8 +271,10 @@ def _failure_row(
         "preset": preset,
         "scenario": scenario.name,
         "family": scenario.family,
+        "robot": scenario.robot,
         "n_steps": scenario.n_steps(H, matrix.max_steps),
         "start": start,
+        "repeat": matrix.repeat,
         "package": spec.package,
         "version": spec.version or "",
         "warm_starts": spec.warm_starts,

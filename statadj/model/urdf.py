@@ -3,8 +3,7 @@
 Needs the ``robots`` extra (pinocchio, and example-robot-data for :func:`named_robot`); only the
 kinematic tree and the inertial parameters are read, so loading works offline. Every actuated
 joint must be revolute or prismatic with finite position limits and a positive velocity limit
-(Eqs. 2–3, 10); lock any other (``lock=[...]``). See README, *Inertia, the exact oracle for any
-W, and robots from URDF*.
+(Eqs. 2–3, 10); lock any other (``lock=[...]``). See docs/guide/robots.md.
 """
 
 from __future__ import annotations
@@ -29,7 +28,6 @@ NAMED_ROBOTS: dict[str, tuple[str, tuple[str, ...], str]] = {
         "Franka Emika Panda, 7-DOF (fingers locked closed)",
     ),
     "ur5": ("ur_description/urdf/ur5_robot.urdf", (), "Universal Robots UR5, 6-DOF"),
-    "iiwa": ("iiwa_description/urdf/iiwa14.urdf", (), "KUKA LBR iiwa 14, 7-DOF"),
 }
 
 
@@ -100,6 +98,26 @@ class URDFRobot(Robot):
     def name(self) -> str:
         """The robot's name in messages: the named robot's, or the URDF file's stem."""
         return self._name
+
+    def locked(self, joints: Sequence[str]) -> URDFRobot:
+        """This arm with ``joints`` held at the middle of their ranges (removed from θ).
+
+        Their links still count in M(θ). Raises :class:`InputError` naming the joints there are,
+        for a name that is not one of them, or when no joint would be left.
+        """
+        joints = tuple(dict.fromkeys(joints))
+        missing = [j for j in joints if j not in self.joint_names]
+        if missing:
+            raise InputError(
+                f"{self.name}: no joint named {missing[0]!r} to lock; its joints are "
+                f"{', '.join(self.joint_names)}"
+            )
+        if len(joints) == self.n:
+            raise InputError(f"{self.name}: cannot lock all {self.n} joints; leave one free")
+        ids = [self.model.getJointId(j) for j in joints]
+        middle = (self.theta_lo + self.theta_hi) / 2  # every joint here has one coordinate
+        model = _pinocchio().buildReducedModel(self.model, ids, middle)
+        return URDFRobot(model, self.path, self.name)
 
     def _crba(self, theta: np.ndarray) -> np.ndarray:
         """M(θ) by the composite rigid body algorithm; CRBA fills the upper triangle only."""
@@ -193,10 +211,11 @@ def robots_directory() -> Path:
 
 
 def named_robot(name: str) -> URDFRobot:
-    """``"panda"``, ``"ur5"`` or ``"iiwa"`` from example-robot-data, as a :class:`URDFRobot`.
+    """``"panda"`` or ``"ur5"`` from example-robot-data, as a :class:`URDFRobot`.
 
     Raises :class:`InputError` for another name, or when the installed example-robot-data does not
-    ship that model (release 6.0.0 has no KUKA iiwa: load its URDF with :func:`load_urdf`).
+    ship that model. (Release 6.0.0 has no KUKA iiwa, so none is offered: load any other arm's
+    URDF with :func:`load_urdf`, ``--robot urdf:PATH``.)
     """
     if name not in NAMED_ROBOTS:
         raise InputError(f"unknown robot {name!r}; named robots are {', '.join(NAMED_ROBOTS)}")

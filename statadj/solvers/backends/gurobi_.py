@@ -3,7 +3,8 @@
 Options per preset as qpbenchmark maps them: ``FeasibilityTol`` (primal) and ``OptimalityTol``
 (dual) = ε, ``TimeLimit`` the per-step limit. The native adapter builds one ``gurobipy.Model``
 (the box as the variables' own bounds, ½ xᵀWx + zᵀx as the objective) and each step sets only the
-variables' ``Obj``, ``LB`` and ``UB`` before ``optimize()`` again; Gurobi reuses the previous basis
+variables' ``Obj``, ``LB`` and ``UB`` (and, for a new W, the objective anew) before
+``optimize()`` again; Gurobi reuses the previous basis
 only when its simplex runs (``Method`` 0 or 1), not with the barrier it picks for QPs by default,
 so the adapter declares no warm start; its hot arm is the model kept (``persistent``), its cold
 arm the model built again every step. Own clock: ``Model.Runtime``. Gurobi returns no
@@ -72,9 +73,18 @@ class GurobiNative(NativeSolver):
         lower = np.where(np.isfinite(qp.lower), qp.lower, -grb.INFINITY)
         upper = np.where(np.isfinite(qp.upper), qp.upper, grb.INFINITY)
         self._var = model.addMVar(qp.n, lb=lower, ub=upper)
-        W = np.asarray(qp.W, dtype=np.float64)
-        model.setObjective(0.5 * (self._var @ W @ self._var) + qp.z @ self._var, grb.MINIMIZE)
+        self._objective(model, qp)
         return model
+
+    def _objective(self, model, qp: BoundQP) -> None:
+        W = np.asarray(qp.W, dtype=np.float64)
+        model.setObjective(
+            0.5 * (self._var @ W @ self._var) + qp.z @ self._var, self._gurobipy.GRB.MINIMIZE
+        )
+
+    def _update_weight(self, qp: BoundQP) -> bool:
+        self._objective(self._model, qp)  # the kept model's objective set anew (Obj again next)
+        return True
 
     def _update(self, qp: BoundQP) -> None:
         grb = self._gurobipy.GRB
@@ -104,8 +114,12 @@ BACKEND = declare(
         unusable=licence_problem,
         native=GurobiNative,
         native_what="one gurobipy.Model (the box as variable bounds), its Obj, LB and UB set "
-        "each step, optimize() again",
-        native_starts=Starts(updates="the variables' Obj, LB and UB", persistent=True),
+        "each step (the objective set anew for a new W), optimize() again",
+        native_starts=Starts(
+            updates="the variables' Obj, LB and UB; the objective for a new W",
+            persistent=True,
+            updates_weight=True,
+        ),
         native_clock="Model.Runtime",
         # qpsolvers keeps only the status in Solution.extras: no own clock through it.
     )

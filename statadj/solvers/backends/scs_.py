@@ -3,7 +3,8 @@
 The box of Eq. (14) becomes the positive-cone rows x ≤ upper and −x ≤ −lower, one row per finite
 bound (set up again if that pattern changes, which the scheme never does), so the multipliers of
 the rows are those of the bounds. SCS keeps the previous solution and warm-starts from it
-(``solve(warm_start=True)``). Own clock: ``info`` setup_time + solve_time (ms; the setup only on
+(``solve(warm_start=True)``). SCS cannot update P: a new W sets the workspace up again, handed
+the previous x, y and s. Own clock: ``info`` setup_time + solve_time (ms; the setup only on
 the first step).
 """
 
@@ -87,9 +88,13 @@ BACKEND = declare(
         tolerance=eps_abs_rel,
         time_limit="time_limit_secs",
         native=SCSNative,
-        native_what="scs.SCS set up once, update(b, c), warm-started from the previous x, y and s",
+        native_what="scs.SCS set up once, update(b, c), warm-started from the previous x, y and s "
+        "(set up again for a new W, which it cannot update, and handed them)",
         native_starts=Starts(
-            warm_primal=True, warm_dual=True, hot="KKT factorisation", updates="b, c"
+            warm_primal=True,
+            warm_dual=True,
+            hot="KKT factorisation",
+            updates="b, c (a new W: set up again)",
         ),
         clock="info setup_time + solve_time (ms)",
         qpsolvers_clock=dict_keys("setup_time", "solve_time", scale=1e-3),
