@@ -18,6 +18,7 @@ from benchmarks.scenarios import conditioned_scenarios, paper_scenarios
 from statadj import BoundQP, QPResult, Solver, Status
 from statadj.solvers import SolverSpec
 from statadj.solvers.backends import BACKENDS
+from statadj.solvers.backends.shared import jax_float64
 from statadj.solvers.e47 import E47Solver
 
 SITUATION_2 = {s.name: s for s in paper_scenarios()}["situation-2"]
@@ -31,10 +32,18 @@ def _has_own_clock(name: str) -> bool:
     return bool(row.native_own_clock if name.endswith(".native") else row.qpsolvers_clock)
 
 
+def _steps(name: str) -> int:
+    """30 steps, but 5 for a JAX backend: jaxopt compiles its solve anew at every qpsolvers call
+    (about 2 s a step here), and 5 steps show its clock as well."""
+    row = BACKENDS.get(name.removesuffix(".native"))
+    return 5 if row is not None and row.prepare is jax_float64 else 30
+
+
 @pytest.mark.parametrize("name", SOLVERS)
 def test_each_backends_own_clock_is_read(name):
     # `low`: the preset at which every solver solves the first steps of Situation 2.
-    row, _ = run_one(name, "low", SITUATION_2, 30)
+    steps = _steps(name)
+    row, _ = run_one(name, "low", SITUATION_2, steps)
     assert row["success"], row["failure"]
     assert set(row) <= set(COLUMNS)
     assert row["clock"] == clock_of(name)
@@ -43,7 +52,7 @@ def test_each_backends_own_clock_is_read(name):
         assert row["clock"] == (E47_CLOCK if name == "e47" else E47_ENGINE_CLOCK)
         assert 0 < row["kernel_time_us"] < row["step_time_median_us"] and own is None
         # The share of the step time outside the kernel, from the totals as for every own clock.
-        outside = 1 - row["kernel_time_us"] * 30 / (row["solve_time_total_s"] * 1e6)
+        outside = 1 - row["kernel_time_us"] * steps / (row["solve_time_total_s"] * 1e6)
         assert row["overhead_share"] == pytest.approx(outside) and 0 < outside < 1
     elif _has_own_clock(name):
         assert row["clock"] and own is not None, "the backend keeps a clock, the column shows it"
