@@ -230,7 +230,10 @@ def _worker(solver: str, jobs: Sequence[Job], matrix: Matrix, out: mp.Queue) -> 
         # The arms (a start not the solver's default) and the repeats are neither replayed nor
         # traced: bench.md's clock tables and figures are of the default starts' first runs.
         main = start == default_start(solver) and matrix.repeat == 0
+        # A route is not replayed: its closed-loop step is already one qpsolvers call, and its
+        # replay would double its share of ``make bench`` (1–5 ms a step).
         replayed = main and scenario.name in paper and preset == REPLAY_PRESET
+        replayed = replayed and solver not in matrix.routes
         repeats = matrix.replay_repeats if replayed else 0
         trace = main and scenario.name == ACCURACY_SCENARIO
         after = (_PHASE, "replaying", matrix.limit("replaying", repeats))
