@@ -11,7 +11,7 @@ from pathlib import Path
 import pytest
 
 from benchmarks.__main__ import main
-from benchmarks.measure import COLUMNS, E47_CLOCK, E47_ENGINE, E47_ENGINE_CLOCK
+from benchmarks.measure import COLUMNS, E47_CLOCK, E47_ENGINE, E47_ENGINE_CLOCK, default_start
 from benchmarks.results import Results
 from benchmarks.run_keys import START
 from benchmarks.runner import REPLAY_REPEATS
@@ -547,16 +547,33 @@ def test_a_warm_up_run_precedes_each_new_robot_and_kind_of_w(monkeypatch):
     assert len(calls) == len(jobs) + len(warm)
 
 
+def test_a_route_is_not_replayed(monkeypatch):
+    # Its closed-loop step is one qpsolvers call already; its native and E47 are replayed.
+    from benchmarks import runner
+    from benchmarks.scenarios import paper_scenarios
+
+    calls = []
+    monkeypatch.setattr(runner, "run_one", lambda *args: calls.append(args) or ({}, None))
+    situation = {c.name: c for c in paper_scenarios()}["situation-2"]
+    out = type("Out", (), {"put": lambda self, item: None})()
+    for solver, routes in (("daqp", {"daqp"}), ("daqp.native", {"daqp"}), ("daqp", set())):
+        calls.clear()
+        matrix = runner.Matrix((solver,), ("high",), (situation,), routes=frozenset(routes))
+        runner._worker(solver, [("high", situation, default_start(solver))], matrix, out)
+        replays = calls[-1][5]  # run_one(solver, preset, scenario, steps, trace, replays, ...)
+        assert replays == (0 if solver in routes else runner.REPLAY_REPEATS), (solver, routes)
+
+
 def test_the_default_matrix_runs_a_qpsolvers_route_at_high_only():
     """The qpsolvers route of a backend with a native adapter, a backend that says why, and the
     compiled engine's row run at ROUTE_PRESET on ROUTE_SCENARIOS in the default matrix; another
-    backend reached through qpsolvers alone, and every native, at every preset and scenario;
+    backend reached through qpsolvers alone (jaxopt_osqp), and every native, everywhere;
     --all-presets, --presets or --solvers lift the trim."""
     from benchmarks import __main__ as bench
     from benchmarks.runner import ROUTE_PRESET, ROUTE_SCENARIOS, Matrix
     from benchmarks.scenarios import paper_scenarios
 
-    solvers = ["clarabel", "clarabel.native", "cvxopt", "ecos", "e47", E47_ENGINE, "daqp"]
+    solvers = ["clarabel", "clarabel.native", "cvxopt", "jaxopt_osqp", "e47", E47_ENGINE, "daqp"]
     assert bench.routes(solvers) == {"clarabel", "cvxopt", E47_ENGINE, "daqp"}
     presets = ("default", "high", "mid", "low")
     scenarios = tuple(paper_scenarios())
