@@ -2,11 +2,11 @@
 
 A ratio of two solvers' times measured once each says nothing of how much it moves from one
 run to the next on a shared machine. After the matrix, per group (a family, or one robot of it)
-and preset, the :data:`CANDIDATES` fastest solvers that pass every run of the group run all
-that group's runs again, ``repeats - 1`` more times, each repeat a pass over the candidates in
-the matrix's order: A, B, …, A, B, …, so that a drift of the machine falls on every candidate
-alike. bench.md's verdict (:mod:`benchmarks.verdict`) bootstraps over scenarios and these
-repeats, and flags a run whose repeats disagree.
+at each of :data:`REPEAT_PRESETS`, the :data:`CANDIDATES` fastest solvers that pass every run of
+the group run all that group's runs again, ``repeats - 1`` more times, each repeat a pass over
+the candidates in the matrix's order: A, B, …, A, B, …, so that a drift of the machine falls on
+every candidate alike. bench.md's verdict (:mod:`benchmarks.verdict`) bootstraps over scenarios
+and these repeats, and flags a run whose repeats disagree.
 """
 
 from __future__ import annotations
@@ -24,6 +24,7 @@ from benchmarks.verdict import groups, ranked
 __all__ = [
     "CANDIDATES",
     "DEFAULT_REPEATS",
+    "REPEAT_PRESETS",
     "add_arguments",
     "candidate_jobs",
     "repeat_keys",
@@ -34,6 +35,9 @@ __all__ = [
 CANDIDATES = 2
 #: Runs of each candidate's key, the first included (``--repeats``).
 DEFAULT_REPEATS = 2
+#: The presets whose candidates run again: ``high``, the headline's and the bars' (at the others
+#: the verdict's interval is over scenarios only), so that ``make bench`` stays within 10 minutes.
+REPEAT_PRESETS = ("high",)
 
 
 def _cpu(text: str) -> int:
@@ -83,7 +87,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def candidate_jobs(rows: list[dict], matrix: Matrix) -> dict[str, list[tuple]]:
     """Per solver, the (preset, scenario, start) jobs of the groups where it is a candidate:
     one of the :data:`CANDIDATES` fastest of :func:`benchmarks.verdict.ranked`, among the
-    first runs (repeat 0) at each solver's default start of ``matrix``'s solvers and presets."""
+    first runs (repeat 0) at each solver's default start of ``matrix``'s solvers, at its presets
+    of :data:`REPEAT_PRESETS`."""
     scenarios = {c.name: c for c in matrix.scenarios}
     mine = [
         r
@@ -92,6 +97,7 @@ def candidate_jobs(rows: list[dict], matrix: Matrix) -> dict[str, list[tuple]]:
         and r["start"] == default_start(r["solver"])
         and r["solver"] in matrix.solvers
         and r["preset"] in matrix.presets
+        and r["preset"] in REPEAT_PRESETS
         and r["scenario"] in scenarios
     ]
     jobs: dict[str, list[tuple]] = defaultdict(list)

@@ -233,8 +233,8 @@ def _budget(results: Results) -> str:
             else ""
         )
         + f"the `paper` family has {random} random pairs (`--random`); the start arms run at"
-        " `high` on two scenarios per family; only the verdict's two candidates per group and"
-        " preset run again (`--repeats`); and some solvers run at one preset (above)."
+        " `high` on two scenarios per family; only the verdict's two candidates per group at"
+        " `high` run again (`--repeats`); and some solvers run at one preset (above)."
     )
 
 

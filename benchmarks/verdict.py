@@ -338,7 +338,7 @@ def verdict_section(results_or_rows: Results | Iterable[dict]) -> list[str]:
         "The ratio runner-up / winner of those means has a 95 % percentile-bootstrap interval "
         f"({BOOTSTRAP_RESAMPLES} resamples, seed {BOOTSTRAP_SEED}) over the scenarios and, "
         "within each, the repeats: after the matrix, the two fastest that pass in each group "
-        "and preset run all its runs again (`--repeats`), the candidates one after another in "
+        "at `high` run all its runs again (`--repeats`), the candidates one after another in "
         "each repeat (A, B, A, B), so that a drift of the machine falls on both; with one run "
         "a scenario the interval reflects the spread over scenarios only. **Tied**: the "
         "interval contains 1. A solver is marked *noisy* when a "

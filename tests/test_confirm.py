@@ -7,7 +7,7 @@ import csv
 import pytest
 
 from benchmarks.__main__ import main
-from benchmarks.confirm import CANDIDATES, candidate_jobs, run_repeats
+from benchmarks.confirm import CANDIDATES, REPEAT_PRESETS, candidate_jobs, run_repeats
 from benchmarks.measure import default_start
 from benchmarks.results import Results
 from benchmarks.run_keys import KEY, full_key, run_name
@@ -56,12 +56,12 @@ def test_the_candidates_are_the_fastest_passers_of_each_group_and_preset():
     low = [{**r, "preset": "low"} for r in _rows({"osqp": 1.0, "daqp": 2.0, "e47": 3.0})]
     jobs = candidate_jobs(rows + low, matrix)
     assert CANDIDATES == 2
+    assert REPEAT_PRESETS == ("high",)  # low's candidates (osqp, daqp) do not run again
     assert {s: sorted({p for p, _, _ in j}) for s, j in jobs.items()} == {
         "e47": ["high"],
-        "daqp": ["high", "low"],
-        "osqp": ["low"],
+        "daqp": ["high"],
     }
-    assert list(jobs) == ["e47", "daqp", "osqp"]  # the matrix's order: the pass's order
+    assert list(jobs) == ["e47", "daqp"]  # the matrix's order: the pass's order
     assert all(len(j) == len(SCENARIOS) * len({p for p, _, _ in j}) for j in jobs.values())
 
 
