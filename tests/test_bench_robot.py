@@ -181,7 +181,8 @@ def test_a_robot_run_writes_its_own_csv_and_report(z1, tmp_path, capsys):
     assert report.split("\n## ")[1].startswith("Verdict")
     (line,) = [x for x in report.splitlines() if x.startswith("| z1 | high |")]
     cells = [c.strip() for c in line.strip("|").split("|")]
-    assert cells[2] == "1 × 2" and cells[4] in ("`e47`", "`daqp.native`")
+    # A winner whose repeats spread is marked "(noisy)" after its name.
+    assert cells[2] == "1 × 2" and cells[4].split()[0] in ("`e47`", "`daqp.native`")
     assert re.fullmatch(r"[\d.]+ \[[\d.]+, [\d.]+\]", cells[9]), cells
     capsys.readouterr()
     assert main(argv) == 0  # resumable like the main one: nothing runs again
