@@ -13,6 +13,7 @@ from dataclasses import dataclass, replace
 from typing import NamedTuple
 
 from benchmarks.measure import E47_ENGINE, default_start
+from benchmarks.policy import Treatment, reason
 from benchmarks.run_keys import START
 from benchmarks.scenarios import Scenario
 from benchmarks.starts import arm_jobs
@@ -262,11 +263,11 @@ class Matrix:
 def routes(solvers: list[str]) -> frozenset[str]:
     """The solvers the default matrix runs at :data:`ROUTE_PRESET` on
     :data:`ROUTE_SCENARIOS` only: the qpsolvers route of a backend with a
-    native adapter, and a backend that says why
-    (:attr:`~statadj.solvers.backends.base.Backend.one_preset`). A route answers as its native
-    does (the same backend at the same options), and what it adds, qpsolvers' Problem build and
-    Python layer, does not depend on the preset, while it is most of ``make bench``'s time
-    (about 1 ms a step for clarabel or gurobi, whose Problem is rebuilt every call). And
+    native adapter, and one :data:`benchmarks.policy.POLICY` runs at one preset. A route
+    answers as its native does (the same backend at the same options), and what it adds,
+    qpsolvers' Problem build and Python layer, does not depend on the preset, while it is most
+    of ``make bench``'s time (about 1 ms a step for clarabel or gurobi, whose Problem is rebuilt
+    every call). And
     :data:`~benchmarks.measure.E47_ENGINE`: its step time is its whole run's over its steps, no
     per-call time, so it is no verdict candidate; its row is the engine's bar, at that preset on
     that family."""
@@ -277,20 +278,13 @@ def routes(solvers: list[str]) -> frozenset[str]:
         or (
             s in BACKENDS
             and BACKENDS[s].qpsolvers
-            and (BACKENDS[s].native or BACKENDS[s].one_preset)
+            and (BACKENDS[s].native or reason(s, Treatment.ONE_PRESET))
         )
     )
 
 
 def slices(solvers: list[str]) -> frozenset[str]:
     """The solvers of ``solvers`` the default matrix runs as a short labelled slice: those whose
-    registry entry says why they are too slow for the whole matrix
-    (:attr:`~statadj.solvers.SolverSpec.bench`, e.g. qpax through qpsolvers at about 1.5 s a
-    call, QTQP at 7–16 ms), so that every backend has a number; a backend qpsolvers found beyond
-    statadj's modules has no preset options and stays out (name it with ``--solvers``)."""
-    from statadj.solvers import DISCOVERED_BENCH, solver_specs
-
-    specs = {s.name: s for s in solver_specs()}
-    return frozenset(
-        s for s in solvers if s in specs and specs[s].bench and specs[s].bench != DISCOVERED_BENCH
-    )
+    policy runs as a slice (:data:`benchmarks.policy.POLICY`: too slow for the whole matrix,
+    e.g. qpax through qpsolvers, QTQP), so that every backend has a number."""
+    return frozenset(s for s in solvers if reason(s, Treatment.SLICE))

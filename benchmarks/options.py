@@ -9,15 +9,15 @@ import argparse
 import statadj
 from benchmarks import cluster, confirm, one_robot, one_sequence
 from benchmarks.arguments import count, deadline, names, out_dir, seconds
-from benchmarks.matrix import REPLAY_REPEATS, ROUTE_PRESET, SETUP_TIMEOUT, slices
+from benchmarks.matrix import REPLAY_REPEATS, ROUTE_PRESET, SETUP_TIMEOUT
 from benchmarks.measure import E47_ENGINE
 from benchmarks.one_robot import MAX_PAIRS
+from benchmarks.policy import exclusion
 from benchmarks.scenarios import FAMILIES
 from benchmarks.task_family import DEFAULT_TARGETS
 from statadj.engine.resources import MAX_STEPS
 from statadj.model.paper import H
 from statadj.qp.presets import PRESETS
-from statadj.solvers import bench_exclusion
 
 __all__ = [
     "DEFAULT_PRESETS",
@@ -61,13 +61,10 @@ def bench_solvers() -> list[str]:
 
 
 def default_solvers() -> list[str]:
-    """Every solver row but those :func:`statadj.solvers.bench_exclusion` gives a reason for
-    (the `exact` oracle, which the runs are measured against, one not usable here), except a
-    backend too slow for the whole matrix, which runs a short slice
-    (:func:`benchmarks.matrix.slices`), so that every backend has a number."""
-    listed = bench_solvers()
-    sliced = slices(listed)
-    return [s for s in listed if s == E47_ENGINE or s in sliced or not bench_exclusion(s)]
+    """Every solver row but those :func:`benchmarks.policy.exclusion` gives a reason for (the
+    `exact` oracle, which the runs are measured against, one not usable here); a backend too slow
+    for the whole matrix is in, and runs a short slice (:func:`benchmarks.matrix.slices`)."""
+    return [s for s in bench_solvers() if s == E47_ENGINE or not exclusion(s)]
 
 
 def _count_option(

@@ -7,6 +7,7 @@ import datetime as dt
 from benchmarks.findings import high_failure
 from benchmarks.machine import machine
 from benchmarks.measure import E47_ENGINE
+from benchmarks.policy import Treatment, reason
 from benchmarks.report_tables import (
     PRESET_ORDER,
     correct_rate,
@@ -29,7 +30,6 @@ from benchmarks.verdict_report import verdict_section
 from statadj.atomic import atomic_write_text
 from statadj.io.render import md_table
 from statadj.model.paper import H
-from statadj.solvers.backends import BACKENDS
 
 __all__ = ["PRESET_ORDER", "machine", "write_report"]
 
@@ -163,7 +163,7 @@ def _one_preset_note(results: Results, presets: list[str]) -> str:
     one = sorted(s for s, ps in by_solver.items() if len(ps) == 1 < len(presets))
     if not one:
         return ""
-    declared = [s for s in one if s in BACKENDS and BACKENDS[s].one_preset]
+    declared = [s for s in one if reason(s, Treatment.ONE_PRESET)]
     routes = [s for s in one if s not in declared and s != E47_ENGINE]
     parts = []
     if E47_ENGINE in one:
@@ -177,7 +177,7 @@ def _one_preset_note(results: Results, presets: list[str]) -> str:
             " its native does, and what it adds (qpsolvers' build and Python layer) does not"
             " depend on the preset but is most of the run's time"
         )
-    parts += [f"`{s}`: {BACKENDS[s].one_preset}" for s in declared]
+    parts += [f"`{s}`: {reason(s, Treatment.ONE_PRESET)}" for s in declared]
     return (
         f", but {_names(one)} at `{min(by_solver[one[0]])}` on Situations 1–3 only ("
         + "; ".join(parts)

@@ -1,10 +1,10 @@
 """``statadj solvers``: list every solver: installed or not, version, warm start, extra; then
-every one the benchmark's default matrix leaves out, and why."""
+those whose calls are slow, and those installed but unusable here, and why."""
 
 from __future__ import annotations
 
 from statadj.cli.args import add_command
-from statadj.solvers import bench_exclusion, discover_qpsolvers_backends, solver_specs
+from statadj.solvers import solver_specs
 
 
 def add_parser(sub) -> None:
@@ -12,9 +12,9 @@ def add_parser(sub) -> None:
 
 
 def run(args) -> int:
-    discover_qpsolvers_backends()
+    specs = solver_specs()
     rows = [("name", "installed", "version", "warm", "extra", "what")]
-    for spec in solver_specs():
+    for spec in specs:
         installed = spec.installed
         rows.append(
             (
@@ -29,10 +29,15 @@ def run(args) -> int:
     widths = [max(len(r[i]) for r in rows) for i in range(5)]
     for r in rows:
         print("  ".join(c.ljust(w) for c, w in zip(r[:5], widths, strict=True)) + "  " + r[5])
-    left_out = [(s.name, bench_exclusion(s.name)) for s in solver_specs()]
-    left_out = [(name, why) for name, why in left_out if why]
-    if left_out:
-        print("Not in the benchmark's default matrix (python -m benchmarks without --solvers):")
-        for name, why in left_out:
-            print(f"  {name}: {why}")
+    _notes("Slow (a call costs more than a 10 ms sampling gap):", [(s.name, s.slow) for s in specs])
+    _notes("Installed but unusable here:", [(s.name, s.unusable_reason) for s in specs])
     return 0
+
+
+def _notes(title: str, notes: list[tuple[str, str]]) -> None:
+    """``title``, then one line per solver of ``notes`` with a note."""
+    notes = [(name, note) for name, note in notes if note]
+    if notes:
+        print(title)
+        for name, note in notes:
+            print(f"  {name}: {note}")

@@ -3,10 +3,13 @@
 ``e47`` and ``exact`` are always installed; every qpsolvers backend is registered under its
 qpsolvers name (module ``qpsolvers_``, the problem rebuilt on every call) and its native adapter
 as ``<backend>.native`` (in that backend's own module of ``backends``, set up once), both from
-[`backends.BACKENDS`][statadj.solvers.backends.BACKENDS].
-[`make_solver`][statadj.solvers.make_solver] builds a fresh instance by name at a preset; backends
-are imported only then, so ``import statadj`` works without the ``backends`` extra. See
-docs/solvers/index.md.
+[`backends.BACKENDS`][statadj.solvers.backends.BACKENDS]; then every further backend qpsolvers
+finds on the machine ([`discover_qpsolvers_backends`][statadj.solvers.discover_qpsolvers_backends]).
+The registry is built once, on first use, and is read-only: the same names whatever was called
+before. [`make_solver`][statadj.solvers.make_solver] builds a fresh instance by name at a preset
+and start; backends are imported only then, so ``import statadj`` works without the ``backends``
+extra. Which solvers the benchmark runs is the benchmark's policy (``benchmarks/policy.py``), not
+a fact here. See docs/solvers/index.md.
 """
 
 from __future__ import annotations
@@ -15,11 +18,12 @@ import functools
 import importlib.metadata
 import importlib.util
 import logging
-from collections.abc import Callable
+from collections.abc import Callable, Collection, Mapping
 from dataclasses import dataclass
+from types import MappingProxyType
 
 from statadj.exceptions import InputError, SolverNotInstalledError, UnknownSolverError
-from statadj.qp.presets import PRESETS, check_preset
+from statadj.qp.presets import check_preset
 from statadj.qp.problem import Solver
 from statadj.solvers.e47 import DEFAULT_MAX_ITER, DEFAULT_TOL
 
@@ -32,20 +36,20 @@ __all__ = [
     "available_solvers",
     "solver_specs",
     "discover_qpsolvers_backends",
-    "bench_exclusion",
 ]
 
 
 @dataclass(frozen=True)
 class SolverSpec:
-    """How to build one named solver.
+    """How to build one named solver, and the facts about it that do not need it built.
 
     Attributes
     ----------
     name : str
         Registry name, as passed to ``simulate(..., solver=name)``.
     factory : callable
-        ``factory(preset=..., **options) -> Solver``.
+        ``factory(preset=..., **options) -> Solver`` (and ``start=...`` when a start other than
+        its default, ``starts[0]``, is asked); the instance records both (``preset``, ``start``).
     package : str
         Distribution that provides it (for its version and the install hint).
     module : str
@@ -63,12 +67,18 @@ class SolverSpec:
     unusable : callable or None
         Why it cannot solve here although its modules import (a licence missing); "" or None
         when it can.
-    bench : str
-        Why it is left out of the benchmark's default matrix even when installed ("" when it is
-        in; see [`bench_exclusion`][statadj.solvers.bench_exclusion]).
     starts : tuple of str
         The start arms it can run (``cold``, ``warm``, ``hot``: docs/guide/benchmark.md), its
         default first; [`make_solver`][statadj.solvers.make_solver]'s ``start`` picks one.
+    backend : str
+        The backend it drives (a key of [`BACKENDS`][statadj.solvers.backends.BACKENDS], or a
+        backend qpsolvers found); "" for a solver that drives none (``e47``, ``exact``, a user's).
+    slow : str
+        Why one call costs more than a sampling gap (h = 10 ms): its backend's
+        [`Backend.slow`][statadj.solvers.backends.base.Backend.slow]; "" when it does not.
+    discovered : bool
+        Found through qpsolvers on this machine, with no backend module in statadj: no options
+        per preset (its answers are still validated at the preset's tolerance).
     """
 
     name: str
@@ -79,9 +89,11 @@ class SolverSpec:
     warm_starts: bool = False
     description: str = ""
     requires: tuple[str, ...] = ()
-    bench: str = ""
     unusable: Callable[[], str] | None = None
     starts: tuple[str, ...] = ("cold",)
+    backend: str = ""
+    slow: str = ""
+    discovered: bool = False
 
     @property
     def missing(self) -> list[str]:
@@ -101,6 +113,13 @@ class SolverSpec:
         return self.unusable()
 
     @property
+    def install_hint(self) -> str:
+        """How to install it: ``pip install 'statadj[extra]'``, or its package."""
+        return (
+            f"pip install 'statadj[{self.extra}]'" if self.extra else f"pip install {self.package}"
+        )
+
+    @property
     def version(self) -> str | None:
         """Installed version of ``package``, or None."""
         try:
@@ -116,27 +135,43 @@ def _importable(module: str) -> bool:
         return False
 
 
-_REGISTRY: dict[str, SolverSpec] = {}
+#: The registry, name → spec, read-only; None until first used (``_specs``).
+_registry: Mapping[str, SolverSpec] | None = None
+
+
+def _specs() -> Mapping[str, SolverSpec]:
+    """The registry, built on first use: statadj's solvers and backends, then qpsolvers' others."""
+    global _registry
+    if _registry is None:
+        specs = _builtin_specs()
+        specs += discover_qpsolvers_backends(known={s.name for s in specs})
+        _registry = MappingProxyType({s.name: s for s in specs})
+    return _registry
 
 
 def register(spec: SolverSpec) -> SolverSpec:
-    """Add (or replace) a solver under ``spec.name``; return the spec."""
-    _REGISTRY[spec.name] = spec
+    """Add (or replace) a solver under ``spec.name``; return the spec.
+
+    The registry is not changed in place: it is built again with ``spec`` (still read-only), so
+    a registration is the one way its names change.
+    """
+    global _registry
+    _registry = MappingProxyType({**_specs(), spec.name: spec})
     return spec
 
 
 def solver_specs() -> list[SolverSpec]:
     """Every registered solver, installed or not, in registration order."""
-    return list(_REGISTRY.values())
+    return list(_specs().values())
 
 
 def available_solvers() -> list[str]:
     """Names of the registered solvers whose packages are installed."""
-    return [s.name for s in _REGISTRY.values() if s.installed]
+    return [s.name for s in _specs().values() if s.installed]
 
 
 def make_solver(name: str, preset: str = "default", start: str | None = None, **options) -> Solver:
-    """A fresh solver instance by registry name, at an accuracy preset.
+    """A fresh solver instance by registry name, at an accuracy preset and a start arm.
 
     Parameters
     ----------
@@ -145,11 +180,13 @@ def make_solver(name: str, preset: str = "default", start: str | None = None, **
     preset : str
         ``default`` (the solver's own defaults), ``high`` (1e-9), ``mid`` (1e-6) or ``low`` (1e-3),
         mapped to the solver's own tolerance options ([`statadj.qp.presets`][statadj.qp.presets]);
-        the instance's ``preset`` attribute records it, and its answers are validated against it.
+        handed to its constructor, which records it as ``preset``; its answers are validated
+        against it.
     start : str, optional
         The start arm (``cold``, ``warm`` or ``hot``:
         [`SolverSpec.starts`][statadj.solvers.SolverSpec.starts]); default the solver's own
-        (``starts[0]``, what it does unasked). The instance's ``start`` records it.
+        (``starts[0]``, what it does unasked), handed to its constructor, which records it as
+        ``start``.
     **options
         Solver options (E47's ``tol``, ``max_iter``; a backend's own settings); they override
         the preset's.
@@ -158,37 +195,20 @@ def make_solver(name: str, preset: str = "default", start: str | None = None, **
     ------
     InputError
         ``preset`` is not a preset name; the message lists them. ``start`` is one the solver
-        cannot run; the message names those it can.
+        cannot run; the message names those it can. A factory built a solver at another preset
+        or start than it was handed (it must record them).
     UnknownSolverError
         ``name`` is not registered; the message lists the available names.
     SolverNotInstalledError
         ``name`` is registered but its package is absent; the message names the extra.
     """
     check_preset(preset)
-    spec = _REGISTRY.get(name)
-    if spec is None and discover_qpsolvers_backends():
-        spec = _REGISTRY.get(name)
+    spec = _specs().get(name)
     if spec is None:
         raise UnknownSolverError(
             f"unknown solver {name!r}; available: {', '.join(available_solvers())}"
         )
-    if spec.unusable_reason:
-        raise SolverNotInstalledError(
-            f"solver {name!r} cannot run here: {spec.unusable_reason}; available: "
-            f"{', '.join(available_solvers())}",
-            module=spec.module,
-            extra=spec.extra,
-        )
-    if not spec.installed:
-        hint = (
-            f"pip install 'statadj[{spec.extra}]'" if spec.extra else f"pip install {spec.package}"
-        )
-        raise SolverNotInstalledError(
-            f"solver {name!r} needs the module(s) {', '.join(map(repr, spec.missing))}, not "
-            f"installed (install with: {hint}); available: {', '.join(available_solvers())}",
-            module=spec.missing[0],
-            extra=spec.extra,
-        )
+    _check_installed(spec)
     from statadj.solvers.backends import check_start
 
     start = check_start(name, start, spec.starts)
@@ -200,20 +220,45 @@ def make_solver(name: str, preset: str = "default", start: str | None = None, **
         raise InputError(
             f"solver {name!r} does not take the options {sorted(options)}: {exc}"
         ) from None
-    solver.preset = preset
-    solver.start = start
+    # "" is a solver that does not say its start: only its default can be what it runs.
+    if solver.preset != preset or solver.start not in (
+        start,
+        "" if start == spec.starts[0] else start,
+    ):
+        raise InputError(
+            f"solver {name!r} was built at preset {solver.preset!r}, start {solver.start!r}, "
+            f"not the {preset!r}, {start!r} asked: its factory must record what it is handed"
+        )
     return solver
 
 
-def discover_qpsolvers_backends() -> list[str]:
-    """Register every backend ``qpsolvers.available_solvers`` reports that has no entry yet.
+def _check_installed(spec: SolverSpec) -> None:
+    """SolverNotInstalledError unless ``spec`` can be built and solve here."""
+    if spec.unusable_reason:
+        raise SolverNotInstalledError(
+            f"solver {spec.name!r} cannot run here: {spec.unusable_reason}; available: "
+            f"{', '.join(available_solvers())}",
+            module=spec.module,
+            extra=spec.extra,
+        )
+    if not spec.installed:
+        raise SolverNotInstalledError(
+            f"solver {spec.name!r} needs the module(s) {', '.join(map(repr, spec.missing))}, not "
+            f"installed (install with: {spec.install_hint}); available: "
+            f"{', '.join(available_solvers())}",
+            module=spec.missing[0],
+            extra=spec.extra,
+        )
 
-    The backends statadj knows are registered at import; this adds any other one qpsolvers finds on
-    the machine (say ``gurobi``), under its qpsolvers name, with no preset options of its own (its
-    answers are still validated at the preset's tolerance). It imports qpsolvers and through it
-    every backend, so it runs only when asked: by ``statadj solvers`` and by
-    [`make_solver`][statadj.solvers.make_solver] for a name it does not know. Returns the names
-    added.
+
+def discover_qpsolvers_backends(known: Collection[str] = ()) -> list[SolverSpec]:
+    """The specs of every backend ``qpsolvers.available_solvers`` reports but ``known``.
+
+    The registry calls it once, when it is built, with the names it already has: this finds any
+    other backend qpsolvers finds on the machine (say one statadj has no module for), under its
+    qpsolvers name, with no preset options of its own (its answers are still validated at the
+    preset's tolerance; ``discovered``). It imports qpsolvers, and through it every backend; it
+    registers nothing itself. [] without qpsolvers.
     """
     if not _importable("qpsolvers"):
         return []
@@ -221,52 +266,23 @@ def discover_qpsolvers_backends() -> list[str]:
 
     from statadj.solvers.qpsolvers_ import QpsolversSolver
 
-    added = [b for b in qpsolvers.available_solvers if b not in _REGISTRY]
+    added = [b for b in qpsolvers.available_solvers if b not in known]
     if added:
-        log.info("registered further qpsolvers backends: %s", ", ".join(added))
-    for backend in added:
-        register(
-            SolverSpec(
-                backend,
-                functools.partial(QpsolversSolver, backend),
-                backend,
-                "qpsolvers",
-                extra="backends",
-                description=qpsolvers_description(warm=False) + " (no preset table)",
-                bench=DISCOVERED_BENCH,
-            )
+        log.info("found further qpsolvers backends: %s", ", ".join(added))
+    description = qpsolvers_description(warm=False) + " (no preset table)"
+    return [
+        SolverSpec(
+            backend,
+            functools.partial(QpsolversSolver, backend),
+            backend,
+            "qpsolvers",
+            extra="backends",
+            description=description,
+            backend=backend,
+            discovered=True,
         )
-    return added
-
-
-#: Why a backend qpsolvers finds beyond statadj's modules is not in the benchmark's default matrix.
-DISCOVERED_BENCH = (
-    "no backend module in statadj (found through qpsolvers on this machine): no preset options, "
-    "so not benchmarked by default; name it with --solvers"
-)
-#: Why the exact oracle is not in the benchmark's default matrix.
-EXACT_BENCH = "the oracle every benchmark run is measured against, not a row of its own"
-
-
-def bench_exclusion(name: str) -> str:
-    """Why the registered solver ``name`` is not in the benchmark's default matrix ("" if it is).
-
-    The default matrix (``python -m benchmarks`` without ``--solvers``) is every installed
-    solver but these: the ``exact`` oracle, a solver whose module cannot be imported here (its
-    extra says how to install it), a backend statadj has no module for, and a backend whose
-    module gives a reason ([`SolverSpec.bench`][statadj.solvers.SolverSpec.bench]).
-    """
-    spec = _REGISTRY[name]
-    if name == "exact":
-        return EXACT_BENCH
-    if spec.unusable_reason:
-        return f"installed but unusable here: {spec.unusable_reason}"
-    if not spec.installed:
-        how = (
-            f"pip install 'statadj[{spec.extra}]'" if spec.extra else f"pip install {spec.package}"
-        )
-        return f"not installed here ({', '.join(spec.missing)} missing: {how})"
-    return spec.bench
+        for backend in added
+    ]
 
 
 #: The descriptions of the two solvers statadj implements (the backends' come from their rows).
@@ -292,24 +308,25 @@ def qpsolvers_description(warm: bool, box_as_inequalities: bool = False) -> str:
     return what + ("; the previous x as initvals" if warm else "")
 
 
-def _e47(preset: str = "default", start: str = "warm", **options) -> Solver:
+def _e47(**options) -> Solver:
     from statadj.solvers.e47 import E47Solver
 
-    if start == "cold":  # x = 0 every step
-        options["warm_start"] = False
-    eps = PRESETS[preset]
-    options.setdefault("tol", DEFAULT_TOL if eps is None else eps)
     return E47Solver(**options)
 
 
-def _exact(preset: str = "default") -> Solver:
+def _exact(**options) -> Solver:
     from statadj.solvers.exact import ExactSolver
 
-    return ExactSolver()  # exact at every preset
+    return ExactSolver(**options)
 
 
-def _register_all() -> None:
-    register(
+def _builtin_specs() -> list[SolverSpec]:
+    """statadj's two solvers, then every qpsolvers adapter, then the natives: the order of
+    ``statadj solvers``."""
+    from statadj.solvers.backends import BACKENDS
+    from statadj.solvers.qpsolvers_ import QpsolversSolver
+
+    specs = [
         SolverSpec(
             "e47",
             _e47,
@@ -318,52 +335,51 @@ def _register_all() -> None:
             warm_starts=True,
             description=E47_DESCRIPTION,
             starts=("warm", "cold"),
-        )
-    )
-    register(
-        SolverSpec(
-            "exact",
-            _exact,
-            "statadj",
-            "numpy",
-            description=EXACT_DESCRIPTION,
-        )
-    )
-    from statadj.solvers.backends import BACKENDS
-    from statadj.solvers.qpsolvers_ import QpsolversSolver
-
-    # Every qpsolvers adapter first, then the natives: the order of `statadj solvers`.
+        ),
+        SolverSpec("exact", _exact, "statadj", "numpy", description=EXACT_DESCRIPTION),
+    ]
     for row in (row for row in BACKENDS.values() if row.qpsolvers):
         description = qpsolvers_description(row.qpsolvers_warm, row.box_as_inequalities)
         factory = functools.partial(QpsolversSolver, row.name)
-        _register_backend(
-            row, row.name, factory, row.qpsolvers_warm, description, row.qpsolvers_starts.arms,
-            ("qpsolvers",),
-        )  # fmt: skip
-    for row in (row for row in BACKENDS.values() if row.native):
-        _register_backend(
-            row, row.native_name, row.native, row.native_warm, row.native_what,
-            row.native_starts.arms,
-        )  # fmt: skip
-
-
-def _register_backend(row, name, factory, warm_starts, description, starts, requires=()) -> None:
-    """Register one adapter of a backend module's row, installed by the extra named after it."""
-    register(
-        SolverSpec(
-            name,
-            factory,
-            row.package,
-            row.module,
-            extra=row.extra,  # the per-solver extra, named after the backend
-            warm_starts=warm_starts,
-            description=description,
-            requires=requires,
-            bench=row.bench,
-            unusable=row.unusable,
-            starts=starts,
+        specs.append(
+            _backend_spec(
+                row,
+                row.name,
+                factory,
+                row.qpsolvers_warm,
+                description,
+                row.qpsolvers_starts.arms,
+                ("qpsolvers",),
+            )  # fmt: skip
         )
+    for row in (row for row in BACKENDS.values() if row.native):
+        factory = functools.partial(row.native, row)
+        specs.append(
+            _backend_spec(
+                row,
+                row.native_name,
+                factory,
+                row.native_warm,
+                row.native_what,
+                row.native_starts.arms,
+            )  # fmt: skip
+        )
+    return specs
+
+
+def _backend_spec(row, name, factory, warm_starts, description, starts, requires=()) -> SolverSpec:
+    """The spec of one adapter of a backend module's row, installed by the extra named after it."""
+    return SolverSpec(
+        name,
+        factory,
+        row.package,
+        row.module,
+        extra=row.extra,  # the per-solver extra, named after the backend
+        warm_starts=warm_starts,
+        description=description,
+        requires=requires,
+        unusable=row.unusable,
+        starts=starts,
+        backend=row.name,
+        slow=row.slow,
     )
-
-
-_register_all()

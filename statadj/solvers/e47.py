@@ -27,7 +27,9 @@ from numba import njit
 
 from statadj.compiled import compiled
 from statadj.exceptions import InputError
+from statadj.qp.presets import PRESETS, check_preset
 from statadj.qp.problem import BoundQP, EngineSettings, QPResult, Solver, Status
+from statadj.solvers.backends.base import check_start
 from statadj.validation import count, positive
 
 __all__ = [
@@ -250,26 +252,44 @@ class E47Solver(Solver):
 
     Parameters
     ----------
-    tol : float
-        Stop when ‖E(x)‖₂ ≤ tol (default [`DEFAULT_TOL`][statadj.solvers.e47.DEFAULT_TOL] = 1e-10).
+    tol : float, optional
+        Stop when ‖E(x)‖₂ ≤ tol (default: the preset's ε, or
+        [`DEFAULT_TOL`][statadj.solvers.e47.DEFAULT_TOL] = 1e-10 at ``default``).
     max_iter : int
         Iteration cap (default [`DEFAULT_MAX_ITER`][statadj.solvers.e47.DEFAULT_MAX_ITER]); hitting
         it gives Status.MAX_ITER.
-    warm_start : bool
-        Start each solve from the previous solution (default) instead of x = 0.
+    preset : str
+        Accuracy preset ([`statadj.qp.presets`][statadj.qp.presets]): ``tol``'s default; recorded
+        as ``preset``.
+    start : str
+        ``warm`` (default): each solve starts from the previous solution; ``cold``: from x = 0.
+        Recorded as ``start``.
+
+    Raises
+    ------
+    InputError
+        A ``tol`` that is not positive, a ``max_iter`` that is no count, an unknown preset or a
+        start other than ``warm`` or ``cold``.
     """
 
     name = "e47"
     warm_starts = True
 
     def __init__(
-        self, tol: float = DEFAULT_TOL, max_iter: int = DEFAULT_MAX_ITER, warm_start: bool = True
+        self,
+        tol: float | None = None,
+        max_iter: int = DEFAULT_MAX_ITER,
+        preset: str = "default",
+        start: str = "warm",
     ) -> None:
+        eps = PRESETS[check_preset(preset)]
+        if tol is None:
+            tol = DEFAULT_TOL if eps is None else eps
         self.tol = positive("tol", tol)
         self.max_iter = count("max_iter", max_iter)
-        self.warm_start = bool(warm_start)
-        self.start = self.warm_start and "warm" or "cold"  # the benchmark's start arm
-        self.warm_starts = self.warm_start
+        self.preset = preset
+        self.start = check_start(self.name, start, ("warm", "cold"))
+        self.warm_start = self.warm_starts = self.start == "warm"
         self._x: np.ndarray | None = None
         self._scratch = e47_scratch(0)
 

@@ -15,7 +15,9 @@ import numpy as np
 
 from statadj.compiled import compiled
 from statadj.exceptions import InputError, SolverError
+from statadj.qp.presets import check_preset
 from statadj.qp.problem import BoundQP, QPResult, Solver, Status, project
+from statadj.solvers.backends.base import check_start
 
 __all__ = [
     "ExactSolver",
@@ -96,9 +98,22 @@ def kkt_tolerance(W: np.ndarray, z: np.ndarray, x: np.ndarray) -> float:
 
 
 class ExactSolver(Solver):
-    """The oracle: closed-form clip for diagonal W, a finite dual active-set method otherwise."""
+    """The oracle: closed-form clip for diagonal W, a finite dual active-set method otherwise.
+
+    Parameters
+    ----------
+    preset : str
+        Accuracy preset ([`statadj.qp.presets`][statadj.qp.presets]), recorded as ``preset``: it
+        is exact at every one.
+    start : str
+        ``cold``, its one start arm (it keeps nothing between solves); recorded as ``start``.
+    """
 
     name = "exact"
+
+    def __init__(self, preset: str = "default", start: str = "cold") -> None:
+        self.preset = check_preset(preset)
+        self.start = check_start(self.name, start, ("cold",))
 
     def solve(self, qp: BoundQP) -> QPResult:
         t0 = time.perf_counter()

@@ -1,7 +1,7 @@
 """The QP backends statadj knows: one module each, found by scanning, plus any plug-in.
 
 Each module of this package but [`MACHINERY`][statadj.solvers.backends.MACHINERY] describes one
-backend (its facts, its options per preset and its native adapter) and registers it with
+backend (its facts, its options per preset and its native adapter) as its ``BACKEND``, checked by
 [`statadj.solvers.backends.base.declare`][statadj.solvers.backends.base.declare]; the shared
 machinery is [`base`][statadj.solvers.backends.base],
 [`result`][statadj.solvers.backends.result] and [`shared`][statadj.solvers.backends.shared]. A
@@ -9,7 +9,8 @@ distribution outside statadj adds a backend with a module of the same form named
 group
 [`ENTRY_POINT_GROUP`][statadj.solvers.backends.ENTRY_POINT_GROUP] (``statadj.backends``, ``name =
 "package.module"``): no other file changes. [`BACKENDS`][statadj.solvers.backends.BACKENDS] is the
-read-only table the registry, the presets, the adapters, the benchmark, the tests and the docs read.
+read-only table of those facts, built once at import, that the solver registry, the presets, the
+adapters, the benchmark, the tests and the docs read.
 See docs/solvers/index.md.
 """
 
@@ -24,7 +25,7 @@ from collections.abc import Mapping
 from types import MappingProxyType
 
 from statadj.qp.presets import check_preset
-from statadj.solvers.backends.base import STEP_TIME_LIMIT, Backend, check_start, declared
+from statadj.solvers.backends.base import STEP_TIME_LIMIT, Backend, check_start
 
 __all__ = [
     "BACKENDS",
@@ -65,16 +66,29 @@ def plugin_modules() -> list[str]:
     return [ep.value for ep in importlib.metadata.entry_points(group=ENTRY_POINT_GROUP)]
 
 
+def _backend_of(module: str) -> Backend:
+    """The ``BACKEND`` a backend module defines (importing it)."""
+    backend = getattr(importlib.import_module(module), "BACKEND", None)
+    if not isinstance(backend, Backend):
+        raise TypeError(f"backend module {module} defines no BACKEND = declare(Backend(...))")
+    return backend
+
+
 def _load() -> Mapping[str, Backend]:
-    for module in builtin_modules():
-        importlib.import_module(module)
+    """Every backend module's ``BACKEND``, statadj's own first; read once, at import."""
+    found = {(b := _backend_of(module)).name: b for module in builtin_modules()}
     for module in plugin_modules():
         try:
-            importlib.import_module(module)
+            backend = _backend_of(module)
         except Exception as exc:  # a broken plug-in must not break statadj
             log.warning("backend module %s (entry point) failed to load: %s", module, exc)
+            continue
+        if backend.name in found:  # a plug-in does not replace a backend statadj describes
+            log.warning("backend module %s (entry point) repeats %r: ignored", module, backend.name)
+            continue
+        found[backend.name] = backend
     # Sorted by name, so the order of `statadj solvers` does not depend on which came from where.
-    return MappingProxyType(dict(sorted(declared().items())))
+    return MappingProxyType(dict(sorted(found.items())))
 
 
 #: Backend name → [`Backend`][statadj.solvers.backends.base.Backend], sorted by name: every module

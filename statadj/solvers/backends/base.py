@@ -19,6 +19,7 @@ from abc import abstractmethod
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from time import perf_counter
+from types import MappingProxyType
 from typing import NamedTuple
 
 import numpy as np
@@ -47,7 +48,6 @@ __all__ = [
     "check_start",
     "declare",
     "csc_entries",
-    "declared",
     "dict_keys",
     "eps_abs_rel",
     "finite_rows",
@@ -177,12 +177,9 @@ class Backend:
     qpsolvers_times : bool
         Whether qpsolvers' adapter records its ``build_time`` and ``solve_time`` (qpsolvers
         4.13.0's pyqpmad adapter does not).
-    bench : str
-        "" when its adapters belong in the benchmark's default matrix; else why not.
-    one_preset : str
-        Why the default matrix runs its qpsolvers adapter at one preset (``high``) on Situations
-        1–3 only, as it does every qpsolvers route of a backend with a native adapter; "" for
-        every preset and scenario.
+    slow : str
+        Why one call of its adapters costs more than a sampling gap (h = 10 ms), as a fact of
+        the solver (JAX compiling again, a pure-Python interior point); "" when it does not.
     """
 
     name: str
@@ -204,8 +201,7 @@ class Backend:
     qpsolvers_clock: Callable[[dict], float] | None = None
     qpsolvers_iterations: Callable[[dict], float] | None = None
     qpsolvers_options: Mapping[str, object] = field(default_factory=dict)
-    bench: str = ""
-    one_preset: str = ""
+    slow: str = ""
     qpsolvers: bool = True
     qpsolvers_times: bool = True
 
@@ -246,22 +242,26 @@ class Backend:
         return f"{self.name}.native" if self.native else ""
 
 
-_DECLARED: dict[str, Backend] = {}
-
-
 def declare(backend: Backend) -> Backend:
-    """Register ``backend`` (its module calls this once, at import) and return it."""
-    if backend.native is not None:
-        backend.native.backend = backend.name
-        backend.native.row = backend
-        backend.native.name = backend.native_name
-    _DECLARED[backend.name] = backend
+    """Check ``backend`` (its module calls this once, at import, as ``BACKEND = declare(...)``)
+    and return it unchanged.
+
+    The package reads each backend module's ``BACKEND``
+    ([`BACKENDS`][statadj.solvers.backends.BACKENDS]); nothing is registered here and nothing is
+    written onto the adapter class: a native adapter is handed its row when it is built.
+
+    Raises
+    ------
+    TypeError
+        ``backend`` is no [`Backend`][statadj.solvers.backends.base.Backend], or its ``native``
+        is no [`NativeSolver`][statadj.solvers.backends.base.NativeSolver] subclass.
+    """
+    if not isinstance(backend, Backend):
+        raise TypeError(f"declare takes a Backend, not {type(backend).__name__}")
+    native = backend.native
+    if native is not None and not (isinstance(native, type) and issubclass(native, NativeSolver)):
+        raise TypeError(f"backend {backend.name!r}: native must be a NativeSolver subclass")
     return backend
-
-
-def declared() -> dict[str, Backend]:
-    """Every backend declared so far, by name (the package's registry reads it)."""
-    return _DECLARED
 
 
 # --- The native adapters' base class ----------------------------------------------------------
@@ -300,9 +300,9 @@ class NativeSolver(Solver):
     A subclass fills in ``_import``, ``_setup``, ``_update`` (z and the bounds),
     ``_solve`` (an [`Answer`][statadj.solvers.backends.base.Answer]; on a ``fresh`` model with
     ``self._x`` set, the warm arm's point, which it hands the backend if it takes one) and, where
-    the backend can change its Hessian in place, ``_update_weight``;
-    [`declare`][statadj.solvers.backends.base.declare] ties it to its
-    [`Backend`][statadj.solvers.backends.base.Backend] (``row``). This class sets up again on
+    the backend can change its Hessian in place, ``_update_weight``; it is built with its
+    [`Backend`][statadj.solvers.backends.base.Backend] (``row``: the registry's factory hands it
+    over). This class sets up again on
     another ``_structure`` (another problem: nothing carries over) and every step but in the hot
     arm, times the call, keeps the warm start and turns the multipliers into qpsolvers' residuals. A
     new W array (W = M(θ) is one every step) is the same problem: the warm start is kept, and a kept
@@ -312,29 +312,33 @@ class NativeSolver(Solver):
 
     Parameters
     ----------
+    row : Backend
+        The facts of the backend it drives (``row.native`` is this class); its ``name`` is
+        ``row.native_name``.
     preset : str
         Accuracy preset ([`statadj.qp.presets`][statadj.qp.presets]), mapped to the backend's own
-        tolerance options.
+        tolerance options; recorded as ``preset``.
     start : str, optional
         The start arm ([`START_ARMS`][statadj.solvers.backends.base.START_ARMS], one of
-        ``row.native_starts.arms``; default its first): ``cold`` sets the model up again every step
-        with no initial point, ``warm`` sets it up again and hands it the previous x (and
-        multipliers where it takes them), ``hot`` keeps the model and updates it, W too where it can
-        (a backend that keeps no model is not set up again).
+        ``row.native_starts.arms``, recorded as ``start``; default its first): ``cold`` sets
+        the model up again every step with no initial point, ``warm`` sets it up again and hands
+        it the previous x (and multipliers where it takes them), ``hot`` keeps the model and
+        updates it, W too where it can (a backend that keeps no model is not set up again).
     **settings
         Further backend settings; they override the preset's, the per-step time limit
         ([`STEP_TIME_LIMIT`][statadj.solvers.backends.base.STEP_TIME_LIMIT], where the backend
         offers one) and the adapter's defaults.
     """
 
-    #: The backend this adapter drives (set by [`declare`][statadj.solvers.backends.base.declare]).
-    backend: str
-    row: Backend
-    #: Settings the adapter starts from (before the time limit, the preset and the caller's).
-    defaults: dict = {}
+    #: Settings the adapter starts from (before the time limit, the preset and the caller's);
+    #: read-only, so that no instance can change another's.
+    defaults: Mapping[str, object] = MappingProxyType({})
 
-    def __init__(self, preset: str = "default", start: str | None = None, **settings) -> None:
-        row = self.row
+    def __init__(
+        self, row: Backend, preset: str = "default", start: str | None = None, **settings
+    ) -> None:
+        self.row = row
+        self.name = row.native_name
         arms = row.native_starts.arms
         self.start = check_start(self.name, start, arms)
         if row.prepare is not None:
@@ -344,7 +348,7 @@ class NativeSolver(Solver):
         self._rebuild = self.start != "hot" and "hot" in arms
         self._cold = self.start == "cold"
         self._keyed = type(self)._structure is not NativeSolver._structure
-        self.preset = preset
+        self.preset = check_preset(preset)
         self.settings = {
             **self.defaults,
             **row.time_limit_options(STEP_TIME_LIMIT),

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import math
 from functools import partial
+from types import MappingProxyType
 
 import numpy as np
 
@@ -33,10 +34,10 @@ __all__ = ["BACKEND", "ClarabelNative"]
 class ClarabelNative(NativeSolver):
     """Persistent Clarabel, presolve off (settings: ``clarabel.DefaultSettings`` attributes)."""
 
-    defaults = {"verbose": False}
+    defaults = MappingProxyType({"verbose": False})
 
-    def __init__(self, preset: str = "default", **settings) -> None:
-        super().__init__(preset, **settings)
+    def __init__(self, row, preset: str = "default", start: str | None = None, **settings) -> None:
+        super().__init__(row, preset, start, **settings)
         self.settings["presolve_enable"] = False  # data updates are refused with presolve on
 
     def _import(self) -> None:

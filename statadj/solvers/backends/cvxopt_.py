@@ -16,9 +16,5 @@ BACKEND = declare(
         sparse=False,
         # cvxopt stops on an absolute *or* a relative gap: both must be asked for ε.
         tolerance=lambda eps: {"feastol": eps, "abstol": eps, "reltol": 0.0},
-        # A fresh dense interior-point solve every step, through qpsolvers: the slowest
-        # backend, and never in contention, so `make bench` spends its 10 minutes elsewhere.
-        one_preset="a fresh dense interior-point solve every step through qpsolvers, the slowest"
-        " backend (about 1 ms a step): it is timed where the bars are",
     )
 )

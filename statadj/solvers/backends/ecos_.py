@@ -33,7 +33,5 @@ BACKEND = declare(
         tolerance=_ecos,
         clock="info timing runtime (setup + solve)",
         qpsolvers_clock=_ecos_clock,
-        one_preset="a fresh second-order cone solve every step through qpsolvers (about 1 ms a"
-        " step), never in contention: it is timed where the bars are",
     )
 )

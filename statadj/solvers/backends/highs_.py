@@ -13,6 +13,7 @@ multipliers: the negated column duals. See docs/solvers/ (its page).
 from __future__ import annotations
 
 from functools import partial
+from types import MappingProxyType
 
 import numpy as np
 
@@ -25,7 +26,7 @@ __all__ = ["BACKEND", "HiGHSNative"]
 class HiGHSNative(NativeSolver):
     """Persistent HiGHS model, updated in place (settings: HiGHS options)."""
 
-    defaults = {"log_to_console": False, "output_flag": False}
+    defaults = MappingProxyType({"log_to_console": False, "output_flag": False})
 
     def _import(self) -> None:
         import highspy

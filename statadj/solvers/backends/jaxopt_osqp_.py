@@ -15,12 +15,11 @@ warm-started from the previous step's ``KKTSolution`` (x, z and y); each call bl
 answer is ready, so its time is the whole solve. It returns no box multipliers here (BoxOSQP's
 y is the multiplier of A x = z, whose sign convention statadj does not rely on).
 
-Not in the benchmark's default matrix ([`bench`][statadj.solvers.backends.base.Backend.bench]):
-qpsolvers' adapter builds a new ``jaxopt.OSQP`` on every call, so JAX traces and compiles its solve
-loop again every step: 1.28 s a step on this machine (2 cores, loaded; 20 steps of Situation 2 at
-``high`` after a warm-up, through ``statadj.simulate``; 8e-12 rad from ``exact``), so one 1000-step
-paper run would take about 20 minutes. At ``default`` it keeps jaxopt's tol = 1e-3 and fails the
-checks at step 0 (4.4e-4 outside the box), as OSQP does at its defaults. See docs/solvers/.
+Slow through qpsolvers ([`slow`][statadj.solvers.backends.base.Backend.slow]): qpsolvers' adapter
+builds a new ``jaxopt.OSQP`` on every call, so JAX traces and compiles its solve loop again every
+step, seconds where the natively jitted call takes milliseconds (its answers agree with ``exact``
+at ``high``). At ``default`` it keeps jaxopt's tol = 1e-3 and fails the checks at step 0 (4.4e-4
+outside the box), as OSQP does at its defaults. See docs/solvers/.
 """
 
 from __future__ import annotations
@@ -121,8 +120,7 @@ BACKEND = declare(
             updates="nothing (W, z and the box go to each call)",
             updates_weight=True,
         ),
-        bench="recompiled by JAX on every call through qpsolvers (a new jaxopt.OSQP each step: "
-        "about 1.3 s a step on 2 cores), so a 1000-step paper run takes about 20 min; name it "
-        "with --solvers",
+        slow="through qpsolvers JAX compiles a new jaxopt.OSQP on every call (seconds a call); "
+        "the native adapter compiles once per shape n (seconds on its first call)",
     )
 )

@@ -18,9 +18,5 @@ BACKEND = declare(
         qpsolvers_warm=True,
         sparse=False,
         tolerance=lambda eps: {"feastol": eps, "abstol": eps, "reltol": 0.0},
-        # A fresh dense interior-point solve every step, through qpsolvers: the slowest
-        # backend, and never in contention, so `make bench` spends its 10 minutes elsewhere.
-        one_preset="a fresh dense interior-point solve every step through qpsolvers, the slowest"
-        " backend (about 1 ms a step): it is timed where the bars are",
     )
 )

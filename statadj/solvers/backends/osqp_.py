@@ -10,6 +10,8 @@ and polish).
 
 from __future__ import annotations
 
+from types import MappingProxyType
+
 from statadj.qp.problem import BoundQP
 from statadj.solvers.backends.base import (
     Answer,
@@ -29,7 +31,7 @@ __all__ = ["BACKEND", "OSQPNative"]
 class OSQPNative(NativeSolver):
     """Persistent OSQP, warm-started from the previous step (settings: ``osqp.OSQP.setup``)."""
 
-    defaults = {"verbose": False}
+    defaults = MappingProxyType({"verbose": False})
 
     def _import(self) -> None:
         import osqp

@@ -8,6 +8,8 @@ method: the update saves the setup, not iterations, so it does not warm-start. O
 
 from __future__ import annotations
 
+from types import MappingProxyType
+
 import numpy as np
 
 from statadj.qp.problem import BoundQP
@@ -27,7 +29,7 @@ __all__ = ["BACKEND", "PIQPNative"]
 class PIQPNative(NativeSolver):
     """Persistent dense PIQP (settings: ``piqp.DenseSolver().settings`` attributes)."""
 
-    defaults = {"verbose": False, "compute_timings": True}
+    defaults = MappingProxyType({"verbose": False, "compute_timings": True})
 
     def _import(self) -> None:
         import piqp

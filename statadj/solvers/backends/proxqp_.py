@@ -10,6 +10,8 @@ pitfalls).
 
 from __future__ import annotations
 
+from types import MappingProxyType
+
 import numpy as np
 
 from statadj.qp.check import OPTIMALITY_SLACK, residuals
@@ -33,7 +35,7 @@ class ProxQPNative(NativeSolver):
     Settings: ``proxqp.Settings`` attributes (``max_iter``, …).
     """
 
-    defaults = {"verbose": False, "compute_timings": True}
+    defaults = MappingProxyType({"verbose": False, "compute_timings": True})
 
     def _import(self) -> None:
         from proxsuite import proxqp

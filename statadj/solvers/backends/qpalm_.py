@@ -9,6 +9,8 @@ updates, plus solve).
 
 from __future__ import annotations
 
+from types import MappingProxyType
+
 import numpy as np
 
 from statadj.qp.problem import BoundQP
@@ -30,7 +32,7 @@ __all__ = ["BACKEND", "QPALMNative"]
 class QPALMNative(NativeSolver):
     """Persistent QPALM, warm-started from the previous x and y (settings: ``qpalm.Settings``)."""
 
-    defaults = {"verbose": False}
+    defaults = MappingProxyType({"verbose": False})
     _y: np.ndarray | None = None  # the previous y (QPALM's multipliers of A = I)
 
     def _import(self) -> None:

@@ -15,10 +15,9 @@ convergence on 6-variable box QPs here (nor at 1e-8, with 30 or 100 iterations),
 fail there, natively as through qpsolvers; at ``mid`` (1e-6) it converges (``solver_tol`` =
 1e-7 took 7 iterations).
 
-Not in the benchmark's default matrix ([`bench`][statadj.solvers.backends.base.Backend.bench]): each
-call through qpsolvers took about 1.5 s here (6 variables, after a first call of 4.8 s: JAX traces
-the solve again every call), so one paper run of 1,000 steps would take about 25 minutes. See
-docs/solvers/.
+Slow through qpsolvers ([`slow`][statadj.solvers.backends.base.Backend.slow]): qpsolvers' adapter
+calls ``qpax.solve_qp`` unjitted, so JAX traces the solve again on every call, seconds where the
+natively jitted call takes milliseconds. See docs/solvers/.
 """
 
 from __future__ import annotations
@@ -117,7 +116,7 @@ BACKEND = declare(
             persistent=False,
             updates_weight=True,
         ),
-        bench="about 1.5 s a call through qpsolvers here (JAX traces its solve again every call), "
-        "so a paper run takes about 25 min; name it with --solvers",
+        slow="through qpsolvers JAX traces its solve again on every call (seconds a call); the "
+        "native adapter compiles once per shape n (seconds on its first call)",
     )
 )

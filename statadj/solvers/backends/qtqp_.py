@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import math
 from functools import partial
+from types import MappingProxyType
 
 import numpy as np
 
@@ -34,7 +35,7 @@ __all__ = ["BACKEND", "QTQPNative"]
 class QTQPNative(NativeSolver):
     """QTQP, each step warm-started from the previous x, y and s (settings: ``QTQP.solve``)."""
 
-    defaults = {"verbose": False}
+    defaults = MappingProxyType({"verbose": False})
     _warm = None  # the previous (x, y, s)
 
     def _import(self) -> None:
@@ -94,9 +95,7 @@ BACKEND = declare(
         native_what="a qtqp.QTQP per step (the box as cone rows), warm-started from the "
         "previous x, y and s",
         native_starts=Starts(warm_primal=True, warm_dual=True, updates="nothing (built per step)"),
-        # Measured on Situation 2 at high (2 cores, loaded): 16 ms a step through qpsolvers, 7 ms
-        # natively, so its 216 rows would add about half an hour to the 10-minute make bench.
-        bench="7-16 ms a step (the 10 ms sampling gap itself), so its rows would add about half an "
-        "hour to make bench; name it with --solvers",
+        slow="an interior point in numpy and scipy, a new qtqp.QTQP built every step: a call "
+        "costs about a sampling gap",
     )
 )

@@ -11,6 +11,7 @@ the first step).
 from __future__ import annotations
 
 from functools import partial
+from types import MappingProxyType
 
 import numpy as np
 
@@ -32,7 +33,7 @@ __all__ = ["BACKEND", "SCSNative"]
 class SCSNative(NativeSolver):
     """Persistent SCS, warm-started from the previous solution (settings: SCS settings)."""
 
-    defaults = {"verbose": False}
+    defaults = MappingProxyType({"verbose": False})
     _prev = None  # the previous (x, y, s), for the warm arm
 
     def _import(self) -> None:
