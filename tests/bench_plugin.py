@@ -17,8 +17,8 @@ from statadj.solvers import SolverSpec, register
 class CrashSolver(Solver):
     name = "crash"
 
-    def __init__(self, **options):
-        pass
+    def __init__(self, preset="default", **options):
+        self.preset = preset  # what make_solver checks it was built at
 
     def solve(self, qp):
         os._exit(70)
@@ -27,8 +27,8 @@ class CrashSolver(Solver):
 class HangSolver(Solver):
     name = "hang"
 
-    def __init__(self, **options):
-        pass
+    def __init__(self, preset="default", **options):
+        self.preset = preset  # what make_solver checks it was built at
 
     def solve(self, qp):
         while True:
@@ -44,8 +44,8 @@ class WrongSolver(Solver):
 
     name = "wrong"
 
-    def __init__(self, **options):
-        pass
+    def __init__(self, preset="default", **options):
+        self.preset = preset  # what make_solver checks it was built at
 
     def solve(self, qp):
         return QPResult(np.zeros(qp.n), 1, Status.SOLVED, 0.0)

@@ -11,7 +11,7 @@ import pytest
 import tomllib
 
 import statadj
-from statadj.solvers import bench_exclusion, solver_specs
+from statadj.solvers import solver_specs
 from statadj.solvers.backends import BACKENDS, builtin_modules
 from statadj.solvers.backends.base import Backend, NativeSolver, Starts
 
@@ -38,9 +38,10 @@ def test_every_module_declares_one_registered_documented_backend(module):
     assert row.extra in " ".join(EXTRAS["backends"])
     assert isinstance(row.native_starts, Starts)
     if row.native is not None:
-        assert issubclass(row.native, NativeSolver) and row.native.row is row
+        assert issubclass(row.native, NativeSolver)
         assert row.native_starts.updates, "a native adapter says what it updates in place"
-        assert row.native.name == row.native_name
+        for name in names:
+            assert specs[name].backend == row.name and specs[name].slow == row.slow
 
 
 def test_the_new_backends_have_modules():
@@ -50,39 +51,32 @@ def test_the_new_backends_have_modules():
     }
 
 
-def test_every_listed_solver_says_whether_it_is_benchmarked():
-    for spec in solver_specs():
-        reason = bench_exclusion(spec.name)
-        assert (not reason) == (spec.installed and not spec.bench and spec.name != "exact")
+def test_declare_writes_nothing_onto_the_adapter_class():
+    for row in BACKENDS.values():
+        if row.native is not None:
+            assert not {"row", "backend", "name"} & set(vars(row.native)), row.name
 
 
-def test_every_listed_solver_is_in_the_default_matrix_or_says_why_not():
-    options = pytest.importorskip("benchmarks.options")
-    from benchmarks.matrix import slices
-
-    matrix = options.default_solvers()
-    sliced = slices(matrix)
-    for spec in solver_specs():
-        reason = bench_exclusion(spec.name)
-        if spec.name in matrix:  # a slow one runs a labelled slice, saying why (issue 29)
-            assert bool(reason) == (spec.name in sliced), (spec.name, reason)
-        else:
-            assert reason, f"{spec.name} is neither in the default matrix nor says why"
+def test_a_native_adapter_is_built_with_its_row():
+    row = BACKENDS["quadprog"]
+    if "quadprog.native" not in statadj.available_solvers():
+        pytest.skip("quadprog is not installed")
+    solver = row.native(row, preset="low")
+    assert solver.row is row and solver.name == "quadprog.native" and solver.preset == "low"
+    assert solver.start == row.native_starts.arms[0]
 
 
-def test_statadj_solvers_prints_why_a_solver_is_not_benchmarked(capsys):
-    from statadj.cli import main
-
-    assert main(["solvers"]) == 0
-    out = capsys.readouterr().out
-    assert "Not in the benchmark's default matrix" in out
-    assert "exact: the oracle" in out
+def test_no_adapter_shares_mutable_defaults():
+    for row in BACKENDS.values():
+        if row.native is not None:
+            with pytest.raises(TypeError):
+                row.native.defaults["verbose"] = True  # read-only: no instance changes another's
 
 
 @pytest.mark.parametrize("name", ["jaxopt_osqp", "qpax"])
-def test_the_jax_backends_run_in_double_precision_and_say_why_they_are_not_benchmarked(name):
+def test_the_jax_backends_run_in_double_precision_and_say_they_are_slow(name):
     row = BACKENDS[name]
-    assert row.prepare is not None and " s a " in row.bench and "--solvers" in row.bench
+    assert row.prepare is not None and "JAX" in row.slow and "every call" in row.slow
     if name not in statadj.available_solvers():
         pytest.skip(f"{name} is not installed")
     statadj.make_solver(name, preset="high")
@@ -96,11 +90,11 @@ def test_a_backend_without_a_licence_is_skipped_with_a_reason(monkeypatch):
 
     spec = next(s for s in solver_specs() if s.name == "gurobi")
     broken = type(spec)(**{**spec.__dict__, "unusable": lambda: "no licence (test)"})
-    monkeypatch.setitem(solvers._REGISTRY, "gurobi", broken)
+    monkeypatch.setattr(solvers, "_registry", {**solvers._specs(), "gurobi": broken})
     if broken.missing:
         pytest.skip("gurobipy is not installed")
     assert "gurobi" not in statadj.available_solvers()
-    assert "no licence (test)" in bench_exclusion("gurobi")
+    assert broken.unusable_reason == "no licence (test)"
     with pytest.raises(statadj.SolverNotInstalledError, match="cannot run here: no licence"):
         statadj.make_solver("gurobi")
 

@@ -22,14 +22,9 @@ from tests.tiers import sized
 from .conftest import paper_run
 from .test_simulate import TABLE_III
 
-#: Every installed solver but those a backend module keeps out of the benchmark's default matrix
-#: for their speed (jaxopt_osqp and qpax: JAX compiles or traces again on every call through
-#: qpsolvers, 1.5 s to minutes a QP here); tests/test_backend_modules.py checks their reasons.
-SLOW = {
-    s.name
-    for s in solver_specs()
-    if s.bench and s.name.removesuffix(".native") in BACKENDS and s.installed
-}
+#: Every installed solver but those whose calls are slow (their backend says why: JAX compiling or
+#: tracing again, an interior point in numpy: seconds a QP for some), too slow for these sweeps.
+SLOW = {s.name for s in solver_specs() if s.slow and s.installed}
 SOLVERS = [s for s in statadj.available_solvers() if s not in SLOW]
 
 #: Solvers that must pass every random QP at a preset (the others must pass or raise SolverError).

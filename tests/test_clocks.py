@@ -16,9 +16,10 @@ from benchmarks.__main__ import main
 from benchmarks.clocks import OutsideClock, StepClocks, own_flag, own_times
 from benchmarks.matrix import SLICE_PRESET, SLICE_STEPS, Matrix, slices
 from benchmarks.options import default_solvers
+from benchmarks.policy import Treatment, reason
 from benchmarks.scenarios import paper_scenarios
 from statadj import QPResult, Solver, Status
-from statadj.solvers import DISCOVERED_BENCH, SolverSpec, make_solver, solver_specs
+from statadj.solvers import SolverSpec, make_solver, solver_specs
 
 SITUATION_2 = {s.name: s for s in paper_scenarios()}["situation-2"]
 
@@ -41,7 +42,7 @@ def sleeper(monkeypatch):
     from statadj import solvers
 
     spec = SolverSpec("sleeper", _Sleeper, "statadj", "numpy", description="test only: sleeps")
-    monkeypatch.setitem(solvers._REGISTRY, "sleeper", spec)
+    monkeypatch.setattr(solvers, "_registry", {**solvers._specs(), "sleeper": spec})
 
 
 def test_a_solver_that_sleeps_and_reports_a_nanosecond_is_timed_by_its_sleep(sleeper):
@@ -142,9 +143,9 @@ def test_a_bad_deadline_is_one_line_and_exit_2(value, tmp_path, capsys):
 
 def test_a_slow_backend_runs_a_labelled_slice_and_the_rest_are_whole():
     slow = sorted(slices([s.name for s in solver_specs()]))
-    # Every backend whose registry entry says it is too slow for the whole matrix (qpax,
-    # jaxopt_osqp, qtqp, ...), and no other.
-    assert slow and all(s.bench for s in solver_specs() if s.name in slow)
+    # Every backend the policy says is too slow for the whole matrix (qpax, jaxopt_osqp, qtqp,
+    # ...: benchmarks/policy.py), and no other.
+    assert slow and all(reason(s, Treatment.SLICE) for s in slow)
     assert "e47" not in slow and "daqp.native" not in slow
     scenarios = tuple(paper_scenarios())
     matrix = Matrix(("e47", slow[0]), ("default", "high", "low"), scenarios, slices=frozenset(slow))
@@ -159,7 +160,7 @@ def test_the_default_matrix_has_every_installed_solver_but_the_oracle():
     listed = [s.name for s in solver_specs() if s.installed and not s.unusable_reason]
     ours = set(default_solvers())
     missing = [s for s in listed if s != "exact" and s not in ours]
-    discovered = {s.name for s in solver_specs() if s.bench == DISCOVERED_BENCH}
+    discovered = {s.name for s in solver_specs() if s.discovered}
     assert set(missing) <= discovered, missing
 
 
@@ -196,7 +197,7 @@ def test_a_failed_slice_keeps_the_time_of_its_calls(monkeypatch):
     from statadj import solvers
 
     spec = SolverSpec("fails-second", _FailsSecond, "statadj", "numpy", description="test only")
-    monkeypatch.setitem(solvers._REGISTRY, "fails-second", spec)
+    monkeypatch.setattr(solvers, "_registry", {**solvers._specs(), "fails-second": spec})
     row, _ = measure.run_one("fails-second", "high", SITUATION_2, 10, slice_label="first 10 steps")
     assert not row["success"] and row["failed_step"] == 1 and row["slice"] == "first 10 steps"
     assert row["step_time_median_us"] >= 2000.0  # two calls, the failing one included

@@ -51,7 +51,7 @@ def test_warm_start_reuses_previous_solution():
     assert warm.iterations == 0
     s.reset()
     assert s.solve(qp).iterations == cold.iterations
-    assert E47Solver(warm_start=False).solve(qp).iterations == cold.iterations
+    assert E47Solver(start="cold").solve(qp).iterations == cold.iterations
 
 
 def test_failed_solve_is_not_kept_for_warm_start():

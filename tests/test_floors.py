@@ -17,13 +17,13 @@ from statadj.solvers import solver_specs
 from statadj.solvers.exact import ExactSolver
 
 PRESET = "high"
-#: Natives fast enough for a unit test (the bench-excluded JAX and QTQP ones are left out).
+#: Natives fast enough for a unit test (the slow JAX and QTQP ones are left out).
 FAST = sorted(
     s.name
     for s in solver_specs()
     if s.name.endswith(".native")
     and s.name in floors.floor_names()
-    and not s.bench
+    and not s.slow
     and s.name in statadj.available_solvers()
 )
 

@@ -22,7 +22,7 @@ PRESET = "high"
 NATIVES = sorted(
     s.name
     for s in solver_specs()
-    if s.name.endswith(".native") and not s.bench and s.name in statadj.available_solvers()
+    if s.name.endswith(".native") and not s.slow and s.name in statadj.available_solvers()
 )
 
 

@@ -168,7 +168,7 @@ class _Liar(Solver):
     name = "liar"
 
     def __init__(self, preset="default", status=Status.SOLVED):
-        self.status = status
+        self.preset, self.status = preset, status
 
     def solve(self, qp: BoundQP) -> QPResult:
         return QPResult(qp.upper + 1e-3, 1, self.status, 0.0)
@@ -179,7 +179,7 @@ def test_a_claimed_but_rejected_answer_is_flagged(monkeypatch, status, claimed):
     from statadj import solvers
 
     spec = SolverSpec("liar", lambda preset="default": _Liar(preset, status), "statadj", "numpy")
-    monkeypatch.setitem(solvers._REGISTRY, "liar", spec)
+    monkeypatch.setattr(solvers, "_registry", {**solvers._specs(), "liar": spec})
     row, _ = run_one("liar", "high", SITUATION_2, 5)
     assert not row["success"]
     assert row["claimed_but_invalid"] is claimed

@@ -29,10 +29,10 @@ STEPS = slice(100, 140)
 #: kept model keeps the set-up W's equilibration (1.5e-5 apart, measured); a stale W is 0.37.
 AGREEMENT = 1e-4
 
-#: The JAX natives (qpax, jaxopt_osqp: kept out of the bench for their speed) take every W in
-#: each call; their test is tests/test_lean_adapters.py.
+#: The JAX natives (qpax, jaxopt_osqp: slow, compiling per shape) take every W in each call;
+#: their test is tests/test_lean_adapters.py.
 UPDATES = sorted(
-    n for n, r in BACKENDS.items() if r.native and r.native_starts.updates_weight and not r.bench
+    n for n, r in BACKENDS.items() if r.native and r.native_starts.updates_weight and not r.slow
 )
 REBUILDS = sorted(n for n, r in BACKENDS.items() if r.native and not r.native_starts.updates_weight)
 #: Those whose kept model or warm arm starts from the previous step, and gains by it here.
@@ -84,7 +84,7 @@ def _native(backend: str, start: str) -> NativeSolver:
     name = BACKENDS[backend].native_name
     if name not in statadj.available_solvers():
         pytest.skip(f"{name} is not installed or cannot run here")
-    return BACKENDS[backend].native(preset=PRESET, start=start)
+    return statadj.make_solver(name, preset=PRESET, start=start)
 
 
 def _counting(solver: NativeSolver) -> list[int]:
@@ -165,14 +165,17 @@ def test_every_native_that_starts_from_the_previous_step_is_measured_or_says_why
             )
 
 
+def _toy_row(**starts) -> Backend:
+    """The row of a backend no module declares, its native adapter ``_Toy``."""
+    return Backend(
+        "toy", qpsolvers=False, qpsolvers_warm=False, sparse=False, tolerance=lambda eps: {},
+        native=_Toy, native_starts=Starts(warm_primal=True, updates="nothing", **starts),
+    )  # fmt: skip
+
+
 class _Toy(NativeSolver):
     """A native of no backend: the clip of −z/diag(W), recording what each solve started from."""
 
-    name, backend = "toy.native", "toy"
-    row = Backend(
-        "toy", qpsolvers=False, qpsolvers_warm=False, sparse=False, tolerance=lambda eps: {},
-        native_starts=Starts(warm_primal=True, updates="nothing"),
-    )  # fmt: skip
     in_place = False
 
     def _import(self) -> None:
@@ -200,7 +203,8 @@ def _box(W: np.ndarray, n_finite: int = 2) -> BoundQP:
 
 @pytest.mark.parametrize("in_place", [False, True])
 def test_a_new_w_keeps_the_warm_start_and_another_structure_drops_it(in_place):
-    toy = _Toy(start="warm")
+    toy = _Toy(_toy_row(), start="warm")
+    assert toy.name == "toy.native"
     toy.in_place = in_place
     toy.solve(_box(np.eye(2)))
     toy.solve(_box(2.0 * np.eye(2)))  # a new W array: the same problem
@@ -211,10 +215,7 @@ def test_a_new_w_keeps_the_warm_start_and_another_structure_drops_it(in_place):
 
 @pytest.mark.parametrize("in_place", [False, True])
 def test_the_hot_arm_sets_up_again_on_a_new_w_only_where_the_model_cannot_take_it(in_place):
-    toy = type("HotToy", (_Toy,), {"row": Backend(
-        "toy", qpsolvers=False, qpsolvers_warm=False, sparse=False, tolerance=lambda eps: {},
-        native_starts=Starts(warm_primal=True, updates="nothing", persistent=True),
-    )})(start="hot")  # fmt: skip
+    toy = _Toy(_toy_row(persistent=True), start="hot")
     toy.in_place = in_place
     for scale in (1.0, 2.0, 3.0):
         toy.solve(_box(scale * np.eye(2)))
@@ -228,7 +229,7 @@ def test_a_kept_highs_model_gets_the_time_limit_per_run_not_in_total():
     if "highs.native" not in statadj.available_solvers():
         pytest.skip("highs.native is not installed")
     limit = 0.2
-    solver = BACKENDS["highs"].native(preset=PRESET, time_limit=limit)
+    solver = statadj.make_solver("highs.native", preset=PRESET, time_limit=limit)
     qps = recorded()
     solver.solve(qps[100])
     assert solver._model.getRunTime() >= limit

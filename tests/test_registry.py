@@ -42,7 +42,7 @@ def absent_solver(monkeypatch):
     spec = SolverSpec(
         "absent", lambda **o: None, "absent-pkg", "statadj_no_such_module", extra="backends"
     )
-    monkeypatch.setitem(solvers._REGISTRY, "absent", spec)
+    monkeypatch.setattr(solvers, "_registry", {**solvers._specs(), "absent": spec})
     return spec
 
 
@@ -60,12 +60,55 @@ def test_unknown_name_lists_what_is_available():
         statadj.make_solver("nosuch.native")
 
 
-def test_register_replaces_by_name(absent_solver, monkeypatch):
+def test_register_replaces_by_name(absent_solver):
+    replacement = SolverSpec("absent", lambda **o: None, "statadj", "numpy")
+    assert register(replacement) is replacement and replacement.installed
+    assert {s.name: s for s in solver_specs()}["absent"] is replacement
+
+
+def test_the_registry_is_read_only_and_register_builds_it_again(monkeypatch):
     from statadj import solvers
 
-    replacement = SolverSpec("absent", lambda **o: None, "statadj", "numpy")
-    monkeypatch.setitem(solvers._REGISTRY, "absent", solvers._REGISTRY["absent"])
-    assert register(replacement) is replacement and replacement.installed
+    before = solvers._specs()
+    monkeypatch.setattr(solvers, "_registry", before)  # put back after the test
+    spec = SolverSpec("absent", lambda **o: None, "statadj", "numpy")
+    with pytest.raises(TypeError):
+        before["absent"] = spec  # a mappingproxy takes no assignment
+    register(spec)
+    assert solvers._specs() is not before and "absent" not in before
+    assert solvers._specs()["absent"] is spec
+
+
+class _Forgetful(statadj.Solver):
+    """Takes a preset and a start but records neither: a factory that drops what it is handed."""
+
+    name = "forgetful"
+
+    def __init__(self, preset="default", start=None):
+        pass
+
+    def solve(self, qp):
+        raise AssertionError("never solved")
+
+
+def test_a_factory_that_drops_the_preset_is_one_clear_error(monkeypatch):
+    from statadj import solvers
+
+    spec = SolverSpec("forgetful", _Forgetful, "statadj", "numpy", starts=("cold", "warm"))
+    monkeypatch.setattr(solvers, "_registry", {**solvers._specs(), "forgetful": spec})
+    assert statadj.make_solver("forgetful").preset == "default"  # what it does unasked
+    with pytest.raises(statadj.InputError, match="built at preset 'default'.*'high'"):
+        statadj.make_solver("forgetful", preset="high")
+    with pytest.raises(statadj.InputError, match="start ''.*'warm' asked"):
+        statadj.make_solver("forgetful", start="warm")
+
+
+@pytest.mark.parametrize("name", ["e47", "exact", *statadj.available_solvers()[2:4]])
+def test_the_constructor_records_the_preset_and_start_it_is_handed(name):
+    spec = {s.name: s for s in solver_specs()}[name]
+    for start in spec.starts:
+        solver = statadj.make_solver(name, preset="low", start=start)
+        assert (solver.preset, solver.start) == ("low", start)
 
 
 def test_cli_lists_every_solver(capsys, absent_solver):
@@ -79,19 +122,40 @@ def test_cli_lists_every_solver(capsys, absent_solver):
     assert rows["exact"][3] == "no"
 
 
-def test_a_backend_qpsolvers_reports_beyond_the_known_ones_is_registered(monkeypatch):
+@pytest.fixture
+def fakeqp(monkeypatch):
+    """qpsolvers reporting one backend more, ``fakeqp`` (quadprog under another name), and a
+    registry not yet built (as in a fresh process)."""
     qpsolvers = pytest.importorskip("qpsolvers")
     if "quadprog" not in qpsolvers.available_solvers:
         pytest.skip("quadprog is not installed")
     from statadj import solvers
 
-    monkeypatch.setattr(solvers, "_REGISTRY", dict(solvers._REGISTRY))
     monkeypatch.setattr(qpsolvers, "available_solvers", [*qpsolvers.available_solvers, "fakeqp"])
     functions = qpsolvers.solvers.solve_function
     monkeypatch.setitem(functions, "fakeqp", functions["quadprog"])
+    monkeypatch.setattr(solvers, "_registry", None)
+
+
+def test_a_backend_qpsolvers_reports_beyond_the_known_ones_is_registered(fakeqp):
+    assert "fakeqp" in statadj.available_solvers()  # before any make_solver call
+    spec = {s.name: s for s in solver_specs()}["fakeqp"]
+    assert spec.discovered and spec.backend == "fakeqp" and "no preset table" in spec.description
     traj = statadj.simulate(THETA0, THETA_D, solver="fakeqp", preset="high", duration=1.0)
     assert traj.params["solver"] == "fakeqp"
-    assert "fakeqp" in statadj.available_solvers()
+
+
+def test_available_solvers_does_not_depend_on_what_was_called_before(fakeqp, monkeypatch):
+    from statadj import solvers
+
+    first = statadj.available_solvers()
+    monkeypatch.setattr(solvers, "_registry", None)  # another fresh process
+    with pytest.raises(UnknownSolverError):
+        statadj.make_solver("nosuch")  # was: a miss discovered (and registered) more names
+    statadj.make_solver("fakeqp", preset="high")
+    assert statadj.available_solvers() == first
+    monkeypatch.setattr(solvers, "_registry", None)
+    assert statadj.available_solvers() == first  # and without those calls
 
 
 @pytest.mark.integration

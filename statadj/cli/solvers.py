@@ -29,7 +29,7 @@ def run(args) -> int:
     widths = [max(len(r[i]) for r in rows) for i in range(5)]
     for r in rows:
         print("  ".join(c.ljust(w) for c, w in zip(r[:5], widths, strict=True)) + "  " + r[5])
-    _notes("Slow (a call costs more than a 10 ms sampling gap):", [(s.name, s.slow) for s in specs])
+    _notes("Slow (a call costs a 10 ms sampling gap or more):", [(s.name, s.slow) for s in specs])
     _notes("Installed but unusable here:", [(s.name, s.unusable_reason) for s in specs])
     return 0
 

@@ -74,7 +74,7 @@ class SolverSpec:
         The backend it drives (a key of [`BACKENDS`][statadj.solvers.backends.BACKENDS], or a
         backend qpsolvers found); "" for a solver that drives none (``e47``, ``exact``, a user's).
     slow : str
-        Why one call costs more than a sampling gap (h = 10 ms): its backend's
+        Why one call costs a sampling gap (h = 10 ms) or more: its backend's
         [`Backend.slow`][statadj.solvers.backends.base.Backend.slow]; "" when it does not.
     discovered : bool
         Found through qpsolvers on this machine, with no backend module in statadj: no options

@@ -106,7 +106,7 @@ def cheat(monkeypatch):
 
     def use(factory):
         spec = SolverSpec("cheat", factory, "statadj", "numpy", description="test only")
-        monkeypatch.setitem(solvers._REGISTRY, "cheat", spec)
+        monkeypatch.setattr(solvers, "_registry", {**solvers._specs(), "cheat": spec})
         return "cheat"
 
     return use

@@ -45,7 +45,7 @@ def liar(monkeypatch):
 
     def register(seconds: float) -> None:
         spec = SolverSpec("liar", _liar(seconds), "statadj", "numpy", description="test only")
-        monkeypatch.setitem(solvers._REGISTRY, "liar", spec)
+        monkeypatch.setattr(solvers, "_registry", {**solvers._specs(), "liar": spec})
 
     return register
 

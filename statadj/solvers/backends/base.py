@@ -178,7 +178,7 @@ class Backend:
         Whether qpsolvers' adapter records its ``build_time`` and ``solve_time`` (qpsolvers
         4.13.0's pyqpmad adapter does not).
     slow : str
-        Why one call of its adapters costs more than a sampling gap (h = 10 ms), as a fact of
+        Why one call of its adapters costs a sampling gap (h = 10 ms) or more, as a fact of
         the solver (JAX compiling again, a pure-Python interior point); "" when it does not.
     """
 
