@@ -108,6 +108,7 @@ def clocks_table() -> str:
 
 def backend_facts(name: str) -> str:
     """The facts table of one backend, from its module's :class:`Backend`."""
+    from benchmarks.policy import treatment
     from statadj.qp.presets import PRESETS
     from statadj.solvers.backends import BACKENDS, STEP_TIME_LIMIT
 
@@ -128,7 +129,14 @@ def backend_facts(name: str) -> str:
     ]
     if b.native:
         rows.append(("native's own clock", b.native_own_clock or "none"))
-    rows.append(("in the default benchmark matrix", "no: " + b.bench if b.bench else "yes"))
+    rows.append(("slow", b.slow or "no (a call costs less than a sampling gap)"))
+    policy = treatment(name)  # the benchmark's decision, not a fact of the module
+    rows.append(
+        (
+            "the benchmark's default matrix (`benchmarks/policy.py`)",
+            f"{policy.treatment.value}: {policy.why}" if policy else "runs it whole",
+        )
+    )
     for preset, eps in PRESETS.items():
         if eps is not None:
             opts = b.options(preset)
