@@ -265,7 +265,9 @@ _BINDINGS: dict[str, _Binding] = {
 def floor_names() -> list[str]:
     """Every solver with a floor here: ``e47`` and every declared native with a binding loop."""
     natives = [
-        row.native_name for name, row in BACKENDS.items() if row.native and name in _BINDINGS
+        row.native_name
+        for name, row in BACKENDS.items()
+        if row.identity.native and name in _BINDINGS
     ]
     return ["e47", *natives]
 

@@ -179,7 +179,7 @@ class Matrix:
         if solver not in self.slices:
             return self.max_steps
         row = BACKENDS.get(solver)
-        jax_route = row is not None and row.prepare is jax_float64
+        jax_route = row is not None and row.identity.prepare is jax_float64
         steps = JAX_ROUTE_SLICE_STEPS if jax_route else SLICE_STEPS
         return steps if self.max_steps is None else min(steps, self.max_steps)
 
@@ -277,8 +277,8 @@ def routes(solvers: list[str]) -> frozenset[str]:
         if s == E47_ENGINE
         or (
             s in BACKENDS
-            and BACKENDS[s].qpsolvers
-            and (BACKENDS[s].native or reason(s, Treatment.ONE_PRESET))
+            and BACKENDS[s].identity.qpsolvers
+            and (BACKENDS[s].identity.native or reason(s, Treatment.ONE_PRESET))
         )
     )
 

@@ -182,7 +182,7 @@ def clock_of(solver: str) -> str:
         return ""
     if solver.endswith(".native"):
         return row.native_own_clock
-    return f"qpsolvers extras: {row.clock}" if row.qpsolvers_clock else ""
+    return f"qpsolvers extras: {row.clocks.own}" if row.clocks.qpsolvers else ""
 
 
 def _clocks(results: list[QPResult], solver: str, outside: list[float], deadline: float) -> dict:

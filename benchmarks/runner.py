@@ -59,7 +59,7 @@ def _hide_jax(solver: str) -> None:
     name = registry_name(solver)
     row = BACKENDS.get(name.removesuffix(".native"))
     builtin = row is not None or name in ("e47", "exact")
-    if builtin and (row is None or row.prepare is not jax_float64):
+    if builtin and (row is None or row.identity.prepare is not jax_float64):
         sys.modules.setdefault("jax", None)  # None in sys.modules: import raises ImportError
 
 

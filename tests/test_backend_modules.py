@@ -28,20 +28,20 @@ def test_every_module_declares_one_registered_documented_backend(module):
     assert isinstance(row, Backend) and BACKENDS[row.name] is row
     assert module.rsplit(".", 1)[1] == row.name + "_"  # one module per backend, named after it
     specs = {s.name: s for s in solver_specs()}
-    names = [row.name] * row.qpsolvers + ([row.native_name] if row.native else [])
+    names = [row.name] * row.identity.qpsolvers + ([row.native_name] if row.identity.native else [])
     readme = readme_solver_rows()
     for name in names:
-        assert specs[name].extra == row.extra == row.name, name
+        assert specs[name].extra == row.identity.extra == row.name, name
         assert name in readme, f"{name} has no row in the README's solver table"
     # Its extra, named after it, installs its package, and `backends` includes that extra.
-    assert row.package.lower() in " ".join(EXTRAS[row.extra]).lower()
-    assert row.extra in " ".join(EXTRAS["backends"])
-    assert isinstance(row.native_starts, Starts)
-    if row.native is not None:
-        assert issubclass(row.native, NativeSolver)
-        assert row.native_starts.updates, "a native adapter says what it updates in place"
+    assert row.identity.package.lower() in " ".join(EXTRAS[row.identity.extra]).lower()
+    assert row.identity.extra in " ".join(EXTRAS["backends"])
+    assert isinstance(row.starts.native, Starts)
+    if row.identity.native is not None:
+        assert issubclass(row.identity.native, NativeSolver)
+        assert row.starts.native.updates, "a native adapter says what it updates in place"
         for name in names:
-            assert specs[name].backend == row.name and specs[name].slow == row.slow
+            assert specs[name].backend == row.name and specs[name].slow == row.identity.slow
 
 
 def test_the_new_backends_have_modules():
@@ -53,30 +53,35 @@ def test_the_new_backends_have_modules():
 
 def test_declare_writes_nothing_onto_the_adapter_class():
     for row in BACKENDS.values():
-        if row.native is not None:
-            assert not {"row", "backend", "name"} & set(vars(row.native)), row.name
+        if row.identity.native is not None:
+            assert not {"row", "backend", "name"} & set(vars(row.identity.native)), row.name
 
 
 def test_a_native_adapter_is_built_with_its_row():
     row = BACKENDS["quadprog"]
     if "quadprog.native" not in statadj.available_solvers():
         pytest.skip("quadprog is not installed")
-    solver = row.native(row, preset="low")
+    solver = row.identity.native(row, preset="low")
     assert solver.row is row and solver.name == "quadprog.native" and solver.preset == "low"
-    assert solver.start == row.native_starts.arms[0]
+    assert solver.start == row.starts.native.arms[0]
 
 
 def test_no_adapter_shares_mutable_defaults():
     for row in BACKENDS.values():
-        if row.native is not None:
+        if row.identity.native is not None:
             with pytest.raises(TypeError):
-                row.native.defaults["verbose"] = True  # read-only: no instance changes another's
+                # read-only: no instance changes another's
+                row.identity.native.defaults["verbose"] = True
 
 
 @pytest.mark.parametrize("name", ["jaxopt_osqp", "qpax"])
 def test_the_jax_backends_run_in_double_precision_and_say_they_are_slow(name):
     row = BACKENDS[name]
-    assert row.prepare is not None and "JAX" in row.slow and "every call" in row.slow
+    assert (
+        row.identity.prepare is not None
+        and "JAX" in row.identity.slow
+        and "every call" in row.identity.slow
+    )
     if name not in statadj.available_solvers():
         pytest.skip(f"{name} is not installed")
     statadj.make_solver(name, preset="high")
@@ -118,7 +123,9 @@ def test_a_backend_that_takes_no_box_only_problem_gets_the_box_as_g_and_h(monkey
 
     if "clarabel" not in statadj.available_solvers():
         pytest.skip("clarabel is not installed")
-    row = dataclasses.replace(BACKENDS["clarabel"], box_as_inequalities=True)
+    clarabel = BACKENDS["clarabel"]
+    options = dataclasses.replace(clarabel.options, box_as_inequalities=True)
+    row = dataclasses.replace(clarabel, options=options)
     table = dict(BACKENDS, clarabel=row)
     monkeypatch.setattr("statadj.solvers.qpsolvers_.BACKENDS", table)
     monkeypatch.setattr(backends, "BACKENDS", table)

@@ -71,7 +71,7 @@ MUST_PASS_RANDOM = {
 #: 1e-9 with it); highs.native, HiGHS's own API, for the same reason (the Hessian regularization
 #: leaves a complementarity gap of 1e-8 at step 136 at `high`, and 4e-5 once `mid` stops early).
 MUST_PASS_SITUATION_2 = set(SOLVERS) - {"ecos", "highs", "highs.native"}
-NATIVE_PAIRS = [(b.name, b.native_name) for b in BACKENDS.values() if b.native]
+NATIVE_PAIRS = [(b.name, b.native_name) for b in BACKENDS.values() if b.identity.native]
 #: How far a pair's raw answers may be apart on a QP of the exact run (1e-6 unless said): QTQP's
 #: interior point, warm-started in qtqp.native and cold through qpsolvers, stops at another ε-KKT
 #: point near a degenerate vertex (1.5e-6 apart with qtqp 0.0.7; their runs agree within 1e-6).
@@ -295,7 +295,10 @@ def test_backend_table_drives_both_adapters(row):
     limit = row.time_limit_options(STEP_TIME_LIMIT)
     tolerances = backend_options(row.name, "high")
     wanted = {
-        row.name: ({**row.qpsolvers_options, **limit, **tolerances}, row.qpsolvers_warm),
+        row.name: (
+            {**row.options.qpsolvers, **limit, **tolerances},
+            row.starts.qpsolvers.warm_primal,
+        ),
         row.native_name: ({**limit, **tolerances}, row.native_warm),
     }
     for name, (expected, warm) in wanted.items():

@@ -38,8 +38,13 @@ def test_the_readme_table_is_the_registry():
 
 def _known() -> set[str]:
     """The solvers statadj registers at import (not the ones discovered on this machine)."""
-    qpsolvers = (r.name for r in BACKENDS.values() if r.qpsolvers)
-    return {"e47", "exact", *qpsolvers, *(r.native_name for r in BACKENDS.values() if r.native)}
+    qpsolvers = (r.name for r in BACKENDS.values() if r.identity.qpsolvers)
+    return {
+        "e47",
+        "exact",
+        *qpsolvers,
+        *(r.native_name for r in BACKENDS.values() if r.identity.native),
+    }
 
 
 def test_statadj_solvers_prints_the_registry(capsys):

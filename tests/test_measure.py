@@ -32,14 +32,14 @@ def _has_own_clock(name: str) -> bool:
     row = BACKENDS.get(name.removesuffix(".native"))
     if row is None:
         return False
-    return bool(row.native_own_clock if name.endswith(".native") else row.qpsolvers_clock)
+    return bool(row.native_own_clock if name.endswith(".native") else row.clocks.qpsolvers)
 
 
 def _steps(name: str) -> int:
     """30 steps, but 5 for a JAX backend: jaxopt compiles its solve anew at every qpsolvers call
     (about 2 s a step here), and 5 steps show its clock as well."""
     row = BACKENDS.get(name.removesuffix(".native"))
-    return 5 if row is not None and row.prepare is jax_float64 else 30
+    return 5 if row is not None and row.identity.prepare is jax_float64 else 30
 
 
 @pytest.mark.slow

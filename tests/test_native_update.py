@@ -19,7 +19,15 @@ from statadj import BoundQP
 from statadj.qp.check import measure
 from statadj.qp.presets import acceptance
 from statadj.solvers.backends import BACKENDS
-from statadj.solvers.backends.base import Answer, Backend, NativeSolver, Starts
+from statadj.solvers.backends.base import (
+    AdapterStarts,
+    Answer,
+    Backend,
+    Identity,
+    NativeSolver,
+    Options,
+    Starts,
+)
 from statadj.solvers.exact import ExactSolver
 from tests.tiers import sized
 
@@ -32,9 +40,13 @@ AGREEMENT = 1e-4
 #: The JAX natives (qpax, jaxopt_osqp: slow, compiling per shape) take every W in each call;
 #: their test is tests/test_lean_adapters.py.
 UPDATES = sorted(
-    n for n, r in BACKENDS.items() if r.native and r.native_starts.updates_weight and not r.slow
+    n
+    for n, r in BACKENDS.items()
+    if r.identity.native and r.starts.native.updates_weight and not r.identity.slow
 )
-REBUILDS = sorted(n for n, r in BACKENDS.items() if r.native and not r.native_starts.updates_weight)
+REBUILDS = sorted(
+    n for n, r in BACKENDS.items() if r.identity.native and not r.starts.native.updates_weight
+)
 #: Those whose kept model or warm arm starts from the previous step, and gains by it here.
 #: Not: the interior-point methods (clarabel, piqp, gurobi's barrier, highs), which save the
 #: setup, not iterations; pyqpmad (Goldfarb–Idnani starts from the unconstrained optimum);
@@ -105,9 +117,9 @@ def _iterations(solver: NativeSolver, qps) -> int:
 
 def test_the_facts_say_which_natives_update_w_in_place():
     for row in BACKENDS.values():
-        if row.native is not None:
-            overrides = row.native._update_weight is not NativeSolver._update_weight
-            assert row.native_starts.updates_weight == overrides, row.name
+        if row.identity.native is not None:
+            overrides = row.identity.native._update_weight is not NativeSolver._update_weight
+            assert row.starts.native.updates_weight == overrides, row.name
     assert {"osqp", "proxqp", "piqp", "clarabel", "qpalm"} <= set(UPDATES)
     assert {"scs", "qtqp", "quadprog"} == set(REBUILDS)
 
@@ -130,7 +142,7 @@ def test_a_kept_model_takes_each_new_w_in_place_and_answers_as_a_fresh_one(backe
 @pytest.mark.parametrize("backend", REBUILDS)
 def test_a_native_that_cannot_update_w_rebuilds_and_is_still_handed_the_warm_start(backend):
     row = BACKENDS[backend]
-    solver = _native(backend, row.native_starts.arms[0])
+    solver = _native(backend, row.starts.native.arms[0])
     setups, handed, solve = _counting(solver), [], solver._solve
 
     def spied(qp, fresh):
@@ -142,7 +154,7 @@ def test_a_native_that_cannot_update_w_rebuilds_and_is_still_handed_the_warm_sta
     for qp in qps:
         assert solver.solve(qp).x is not None
     assert setups == [len(qps)]
-    assert all(handed[1:]) == (row.native_starts.warm_primal or bool(row.native_starts.hot))
+    assert all(handed[1:]) == (row.starts.native.warm_primal or bool(row.starts.native.hot))
 
 
 @pytest.mark.slow
@@ -157,7 +169,7 @@ def test_starting_from_the_previous_step_takes_fewer_iterations_under_w_theta(ba
 
 def test_every_native_that_starts_from_the_previous_step_is_measured_or_says_why_not():
     for name, row in BACKENDS.items():
-        if row.native is not None and row.native_warm and name not in GAINS:
+        if row.identity.native is not None and row.native_warm and name not in GAINS:
             # jaxopt_osqp: its first call compiles for seconds, too slow for this tier (that it
             # compiles once per shape is tests/test_lean_adapters.py's test).
             assert name in ("proxqp", "pyqpmad", "jaxopt_osqp"), (
@@ -168,9 +180,11 @@ def test_every_native_that_starts_from_the_previous_step_is_measured_or_says_why
 def _toy_row(**starts) -> Backend:
     """The row of a backend no module declares, its native adapter ``_Toy``."""
     return Backend(
-        "toy", qpsolvers=False, qpsolvers_warm=False, sparse=False, tolerance=lambda eps: {},
-        native=_Toy, native_starts=Starts(warm_primal=True, updates="nothing", **starts),
-    )  # fmt: skip
+        "toy",
+        Identity(qpsolvers=False, native=_Toy),
+        Options(lambda eps: {}),
+        AdapterStarts(native=Starts(warm_primal=True, updates="nothing", **starts)),
+    )
 
 
 class _Toy(NativeSolver):

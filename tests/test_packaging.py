@@ -36,8 +36,8 @@ def _names(requirements: list[str]) -> set[str]:
 
 def test_every_backend_has_the_extra_qpsolvers_names_and_backends_has_them_all():
     backends = _names(EXTRAS["backends"])
-    known = {r.name for r in BACKENDS.values() if r.qpsolvers} | {
-        r.native_name for r in BACKENDS.values() if r.native
+    known = {r.name for r in BACKENDS.values() if r.identity.qpsolvers} | {
+        r.native_name for r in BACKENDS.values() if r.identity.native
     }
     specs = [s for s in solver_specs() if s.name in known]  # not those qpsolvers discovers
     assert len(specs) == len(known) >= 29

@@ -31,7 +31,7 @@ def test_every_listed_solver_is_in_the_default_matrix_or_says_why_not():
 def test_a_slow_backend_gets_a_decision_of_the_policy():
     """A backend whose calls are slow (a solver fact) is treated by the policy: a newly added
     slow backend cannot reach the whole default matrix unnoticed."""
-    slow = {row.name for row in BACKENDS.values() if row.slow}
+    slow = {row.name for row in BACKENDS.values() if row.identity.slow}
     assert slow
     for name in slow:
         assert treatment(name) is not None, name

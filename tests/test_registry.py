@@ -11,8 +11,8 @@ from statadj.solvers.backends import BACKENDS
 
 #: Every backend module's adapters, in the registry's order: the qpsolvers ones sorted by name,
 #: then the natives sorted by name (the order of `statadj solvers`).
-QPSOLVERS_NAMES = [b.name for b in BACKENDS.values() if b.qpsolvers]
-NATIVE_NAMES = [b.native_name for b in BACKENDS.values() if b.native]
+QPSOLVERS_NAMES = [b.name for b in BACKENDS.values() if b.identity.qpsolvers]
+NATIVE_NAMES = [b.native_name for b in BACKENDS.values() if b.identity.native]
 ALL_NAMES = ["e47", "exact", *QPSOLVERS_NAMES, *NATIVE_NAMES]
 
 
@@ -164,7 +164,7 @@ def test_statadj_works_without_the_backends_extra():
     import subprocess
     import sys
 
-    blocked = ["qpsolvers", *(b.module for b in BACKENDS.values()), "scipy.sparse"]
+    blocked = ["qpsolvers", *(b.identity.module for b in BACKENDS.values()), "scipy.sparse"]
     code = f"""
 import sys
 for m in {blocked!r}:

@@ -86,9 +86,9 @@ def preset_options_table() -> str:
     presets = [p for p, eps in PRESETS.items() if eps is not None]
     rows = []
     for b in BACKENDS.values():
-        opts = b.options(presets[0])
+        opts = b.options.at(presets[0])
         names = ", ".join(f"`{k}`" for k in opts) or "none (fixed tolerance)"
-        limit = _code(b.time_limit) if b.time_limit else "none"
+        limit = _code(b.options.time_limit) if b.options.time_limit else "none"
         rows.append((f"[`{b.name}`]({b.name}.md)", names, limit))
     return table(("backend", "options a preset sets", "per-solve time limit option"), rows)
 
@@ -99,9 +99,13 @@ def clocks_table() -> str:
 
     rows = []
     for b in BACKENDS.values():
-        through = (b.clock if b.qpsolvers_clock else "none (qpsolvers drops it)") if b.clock else ""
-        native = (b.native_own_clock or "none") if b.native else "no native adapter"
-        qpsolvers = (through or "none") if b.qpsolvers else "not through qpsolvers"
+        through = (
+            (b.clocks.own if b.clocks.qpsolvers else "none (qpsolvers drops it)")
+            if b.clocks.own
+            else ""
+        )
+        native = (b.native_own_clock or "none") if b.identity.native else "no native adapter"
+        qpsolvers = (through or "none") if b.identity.qpsolvers else "not through qpsolvers"
         rows.append((f"[`{b.name}`](solvers/{b.name}.md)", qpsolvers, native))
     return table(("backend", "own clock through qpsolvers", "own clock of the native"), rows)
 
@@ -114,22 +118,22 @@ def backend_facts(name: str) -> str:
 
     b = BACKENDS[name]
     rows = [
-        ("package (distribution)", _code(b.package)),
-        ("module imported", _code(b.module)),
-        ("extra", f"`pip install 'statadj[{b.extra}]'`"),
-        ("through qpsolvers", f"yes, as `{b.name}`" if b.qpsolvers else "no"),
-        ("native adapter", f"`{b.native_name}`" if b.native else "none"),
-        ("P handed over as", "scipy CSC (sparse)" if b.sparse else "dense array"),
-        ("qpsolvers forwards `initvals`", "yes" if b.qpsolvers_warm else "no"),
+        ("package (distribution)", _code(b.identity.package)),
+        ("module imported", _code(b.identity.module)),
+        ("extra", f"`pip install 'statadj[{b.identity.extra}]'`"),
+        ("through qpsolvers", f"yes, as `{b.name}`" if b.identity.qpsolvers else "no"),
+        ("native adapter", f"`{b.native_name}`" if b.identity.native else "none"),
+        ("P handed over as", "scipy CSC (sparse)" if b.options.sparse else "dense array"),
+        ("qpsolvers forwards `initvals`", "yes" if b.starts.qpsolvers.warm_primal else "no"),
         (
             "per-solve time limit",
-            f"`{b.time_limit}` = {STEP_TIME_LIMIT:g} s" if b.time_limit else "none",
+            f"`{b.options.time_limit}` = {STEP_TIME_LIMIT:g} s" if b.options.time_limit else "none",
         ),
-        ("own clock", b.clock or "none"),
+        ("own clock", b.clocks.own or "none"),
     ]
-    if b.native:
+    if b.identity.native:
         rows.append(("native's own clock", b.native_own_clock or "none"))
-    rows.append(("slow", b.slow or "no (a call costs less than a sampling gap)"))
+    rows.append(("slow", b.identity.slow or "no (a call costs less than a sampling gap)"))
     policy = treatment(name)  # the benchmark's decision, not a fact of the module
     rows.append(
         (
@@ -139,7 +143,7 @@ def backend_facts(name: str) -> str:
     )
     for preset, eps in PRESETS.items():
         if eps is not None:
-            opts = b.options(preset)
+            opts = b.options.at(preset)
             shown = ", ".join(f"`{k}` = {v:g}" for k, v in opts.items()) or "none"
             rows.append((f"options at `{preset}`", shown))
     return table(("fact", "value"), rows)
@@ -162,10 +166,10 @@ def backend_starts(name: str) -> str:
 
     b = BACKENDS[name]
     rows = []
-    if b.qpsolvers:
-        rows.append(_starts_rows(f"`{b.name}` (qpsolvers)", b.qpsolvers_starts))
-    if b.native:
-        rows.append(_starts_rows(f"`{b.native_name}`", b.native_starts))
+    if b.identity.qpsolvers:
+        rows.append(_starts_rows(f"`{b.name}` (qpsolvers)", b.starts.qpsolvers))
+    if b.identity.native:
+        rows.append(_starts_rows(f"`{b.native_name}`", b.starts.native))
     header = ("adapter", "start arms", "previous x", "multipliers", "keeps", "updates in place")
     return table(header, rows)
 
@@ -179,7 +183,7 @@ def backend_page(name: str) -> str:
 
     b = BACKENDS[name]
     specs = {s.name: s for s in solver_specs()}
-    adapters = [n for n in (b.name if b.qpsolvers else "", b.native_name) if n]
+    adapters = [n for n in (b.name if b.identity.qpsolvers else "", b.native_name) if n]
     out = [f"# {name}", ""]
     out += [f"- **`{n}`**: {specs[n].description}" for n in adapters if n in specs]
     out += ["", "## Facts", "", "Generated from its module's `Backend`.", "", backend_facts(name)]

@@ -338,48 +338,50 @@ def _builtin_specs() -> list[SolverSpec]:
         ),
         SolverSpec("exact", _exact, "statadj", "numpy", description=EXACT_DESCRIPTION),
     ]
-    for row in (row for row in BACKENDS.values() if row.qpsolvers):
-        description = qpsolvers_description(row.qpsolvers_warm, row.box_as_inequalities)
+    for row in (row for row in BACKENDS.values() if row.identity.qpsolvers):
+        warm = row.starts.qpsolvers.warm_primal
+        description = qpsolvers_description(warm, row.options.box_as_inequalities)
         factory = functools.partial(QpsolversSolver, row.name)
         specs.append(
             _backend_spec(
                 row,
                 row.name,
                 factory,
-                row.qpsolvers_warm,
+                warm,
                 description,
-                row.qpsolvers_starts.arms,
+                row.starts.qpsolvers.arms,
                 ("qpsolvers",),
-            )  # fmt: skip
+            )
         )
-    for row in (row for row in BACKENDS.values() if row.native):
-        factory = functools.partial(row.native, row)
+    for row in (row for row in BACKENDS.values() if row.identity.native):
+        factory = functools.partial(row.identity.native, row)
         specs.append(
             _backend_spec(
                 row,
                 row.native_name,
                 factory,
                 row.native_warm,
-                row.native_what,
-                row.native_starts.arms,
-            )  # fmt: skip
+                row.identity.native_what,
+                row.starts.native.arms,
+            )
         )
     return specs
 
 
 def _backend_spec(row, name, factory, warm_starts, description, starts, requires=()) -> SolverSpec:
     """The spec of one adapter of a backend module's row, installed by the extra named after it."""
+    identity = row.identity
     return SolverSpec(
         name,
         factory,
-        row.package,
-        row.module,
-        extra=row.extra,  # the per-solver extra, named after the backend
+        identity.package,
+        identity.module,
+        extra=identity.extra,  # the per-solver extra, named after the backend
         warm_starts=warm_starts,
         description=description,
         requires=requires,
-        unusable=row.unusable,
+        unusable=identity.unusable,
         starts=starts,
         backend=row.name,
-        slow=row.slow,
+        slow=identity.slow,
     )

@@ -29,7 +29,7 @@ from statadj.compiled import compiled
 from statadj.exceptions import InputError
 from statadj.qp.presets import PRESETS, check_preset
 from statadj.qp.problem import BoundQP, EngineSettings, QPResult, Solver, Status
-from statadj.solvers.backends.base import check_start
+from statadj.solvers.backends.facts import check_start
 from statadj.validation import count, positive
 
 __all__ = [

@@ -17,7 +17,7 @@ from statadj.compiled import compiled
 from statadj.exceptions import InputError, SolverError
 from statadj.qp.presets import check_preset
 from statadj.qp.problem import BoundQP, QPResult, Solver, Status, project
-from statadj.solvers.backends.base import check_start
+from statadj.solvers.backends.facts import check_start
 
 __all__ = [
     "ExactSolver",

@@ -64,17 +64,17 @@ class QpsolversSolver(Solver):
         self._qpsolvers = qpsolvers
         self.name = backend  # one class, many registry names
         row = BACKENDS.get(backend)  # None for a backend qpsolvers found beyond the modules
-        if row is not None and row.prepare is not None:
-            row.prepare()
-        arms = row.qpsolvers_starts.arms if row is not None else ("cold",)
+        if row is not None and row.identity.prepare is not None:
+            row.identity.prepare()
+        arms = row.starts.qpsolvers.arms if row is not None else ("cold",)
         self.start = check_start(backend, start, arms)
         self.warm_starts = self.start == "warm"
-        self._sparse = row is not None and row.sparse
-        self._as_g = row is not None and row.box_as_inequalities
+        self._sparse = row is not None and row.options.sparse
+        self._as_g = row is not None and row.options.box_as_inequalities
         self.preset = preset
         self.options = {
-            **(row.qpsolvers_options if row else {}),
-            **(row.time_limit_options(STEP_TIME_LIMIT) if row else {}),
+            **(row.options.qpsolvers if row else {}),
+            **(row.options.time_limit_options(STEP_TIME_LIMIT) if row else {}),
             **backend_options(backend, preset),
             **options,
         }
@@ -151,7 +151,7 @@ def _iterations(backend: str, extras) -> int | None:
     reader its module declares ([`BACKENDS`][statadj.solvers.backends.BACKENDS]), else
     ``_COUNT_KEYS`` in ``extras`` or its ``info`` dict."""
     row = BACKENDS.get(backend)
-    if row is not None and row.qpsolvers_iterations is not None:
+    if row is not None and row.clocks.iterations is not None:
         return qpsolvers_iterations(backend, extras)
     if not isinstance(extras, dict):
         return None

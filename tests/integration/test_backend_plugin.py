@@ -25,7 +25,9 @@ import math
 
 import numpy as np
 
-from statadj.solvers.backends.base import Answer, Backend, NativeSolver, Starts, declare
+from statadj.solvers.backends.base import (
+    AdapterStarts, Answer, Backend, Identity, NativeSolver, Options, Starts, declare,
+)
 
 
 class ToyNative(NativeSolver):
@@ -46,15 +48,15 @@ class ToyNative(NativeSolver):
 BACKEND = declare(
     Backend(
         "toyqp",
-        package="toyqp-backend",
-        module="toyqp_backend",
-        qpsolvers=False,
-        qpsolvers_warm=False,
-        sparse=False,
-        tolerance=lambda eps: {},
-        native=ToyNative,
-        native_what="the toy clip (a test's plug-in)",
-        native_starts=Starts(updates="nothing"),
+        Identity(
+            package="toyqp-backend",
+            module="toyqp_backend",
+            qpsolvers=False,
+            native=ToyNative,
+            native_what="the toy clip (a test's plug-in)",
+        ),
+        Options(lambda eps: {}),
+        AdapterStarts(native=Starts(updates="nothing")),
     )
 )
 '''

@@ -4,7 +4,8 @@ Each module of this package but [`MACHINERY`][statadj.solvers.backends.MACHINERY
 backend (its facts, its options per preset and its native adapter) as its ``BACKEND``, checked by
 [`statadj.solvers.backends.base.declare`][statadj.solvers.backends.base.declare]; the shared
 machinery is [`base`][statadj.solvers.backends.base],
-[`result`][statadj.solvers.backends.result] and [`shared`][statadj.solvers.backends.shared]. A
+[`facts`][statadj.solvers.backends.facts], [`result`][statadj.solvers.backends.result] and
+[`shared`][statadj.solvers.backends.shared]. A
 distribution outside statadj adds a backend with a module of the same form named in the entry-point
 group
 [`ENTRY_POINT_GROUP`][statadj.solvers.backends.ENTRY_POINT_GROUP] (``statadj.backends``, ``name =
@@ -49,7 +50,7 @@ ENTRY_POINT_GROUP = "statadj.backends"
 
 
 #: The modules of this package that describe no backend: the shared machinery.
-MACHINERY = ("base", "result", "shared")
+MACHINERY = ("base", "facts", "result", "shared")
 
 
 def builtin_modules() -> list[str]:
@@ -99,7 +100,7 @@ BACKENDS: Mapping[str, Backend] = _load()
 def backend_options(backend: str, preset: str) -> dict[str, float]:
     """The options that apply ``preset`` to ``backend`` (a qpsolvers name); {} at ``default``.
 
-    The option names are the backend's own, from its module's ``Backend.tolerance``
+    The option names are the backend's own, from its module's ``Backend.options.tolerance``
     (qpbenchmark's table: absolute tolerance ε, zero relative tolerance; ProxQP and PIQP also get
     ``check_duality_gap``, without which their gap tolerances have no effect; ECOS's abstol/reltol
     are only ever tightened from its 1e-8 defaults). A backend statadj has no module for gets {}
@@ -107,16 +108,16 @@ def backend_options(backend: str, preset: str) -> dict[str, float]:
     """
     check_preset(preset)
     row = BACKENDS.get(backend)
-    return {} if row is None else row.options(preset)
+    return {} if row is None else row.options.at(preset)
 
 
 def qpsolvers_clock(backend: str, extras: dict) -> float:
     """The backend's own time, s, from qpsolvers' ``Solution.extras``; NaN when not there."""
     row = BACKENDS.get(backend)
-    if row is None or row.qpsolvers_clock is None:
+    if row is None or row.clocks.qpsolvers is None:
         return math.nan
     try:
-        return row.qpsolvers_clock(extras)
+        return row.clocks.qpsolvers(extras)
     except (AttributeError, KeyError, TypeError, ValueError):
         return math.nan
 
@@ -124,10 +125,10 @@ def qpsolvers_clock(backend: str, extras: dict) -> float:
 def qpsolvers_iterations(backend: str, extras: dict) -> int:
     """The backend's iteration count from qpsolvers' ``Solution.extras``; 0 when not there."""
     row = BACKENDS.get(backend)
-    if row is None or row.qpsolvers_iterations is None:
+    if row is None or row.clocks.iterations is None:
         return 0
     try:
-        count = row.qpsolvers_iterations(extras)
+        count = row.clocks.iterations(extras)
     except (AttributeError, KeyError, TypeError, ValueError):
         return 0
     return int(count) if math.isfinite(count) else 0
@@ -135,7 +136,7 @@ def qpsolvers_iterations(backend: str, extras: dict) -> int:
 
 def native_class(backend: str) -> type:
     """The native adapter class of ``backend`` (its module is imported; the backend is not)."""
-    native = BACKENDS[backend].native
+    native = BACKENDS[backend].identity.native
     if native is None:
         raise KeyError(f"backend {backend!r} has no native adapter")
     return native

@@ -1,31 +1,44 @@
-"""The shared machinery of the backend modules: a backend's facts, its registration, its adapter.
+"""The shared machinery of the backend modules: a backend's facts, their check, its adapter.
 
 Every module of [`statadj.solvers.backends`][statadj.solvers.backends] but this one,
 [`result`][statadj.solvers.backends.result] (the adapters' result type) and
 [`shared`][statadj.solvers.backends.shared] (whose option builders and readers it re-exports), and
 every module a third-party distribution names in the ``statadj.backends`` entry-point group,
-describes ONE backend: it builds a [`Backend`][statadj.solvers.backends.base.Backend] with every
-fact statadj uses about it (package, qpsolvers name, extra, options per preset, time limit, own
-clock, what it can start from and update in place) and its native adapter, a
-[`NativeSolver`][statadj.solvers.backends.base.NativeSolver] subclass, and hands it to
-[`declare`][statadj.solvers.backends.base.declare], which registers it. A backend module imports
-this module only (never the package ``statadj.solvers.backends``, which is still being built while
-it runs). See docs/solvers/index.md.
+describes ONE backend: its ``BACKEND`` is a [`Backend`][statadj.solvers.backends.base.Backend]
+holding every fact statadj uses about it, by role: its
+[`Identity`][statadj.solvers.backends.base.Identity] (package, extra, native adapter, a
+[`NativeSolver`][statadj.solvers.backends.base.NativeSolver] subclass), its
+[`Options`][statadj.solvers.backends.base.Options] (per preset, time limit, the form of P and the
+box), its [`AdapterStarts`][statadj.solvers.backends.base.AdapterStarts] (what each adapter starts
+from and updates in place) and its [`Clocks`][statadj.solvers.backends.base.Clocks]; it is checked
+by [`declare`][statadj.solvers.backends.base.declare], which registers nothing. A backend module
+imports this module only (never the package ``statadj.solvers.backends``, which is still being
+built while it runs); the records are in [`facts`][statadj.solvers.backends.facts]. See
+docs/solvers/index.md.
 """
 
 from __future__ import annotations
 
 from abc import abstractmethod
 from collections.abc import Callable, Mapping
-from dataclasses import dataclass, field
 from time import perf_counter
 from types import MappingProxyType
 from typing import NamedTuple
 
 import numpy as np
 
-from statadj.qp.presets import PRESETS, check_preset
+from statadj.qp.presets import check_preset
 from statadj.qp.problem import BoundQP, QPResult, Solver, Status
+from statadj.solvers.backends.facts import (
+    START_ARMS,
+    AdapterStarts,
+    Backend,
+    Clocks,
+    Identity,
+    Options,
+    Starts,
+    check_start,
+)
 from statadj.solvers.backends.result import AdapterResult, new_result
 from statadj.solvers.backends.shared import (
     csc_entries,
@@ -39,9 +52,13 @@ from statadj.solvers.backends.shared import (
 )
 
 __all__ = [
+    "AdapterStarts",
     "Answer",
     "Backend",
+    "Clocks",
+    "Identity",
     "NativeSolver",
+    "Options",
     "START_ARMS",
     "STEP_TIME_LIMIT",
     "Starts",
@@ -63,185 +80,6 @@ __all__ = [
 STEP_TIME_LIMIT = 1.0
 
 
-#: The start arms (docs/guide/benchmark.md): ``cold`` from scratch every step, ``warm`` the previous
-#: x (and multipliers) handed to a fresh solve, ``hot`` the model kept and updated in place.
-START_ARMS = ("cold", "warm", "hot")
-
-
-def check_start(name: str, start: str | None, starts: tuple[str, ...]) -> str:
-    """``start`` (None: ``starts[0]``, the default) if ``name`` can run it; else InputError."""
-    if start is None:
-        return starts[0]
-    if start not in starts:
-        from statadj.exceptions import InputError
-
-        raise InputError(
-            f"solver {name!r} cannot start {start!r}; it can start: {', '.join(starts)} "
-            f"(the start arms are {', '.join(START_ARMS)})"
-        )
-    return start
-
-
-@dataclass(frozen=True)
-class Starts:
-    """What one adapter of a backend can start a solve from (read by the cold/warm/hot arms).
-
-    Attributes
-    ----------
-    warm_primal : bool
-        It takes the previous step's x as a starting point.
-    warm_dual : bool
-        It takes the previous step's multipliers too.
-    hot : str
-        What it keeps from the previous solve beyond a point ("active set", "factorisation", …);
-        "" when nothing.
-    updates : str
-        What it updates in place between steps ("" when it rebuilds the problem every step).
-    persistent : bool
-        It keeps one model across steps, updated in place, though ``hot`` names nothing (an
-        interior-point model whose set-up is kept): it can run the ``hot`` arm.
-    updates_weight : bool
-        Its kept model takes a new W in place (its adapter's ``_update_weight``); False: a new W
-        sets the model up again, still handed the warm start.
-    """
-
-    warm_primal: bool = False
-    warm_dual: bool = False
-    hot: str = ""
-    updates: str = ""
-    persistent: bool = False
-    updates_weight: bool = False
-
-    @property
-    def arms(self) -> tuple[str, ...]:
-        """The start arms it can run, its default (what it does unasked) first: ``hot`` where it
-        keeps its model, else ``warm`` where it takes the previous x, else ``cold``."""
-        can = {"cold": True, "warm": self.warm_primal, "hot": bool(self.hot) or self.persistent}
-        default = "hot" if can["hot"] else "warm" if can["warm"] else "cold"
-        return (default, *(a for a in START_ARMS if a != default and can[a]))
-
-
-@dataclass(frozen=True)
-class Backend:
-    """One QP backend and every fact statadj uses about it.
-
-    Attributes
-    ----------
-    name : str
-        Its qpsolvers name; also the registry name of its qpsolvers adapter.
-    qpsolvers : bool
-        Whether qpsolvers knows it (then its qpsolvers adapter is registered as ``name``); a
-        backend qpsolvers does not know has a native adapter only.
-    package : str
-        Distribution that provides it (for the version and install hint); default ``name``.
-    module : str
-        The module it imports; default ``package``.
-    extra : str
-        The statadj extra that installs it; default ``name`` (``pip install 'statadj[name]'``).
-    qpsolvers_warm : bool
-        Whether qpsolvers (>= 4.12) forwards ``initvals`` to it as a primal warm start.
-    sparse : bool
-        Whether it takes P as a scipy CSC matrix (else a dense array).
-    tolerance : callable
-        ε → its own option names for absolute tolerance ε (and zero relative tolerance),
-        qpbenchmark's table where it has the backend; ``{}`` when it has none.
-    time_limit : str
-        Its own option for a per-solve time limit in seconds; "" when it offers none.
-    box_as_inequalities : bool
-        Its qpsolvers adapter cannot take a box-only problem (lb/ub and nothing else): the finite
-        bounds go in as G x ≤ h instead.
-    prepare : callable or None
-        Run before an adapter of it is built (JAX's float64 switch, say).
-    unusable : callable or None
-        Why it cannot solve here although its module imports (a licence or platform missing);
-        "" when it can. The registry then counts it as not installed and says why.
-    native : type or None
-        Its native adapter (a [`NativeSolver`][statadj.solvers.backends.base.NativeSolver]
-        subclass), registered as ``<name>.native``.
-    native_what : str
-        What the native adapter does: its registry description (``statadj solvers``, the docs).
-    native_starts : Starts
-        What the native adapter starts from and updates in place; ``native_warm`` is its
-        ``warm_primal``.
-    clock : str
-        The backend's own clock, as read (bench.md quotes it); "" when it keeps none.
-    native_clock : str or None
-        The native adapter's own clock where it is not ``clock`` ("" for none); None: ``clock``.
-    qpsolvers_clock : callable or None
-        Reads that clock, s, from qpsolvers' ``Solution.extras``; None when qpsolvers drops it.
-    qpsolvers_iterations : callable or None
-        Reads the backend's iteration count from qpsolvers' ``Solution.extras``; None when
-        qpsolvers keeps none (the qpsolvers adapter then reports 0: a blank count).
-    qpsolvers_options : mapping
-        Options the qpsolvers adapter always passes (to switch on the clock, to stop warnings).
-    qpsolvers_times : bool
-        Whether qpsolvers' adapter records its ``build_time`` and ``solve_time`` (qpsolvers
-        4.13.0's pyqpmad adapter does not).
-    slow : str
-        Why one call of its adapters costs a sampling gap (h = 10 ms) or more, as a fact of
-        the solver (JAX compiling again, a pure-Python interior point); "" when it does not.
-    """
-
-    name: str
-    qpsolvers_warm: bool
-    sparse: bool
-    tolerance: Callable[[float], dict]
-    package: str = ""
-    module: str = ""
-    extra: str = ""
-    time_limit: str = ""
-    box_as_inequalities: bool = False
-    prepare: Callable[[], None] | None = None
-    unusable: Callable[[], str] | None = None
-    native: type | None = None
-    native_what: str = ""
-    native_starts: Starts = Starts()
-    clock: str = ""
-    native_clock: str | None = None
-    qpsolvers_clock: Callable[[dict], float] | None = None
-    qpsolvers_iterations: Callable[[dict], float] | None = None
-    qpsolvers_options: Mapping[str, object] = field(default_factory=dict)
-    slow: str = ""
-    qpsolvers: bool = True
-    qpsolvers_times: bool = True
-
-    def __post_init__(self) -> None:
-        for attr, default in (("package", self.name), ("extra", self.name)):
-            if not getattr(self, attr):
-                object.__setattr__(self, attr, default)
-        if not self.module:
-            object.__setattr__(self, "module", self.package)
-
-    @property
-    def native_warm(self) -> bool:
-        """Whether the native adapter starts each solve from what the previous one left."""
-        return self.native_starts.warm_primal or bool(self.native_starts.hot)
-
-    @property
-    def qpsolvers_starts(self) -> Starts:
-        """What the qpsolvers adapter starts from: at most the previous x, nothing kept."""
-        return Starts(warm_primal=self.qpsolvers_warm)
-
-    def time_limit_options(self, seconds: float) -> dict:
-        """Its own options for a per-solve time limit of ``seconds`` ({} when it has none)."""
-        return {self.time_limit: seconds} if self.time_limit else {}
-
-    def options(self, preset: str) -> dict:
-        """Its own options for ``preset`` ({} at ``default``: its own defaults)."""
-        eps = PRESETS[check_preset(preset)]
-        return {} if eps is None else self.tolerance(eps)
-
-    @property
-    def native_own_clock(self) -> str:
-        """The native adapter's own clock ("" for none)."""
-        return self.clock if self.native_clock is None else self.native_clock
-
-    @property
-    def native_name(self) -> str:
-        """Registry name of the native adapter, or ""."""
-        return f"{self.name}.native" if self.native else ""
-
-
 def declare(backend: Backend) -> Backend:
     """Check ``backend`` (its module calls this once, at import, as ``BACKEND = declare(...)``)
     and return it unchanged.
@@ -258,7 +96,7 @@ def declare(backend: Backend) -> Backend:
     """
     if not isinstance(backend, Backend):
         raise TypeError(f"declare takes a Backend, not {type(backend).__name__}")
-    native = backend.native
+    native = backend.identity.native
     if native is not None and not (isinstance(native, type) and issubclass(native, NativeSolver)):
         raise TypeError(f"backend {backend.name!r}: native must be a NativeSolver subclass")
     return backend
@@ -313,14 +151,14 @@ class NativeSolver(Solver):
     Parameters
     ----------
     row : Backend
-        The facts of the backend it drives (``row.native`` is this class); its ``name`` is
+        The facts of the backend it drives (``row.identity.native`` is this class); its ``name`` is
         ``row.native_name``.
     preset : str
         Accuracy preset ([`statadj.qp.presets`][statadj.qp.presets]), mapped to the backend's own
         tolerance options; recorded as ``preset``.
     start : str, optional
         The start arm ([`START_ARMS`][statadj.solvers.backends.base.START_ARMS], one of
-        ``row.native_starts.arms``, recorded as ``start``; default its first): ``cold`` sets
+        ``row.starts.native.arms``, recorded as ``start``; default its first): ``cold`` sets
         the model up again every step with no initial point, ``warm`` sets it up again and hands
         it the previous x (and multipliers where it takes them), ``hot`` keeps the model and
         updates it, W too where it can (a backend that keeps no model is not set up again).
@@ -339,10 +177,10 @@ class NativeSolver(Solver):
     ) -> None:
         self.row = row
         self.name = row.native_name
-        arms = row.native_starts.arms
+        arms = row.starts.native.arms
         self.start = check_start(self.name, start, arms)
-        if row.prepare is not None:
-            row.prepare()
+        if row.identity.prepare is not None:
+            row.identity.prepare()
         self.warm_starts = self.start == "warm" or (self.start == "hot" and row.native_warm)
         # Set up again every step unless the hot arm keeps the model (or there is none to keep).
         self._rebuild = self.start != "hot" and "hot" in arms
@@ -351,8 +189,8 @@ class NativeSolver(Solver):
         self.preset = check_preset(preset)
         self.settings = {
             **self.defaults,
-            **row.time_limit_options(STEP_TIME_LIMIT),
-            **row.options(preset),
+            **row.options.time_limit_options(STEP_TIME_LIMIT),
+            **row.options.at(preset),
             **settings,
         }
         self._import()

@@ -17,9 +17,13 @@ import numpy as np
 
 from statadj.qp.problem import BoundQP
 from statadj.solvers.backends.base import (
+    AdapterStarts,
     Answer,
     Backend,
+    Clocks,
+    Identity,
     NativeSolver,
+    Options,
     Starts,
     csc_entries,
     declare,
@@ -94,24 +98,32 @@ class ClarabelNative(NativeSolver):
 BACKEND = declare(
     Backend(
         "clarabel",
-        qpsolvers_warm=False,
-        sparse=True,
-        tolerance=lambda eps: {"tol_feas": eps, "tol_gap_abs": eps, "tol_gap_rel": 0.0},
-        time_limit="time_limit",
-        native=ClarabelNative,
-        native_what="clarabel.DefaultSolver built once, update(q, b) (and update(P) for a new W), "
-        "presolve off",
-        # Interior point: the kept solver saves the setup, not iterations (no warm start).
-        native_starts=Starts(
-            updates="q and b (the cone rows' right-hand sides); P for a new W",
-            persistent=True,
-            updates_weight=True,
+        Identity(
+            native=ClarabelNative,
+            native_what="clarabel.DefaultSolver built once, update(q, b) (and update(P) for a "
+            "new W), "
+            "presolve off",
         ),
-        clock="DefaultSolution.solve_time (setup and solve of a fresh solver)",
-        # For a solver kept across solves, Clarabel's solve_time is a running total: the setup,
-        # the latest solve and every post-process so far (that timer grew by about 0.2 µs a
-        # solve with clarabel 0.11.1): no per-solve clock for the native adapter.
-        native_clock="",
-        qpsolvers_clock=dict_keys("solve_time"),
+        Options(
+            lambda eps: {"tol_feas": eps, "tol_gap_abs": eps, "tol_gap_rel": 0.0},
+            sparse=True,
+            time_limit="time_limit",
+        ),
+        AdapterStarts(
+            # Interior point: the kept solver saves the setup, not iterations (no warm start).
+            native=Starts(
+                updates="q and b (the cone rows' right-hand sides); P for a new W",
+                persistent=True,
+                updates_weight=True,
+            ),
+        ),
+        Clocks(
+            own="DefaultSolution.solve_time (setup and solve of a fresh solver)",
+            # For a solver kept across solves, Clarabel's solve_time is a running total: the setup,
+            # the latest solve and every post-process so far (that timer grew by about 0.2 µs a
+            # solve with clarabel 0.11.1): no per-solve clock for the native adapter.
+            native="",
+            qpsolvers=dict_keys("solve_time"),
+        ),
     )
 )

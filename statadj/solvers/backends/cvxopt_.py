@@ -5,16 +5,28 @@ solvers.qp`` keeps nothing between calls). qpsolvers hands it the box as G x ≤
 
 from __future__ import annotations
 
-from statadj.solvers.backends.base import Backend, declare
+from statadj.solvers.backends.base import (
+    AdapterStarts,
+    Backend,
+    Identity,
+    Options,
+    Starts,
+    declare,
+)
 
 __all__ = ["BACKEND"]
 
 BACKEND = declare(
     Backend(
         "cvxopt",
-        qpsolvers_warm=True,
-        sparse=False,
-        # cvxopt stops on an absolute *or* a relative gap: both must be asked for ε.
-        tolerance=lambda eps: {"feastol": eps, "abstol": eps, "reltol": 0.0},
+        Identity(),
+        Options(
+            # cvxopt stops on an absolute *or* a relative gap: both must be asked for ε.
+            lambda eps: {"feastol": eps, "abstol": eps, "reltol": 0.0},
+            sparse=False,
+        ),
+        AdapterStarts(
+            qpsolvers=Starts(warm_primal=True),
+        ),
     )
 )

@@ -13,7 +13,17 @@ from __future__ import annotations
 import numpy as np
 
 from statadj.qp.problem import BoundQP
-from statadj.solvers.backends.base import Answer, Backend, NativeSolver, Starts, declare
+from statadj.solvers.backends.base import (
+    AdapterStarts,
+    Answer,
+    Backend,
+    Clocks,
+    Identity,
+    NativeSolver,
+    Options,
+    Starts,
+    declare,
+)
 
 __all__ = ["BACKEND", "DAQPNative"]
 
@@ -57,16 +67,25 @@ class DAQPNative(NativeSolver):
 BACKEND = declare(
     Backend(
         "daqp",
-        qpsolvers_warm=True,
-        sparse=False,
-        tolerance=lambda eps: {"primal_tol": eps, "dual_tol": eps},
-        time_limit="time_limit",
-        native=DAQPNative,
-        native_what="daqp.Model set up once (the box as simple bounds), update(f, bupper, blower), "
-        "hot-started from the previous active set (kept through update(H) for a new W)",
-        native_starts=Starts(
-            hot="active set", updates="f, bupper, blower; H for a new W", updates_weight=True
+        Identity(
+            native=DAQPNative,
+            native_what="daqp.Model set up once (the box as simple bounds), update(f, bupper, "
+            "blower), "
+            "hot-started from the previous active set (kept through update(H) for a new W)",
         ),
-        clock="info setup_time + solve_time",
+        Options(
+            lambda eps: {"primal_tol": eps, "dual_tol": eps},
+            sparse=False,
+            time_limit="time_limit",
+        ),
+        AdapterStarts(
+            qpsolvers=Starts(warm_primal=True),
+            native=Starts(
+                hot="active set", updates="f, bupper, blower; H for a new W", updates_weight=True
+            ),
+        ),
+        Clocks(
+            own="info setup_time + solve_time",
+        ),
     )
 )

@@ -7,7 +7,13 @@ from __future__ import annotations
 
 import math
 
-from statadj.solvers.backends.base import Backend, declare
+from statadj.solvers.backends.base import (
+    Backend,
+    Clocks,
+    Identity,
+    Options,
+    declare,
+)
 
 __all__ = ["BACKEND", "ECOS_DEFAULT_GAP"]
 
@@ -28,10 +34,14 @@ def _ecos_clock(extras: dict) -> float:
 BACKEND = declare(
     Backend(
         "ecos",
-        qpsolvers_warm=False,
-        sparse=False,
-        tolerance=_ecos,
-        clock="info timing runtime (setup + solve)",
-        qpsolvers_clock=_ecos_clock,
+        Identity(),
+        Options(
+            _ecos,
+            sparse=False,
+        ),
+        clocks=Clocks(
+            own="info timing runtime (setup + solve)",
+            qpsolvers=_ecos_clock,
+        ),
     )
 )

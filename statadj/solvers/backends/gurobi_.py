@@ -24,7 +24,17 @@ import functools
 import numpy as np
 
 from statadj.qp.problem import BoundQP
-from statadj.solvers.backends.base import Answer, Backend, NativeSolver, Starts, declare
+from statadj.solvers.backends.base import (
+    AdapterStarts,
+    Answer,
+    Backend,
+    Clocks,
+    Identity,
+    NativeSolver,
+    Options,
+    Starts,
+    declare,
+)
 
 __all__ = ["BACKEND", "GurobiNative", "licence_problem"]
 
@@ -107,21 +117,28 @@ class GurobiNative(NativeSolver):
 BACKEND = declare(
     Backend(
         "gurobi",
-        package="gurobipy",
-        qpsolvers_warm=False,  # qpsolvers' Gurobi adapter ignores initvals
-        sparse=False,
-        tolerance=lambda eps: {"FeasibilityTol": eps, "OptimalityTol": eps},
-        time_limit="TimeLimit",
-        unusable=licence_problem,
-        native=GurobiNative,
-        native_what="one gurobipy.Model (the box as variable bounds), its Obj, LB and UB set "
-        "each step (the objective set anew for a new W), optimize() again",
-        native_starts=Starts(
-            updates="the variables' Obj, LB and UB; the objective for a new W",
-            persistent=True,
-            updates_weight=True,
+        Identity(
+            package="gurobipy",
+            unusable=licence_problem,
+            native=GurobiNative,
+            native_what="one gurobipy.Model (the box as variable bounds), its Obj, LB and UB set "
+            "each step (the objective set anew for a new W), optimize() again",
         ),
-        native_clock="Model.Runtime",
-        # qpsolvers keeps only the status in Solution.extras: no own clock through it.
+        Options(
+            lambda eps: {"FeasibilityTol": eps, "OptimalityTol": eps},
+            sparse=False,
+            time_limit="TimeLimit",
+        ),
+        AdapterStarts(
+            # qpsolvers' Gurobi adapter ignores initvals
+            native=Starts(
+                updates="the variables' Obj, LB and UB; the objective for a new W",
+                persistent=True,
+                updates_weight=True,
+            ),
+        ),
+        Clocks(
+            native="Model.Runtime",
+        ),
     )
 )

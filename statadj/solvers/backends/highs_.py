@@ -18,7 +18,17 @@ from types import MappingProxyType
 import numpy as np
 
 from statadj.qp.problem import BoundQP
-from statadj.solvers.backends.base import Answer, Backend, NativeSolver, Starts, declare
+from statadj.solvers.backends.base import (
+    AdapterStarts,
+    Answer,
+    Backend,
+    Clocks,
+    Identity,
+    NativeSolver,
+    Options,
+    Starts,
+    declare,
+)
 
 __all__ = ["BACKEND", "HiGHSNative"]
 
@@ -98,26 +108,34 @@ class HiGHSNative(NativeSolver):
 BACKEND = declare(
     Backend(
         "highs",
-        package="highspy",
-        qpsolvers_warm=False,
-        sparse=True,
-        tolerance=lambda eps: {
-            "primal_feasibility_tolerance": eps,
-            "dual_feasibility_tolerance": eps,
-        },
-        time_limit="time_limit",
-        native=HiGHSNative,
-        native_what="one highspy.Highs model, changeColsCost/changeColsBounds (passHessian for a "
-        "new W), run() again (this saves the model building, not iterations: HiGHS's QP solver "
-        "does not hot-start)",
-        # Not warm: HiGHS's QP solver takes as many iterations on the kept model as on a fresh
-        # one (measured with highspy 1.16 on a drifting 30-variable sequence).
-        native_starts=Starts(
-            updates="column costs and bounds; the Hessian for a new W",
-            persistent=True,
-            updates_weight=True,
+        Identity(
+            package="highspy",
+            native=HiGHSNative,
+            native_what="one highspy.Highs model, changeColsCost/changeColsBounds (passHessian "
+            "for a "
+            "new W), run() again (this saves the model building, not iterations: HiGHS's QP solver "
+            "does not hot-start)",
         ),
-        clock="Highs.getRunTime() around run()",
+        Options(
+            lambda eps: {
+                "primal_feasibility_tolerance": eps,
+                "dual_feasibility_tolerance": eps,
+            },
+            sparse=True,
+            time_limit="time_limit",
+        ),
+        AdapterStarts(
+            # Not warm: HiGHS's QP solver takes as many iterations on the kept model as on a fresh
+            # one (measured with highspy 1.16 on a drifting 30-variable sequence).
+            native=Starts(
+                updates="column costs and bounds; the Hessian for a new W",
+                persistent=True,
+                updates_weight=True,
+            ),
+        ),
+        Clocks(
+            own="Highs.getRunTime() around run()",
+        ),
     )
 )
 

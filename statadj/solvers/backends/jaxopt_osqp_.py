@@ -31,9 +31,12 @@ import numpy as np
 
 from statadj.qp.problem import BoundQP
 from statadj.solvers.backends.base import (
+    AdapterStarts,
     Answer,
     Backend,
+    Identity,
     NativeSolver,
+    Options,
     Starts,
     declare,
     jax_float64,
@@ -105,22 +108,27 @@ class JaxoptOSQPNative(NativeSolver):
 BACKEND = declare(
     Backend(
         "jaxopt_osqp",
-        package="jaxopt",
-        qpsolvers_warm=False,
-        sparse=False,
-        tolerance=lambda eps: {"tol": eps},
-        prepare=jax_float64,
-        native=JaxoptOSQPNative,
-        native_what="jaxopt.BoxOSQP (A = I) jitted once per shape, float64, warm-started from "
-        "the previous KKT solution, each call blocked until ready (the first call of a shape "
-        "compiles: seconds)",
-        native_starts=Starts(
-            warm_primal=True,
-            warm_dual=True,
-            updates="nothing (W, z and the box go to each call)",
-            updates_weight=True,
+        Identity(
+            package="jaxopt",
+            prepare=jax_float64,
+            native=JaxoptOSQPNative,
+            native_what="jaxopt.BoxOSQP (A = I) jitted once per shape, float64, warm-started from "
+            "the previous KKT solution, each call blocked until ready (the first call of a shape "
+            "compiles: seconds)",
+            slow="through qpsolvers JAX compiles a new jaxopt.OSQP on every call (seconds a call); "
+            "the native adapter compiles once per shape n (seconds on its first call)",
         ),
-        slow="through qpsolvers JAX compiles a new jaxopt.OSQP on every call (seconds a call); "
-        "the native adapter compiles once per shape n (seconds on its first call)",
+        Options(
+            lambda eps: {"tol": eps},
+            sparse=False,
+        ),
+        AdapterStarts(
+            native=Starts(
+                warm_primal=True,
+                warm_dual=True,
+                updates="nothing (W, z and the box go to each call)",
+                updates_weight=True,
+            ),
+        ),
     )
 )

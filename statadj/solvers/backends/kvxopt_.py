@@ -8,15 +8,27 @@ its iteration count only). See docs/solvers/.
 
 from __future__ import annotations
 
-from statadj.solvers.backends.base import Backend, declare
+from statadj.solvers.backends.base import (
+    AdapterStarts,
+    Backend,
+    Identity,
+    Options,
+    Starts,
+    declare,
+)
 
 __all__ = ["BACKEND"]
 
 BACKEND = declare(
     Backend(
         "kvxopt",
-        qpsolvers_warm=True,
-        sparse=False,
-        tolerance=lambda eps: {"feastol": eps, "abstol": eps, "reltol": 0.0},
+        Identity(),
+        Options(
+            lambda eps: {"feastol": eps, "abstol": eps, "reltol": 0.0},
+            sparse=False,
+        ),
+        AdapterStarts(
+            qpsolvers=Starts(warm_primal=True),
+        ),
     )
 )

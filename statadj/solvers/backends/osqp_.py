@@ -14,9 +14,13 @@ from types import MappingProxyType
 
 from statadj.qp.problem import BoundQP
 from statadj.solvers.backends.base import (
+    AdapterStarts,
     Answer,
     Backend,
+    Clocks,
+    Identity,
     NativeSolver,
+    Options,
     Starts,
     csc_entries,
     declare,
@@ -76,25 +80,34 @@ class OSQPNative(NativeSolver):
 BACKEND = declare(
     Backend(
         "osqp",
-        qpsolvers_warm=True,
-        sparse=True,
-        tolerance=eps_abs_rel,
-        time_limit="time_limit",
-        native=OSQPNative,
-        native_what="osqp.OSQP set up once, update(q, l, u) each step (and update(Px) for a new "
-        "W), warm-started",
-        # OSQP keeps its previous x and y, and its KKT factorisation (redone only for a new W).
-        native_starts=Starts(
-            warm_primal=True,
-            warm_dual=True,
-            hot="KKT factorisation",
-            updates="q, l, u; Px for a new W (refactorised)",
-            updates_weight=True,
+        Identity(
+            native=OSQPNative,
+            native_what="osqp.OSQP set up once, update(q, l, u) each step (and update(Px) for a "
+            "new "
+            "W), warm-started",
         ),
-        clock="info.run_time (setup or update, solve and polish)",
-        qpsolvers_clock=info_attr("run_time"),
-        qpsolvers_iterations=info_attr("iter"),
-        # osqp >= 1.0 warns on every call unless told how to report a failure.
-        qpsolvers_options={"raise_error": False},
+        Options(
+            eps_abs_rel,
+            sparse=True,
+            time_limit="time_limit",
+            # osqp >= 1.0 warns on every call unless told how to report a failure.
+            qpsolvers={"raise_error": False},
+        ),
+        AdapterStarts(
+            qpsolvers=Starts(warm_primal=True),
+            # OSQP keeps its previous x and y, and its KKT factorisation (redone only for a new W).
+            native=Starts(
+                warm_primal=True,
+                warm_dual=True,
+                hot="KKT factorisation",
+                updates="q, l, u; Px for a new W (refactorised)",
+                updates_weight=True,
+            ),
+        ),
+        Clocks(
+            own="info.run_time (setup or update, solve and polish)",
+            qpsolvers=info_attr("run_time"),
+            iterations=info_attr("iter"),
+        ),
     )
 )

@@ -14,9 +14,13 @@ import numpy as np
 
 from statadj.qp.problem import BoundQP
 from statadj.solvers.backends.base import (
+    AdapterStarts,
     Answer,
     Backend,
+    Clocks,
+    Identity,
     NativeSolver,
+    Options,
     Starts,
     declare,
     info_attr,
@@ -65,17 +69,25 @@ class PIQPNative(NativeSolver):
 BACKEND = declare(
     Backend(
         "piqp",
-        qpsolvers_warm=False,
-        sparse=False,
-        tolerance=with_gap,
-        native=PIQPNative,
-        native_what="piqp.DenseSolver set up once, update(c, x_l, x_u) (and update(P) for a new W)",
-        native_starts=Starts(
-            updates="c, x_l, x_u; P for a new W", persistent=True, updates_weight=True
+        Identity(
+            native=PIQPNative,
+            native_what="piqp.DenseSolver set up once, update(c, x_l, x_u) (and update(P) for a "
+            "new W)",
         ),
-        clock="result.info.run_time (setup or update, and solve; compute_timings on)",
-        qpsolvers_clock=info_attr("run_time"),
-        qpsolvers_iterations=info_attr("iter"),
-        qpsolvers_options={"compute_timings": True},
+        Options(
+            with_gap,
+            sparse=False,
+            qpsolvers={"compute_timings": True},
+        ),
+        AdapterStarts(
+            native=Starts(
+                updates="c, x_l, x_u; P for a new W", persistent=True, updates_weight=True
+            ),
+        ),
+        Clocks(
+            own="result.info.run_time (setup or update, and solve; compute_timings on)",
+            qpsolvers=info_attr("run_time"),
+            iterations=info_attr("iter"),
+        ),
     )
 )

@@ -17,9 +17,13 @@ import numpy as np
 from statadj.qp.check import OPTIMALITY_SLACK, residuals
 from statadj.qp.problem import BoundQP
 from statadj.solvers.backends.base import (
+    AdapterStarts,
     Answer,
     Backend,
+    Clocks,
+    Identity,
     NativeSolver,
+    Options,
     Starts,
     declare,
     info_attr,
@@ -102,23 +106,31 @@ class ProxQPNative(NativeSolver):
 BACKEND = declare(
     Backend(
         "proxqp",
-        package="proxsuite",
-        qpsolvers_warm=True,
-        sparse=False,
-        tolerance=with_gap,
-        native=ProxQPNative,
-        native_what="proxsuite.proxqp.dense.QP with native box constraints, init once, update "
-        "(H too for a new W), warm-started from the previous x (re-solved cold if that answer "
-        "fails the checks)",
-        native_starts=Starts(
-            warm_primal=True,
-            updates="g, l_box, u_box; H for a new W",
-            persistent=True,
-            updates_weight=True,
+        Identity(
+            package="proxsuite",
+            native=ProxQPNative,
+            native_what="proxsuite.proxqp.dense.QP with native box constraints, init once, update "
+            "(H too for a new W), warm-started from the previous x (re-solved cold if that answer "
+            "fails the checks)",
         ),
-        clock="results.info.run_time (setup or update, and solve; compute_timings on; µs)",
-        qpsolvers_clock=info_attr("run_time", scale=1e-6),
-        qpsolvers_iterations=info_attr("iter"),
-        qpsolvers_options={"compute_timings": True},
+        Options(
+            with_gap,
+            sparse=False,
+            qpsolvers={"compute_timings": True},
+        ),
+        AdapterStarts(
+            qpsolvers=Starts(warm_primal=True),
+            native=Starts(
+                warm_primal=True,
+                updates="g, l_box, u_box; H for a new W",
+                persistent=True,
+                updates_weight=True,
+            ),
+        ),
+        Clocks(
+            own="results.info.run_time (setup or update, and solve; compute_timings on; µs)",
+            qpsolvers=info_attr("run_time", scale=1e-6),
+            iterations=info_attr("iter"),
+        ),
     )
 )

@@ -21,7 +21,17 @@ from functools import partial
 import numpy as np
 
 from statadj.qp.problem import BoundQP
-from statadj.solvers.backends.base import Answer, Backend, NativeSolver, Starts, declare
+from statadj.solvers.backends.base import (
+    AdapterStarts,
+    Answer,
+    Backend,
+    Clocks,
+    Identity,
+    NativeSolver,
+    Options,
+    Starts,
+    declare,
+)
 
 __all__ = ["BACKEND", "QpmadNative"]
 
@@ -73,17 +83,28 @@ class QpmadNative(NativeSolver):
 BACKEND = declare(
     Backend(
         "pyqpmad",
-        qpsolvers_warm=False,
-        sparse=False,
-        tolerance=lambda eps: {},  # an exact active-set method at its 1e-12 (qpbenchmark: none)
-        qpsolvers_times=False,  # qpsolvers 4.13.0's adapter leaves build_time, solve_time None
-        native=QpmadNative,
-        native_what="one pyqpmad.Solver, the box as simple bounds, W's Cholesky factor computed "
-        "once (again for a new W, the solver kept) and handed back every step",
-        native_starts=Starts(
-            hot="factorisation of W",
-            updates="nothing (z and the box per call); a new W is factorised in the kept solver",
-            updates_weight=True,
+        Identity(
+            native=QpmadNative,
+            native_what="one pyqpmad.Solver, the box as simple bounds, W's Cholesky factor "
+            "computed "
+            "once (again for a new W, the solver kept) and handed back every step",
+        ),
+        Options(
+            # an exact active-set method at its 1e-12 (qpbenchmark: none)
+            lambda eps: {},
+            sparse=False,
+        ),
+        AdapterStarts(
+            native=Starts(
+                hot="factorisation of W",
+                updates="nothing (z and the box per call); a new W is factorised in the kept "
+                "solver",
+                updates_weight=True,
+            ),
+        ),
+        Clocks(
+            # qpsolvers 4.13.0's adapter leaves build_time, solve_time None
+            qpsolvers_times=False,
         ),
     )
 )

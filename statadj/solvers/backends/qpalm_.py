@@ -15,9 +15,13 @@ import numpy as np
 
 from statadj.qp.problem import BoundQP
 from statadj.solvers.backends.base import (
+    AdapterStarts,
     Answer,
     Backend,
+    Clocks,
+    Identity,
     NativeSolver,
+    Options,
     Starts,
     csc_entries,
     declare,
@@ -90,24 +94,32 @@ class QPALMNative(NativeSolver):
 BACKEND = declare(
     Backend(
         "qpalm",
-        # qpsolvers 4.13 turns initvals into a setting "x", which qpalm.Settings does not have
-        # and which it drops silently: no warm start reaches QPALM that way.
-        qpsolvers_warm=False,
-        sparse=True,
-        tolerance=eps_abs_rel,
-        time_limit="time_limit",
-        native=QPALMNative,
-        native_what="qpalm.Solver set up once, update_q/update_bounds (and update_Q_A for a new "
-        "W), warm-started from the previous x and y",
-        native_starts=Starts(
-            warm_primal=True,
-            warm_dual=True,
-            updates="q, bmin, bmax; Q for a new W",
-            persistent=True,
-            updates_weight=True,
+        Identity(
+            native=QPALMNative,
+            native_what="qpalm.Solver set up once, update_q/update_bounds (and update_Q_A for a "
+            "new "
+            "W), warm-started from the previous x and y",
         ),
-        clock="info.run_time (setup or update, plus solve)",
-        qpsolvers_clock=info_attr("run_time"),
-        qpsolvers_iterations=info_attr("iter"),
+        Options(
+            eps_abs_rel,
+            sparse=True,
+            time_limit="time_limit",
+        ),
+        AdapterStarts(
+            # qpsolvers 4.13 turns initvals into a setting "x", which qpalm.Settings does not have
+            # and which it drops silently: no warm start reaches QPALM that way.
+            native=Starts(
+                warm_primal=True,
+                warm_dual=True,
+                updates="q, bmin, bmax; Q for a new W",
+                persistent=True,
+                updates_weight=True,
+            ),
+        ),
+        Clocks(
+            own="info.run_time (setup or update, plus solve)",
+            qpsolvers=info_attr("run_time"),
+            iterations=info_attr("iter"),
+        ),
     )
 )

@@ -30,9 +30,12 @@ import numpy as np
 
 from statadj.qp.problem import BoundQP
 from statadj.solvers.backends.base import (
+    AdapterStarts,
     Answer,
     Backend,
+    Identity,
     NativeSolver,
+    Options,
     Starts,
     declare,
     jax_float64,
@@ -104,19 +107,25 @@ class QpaxNative(NativeSolver):
 BACKEND = declare(
     Backend(
         "qpax",
-        qpsolvers_warm=False,  # qpsolvers' qpax adapter ignores initvals
-        sparse=False,
-        tolerance=lambda eps: {"solver_tol": eps},
-        prepare=jax_float64,
-        native=QpaxNative,
-        native_what="qpax.solve_qp jitted once per shape (the box as G = [I; -I]), float64, "
-        "each call blocked until ready (the first call of a shape compiles: seconds)",
-        native_starts=Starts(
-            updates="nothing (W, z and the box go to each call)",
-            persistent=False,
-            updates_weight=True,
+        Identity(
+            prepare=jax_float64,
+            native=QpaxNative,
+            native_what="qpax.solve_qp jitted once per shape (the box as G = [I; -I]), float64, "
+            "each call blocked until ready (the first call of a shape compiles: seconds)",
+            slow="through qpsolvers JAX traces its solve again on every call (seconds a call); the "
+            "native adapter compiles once per shape n (seconds on its first call)",
         ),
-        slow="through qpsolvers JAX traces its solve again on every call (seconds a call); the "
-        "native adapter compiles once per shape n (seconds on its first call)",
+        Options(
+            lambda eps: {"solver_tol": eps},
+            sparse=False,
+        ),
+        AdapterStarts(
+            # qpsolvers' qpax adapter ignores initvals
+            native=Starts(
+                updates="nothing (W, z and the box go to each call)",
+                persistent=False,
+                updates_weight=True,
+            ),
+        ),
     )
 )

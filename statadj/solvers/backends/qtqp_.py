@@ -21,9 +21,12 @@ import numpy as np
 
 from statadj.qp.problem import BoundQP
 from statadj.solvers.backends.base import (
+    AdapterStarts,
     Answer,
     Backend,
+    Identity,
     NativeSolver,
+    Options,
     Starts,
     declare,
     finite_rows,
@@ -88,14 +91,20 @@ class QTQPNative(NativeSolver):
 BACKEND = declare(
     Backend(
         "qtqp",
-        qpsolvers_warm=False,  # qpsolvers' QTQP adapter ignores initvals
-        sparse=True,
-        tolerance=lambda eps: {"tol_feas": eps, "tol_gap_abs": eps, "tol_gap_rel": 0.0},
-        native=QTQPNative,
-        native_what="a qtqp.QTQP per step (the box as cone rows), warm-started from the "
-        "previous x, y and s",
-        native_starts=Starts(warm_primal=True, warm_dual=True, updates="nothing (built per step)"),
-        slow="an interior point in numpy and scipy, a new qtqp.QTQP built every step: a call "
-        "costs about a sampling gap",
+        Identity(
+            native=QTQPNative,
+            native_what="a qtqp.QTQP per step (the box as cone rows), warm-started from the "
+            "previous x, y and s",
+            slow="an interior point in numpy and scipy, a new qtqp.QTQP built every step: a call "
+            "costs about a sampling gap",
+        ),
+        Options(
+            lambda eps: {"tol_feas": eps, "tol_gap_abs": eps, "tol_gap_rel": 0.0},
+            sparse=True,
+        ),
+        AdapterStarts(
+            # qpsolvers' QTQP adapter ignores initvals
+            native=Starts(warm_primal=True, warm_dual=True, updates="nothing (built per step)"),
+        ),
     )
 )

@@ -14,7 +14,16 @@ from functools import partial
 import numpy as np
 
 from statadj.qp.problem import BoundQP
-from statadj.solvers.backends.base import Answer, Backend, NativeSolver, Starts, declare
+from statadj.solvers.backends.base import (
+    AdapterStarts,
+    Answer,
+    Backend,
+    Identity,
+    NativeSolver,
+    Options,
+    Starts,
+    declare,
+)
 
 __all__ = ["BACKEND", "QuadprogNative"]
 
@@ -84,12 +93,19 @@ def _z_box_of(
 BACKEND = declare(
     Backend(
         "quadprog",
-        qpsolvers_warm=False,
-        sparse=False,
-        tolerance=lambda eps: {},  # no tolerance to set: an exact active-set method
-        native=QuadprogNative,
-        native_starts=Starts(updates="nothing (solved from scratch; C kept per bound pattern)"),
-        native_what="quadprog.solve_qp called directly on the finite bounds (a fixed coordinate as "
-        "one equality), no qpsolvers layer",
+        Identity(
+            native=QuadprogNative,
+            native_what="quadprog.solve_qp called directly on the finite bounds (a fixed "
+            "coordinate as "
+            "one equality), no qpsolvers layer",
+        ),
+        Options(
+            # no tolerance to set: an exact active-set method
+            lambda eps: {},
+            sparse=False,
+        ),
+        AdapterStarts(
+            native=Starts(updates="nothing (solved from scratch; C kept per bound pattern)"),
+        ),
     )
 )

@@ -17,9 +17,13 @@ import numpy as np
 
 from statadj.qp.problem import BoundQP
 from statadj.solvers.backends.base import (
+    AdapterStarts,
     Answer,
     Backend,
+    Clocks,
+    Identity,
     NativeSolver,
+    Options,
     Starts,
     declare,
     dict_keys,
@@ -90,20 +94,29 @@ class SCSNative(NativeSolver):
 BACKEND = declare(
     Backend(
         "scs",
-        qpsolvers_warm=True,
-        sparse=True,
-        tolerance=eps_abs_rel,
-        time_limit="time_limit_secs",
-        native=SCSNative,
-        native_what="scs.SCS set up once, update(b, c), warm-started from the previous x, y and s "
-        "(set up again for a new W, which it cannot update, and handed them)",
-        native_starts=Starts(
-            warm_primal=True,
-            warm_dual=True,
-            hot="KKT factorisation",
-            updates="b, c (a new W: set up again)",
+        Identity(
+            native=SCSNative,
+            native_what="scs.SCS set up once, update(b, c), warm-started from the previous x, y "
+            "and s "
+            "(set up again for a new W, which it cannot update, and handed them)",
         ),
-        clock="info setup_time + solve_time (ms)",
-        qpsolvers_clock=dict_keys("setup_time", "solve_time", scale=1e-3),
+        Options(
+            eps_abs_rel,
+            sparse=True,
+            time_limit="time_limit_secs",
+        ),
+        AdapterStarts(
+            qpsolvers=Starts(warm_primal=True),
+            native=Starts(
+                warm_primal=True,
+                warm_dual=True,
+                hot="KKT factorisation",
+                updates="b, c (a new W: set up again)",
+            ),
+        ),
+        Clocks(
+            own="info setup_time + solve_time (ms)",
+            qpsolvers=dict_keys("setup_time", "solve_time", scale=1e-3),
+        ),
     )
 )
