@@ -14,6 +14,7 @@ import statadj
 from statadj.solvers import solver_specs
 from statadj.solvers.backends import BACKENDS, builtin_modules
 from statadj.solvers.backends.base import Backend, NativeSolver, Starts
+from tests.solver_registry import with_solvers
 
 from .test_descriptions import readme_solver_rows
 
@@ -91,11 +92,10 @@ def test_the_jax_backends_run_in_double_precision_and_say_they_are_slow(name):
 
 
 def test_a_backend_without_a_licence_is_skipped_with_a_reason(monkeypatch):
-    from statadj import solvers
 
     spec = next(s for s in solver_specs() if s.name == "gurobi")
     broken = type(spec)(**{**spec.__dict__, "unusable": lambda: "no licence (test)"})
-    monkeypatch.setattr(solvers, "_registry", {**solvers._specs(), "gurobi": broken})
+    with_solvers(monkeypatch, broken)
     if broken.missing:
         pytest.skip("gurobipy is not installed")
     assert "gurobi" not in statadj.available_solvers()

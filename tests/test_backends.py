@@ -292,7 +292,7 @@ def test_backend_table_drives_both_adapters(row):
     """The table's time limit, tolerances and options reach the qpsolvers and native adapters."""
     from statadj.solvers.backends import STEP_TIME_LIMIT, backend_options
 
-    limit = row.time_limit_options(STEP_TIME_LIMIT)
+    limit = row.options.time_limit_options(STEP_TIME_LIMIT)
     tolerances = backend_options(row.name, "high")
     wanted = {
         row.name: (

@@ -20,6 +20,7 @@ from benchmarks.policy import Treatment, reason
 from benchmarks.scenarios import paper_scenarios
 from statadj import QPResult, Solver, Status
 from statadj.solvers import SolverSpec, make_solver, solver_specs
+from tests.solver_registry import with_solvers
 
 SITUATION_2 = {s.name: s for s in paper_scenarios()}["situation-2"]
 
@@ -39,10 +40,9 @@ class _Sleeper(Solver):
 
 @pytest.fixture
 def sleeper(monkeypatch):
-    from statadj import solvers
 
     spec = SolverSpec("sleeper", _Sleeper, "statadj", "numpy", description="test only: sleeps")
-    monkeypatch.setattr(solvers, "_registry", {**solvers._specs(), "sleeper": spec})
+    with_solvers(monkeypatch, spec)
 
 
 def test_a_solver_that_sleeps_and_reports_a_nanosecond_is_timed_by_its_sleep(sleeper):
@@ -194,10 +194,9 @@ class _FailsSecond(_Sleeper):
 
 
 def test_a_failed_slice_keeps_the_time_of_its_calls(monkeypatch):
-    from statadj import solvers
 
     spec = SolverSpec("fails-second", _FailsSecond, "statadj", "numpy", description="test only")
-    monkeypatch.setattr(solvers, "_registry", {**solvers._specs(), "fails-second": spec})
+    with_solvers(monkeypatch, spec)
     row, _ = measure.run_one("fails-second", "high", SITUATION_2, 10, slice_label="first 10 steps")
     assert not row["success"] and row["failed_step"] == 1 and row["slice"] == "first 10 steps"
     assert row["step_time_median_us"] >= 2000.0  # two calls, the failing one included

@@ -22,6 +22,7 @@ from statadj.solvers import SolverSpec
 from statadj.solvers.backends import BACKENDS
 from statadj.solvers.backends.shared import jax_float64
 from statadj.solvers.e47 import E47Solver
+from tests.solver_registry import with_solvers
 from tests.tiers import sized
 
 SITUATION_2 = {s.name: s for s in paper_scenarios()}["situation-2"]
@@ -176,10 +177,9 @@ class _Liar(Solver):
 
 @pytest.mark.parametrize("status, claimed", [(Status.SOLVED, True), (Status.FAILED, False)])
 def test_a_claimed_but_rejected_answer_is_flagged(monkeypatch, status, claimed):
-    from statadj import solvers
 
     spec = SolverSpec("liar", lambda preset="default": _Liar(preset, status), "statadj", "numpy")
-    monkeypatch.setattr(solvers, "_registry", {**solvers._specs(), "liar": spec})
+    with_solvers(monkeypatch, spec)
     row, _ = run_one("liar", "high", SITUATION_2, 5)
     assert not row["success"]
     assert row["claimed_but_invalid"] is claimed

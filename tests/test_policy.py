@@ -11,6 +11,7 @@ from benchmarks.options import default_solvers
 from benchmarks.policy import DISCOVERED, POLICY, Policy, Treatment, exclusion, reason, treatment
 from statadj.solvers import SolverSpec, solver_specs
 from statadj.solvers.backends import BACKENDS
+from tests.solver_registry import with_solvers
 
 
 def test_the_policy_names_only_registered_solvers_or_backends():
@@ -50,23 +51,20 @@ def test_the_policy_reaches_both_adapters_of_a_backend_and_the_matrix():
 
 
 def test_a_solver_unusable_here_says_why_it_is_left_out(monkeypatch):
-    from statadj import solvers
 
     spec = next(s for s in solver_specs() if s.name == "gurobi")
     broken = type(spec)(**{**spec.__dict__, "unusable": lambda: "no licence (test)"})
-    monkeypatch.setattr(solvers, "_registry", {**solvers._specs(), "gurobi": broken})
+    with_solvers(monkeypatch, broken)
     if broken.missing:
         pytest.skip("gurobipy is not installed")
     assert exclusion("gurobi") == "installed but unusable here: no licence (test)"
 
 
 def test_a_discovered_backend_is_left_out_and_an_absent_one_says_how_to_install(monkeypatch):
-    from statadj import solvers
 
     found = SolverSpec("foundqp", lambda **o: None, "foundqp", "numpy", discovered=True)
     absent = SolverSpec("absent", lambda **o: None, "absent-pkg", "statadj_no_such", extra="x")
-    specs = {**solvers._specs(), "foundqp": found, "absent": absent}
-    monkeypatch.setattr(solvers, "_registry", specs)
+    with_solvers(monkeypatch, found, absent)
     assert exclusion("foundqp") == DISCOVERED.why and "--solvers" in DISCOVERED.why
     assert exclusion("absent") == (
         "not installed here (statadj_no_such missing: pip install 'statadj[x]')"

@@ -8,6 +8,7 @@ from statadj.cli import main
 from statadj.model.paper import THETA0, THETA_D
 from statadj.solvers import SolverSpec, register, solver_specs
 from statadj.solvers.backends import BACKENDS
+from tests.solver_registry import with_solvers
 
 #: Every backend module's adapters, in the registry's order: the qpsolvers ones sorted by name,
 #: then the natives sorted by name (the order of `statadj solvers`).
@@ -37,12 +38,11 @@ def test_built_solver_reports_its_name_preset_and_warm_start(name):
 
 @pytest.fixture
 def absent_solver(monkeypatch):
-    from statadj import solvers
 
     spec = SolverSpec(
         "absent", lambda **o: None, "absent-pkg", "statadj_no_such_module", extra="backends"
     )
-    monkeypatch.setattr(solvers, "_registry", {**solvers._specs(), "absent": spec})
+    with_solvers(monkeypatch, spec)
     return spec
 
 
@@ -69,8 +69,8 @@ def test_register_replaces_by_name(absent_solver):
 def test_the_registry_is_read_only_and_register_builds_it_again(monkeypatch):
     from statadj import solvers
 
+    with_solvers(monkeypatch)  # put back after the test
     before = solvers._specs()
-    monkeypatch.setattr(solvers, "_registry", before)  # put back after the test
     spec = SolverSpec("absent", lambda **o: None, "statadj", "numpy")
     with pytest.raises(TypeError):
         before["absent"] = spec  # a mappingproxy takes no assignment
@@ -92,10 +92,9 @@ class _Forgetful(statadj.Solver):
 
 
 def test_a_factory_that_drops_the_preset_is_one_clear_error(monkeypatch):
-    from statadj import solvers
 
     spec = SolverSpec("forgetful", _Forgetful, "statadj", "numpy", starts=("cold", "warm"))
-    monkeypatch.setattr(solvers, "_registry", {**solvers._specs(), "forgetful": spec})
+    with_solvers(monkeypatch, spec)
     assert statadj.make_solver("forgetful").preset == "default"  # what it does unasked
     with pytest.raises(statadj.InputError, match="built at preset 'default'.*'high'"):
         statadj.make_solver("forgetful", preset="high")
@@ -134,7 +133,18 @@ def fakeqp(monkeypatch):
     monkeypatch.setattr(qpsolvers, "available_solvers", [*qpsolvers.available_solvers, "fakeqp"])
     functions = qpsolvers.solvers.solve_function
     monkeypatch.setitem(functions, "fakeqp", functions["quadprog"])
-    monkeypatch.setattr(solvers, "_registry", None)
+    _fresh(monkeypatch)
+    yield
+    solvers._found.cache_clear()  # the next test's discovery sees the real qpsolvers
+
+
+def _fresh(monkeypatch) -> None:
+    """The registry as in a fresh process: nothing built, nothing discovered yet."""
+    from statadj import solvers
+
+    monkeypatch.setattr(solvers, "_own", None)
+    monkeypatch.setattr(solvers, "_all", None)
+    solvers._found.cache_clear()
 
 
 def test_a_backend_qpsolvers_reports_beyond_the_known_ones_is_registered(fakeqp):
@@ -149,12 +159,14 @@ def test_available_solvers_does_not_depend_on_what_was_called_before(fakeqp, mon
     from statadj import solvers
 
     first = statadj.available_solvers()
-    monkeypatch.setattr(solvers, "_registry", None)  # another fresh process
+    _fresh(monkeypatch)  # another fresh process
+    statadj.make_solver("e47")  # a name statadj knows: no discovery needed
+    assert solvers._found.cache_info().currsize == 0
     with pytest.raises(UnknownSolverError):
         statadj.make_solver("nosuch")  # was: a miss discovered (and registered) more names
     statadj.make_solver("fakeqp", preset="high")
     assert statadj.available_solvers() == first
-    monkeypatch.setattr(solvers, "_registry", None)
+    _fresh(monkeypatch)
     assert statadj.available_solvers() == first  # and without those calls
 
 

@@ -5,9 +5,10 @@ qpsolvers name (module ``qpsolvers_``, the problem rebuilt on every call) and it
 as ``<backend>.native`` (in that backend's own module of ``backends``, set up once), both from
 [`backends.BACKENDS`][statadj.solvers.backends.BACKENDS]; then every further backend qpsolvers
 finds on the machine ([`discover_qpsolvers_backends`][statadj.solvers.discover_qpsolvers_backends]).
-The registry is built once, on first use, and is read-only: the same names whatever was called
-before. [`make_solver`][statadj.solvers.make_solver] builds a fresh instance by name at a preset
-and start; backends are imported only then, so ``import statadj`` works without the ``backends``
+The registry is read-only, built once, on first use (the discovery with it, the first time it is
+listed or asked for a name statadj does not know): the same names whatever was called before.
+[`make_solver`][statadj.solvers.make_solver] builds a fresh instance by name at a preset and
+start; backends are imported only then, so ``import statadj`` works without the ``backends``
 extra. Which solvers the benchmark runs is the benchmark's policy (``benchmarks/policy.py``), not
 a fact here. See docs/solvers/index.md.
 """
@@ -135,18 +136,38 @@ def _importable(module: str) -> bool:
         return False
 
 
-#: The registry, name → spec, read-only; None until first used (``_specs``).
-_registry: Mapping[str, SolverSpec] | None = None
+#: statadj's solvers and every backend's adapters, then those ``register`` added: read-only, built
+#: on first use (``_owned``); ``register`` builds it again.
+_own: Mapping[str, SolverSpec] | None = None
+#: The registry: ``_own`` and the backends qpsolvers finds beyond it, read-only, built once from
+#: them on first use (``_specs``).
+_all: Mapping[str, SolverSpec] | None = None
+
+
+def _owned() -> Mapping[str, SolverSpec]:
+    global _own
+    if _own is None:
+        _own = MappingProxyType({s.name: s for s in _builtin_specs()})
+    return _own
+
+
+@functools.cache
+def _found() -> tuple[SolverSpec, ...]:
+    """The backends qpsolvers finds beyond statadj's modules: discovered once per process (it
+    imports qpsolvers and through it every backend, so only a full listing or an unknown name
+    asks for it)."""
+    from statadj.solvers.backends import BACKENDS
+
+    return tuple(discover_qpsolvers_backends(known=BACKENDS))
 
 
 def _specs() -> Mapping[str, SolverSpec]:
-    """The registry, built on first use: statadj's solvers and backends, then qpsolvers' others."""
-    global _registry
-    if _registry is None:
-        specs = _builtin_specs()
-        specs += discover_qpsolvers_backends(known={s.name for s in specs})
-        _registry = MappingProxyType({s.name: s for s in specs})
-    return _registry
+    """The registry: statadj's solvers and backends, those registered, then qpsolvers' others."""
+    global _all
+    if _all is None:
+        own = _owned()
+        _all = MappingProxyType({**own, **{s.name: s for s in _found() if s.name not in own}})
+    return _all
 
 
 def register(spec: SolverSpec) -> SolverSpec:
@@ -155,8 +176,8 @@ def register(spec: SolverSpec) -> SolverSpec:
     The registry is not changed in place: it is built again with ``spec`` (still read-only), so
     a registration is the one way its names change.
     """
-    global _registry
-    _registry = MappingProxyType({**_specs(), spec.name: spec})
+    global _own, _all
+    _own, _all = MappingProxyType({**_owned(), spec.name: spec}), None
     return spec
 
 
@@ -203,7 +224,8 @@ def make_solver(name: str, preset: str = "default", start: str | None = None, **
         ``name`` is registered but its package is absent; the message names the extra.
     """
     check_preset(preset)
-    spec = _specs().get(name)
+    # A name statadj knows needs no discovery (an import of every backend); any other does.
+    spec = _owned().get(name) or _specs().get(name)
     if spec is None:
         raise UnknownSolverError(
             f"unknown solver {name!r}; available: {', '.join(available_solvers())}"
@@ -254,7 +276,8 @@ def _check_installed(spec: SolverSpec) -> None:
 def discover_qpsolvers_backends(known: Collection[str] = ()) -> list[SolverSpec]:
     """The specs of every backend ``qpsolvers.available_solvers`` reports but ``known``.
 
-    The registry calls it once, when it is built, with the names it already has: this finds any
+    The registry calls it once, when it is first listed in full or asked for a name it does not
+    know, with the backends it has modules for: this finds any
     other backend qpsolvers finds on the machine (say one statadj has no module for), under its
     qpsolvers name, with no preset options of its own (its answers are still validated at the
     preset's tolerance; ``discovered``). It imports qpsolvers, and through it every backend; it

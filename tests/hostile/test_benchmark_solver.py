@@ -19,6 +19,7 @@ from benchmarks.store import Store, timed_out_after
 from statadj import BoundQP
 from statadj.solvers import SolverSpec
 from tests.hostile.test_checks import BadClock, Vandal
+from tests.solver_registry import with_solvers
 
 #: Each test here starts processes: the integration tier (tests/tiers.py).
 pytestmark = pytest.mark.integration
@@ -102,11 +103,10 @@ QPS = [
 @pytest.fixture
 def cheat(monkeypatch):
     """Registers a solver named ``cheat`` made by the factory it is called with."""
-    from statadj import solvers
 
     def use(factory):
         spec = SolverSpec("cheat", factory, "statadj", "numpy", description="test only")
-        monkeypatch.setattr(solvers, "_registry", {**solvers._specs(), "cheat": spec})
+        with_solvers(monkeypatch, spec)
         return "cheat"
 
     return use

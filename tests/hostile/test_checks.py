@@ -10,6 +10,7 @@ from benchmarks.scenarios import paper_scenarios
 from statadj import MDPR, BoundQP, InputError, QPResult, Solver, SolverError, Status
 from statadj.model.paper import THETA0, THETA_D
 from statadj.solvers import SolverSpec, make_solver
+from tests.solver_registry import with_solvers
 
 SITUATION_2 = {s.name: s for s in paper_scenarios()}["situation-2"]
 
@@ -105,10 +106,9 @@ def test_defect_4_an_answer_that_is_not_a_qpresult_is_a_failure():
     ],
 )
 def test_defect_4_the_benchmark_records_a_cheat_as_a_failure(monkeypatch, factory, failure):
-    from statadj import solvers
 
     spec = SolverSpec("cheat", factory, "statadj", "numpy", description="test only")
-    monkeypatch.setattr(solvers, "_registry", {**solvers._specs(), "cheat": spec})
+    with_solvers(monkeypatch, spec)
     row, _ = run_one("cheat", "high", SITUATION_2, 30)
     assert row["success"] is False and failure in row["failure"]
     assert "max_dev_exact" not in row and "step_time_median_us" not in row

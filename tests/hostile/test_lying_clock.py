@@ -15,6 +15,7 @@ from benchmarks.scenarios import paper_scenarios
 from benchmarks.verdict import KERNEL, PYTHON, ranked
 from statadj import QPResult, Solver, Status
 from statadj.solvers import SolverSpec
+from tests.solver_registry import with_solvers
 
 pytestmark = pytest.mark.hostile
 
@@ -41,11 +42,10 @@ def _liar(seconds: float) -> type[Solver]:
 
 @pytest.fixture
 def liar(monkeypatch):
-    from statadj import solvers
 
     def register(seconds: float) -> None:
         spec = SolverSpec("liar", _liar(seconds), "statadj", "numpy", description="test only")
-        monkeypatch.setattr(solvers, "_registry", {**solvers._specs(), "liar": spec})
+        with_solvers(monkeypatch, spec)
 
     return register
 
