@@ -76,7 +76,7 @@ class SolverSpec:
         backend qpsolvers found); "" for a solver that drives none (``e47``, ``exact``, a user's).
     slow : str
         Why one call costs a sampling gap (h = 10 ms) or more: its backend's
-        [`Backend.slow`][statadj.solvers.backends.base.Backend.slow]; "" when it does not.
+        [`Identity.slow`][statadj.solvers.backends.facts.Identity.slow]; "" when it does not.
     discovered : bool
         Found through qpsolvers on this machine, with no backend module in statadj: no options
         per preset (its answers are still validated at the preset's tolerance).

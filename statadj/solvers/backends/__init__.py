@@ -92,7 +92,7 @@ def _load() -> Mapping[str, Backend]:
     return MappingProxyType(dict(sorted(found.items())))
 
 
-#: Backend name → [`Backend`][statadj.solvers.backends.base.Backend], sorted by name: every module
+#: Backend name → [`Backend`][statadj.solvers.backends.facts.Backend], sorted by name: every module
 #: found (read-only).
 BACKENDS: Mapping[str, Backend] = _load()
 

@@ -4,13 +4,13 @@ Every module of [`statadj.solvers.backends`][statadj.solvers.backends] but this 
 [`result`][statadj.solvers.backends.result] (the adapters' result type) and
 [`shared`][statadj.solvers.backends.shared] (whose option builders and readers it re-exports), and
 every module a third-party distribution names in the ``statadj.backends`` entry-point group,
-describes ONE backend: its ``BACKEND`` is a [`Backend`][statadj.solvers.backends.base.Backend]
+describes ONE backend: its ``BACKEND`` is a [`Backend`][statadj.solvers.backends.facts.Backend]
 holding every fact statadj uses about it, by role: its
-[`Identity`][statadj.solvers.backends.base.Identity] (package, extra, native adapter, a
+[`Identity`][statadj.solvers.backends.facts.Identity] (package, extra, native adapter, a
 [`NativeSolver`][statadj.solvers.backends.base.NativeSolver] subclass), its
-[`Options`][statadj.solvers.backends.base.Options] (per preset, time limit, the form of P and the
-box), its [`AdapterStarts`][statadj.solvers.backends.base.AdapterStarts] (what each adapter starts
-from and updates in place) and its [`Clocks`][statadj.solvers.backends.base.Clocks]; it is checked
+[`Options`][statadj.solvers.backends.facts.Options] (per preset, time limit, the form of P and the
+box), its [`AdapterStarts`][statadj.solvers.backends.facts.AdapterStarts] (what each adapter starts
+from and updates in place) and its [`Clocks`][statadj.solvers.backends.facts.Clocks]; it is checked
 by [`declare`][statadj.solvers.backends.base.declare], which registers nothing. A backend module
 imports this module only (never the package ``statadj.solvers.backends``, which is still being
 built while it runs); the records are in [`facts`][statadj.solvers.backends.facts]. See
@@ -91,7 +91,7 @@ def declare(backend: Backend) -> Backend:
     Raises
     ------
     TypeError
-        ``backend`` is no [`Backend`][statadj.solvers.backends.base.Backend], or its ``native``
+        ``backend`` is no [`Backend`][statadj.solvers.backends.facts.Backend], or its ``native``
         is no [`NativeSolver`][statadj.solvers.backends.base.NativeSolver] subclass.
     """
     if not isinstance(backend, Backend):
@@ -139,7 +139,7 @@ class NativeSolver(Solver):
     ``_solve`` (an [`Answer`][statadj.solvers.backends.base.Answer]; on a ``fresh`` model with
     ``self._x`` set, the warm arm's point, which it hands the backend if it takes one) and, where
     the backend can change its Hessian in place, ``_update_weight``; it is built with its
-    [`Backend`][statadj.solvers.backends.base.Backend] (``row``: the registry's factory hands it
+    [`Backend`][statadj.solvers.backends.facts.Backend] (``row``: the registry's factory hands it
     over). This class sets up again on
     another ``_structure`` (another problem: nothing carries over) and every step but in the hot
     arm, times the call, keeps the warm start and turns the multipliers into qpsolvers' residuals. A
@@ -157,7 +157,7 @@ class NativeSolver(Solver):
         Accuracy preset ([`statadj.qp.presets`][statadj.qp.presets]), mapped to the backend's own
         tolerance options; recorded as ``preset``.
     start : str, optional
-        The start arm ([`START_ARMS`][statadj.solvers.backends.base.START_ARMS], one of
+        The start arm ([`START_ARMS`][statadj.solvers.backends.facts.START_ARMS], one of
         ``row.starts.native.arms``, recorded as ``start``; default its first): ``cold`` sets
         the model up again every step with no initial point, ``warm`` sets it up again and hands
         it the previous x (and multipliers where it takes them), ``hot`` keeps the model and

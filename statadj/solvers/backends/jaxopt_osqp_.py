@@ -15,7 +15,7 @@ warm-started from the previous step's ``KKTSolution`` (x, z and y); each call bl
 answer is ready, so its time is the whole solve. It returns no box multipliers here (BoxOSQP's
 y is the multiplier of A x = z, whose sign convention statadj does not rely on).
 
-Slow through qpsolvers ([`slow`][statadj.solvers.backends.base.Backend.slow]): qpsolvers' adapter
+Slow through qpsolvers ([`slow`][statadj.solvers.backends.facts.Identity.slow]): qpsolvers' adapter
 builds a new ``jaxopt.OSQP`` on every call, so JAX traces and compiles its solve loop again every
 step, seconds where the natively jitted call takes milliseconds (its answers agree with ``exact``
 at ``high``). At ``default`` it keeps jaxopt's tol = 1e-3 and fails the checks at step 0 (4.4e-4

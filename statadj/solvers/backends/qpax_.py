@@ -15,7 +15,7 @@ convergence on 6-variable box QPs here (nor at 1e-8, with 30 or 100 iterations),
 fail there, natively as through qpsolvers; at ``mid`` (1e-6) it converges (``solver_tol`` =
 1e-7 took 7 iterations).
 
-Slow through qpsolvers ([`slow`][statadj.solvers.backends.base.Backend.slow]): qpsolvers' adapter
+Slow through qpsolvers ([`slow`][statadj.solvers.backends.facts.Identity.slow]): qpsolvers' adapter
 calls ``qpax.solve_qp`` unjitted, so JAX traces the solve again on every call, seconds where the
 natively jitted call takes milliseconds. See docs/solvers/.
 """
