@@ -77,16 +77,47 @@ def test_a_native_result_is_frozen_and_compares_like_a_qpresult():
     assert math.isnan(result.build_time) and math.isnan(result.backend_solve_time)
 
 
-@pytest.mark.parametrize("name", ["daqp.native", "osqp.native", "proxqp.native", "e47"])
-def test_writing_into_the_x_handed_over_spoils_no_later_answer(name):
+@pytest.mark.parametrize(
+    "name, start",
+    [(n, None) for n in ("daqp.native", "osqp.native", "proxqp.native", "pyqpmad.native", "e47")]
+    + [("daqp.native", "cold"), ("osqp.native", "warm")],
+)
+def test_writing_into_the_x_handed_over_spoils_no_later_answer(name, start):
     if name not in statadj.available_solvers():
         pytest.skip(f"{name} is not installed")
     qps = _qps(4)
-    kept, fresh = statadj.make_solver(name, preset=PRESET), statadj.make_solver(name, preset=PRESET)
+    kept, fresh = (statadj.make_solver(name, preset=PRESET, start=start) for _ in range(2))
     for qp in qps:
         a, b = kept.solve(qp), fresh.solve(qp)
         np.testing.assert_allclose(a.x, b.x, atol=1e-9, rtol=0)
-        a.x[:] = 1e3  # the caller's copy; the warm start is the solver's own
+        a.x[:] = 1e3  # the caller's x; a warm start the solver reads is its own
+
+
+def test_the_kept_x_is_handed_over_only_where_no_solve_reads_it_again():
+    qp = _qps(1)[0]
+    hot = statadj.make_solver("daqp.native", preset=PRESET)  # its hot start: the active set
+    assert hot.solve(qp).x is hot._x
+    for name, start in (("daqp.native", "cold"), ("osqp.native", None)):
+        solver = statadj.make_solver(name, preset=PRESET, start=start)
+        result = solver.solve(qp)
+        assert result.x is not solver._x and not np.shares_memory(result.x, solver._x)
+
+
+@pytest.mark.parametrize("name", NATIVES)
+def test_the_hot_arms_kept_model_answers_as_a_fresh_one_through_a_new_w(name):
+    """The one-test path (the same W array, the same n) and the general one (a new W array, a
+    new n) both answer each QP as a solver that sees it first."""
+    rng = np.random.default_rng(3)
+    W2 = np.diag(rng.uniform(0.5, 2.0, 6))
+    qps = _qps(3)
+    qps += [BoundQP(W2, q.z, q.lower, q.upper) for q in _qps(3)]
+    qps += _qps(2, n=4)
+    solver = statadj.make_solver(name, preset=PRESET)
+    for qp in qps:
+        got = solver.solve(qp)
+        want = statadj.make_solver(name, preset=PRESET).solve(qp)
+        assert got.status is Status.SOLVED, (name, got.status)
+        np.testing.assert_allclose(got.x, want.x, atol=1e-6, rtol=0)
 
 
 def test_e47_reports_its_kernel_clock_as_its_own_and_drops_a_capped_iterate():

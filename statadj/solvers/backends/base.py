@@ -332,6 +332,10 @@ class NativeSolver(Solver):
     row: Backend
     #: Settings the adapter starts from (before the time limit, the preset and the caller's).
     defaults: dict = {}
+    #: Whether a solve reads the x kept from the last (a warm start it hands over, or one for a
+    #: model set up again on a new W); False only where the backend keeps its own start and
+    #: updates W in place, and then the caller is handed the kept x itself, not a copy.
+    _reads_kept_x: bool = True
 
     def __init__(self, preset: str = "default", start: str | None = None, **settings) -> None:
         row = self.row
@@ -344,6 +348,10 @@ class NativeSolver(Solver):
         self._rebuild = self.start != "hot" and "hot" in arms
         self._cold = self.start == "cold"
         self._keyed = type(self)._structure is not NativeSolver._structure
+        # The hot arm's kept model, keyed by n alone: its next QP with the same W is an update.
+        self._hot = not (self._rebuild or self._cold or self._keyed)
+        # A copy of x for the caller, unless the hot arm never reads the kept x again.
+        self._copy_x = not self._hot or self._reads_kept_x
         self.preset = preset
         self.settings = {
             **self.defaults,
@@ -356,6 +364,7 @@ class NativeSolver(Solver):
 
     def reset(self) -> None:
         self._model = None
+        self._hot_n: int | None = None  # n of the kept model the hot arm updates (None: none)
         self._W: np.ndarray | None = None
         self._key = None
         self._x: np.ndarray | None = None  # previous solution: the warm start
@@ -389,9 +398,39 @@ class NativeSolver(Solver):
 
     def solve(self, qp: BoundQP) -> QPResult:
         # The hot path, kept lean (issue 29): the caller times around this call, so nothing here
-        # re-validates the QP, copies more than the x it hands over and the x it keeps, or
-        # computes what the caller may not ask for (the own residuals: AdapterResult).
+        # re-validates the QP, copies an x it need not or computes what the caller may not ask
+        # for (the own residuals: AdapterResult). The hot arm's kept model and W take one test.
         t0 = perf_counter()
+        if qp.W is self._W and qp.z.shape[0] == self._hot_n:
+            self._update(qp)
+            fresh = False
+        else:
+            fresh = self._prepare(qp)
+        x, iterations, own, z_box = self._solve(qp, fresh)
+        if x is None:
+            self._x = self._z_box = None
+            result = new_result(np.full(qp.n, np.nan), iterations, Status.FAILED, own)
+        else:
+            if type(x) is not np.ndarray or x.dtype is not _FLOAT64 or x.ndim != 1:
+                x = np.array(x, dtype=np.float64).reshape(qp.n)  # a plug-in's list, say
+            # x is kept (the warm start); the caller is handed a copy it may write into unless
+            # the adapter never reads its kept x again (``_reads_kept_x``).
+            self._x, self._z_box = x, z_box
+            # new_result's work inline: this is the path every step takes.
+            result = _new(AdapterResult)
+            fields = result.__dict__
+            fields["x"] = x.copy() if self._copy_x else x
+            fields["iterations"] = iterations
+            fields["status"] = _SOLVED
+            fields["backend_time"] = own
+            if z_box is not None:
+                fields["_residuals_of"] = (qp, x, z_box)
+        result.__dict__["solve_time"] = perf_counter() - t0
+        return result
+
+    def _prepare(self, qp: BoundQP) -> bool:
+        """Set the model up for ``qp``, or update the kept one (every case but the hot arm's
+        kept model with the same W); True when it was set up (a ``fresh`` model)."""
         if self._cold:
             self._x = self._z_box = None
         # The default structure (n) without a method call: most adapters keep it.
@@ -406,26 +445,9 @@ class NativeSolver(Solver):
         else:
             self._update(qp)
         self._W = qp.W
-        x, iterations, own, z_box = self._solve(qp, fresh)
-        if x is None:
-            self._x = self._z_box = None
-            result = new_result(np.full(qp.n, np.nan), iterations, Status.FAILED, own)
-        else:
-            if type(x) is not np.ndarray or x.dtype is not _FLOAT64 or x.ndim != 1:
-                x = np.array(x, dtype=np.float64).reshape(qp.n)  # a plug-in's list, say
-            # x is kept (the warm start) and the caller is handed a copy it may write into.
-            self._x, self._z_box = x, z_box
-            # new_result's work inline: this is the path every step takes.
-            result = _new(AdapterResult)
-            fields = result.__dict__
-            fields["x"] = x.copy()
-            fields["iterations"] = iterations
-            fields["status"] = _SOLVED
-            fields["backend_time"] = own
-            if z_box is not None:
-                fields["_residuals_of"] = (qp, x, z_box)
-        result.__dict__["solve_time"] = perf_counter() - t0
-        return result
+        # The next QP of this n and W takes the one-test path if the model is kept as it is.
+        self._hot_n = key if self._hot else None
+        return fresh
 
 
 _FLOAT64 = np.dtype(np.float64)

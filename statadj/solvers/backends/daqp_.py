@@ -21,6 +21,9 @@ __all__ = ["BACKEND", "DAQPNative"]
 class DAQPNative(NativeSolver):
     """Persistent DAQP, hot-started from the previous active set (settings: ``Model.settings``)."""
 
+    # Its hot start is its active set and update(H) takes any W; each solve returns a new x.
+    _reads_kept_x = False
+
     def _import(self) -> None:
         import daqp
 

@@ -29,6 +29,9 @@ __all__ = ["BACKEND", "QpmadNative"]
 class QpmadNative(NativeSolver):
     """One ``pyqpmad.Solver``, W factorised once (settings: ``pyqpmad.SolverParameters``)."""
 
+    # Its hot start is the factor of W, kept in place for a new W; each solve fills a new x.
+    _reads_kept_x = False
+
     def _import(self) -> None:
         import pyqpmad
 

@@ -53,7 +53,8 @@ class AdapterResult(QPResult):
     answer's x and the backend's box multipliers) are computed on the first read of any of them,
     outside the call, so a caller that never reads them never pays for them. The multipliers are
     the adapter's own copy (`NativeSolver._solve` hands over arrays the backend does not
-    write into again), x the adapter's kept copy, which it never writes into.
+    write into again), x the answer's x, which the adapter never writes into: the residuals are
+    those of ``x`` as it is when they are first read.
     """
 
     primal_residual = _Residual(0)  # type: ignore[assignment]
