@@ -332,9 +332,8 @@ class NativeSolver(Solver):
     row: Backend
     #: Settings the adapter starts from (before the time limit, the preset and the caller's).
     defaults: dict = {}
-    #: Whether a solve reads the x kept from the last (a warm start it hands over, or one for a
-    #: model set up again on a new W); False only where the backend keeps its own start and
-    #: updates W in place, and then the caller is handed the kept x itself, not a copy.
+    #: Whether a solve reads the kept x again (a warm start); False where the backend keeps its
+    #: own and updates W in place: the caller is then handed the kept x, not a copy.
     _reads_kept_x: bool = True
 
     def __init__(self, preset: str = "default", start: str | None = None, **settings) -> None:
@@ -413,8 +412,7 @@ class NativeSolver(Solver):
         else:
             if type(x) is not np.ndarray or x.dtype is not _FLOAT64 or x.ndim != 1:
                 x = np.array(x, dtype=np.float64).reshape(qp.n)  # a plug-in's list, say
-            # x is kept (the warm start); the caller is handed a copy it may write into unless
-            # the adapter never reads its kept x again (``_reads_kept_x``).
+            # x is kept (the warm start), the caller handed a copy unless ``_reads_kept_x``.
             self._x, self._z_box = x, z_box
             # new_result's work inline: this is the path every step takes.
             result = _new(AdapterResult)
@@ -429,8 +427,7 @@ class NativeSolver(Solver):
         return result
 
     def _prepare(self, qp: BoundQP) -> bool:
-        """Set the model up for ``qp``, or update the kept one (every case but the hot arm's
-        kept model with the same W); True when it was set up (a ``fresh`` model)."""
+        """Set the model up for ``qp`` or update it (all but the hot path); True: set up."""
         if self._cold:
             self._x = self._z_box = None
         # The default structure (n) without a method call: most adapters keep it.
@@ -445,7 +442,6 @@ class NativeSolver(Solver):
         else:
             self._update(qp)
         self._W = qp.W
-        # The next QP of this n and W takes the one-test path if the model is kept as it is.
         self._hot_n = key if self._hot else None
         return fresh
 
