@@ -396,9 +396,8 @@ class NativeSolver(Solver):
         """Solve the model as set up or updated for ``qp``; ``fresh`` after a setup."""
 
     def solve(self, qp: BoundQP) -> QPResult:
-        # The hot path, kept lean (issue 29): the caller times around this call, so nothing here
-        # re-validates the QP, copies an x it need not or computes what the caller may not ask
-        # for (the own residuals: AdapterResult). The hot arm's kept model and W take one test.
+        # Lean (issue 29): no re-validation, no copy it need not, no own residuals (computed
+        # when read: AdapterResult); the hot arm's kept model and W take one test.
         t0 = perf_counter()
         if qp.W is self._W and qp.z.shape[0] == self._hot_n:
             self._update(qp)
