@@ -149,6 +149,23 @@ def test_the_per_step_loop_records_the_outside_clock_not_the_report():
     assert (traj.solve_time >= 0.002).all(), traj.solve_time
 
 
+def test_a_sequence_run_records_the_outside_clock_not_the_report():
+    run = statadj.solve_sequence(_qps(3), _Sleeper())
+    assert (run.solve_time >= 0.002).all() and (run.backend_time == 1e-9).all(), run.solve_time
+
+
+def test_a_task_run_records_the_outside_clock_not_the_report():
+    pytest.importorskip("pinocchio")
+    from statadj.model.urdf import named_robot
+    from statadj.runs.task_run import simulate_task
+
+    panda = named_robot("panda")
+    theta0 = (panda.theta_lo + panda.theta_hi) / 2
+    run = simulate_task(panda, "panda_hand_tcp", np.array([0.4, 0.1, 0.5]), theta0,
+                        solver=_Sleeper(), duration=0.05, position_only=True)  # fmt: skip
+    assert (run.solve_time >= 0.002).all(), run.solve_time
+
+
 @pytest.mark.integration
 @pytest.mark.parametrize("name", ["qpax.native", "jaxopt_osqp.native"])
 def test_a_jax_native_compiles_once_per_shape(name):

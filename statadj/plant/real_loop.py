@@ -23,7 +23,7 @@ from statadj.plant.motor import (
     motor_position,
     motor_schedule,
 )
-from statadj.qp.check import solve_checked
+from statadj.qp.check import solve_timed
 from statadj.qp.presets import acceptance, check_preset
 from statadj.runs.trajectory import Trajectory
 from statadj.scheme.adjustment import Scheme
@@ -159,13 +159,13 @@ def closed_loop(
         theta[k] = plant.theta
         measured[k] = plant.measure()
         qp = scheme.qp(t[k], measured[k])
-        result = solve_checked(qp_solver, qp, eps=eps, step=k)
+        result, solve_time[k] = solve_timed(qp_solver, qp, eps=eps, step=k)
         target = measured[k] + h * result.x
         commanded[k] = motor_position(target, robot) - motor_position(measured[k], robot)
         sent[k] = rounder(commanded[k])
         executed[k] = plant.drive(sent[k], t[k])
         lower[k], upper[k] = qp.lower, qp.upper
-        iterations[k], solve_time[k] = result.iterations, result.solve_time
+        iterations[k] = result.iterations
     theta[-1] = plant.theta
     measured[-1] = plant.measure()
     params = {

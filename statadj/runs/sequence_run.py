@@ -5,7 +5,7 @@ Unlike a closed-loop run, the QPs are fixed (a user's controller recorded them, 
 [`statadj.io.sequence.read_sequences`][statadj.io.sequence.read_sequences] read them back), so every
 solver sees the same
 instances and a warm or hot start carries what the previous step left. Each call is timed by
-the outside clock (``perf_counter_ns`` around ``Solver.solve`` alone; the copy handed to the
+the outside clock (``perf_counter`` around ``Solver.solve`` alone; the copy handed to the
 solver and the check are outside it), every answer is checked as in a run
 ([`statadj.qp.check.solve_checked`][statadj.qp.check.solve_checked]), and its distance to the exact
 optimum
@@ -14,7 +14,6 @@ optimum
 
 from __future__ import annotations
 
-import time
 from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
@@ -22,9 +21,9 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from statadj.exceptions import InputError
-from statadj.qp.check import solve_checked
+from statadj.qp.check import solve_timed
 from statadj.qp.presets import acceptance
-from statadj.qp.problem import BoundQP, QPResult, Solver
+from statadj.qp.problem import BoundQP, Solver
 from statadj.runs.simulate import solver_for
 from statadj.solvers.exact import exact_solution
 
@@ -72,28 +71,6 @@ class SequenceRun:
         return float(self.distance.max()) if self.distance.size else 0.0
 
 
-class _OutsideClock(Solver):
-    """A solver seen through the outside clock: ``perf_counter_ns`` around its ``solve``."""
-
-    def __init__(self, inner: Solver) -> None:
-        self.inner = inner
-        self.name = inner.name
-        self.preset = inner.preset
-        self.start = inner.start
-        self.warm_starts = inner.warm_starts
-        self.last = 0.0
-
-    def reset(self) -> None:
-        self.inner.reset()
-
-    def solve(self, qp: BoundQP) -> QPResult:
-        t0 = time.perf_counter_ns()
-        try:
-            return self.inner.solve(qp)
-        finally:
-            self.last = (time.perf_counter_ns() - t0) * 1e-9
-
-
 def solve_sequence(
     qps: QPSequence | Sequence[BoundQP],
     solver: str | Solver = "e47",
@@ -135,8 +112,7 @@ def solve_sequence(
         raise InputError("the QPs of a sequence must all have the same size n")
     inner = solver_for(solver, preset, start)
     eps = acceptance(inner.preset)
-    timed = _OutsideClock(inner)
-    timed.reset()
+    inner.reset()
     N = len(items)
     x = np.empty((N, n))
     solve_time = np.empty(N)
@@ -144,9 +120,8 @@ def solve_sequence(
     iterations = np.empty(N, dtype=np.int64)
     distance = np.empty(N)
     for i, (k, qp) in enumerate(zip(steps, items, strict=True)):
-        result = solve_checked(timed, qp, eps=eps, step=k)
+        result, solve_time[i] = solve_timed(inner, qp, eps=eps, step=k)
         x[i] = result.x
-        solve_time[i] = timed.last
         backend_time[i] = result.backend_time
         iterations[i] = result.iterations
         distance[i] = float(np.max(np.abs(result.x - exact_solution(qp))))

@@ -21,7 +21,7 @@ import numpy as np
 
 from statadj.model.paper import KAPPA, TAU, H
 from statadj.model.urdf import URDFRobot
-from statadj.qp.check import solve_checked
+from statadj.qp.check import solve_timed
 from statadj.qp.presets import acceptance
 from statadj.qp.problem import Solver
 from statadj.runs.simulate import solver_for
@@ -48,7 +48,8 @@ class TaskTrajectory:
     iterations : ndarray of int, shape (N,)
         Iterations the solver reported at each step.
     solve_time : ndarray, shape (N,)
-        Wall time of each checked solver call, s.
+        The outside clock of each step's call, s ([`solve_timed`][statadj.qp.check.solve_timed]:
+        ``perf_counter`` around ``Solver.solve``, the same boundary for every solver).
     position_error : ndarray, shape (N+1,)
         ‖p* − p(θ(t_k))‖₂, m.
     orientation_error : ndarray, shape (N+1,)
@@ -167,11 +168,10 @@ def simulate_task(
     for k in range(n_steps):
         qp, err = scheme.posed(t[k], theta[k])
         position[k], orientation[k] = err.position, err.orientation
-        result = solve_checked(qp_solver, qp, eps=eps, step=k)
+        result, solve_time[k] = solve_timed(qp_solver, qp, eps=eps, step=k)
         theta_dot[k] = result.x
         lower[k], upper[k] = qp.lower, qp.upper
         iterations[k] = result.iterations
-        solve_time[k] = result.solve_time
         theta[k + 1] = theta[k] + h * result.x
     # κh ≤ 1 keeps θ inside its limits (Eq. 10) up to h times the bound violation ε allows.
     outside = np.maximum(robot.theta_lo - theta, theta - robot.theta_hi).max()
