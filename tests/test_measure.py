@@ -66,7 +66,8 @@ def test_each_backends_own_clock_is_read(name):
     if name != E47_ENGINE:  # a clock timed inside the call: never above the outside clock
         assert row["own_clock_flag"] == "", row["own_clock_flag"]
     qpsolvers_row = name in BACKENDS  # E47_ENGINE is no registry name, so no qpsolvers row
-    qpsolvers_row = qpsolvers_row and BACKENDS[name].clocks.qpsolvers_times  # pyqpmad's records none
+    # pyqpmad's qpsolvers adapter records none
+    qpsolvers_row = qpsolvers_row and BACKENDS[name].clocks.qpsolvers_times
     assert (row.get("qpsolvers_build_median_us") is not None) == qpsolvers_row
     assert (row.get("qpsolvers_solve_median_us") is not None) == qpsolvers_row
 
