@@ -7,7 +7,7 @@ import math
 
 import numpy as np
 
-from benchmarks.measure import default_start
+from benchmarks.entries import default_start
 
 __all__ = ["finite", "run_of", "task", "text", "true"]
 

@@ -18,6 +18,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from benchmarks.entries import entry
 from statadj import QPResult, Solver
 
 __all__ = [
@@ -94,13 +95,13 @@ class StepClocks:
 def own_times(results: list[QPResult], solver: str, outside: list[float]) -> StepClocks:
     """The :class:`StepClocks` of the answers ``results`` of registry solver ``solver``.
 
-    The own clock is ``backend_time``; for ``e47`` it is ``solve_time``, which is the time of
-    E47's compiled kernel call alone (:class:`statadj.solvers.e47.E47Solver`), unless it
-    reports a ``backend_time`` of its own.
+    The own clock is ``backend_time``; for E47 (:attr:`~benchmarks.entries.BenchEntry.own`) it
+    is ``solve_time``, which is the time of E47's compiled kernel call alone
+    (:class:`statadj.solvers.e47.E47Solver`), unless it reports a ``backend_time`` of its own.
     """
     reported = np.array([(r.solve_time, r.backend_time) for r in results], float).reshape(-1, 2)
     own = reported[:, 1].copy()
-    if solver == "e47" and np.isnan(own).all():
+    if entry(solver).own and np.isnan(own).all():
         own = reported[:, 0].copy()
     return StepClocks(np.asarray(outside, float), own, reported)
 

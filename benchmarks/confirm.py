@@ -16,8 +16,8 @@ import os
 from collections import defaultdict
 from dataclasses import replace
 
+from benchmarks.entries import default_start, entry
 from benchmarks.matrix import Matrix
-from benchmarks.measure import E47_ENGINE, default_start
 from benchmarks.run_keys import REPEAT
 from benchmarks.runner import run_matrix
 from benchmarks.verdict import KERNEL, PYTHON, groups, ranked
@@ -110,7 +110,7 @@ def candidate_jobs(rows: list[dict], matrix: Matrix) -> dict[str, list[tuple]]:
         and r["preset"] in REPEAT_PRESETS
         and r["scenario"] in scenarios
         and r["solver"] not in matrix.slices
-        and r["solver"] != E47_ENGINE
+        and entry(r["solver"], stored=True).ranks
     ]
     jobs: dict[str, list[tuple]] = defaultdict(list)
     for (_, preset), group in groups(mine).items():

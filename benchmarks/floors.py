@@ -21,6 +21,7 @@ from time import perf_counter
 
 import numpy as np
 
+from benchmarks.entries import E47, entry
 from statadj import BoundQP
 from statadj.exceptions import InputError
 from statadj.solvers import available_solvers, make_solver
@@ -91,7 +92,7 @@ def _proxqp(a, m, qp, new_w):
     if new_w:
         m.update(H=qp.W)
     m.update(g=qp.z, l_box=qp.lower, u_box=qp.upper)
-    m.solve(a._x, None, None)  # warm from the previous x (its initial guess set once, below)
+    m.solve(a._x, None, None)  # warm from the previous x (its initial guess set once: _warm_guess)
     results = m.results
     info = results.info
     _ = results.z, info.iter, info.run_time  # read back
@@ -99,6 +100,11 @@ def _proxqp(a, m, qp, new_w):
         return None
     a._x = results.x
     return a._x
+
+
+def _proxqp_warm_guess(a, m) -> None:
+    """The adapter's warm start: its initial guess, set once on a set-up model."""
+    m.settings.initial_guess = a._proxqp.InitialGuess.WARM_START
 
 
 def _piqp(a, m, qp, new_w):
@@ -226,15 +232,22 @@ def _jaxopt_osqp(a, m, qp, new_w):
 
 @dataclass(frozen=True)
 class _Binding:
+    """One backend's floor: ``step(adapter, model, qp, new_w)`` the call per QP after the first,
+    ``what`` it calls, ``set_up(adapter, model)`` what the adapter sets once on a new model
+    (None: nothing)."""
+
     step: Callable
     what: str
+    set_up: Callable | None = None
 
 
 _BINDINGS: dict[str, _Binding] = {
     "daqp": _Binding(_daqp, "daqp.Model.update(f, bupper, blower) [+ update(H)], solve(), info"),
     "osqp": _Binding(_osqp, "osqp.OSQP.update(q, l, u) [+ update(Px)], solve(), res.x/y/info"),
     "proxqp": _Binding(
-        _proxqp, "proxqp.dense.QP.update(g, l_box, u_box) [+ update(H)], solve(), results"
+        _proxqp,
+        "proxqp.dense.QP.update(g, l_box, u_box) [+ update(H)], solve(), results",
+        _proxqp_warm_guess,
     ),
     "piqp": _Binding(_piqp, "piqp.DenseSolver.update(c, x_l, x_u) [+ update(P)], solve(), result"),
     "clarabel": _Binding(
@@ -267,7 +280,7 @@ def floor_names() -> list[str]:
     natives = [
         row.native_name for name, row in BACKENDS.items() if row.native and name in _BINDINGS
     ]
-    return ["e47", *natives]
+    return [E47, *natives]
 
 
 def has_floor(solver: str) -> bool:
@@ -304,20 +317,20 @@ class BindingLoop:
         _check(solver)
         self.solver = solver
         self.adapter = make_solver(solver, preset=preset)  # its settings, its default arm
-        if solver == "e47":
+        self._own = entry(solver).own  # statadj's own solver: its floor is its kernel
+        if self._own:
             self.what = E47_WHAT
             self.call = self._e47
         else:
-            self._backend = solver.removesuffix(".native")
-            binding = _BINDINGS[self._backend]
-            self._step, self.what = binding.step, binding.what
+            self._binding = _BINDINGS[solver.removesuffix(".native")]
+            self._step, self.what = self._binding.step, self._binding.what
             self.call = self._native
         self._model = self._key = self._W = None
         self._x = None
 
     def structure(self, qp: BoundQP) -> object:
         """The model's structure for ``qp`` (its adapter's): call before the timed call."""
-        return None if self.solver == "e47" else self.adapter._structure(qp)
+        return None if self._own else self.adapter._structure(qp)
 
     def _native(self, qp: BoundQP, structure: object = None) -> np.ndarray | None:
         adapter = self.adapter
@@ -327,8 +340,8 @@ class BindingLoop:
             self._key, self._W = structure, qp.W
             # The first solve of a set-up model, as the adapter's first call makes it.
             x = adapter._x = adapter._solve(qp, True).x
-            if self._backend == "proxqp":  # the adapter's warm start: its initial guess, set once
-                model.settings.initial_guess = adapter._proxqp.InitialGuess.WARM_START
+            if self._binding.set_up is not None:
+                self._binding.set_up(adapter, model)
             return x
         new_w = qp.W is not self._W
         self._W = qp.W

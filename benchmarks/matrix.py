@@ -12,7 +12,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass, replace
 from typing import NamedTuple
 
-from benchmarks.measure import E47_ENGINE, default_start
+from benchmarks.entries import ClockScope, default_start, entry
 from benchmarks.run_keys import START
 from benchmarks.scenarios import Scenario
 from benchmarks.starts import arm_jobs
@@ -192,7 +192,7 @@ class Matrix:
             return list(self.jobs)
         start = default_start(solver)
         scenarios = self.scenarios_of(solver)
-        if solver == E47_ENGINE:  # the compiled engine poses the joint-space QP only
+        if entry(solver).engine:  # the compiled engine poses the joint-space QP only
             scenarios = tuple(c for c in scenarios if c.engine)
         main = [(p, c, start) for p in self.presets_of(solver) for c in scenarios]
         arms = self.arms and solver not in self.slices  # a slice is at its default start alone
@@ -267,13 +267,13 @@ def routes(solvers: list[str]) -> frozenset[str]:
     does (the same backend at the same options), and what it adds, qpsolvers' Problem build and
     Python layer, does not depend on the preset, while it is most of ``make bench``'s time
     (about 1 ms a step for clarabel or gurobi, whose Problem is rebuilt every call). And
-    :data:`~benchmarks.measure.E47_ENGINE`: its step time is its whole run's over its steps, no
+    :data:`~benchmarks.entries.E47_ENGINE`: its step time is its whole run's over its steps, no
     per-call time, so it is no verdict candidate; its row is the engine's bar, at that preset on
     that family."""
     return frozenset(
         s
         for s in solvers
-        if s == E47_ENGINE
+        if entry(s).scope is ClockScope.RUN
         or (
             s in BACKENDS
             and BACKENDS[s].qpsolvers

@@ -5,13 +5,13 @@ outside the call by the harness (:mod:`benchmarks.clocks`): that outside clock, 
 solver, fills the step-time columns and counts deadline misses. Beside it are the solver's own
 report (the backend's clock; for E47 its compiled kernel call, per QP) with a flag when a report
 cannot be true, and, for qpsolvers rows, qpsolvers' own ``build_time``/``solve_time``. One more
-row, :data:`E47_ENGINE`, runs E47 in the compiled engine as ``statadj.simulate`` does by default;
-the engine keeps no clock per call, so its step time is the whole run's wall time over its steps
-and it is not ranked among the solvers called from Python; its own clock is the kernel the engine
-runs for the run's W, timed per QP. Where the benchmark's binding floors
-(:mod:`benchmarks.floors`) have one for the solver, the floor and the adapter's calls go over the
-run's QPs in turn, and the adapter's overhead over its binding is kept. Each answer's residuals
-from the solver's own multipliers are kept beside statadj's.
+row, :data:`~benchmarks.entries.E47_ENGINE`, runs E47 in the compiled engine as
+``statadj.simulate`` does by default; the engine keeps no clock per call, so its step time is the
+whole run's wall time over its steps and it is not ranked among the solvers called from Python;
+its own clock is the kernel the engine runs for the run's W, timed per QP. Where the benchmark's
+binding floors (:mod:`benchmarks.floors`) have one for the solver, the floor and the adapter's
+calls go over the run's QPs in turn, and the adapter's overhead over its binding is kept. Each
+answer's residuals from the solver's own multipliers are kept beside statadj's.
 """
 
 from __future__ import annotations
@@ -32,6 +32,7 @@ from benchmarks.clocks import (
     own_times,
     step_histogram,
 )
+from benchmarks.entries import EXACT, entry
 from benchmarks.machine import machine_id
 from benchmarks.scenarios import Scenario
 from benchmarks.sequence_replay import e47_kernel_times, replay
@@ -40,21 +41,12 @@ from statadj.model.paper import H  # the sampling gap: the default deadline of e
 from statadj.qp.check import OPTIMALITY_SLACK, residuals, solve_checked
 from statadj.qp.presets import acceptance, distance
 from statadj.solvers import make_solver
-from statadj.solvers.backends import BACKENDS
 
 __all__ = [
     "COLUMNS",
     "COLUMN_TYPES",
-    "E47_ENGINE",
-    "E47_CLOCK",
-    "E47_ENGINE_CLOCK",
-    "NO_CALL_CLOCK",
-    "registry_name",
-    "clock_of",
     "HIST_EDGES_US",
     "step_histogram",
-    "default_start",
-    "solver_starts",
     "run_one",
 ]
 
@@ -127,62 +119,12 @@ COLUMN_TYPES: dict[str, type] = {
 }
 COLUMNS = list(COLUMN_TYPES)
 
-#: Fewest passes of E47's kernel over a run's QPs for the own clock of :data:`E47_ENGINE` (the
-#: fastest of each QP is kept): one preemption on a shared machine would inflate a single one.
+#: Fewest passes of E47's kernel over a run's QPs for the own clock of
+#: :data:`~benchmarks.entries.E47_ENGINE` (the fastest of each QP is kept): one preemption on a
+#: shared machine would inflate a single one.
 KERNEL_REPEATS = 3
 #: Passes of the binding floor and of the adapter over a run's QPs, in turn (A, B, A, B, …).
 FLOOR_ROUNDS = 2
-
-#: The bench row of E47 in the compiled engine (``statadj.simulate``'s default for E47), beside
-#: ``e47`` (E47 through ``Solver.solve`` per step, like every other solver); not a registry name.
-E47_ENGINE = "e47.engine"
-
-#: What E47's own clock is on its ``e47`` row: the kernel each of its calls runs.
-E47_CLOCK = "own: E47Solver.solve's e47_kernel call, per QP"
-#: The mark that starts the clock text of a row with no per-call outside clock: not ranked in
-#: the "called from Python" verdict.
-NO_CALL_CLOCK = "no per-call clock"
-#: What the E47_ENGINE row's times are: its step time is no per-call time.
-E47_ENGINE_CLOCK = (
-    f"{NO_CALL_CLOCK}: step time is the compiled engine's whole-run wall time / steps; own: the"
-    " kernel the engine runs for this W (W = I: e47_identity; else e47_kernel or e47_prescaled)"
-    " called from Python per QP of the run"
-)
-
-
-def registry_name(solver: str) -> str:
-    """The registry solver behind the bench row ``solver`` (``e47`` for :data:`E47_ENGINE`)."""
-    return "e47" if solver == E47_ENGINE else solver
-
-
-def solver_starts(solver: str) -> tuple[str, ...]:
-    """The start arms the bench row ``solver`` can run, its default first (docs/guide/benchmark.md):
-    the registry's :attr:`~statadj.solvers.SolverSpec.starts`; :data:`E47_ENGINE` only ``warm``
-    (the engine starts each step from the previous x); ``("cold",)`` for one not registered."""
-    if solver == E47_ENGINE:
-        return ("warm",)
-    spec = {s.name: s for s in statadj.solver_specs()}.get(solver)
-    return spec.starts if spec is not None else ("cold",)
-
-
-def default_start(solver: str) -> str:
-    """The start the bench row ``solver`` runs unasked (an older bench.csv's rows had it)."""
-    return solver_starts(solver)[0]
-
-
-def clock_of(solver: str) -> str:
-    """Which own clock ``solver``'s rows carry ("" for none), from the backend table."""
-    if solver == "e47":
-        return E47_CLOCK
-    if solver == E47_ENGINE:
-        return E47_ENGINE_CLOCK
-    backend = solver.removesuffix(".native")
-    row = BACKENDS.get(backend)
-    if row is None:
-        return ""
-    if solver.endswith(".native"):
-        return row.native_own_clock
-    return f"qpsolvers extras: {row.clock}" if row.qpsolvers_clock else ""
 
 
 def _clocks(results: list[QPResult], solver: str, outside: list[float], deadline: float) -> dict:
@@ -254,23 +196,25 @@ def run_one(
     """Run ``scenario`` with a fresh ``solver`` at ``preset``, started ``start``; never raises.
 
     ``solver`` is a registry name, run step by step through ``Solver.solve`` on the outside clock
-    (:class:`~benchmarks.clocks.OutsideClock`), or :data:`E47_ENGINE`, E47 in the compiled
-    engine. With ``replay_repeats`` > 0, a successful per-call run's QP sequence is then replayed
-    that many times (:func:`~.sequence_replay.replay`), and where :mod:`benchmarks.floors` has a
+    (:class:`~benchmarks.clocks.OutsideClock`), or a pseudo-entry such as
+    :data:`~benchmarks.entries.E47_ENGINE`, E47 in the compiled engine. With ``replay_repeats``
+    > 0, a successful per-call run's QP sequence is then replayed that many times
+    (:func:`~.sequence_replay.replay`), and where :mod:`benchmarks.floors` has a
     binding floor for the solver it goes over the same QPs in turn with the adapter
     (:data:`FLOOR_ROUNDS` each). Deadline misses are steps whose outside time is above
     ``deadline`` (s, default h); ``slice_label`` (e.g. ``first 40 steps``) marks a short slice of
     a slow backend, whose failed run keeps the outside times of the calls it made. Returns the
     bench.csv row and, if ``trace`` and the run succeeded, a trace for the figures: t, per-step
     outside times, max_i |θi − θdi| and max_i |θi − θi of the exact oracle's run|. ``start`` is
-    the start arm (:func:`solver_starts`; None: the solver's default).
+    the start arm (:attr:`~benchmarks.entries.BenchEntry.starts`; None: the solver's default).
     """
-    name = registry_name(solver)
-    start = start or default_start(solver)
+    bench = entry(solver)
+    name = bench.solver
+    start = start or bench.default_start
     n_steps = scenario.n_steps(H, max_steps)
     row = _first_cells(solver, preset, scenario, n_steps, start, repeat)
     row.update({"slice": slice_label, "deadline_us": deadline * 1e6})
-    engine = solver == E47_ENGINE
+    engine = bench.engine
     timed = None
     try:
         qp_solver = make_solver(name, preset=preset, start=None if engine else start)
@@ -298,7 +242,7 @@ def run_one(
         row.update(_clocks(timed.results, name, timed.outside, deadline))
     row.update(_run_measures(traj, scenario, run_time, step, preset, qp_solver))
     row.update(_check_measures(qps, traj.theta_dot, preset))
-    if replay_repeats > 0 and not engine:  # the engine has no per-QP call to replay
+    if replay_repeats > 0 and bench.replays:  # the engine has no per-QP call to replay
         row.update(_replay_measures(name, preset, qps, replay_repeats))
         row.update(_floor_measures(name, preset, qps, FLOOR_ROUNDS))
     row["load_1min"] = os.getloadavg()[0]
@@ -310,7 +254,8 @@ def _first_cells(
 ) -> dict:
     """The cells of a run's row known before it runs: its key, its solver's package, a failure
     until it succeeds."""
-    spec = {s.name: s for s in statadj.solver_specs()}[registry_name(solver)]
+    bench = entry(solver)
+    spec = {s.name: s for s in statadj.solver_specs()}[bench.solver]
     return {
         "solver": solver,
         "preset": preset,
@@ -326,7 +271,7 @@ def _first_cells(
         "success": False,
         "failure": "",
         "failed_step": None,
-        "clock": clock_of(solver),
+        "clock": bench.clock,
         "claimed_but_invalid": False,
         "machine": machine_id(),
     }
@@ -428,7 +373,7 @@ def _replay_measures(solver: str, preset: str, qps: list, repeats: int) -> dict:
 def _trace(traj: statadj.Trajectory, step: np.ndarray, scenario: Scenario, n_steps: int) -> dict:
     """A run's trace for the figures (``step``: its per-step times, s, on the outside clock),
     beside the exact oracle's run of the same scenario."""
-    exact = scenario.simulate("exact", n_steps, H)
+    exact = scenario.simulate(EXACT, n_steps, H)
     return {
         "t": traj.t,
         "solve_time": step,

@@ -9,8 +9,8 @@ import argparse
 import statadj
 from benchmarks import cluster, confirm, one_robot, one_sequence
 from benchmarks.arguments import count, deadline, names, out_dir, seconds
+from benchmarks.entries import bench_names, entry
 from benchmarks.matrix import REPLAY_REPEATS, ROUTE_PRESET, SETUP_TIMEOUT, slices
-from benchmarks.measure import E47_ENGINE
 from benchmarks.one_robot import MAX_PAIRS
 from benchmarks.scenarios import FAMILIES
 from benchmarks.task_family import DEFAULT_TARGETS
@@ -53,11 +53,8 @@ class _Parser(argparse.ArgumentParser):
 
 def bench_solvers() -> list[str]:
     """The solver rows a run may ask for: the installed solvers and, after ``e47``, E47 in the
-    compiled engine (:data:`~benchmarks.measure.E47_ENGINE`)."""
-    out = []
-    for name in statadj.available_solvers():
-        out += [name, E47_ENGINE] if name == "e47" else [name]
-    return out
+    compiled engine (:data:`~benchmarks.entries.E47_ENGINE`)."""
+    return bench_names(statadj.available_solvers())
 
 
 def default_solvers() -> list[str]:
@@ -67,7 +64,7 @@ def default_solvers() -> list[str]:
     (:func:`benchmarks.matrix.slices`), so that every backend has a number."""
     listed = bench_solvers()
     sliced = slices(listed)
-    return [s for s in listed if s == E47_ENGINE or s in sliced or not bench_exclusion(s)]
+    return [s for s in listed if entry(s).pseudo or s in sliced or not bench_exclusion(s)]
 
 
 def _count_option(

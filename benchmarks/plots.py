@@ -16,11 +16,12 @@ from pathlib import Path
 
 import numpy as np
 
+from benchmarks.entries import E47, entry
 from benchmarks.measure import HIST_EDGES_US
 from benchmarks.profiles import profiles
 from benchmarks.results import Results
 from benchmarks.scenarios import ACCURACY_SCENARIO
-from benchmarks.summary import E47_ROWS, FAIL_US, families_in, kind, rank, time_shares
+from benchmarks.summary import FAIL_US, families_in, kind, rank, time_shares
 from benchmarks.verdict import verdicts
 from statadj.io.render import pyplot, save_figure
 from statadj.model.paper import H
@@ -141,7 +142,7 @@ def plot_accuracy(
             ax.set_prop_cycle(color=plt.cm.tab10.colors)
         for solver in names:
             tr = traces.get((solver, preset))
-            style = {"label": solver, "lw": 2.2 if solver in E47_ROWS else 1.0}
+            style = {"label": solver, "lw": 2.2 if entry(solver, stored=True).own else 1.0}
             if tr is None:  # failed: no trace, an ✕ at its step
                 t = H * max(failed.get(solver, 0), 0)
                 for ax in row:  # on the panel's top edge, whatever its scale
@@ -173,7 +174,7 @@ def plot_conditioning(results: Results, path: Path, conds: dict[str, float]) -> 
     writes nothing) without successful E47 runs of that family. A failed run is an ✕ at its
     cond(W) on the top edge.
     """
-    runs = results.of_solver("e47").on(conds)
+    runs = results.of_solver(E47).on(conds)
     if not len(runs.solved()):
         return False
     plt = pyplot()
@@ -323,7 +324,10 @@ def plot_family_hist(results: Results, path: Path, family: str, preset: str = "h
             label = solver + (f" ({lost} run{'s' * (lost > 1)} failed: ✕)" if lost else "")
             if c.sum():
                 ax.stairs(
-                    c / c.sum(), HIST_EDGES_US, label=label, lw=1.6 if solver in E47_ROWS else 1
+                    c / c.sum(),
+                    HIST_EDGES_US,
+                    label=label,
+                    lw=1.6 if entry(solver, stored=True).own else 1,
                 )
             if lost:  # in the solver's colour, spread along the top so that each stays visible
                 style = {**_FAILED, "color": plt.cm.tab10.colors[i]}

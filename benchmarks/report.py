@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import datetime as dt
 
+from benchmarks.entries import E47_ROWS, ClockScope, entry
 from benchmarks.findings import high_failure
 from benchmarks.machine import machine
-from benchmarks.measure import E47_ENGINE
 from benchmarks.report_tables import (
     PRESET_ORDER,
     correct_rate,
@@ -52,16 +52,12 @@ def _clock_ratios(results: Results, orders: dict[str, list[str]]) -> list[str]:
             f"  - {what}: `{r.rival}`, {r.rival_us:.3g} µs against E47's {r.e47_us:.3g} µs:"
             f" ratio **{r.ratio:.3g}** (E47 {side}; {r.scenarios} scenarios)."
         )
-    daqp = [
-        (clock, r)
-        for clock, r in ratios.items()
-        if clock == "backend_time_median_us" and r is not None and r.rival.startswith("daqp")
-    ]
-    for _, r in daqp:
+    r = ratios.get("backend_time_median_us")
+    if r is not None:
         lines.append(
-            f"- E47's kernel time per QP against DAQP's own clock (`{r.rival}`): {r.e47_us:.3g} µs"
-            f" against {r.rival_us:.3g} µs, so E47's kernel (the one the engine runs for W = I)"
-            " is "
+            f"- E47's kernel time per QP against the fastest other own clock (`{r.rival}`):"
+            f" {r.e47_us:.3g} µs against {r.rival_us:.3g} µs, so E47's kernel (the one the engine"
+            " runs for W = I) is "
             + (
                 f"{r.rival_us / r.e47_us:.3g}× faster."
                 if r.ratio < 1
@@ -71,13 +67,11 @@ def _clock_ratios(results: Results, orders: dict[str, list[str]]) -> list[str]:
     return lines
 
 
-#: What each of E47's rows is, as the bars name it.
-_E47_ROW_NAMES = {"e47": "through `Solver.solve`", E47_ENGINE: "in the compiled engine"}
-
-
 def _e47_rows(results: Results) -> list[str]:
-    """E47's rows (of :data:`_E47_ROW_NAMES`) that ``results`` has, in that order."""
-    return [e for e in _E47_ROW_NAMES if e in results.distinct("solver")]
+    """E47's rows (of :data:`~benchmarks.entries.E47_ROWS`) that ``results`` has, in that
+    order."""
+    present = results.distinct("solver")
+    return [e for e in E47_ROWS if e in present]
 
 
 def _e47_note(results: Results) -> str:
@@ -85,16 +79,9 @@ def _e47_note(results: Results) -> str:
     rows = _e47_rows(results)
     if not rows:
         return ""
-    what = {
-        "e47": "`e47` runs through `Solver.solve` at every step like every other solver, timed"
-        " per call",
-        E47_ENGINE: f"`{E47_ENGINE}` is the compiled engine (`statadj.simulate`'s default for"
-        " E47), which has no clock per step, so its step time is its whole run's wall time over"
-        " its steps, the bounds, the checks and the integration included",
-    }
     return (
         f" E47 has {'two rows' if len(rows) == 2 else 'one row here'}: "
-        + "; ".join(what[e] for e in rows)
+        + "; ".join(entry(e).about for e in rows)
         + ". E47's own clock is its kernel timed per QP, the kernel its calls actually run."
     )
 
@@ -127,7 +114,7 @@ def _bars(
     for e47 in rows:
         for family, bar in e47_bars(paper_rows, "high", e47, order).items():
             lines.append(
-                f"- `{e47}` (E47 {_E47_ROW_NAMES[e47]}) vs the {names[family]}" + _bar(family, bar)
+                f"- `{e47}` (E47 {entry(e47).label}) vs the {names[family]}" + _bar(family, bar)
             )
     if not rows:
         lines.append("- E47: not measured (no E47 runs).")
@@ -164,13 +151,13 @@ def _one_preset_note(results: Results, presets: list[str]) -> str:
     if not one:
         return ""
     declared = [s for s in one if s in BACKENDS and BACKENDS[s].one_preset]
-    routes = [s for s in one if s not in declared and s != E47_ENGINE]
-    parts = []
-    if E47_ENGINE in one:
-        parts.append(
-            f"`{E47_ENGINE}`: its step time is its whole run's over its steps, no per-call time;"
-            " its row is the compiled engine's bar"
-        )
+    whole_run = [s for s in one if entry(s, stored=True).scope is ClockScope.RUN]
+    routes = [s for s in one if s not in declared and s not in whole_run]
+    parts = [
+        f"`{s}`: its step time is its whole run's over its steps, no per-call time; its row is"
+        " the compiled engine's bar"
+        for s in whole_run
+    ]
     if routes:
         parts.append(
             f"{_names(routes)}: the qpsolvers route of a backend with a native adapter answers as"

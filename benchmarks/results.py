@@ -12,7 +12,8 @@ from collections.abc import Iterable, Iterator
 from pathlib import Path
 
 from benchmarks.bench_csv import read_rows, write_rows
-from benchmarks.measure import COLUMN_TYPES, COLUMNS, default_start
+from benchmarks.entries import default_start
+from benchmarks.measure import COLUMN_TYPES, COLUMNS
 
 __all__ = ["Results", "DTYPES"]
 

@@ -29,8 +29,9 @@ import sys
 import time
 from collections.abc import Sequence
 
+from benchmarks.entries import default_start, entry
 from benchmarks.matrix import REPLAY_PRESET, Job, Matrix
-from benchmarks.measure import default_start, registry_name, run_one
+from benchmarks.measure import run_one
 from benchmarks.scenarios import ACCURACY_SCENARIO, Scenario, paper_scenarios
 from benchmarks.store import TIMED_OUT, Store
 from statadj.model.paper import H
@@ -56,9 +57,9 @@ def _hide_jax(solver: str) -> None:
     and qpax adapters: 4–5 s of every qpsolvers worker's start-up, a fifth of ``make bench``'s
     overhead, for nothing. A solver the backend table does not know (a plugin's) sees JAX.
     """
-    name = registry_name(solver)
-    row = BACKENDS.get(name.removesuffix(".native"))
-    builtin = row is not None or name in ("e47", "exact")
+    bench = entry(solver)
+    row = BACKENDS.get(bench.solver.removesuffix(".native"))
+    builtin = row is not None or bench.kind == "core"
     if builtin and (row is None or row.prepare is not jax_float64):
         sys.modules.setdefault("jax", None)  # None in sys.modules: import raises ImportError
 
@@ -156,7 +157,7 @@ def _failure_row(
 ) -> dict:
     import statadj
 
-    spec = {s.name: s for s in statadj.solver_specs()}[registry_name(solver)]
+    spec = {s.name: s for s in statadj.solver_specs()}[entry(solver).solver]
     return {
         "solver": solver,
         "preset": preset,

@@ -163,7 +163,7 @@ class Scenario:
 
     @property
     def engine(self) -> bool:
-        """Whether the compiled engine can run it (:data:`~benchmarks.measure.E47_ENGINE`): the
+        """Whether the compiled engine can run it (:data:`~benchmarks.entries.E47_ENGINE`): the
         joint-space scheme's scenarios only."""
         return self.scheme is None
 

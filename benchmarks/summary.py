@@ -7,14 +7,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from benchmarks.measure import E47_ENGINE
+from benchmarks.entries import E47, entry
 from benchmarks.results import Results
 from benchmarks.scenarios import ACCURACY_SCENARIO, FAMILIES
 from statadj.model.paper import H
 
 __all__ = [
     "SHIFT_US",
-    "E47_ROWS",
     "CLOCKS",
     "Ranking",
     "rank",
@@ -36,15 +35,12 @@ __all__ = [
 SHIFT_US = 10.0
 #: A failed run counts at the deadline h = 10 ms, as qpbenchmark counts failures at its time limit.
 FAIL_US = H * 1e6
-#: E47's two rows: through ``Solver.solve`` per step, and in the compiled engine.
-E47_ROWS = ("e47", E47_ENGINE)
 
 
 def kind(solver: str) -> str:
-    """'native' for persistent adapters, 'core' for E47's rows and exact, else 'qpsolvers'."""
-    if solver.endswith(".native"):
-        return "native"
-    return "core" if solver in (*E47_ROWS, "exact") else "qpsolvers"
+    """'native' for persistent adapters, 'core' for E47's rows and exact, else 'qpsolvers'
+    (:attr:`~benchmarks.entries.BenchEntry.kind`)."""
+    return entry(solver, stored=True).kind
 
 
 def families_in(results: Results) -> list[str]:
@@ -120,10 +116,10 @@ class Bar:
 
 
 def e47_bars(
-    results: Results, preset: str = "high", e47: str = "e47", order: list[str] | None = None
+    results: Results, preset: str = "high", e47: str = E47, order: list[str] | None = None
 ) -> dict[str, Bar | None]:
-    """The bench.md bars: the E47 row ``e47`` (one of :data:`E47_ROWS`) vs the fastest qpsolvers
-    backend and the fastest native adapter.
+    """The bench.md bars: the E47 row ``e47`` (one of :data:`~benchmarks.entries.E47_ROWS`) vs
+    the fastest qpsolvers backend and the fastest native adapter.
 
     ``order``: the solvers fastest first as the verdict ranks them (its candidates only), the
     rival of a kind its first there; None: the lowest shifted geometric mean, failures at h."""
@@ -268,6 +264,12 @@ class ClockRatio:
         return self.e47_us / self.rival_us
 
 
+def _rival(solver: str) -> bool:
+    """Whether ``solver``'s row is a rival of E47's: a verdict candidate, not one of E47's."""
+    bench = entry(solver, stored=True)
+    return bench.ranks and not bench.own
+
+
 def e47_ratios(
     results: Results, preset: str = "high", orders: dict[str, list[str]] | None = None
 ) -> dict[str, ClockRatio | None]:
@@ -286,7 +288,7 @@ def e47_ratios(
             ranked = orders[clock]
         else:
             ranked = [r.solver for r in rank_by_clock(results, preset, clock) if r.successes]
-        rivals = [s for s in ranked if s not in (*E47_ROWS, "exact")]
+        rivals = [s for s in ranked if _rival(s)]
         runs: dict[str, dict[str, float]] = {}
         for solver, scenario, v in zip(
             solved.values("solver"),
@@ -296,18 +298,18 @@ def e47_ratios(
         ):
             if v == v:
                 runs.setdefault(solver, {})[scenario] = v
-        if "e47" not in runs or not rivals:
+        if E47 not in runs or not rivals:
             out[clock] = None
             continue
         rival = rivals[0]
-        common = sorted(set(runs["e47"]) & set(runs.get(rival, {})))
+        common = sorted(set(runs[E47]) & set(runs.get(rival, {})))
         if not common:
             out[clock] = None
             continue
         out[clock] = ClockRatio(
             clock,
             rival,
-            float(np.median([runs["e47"][c] for c in common])),
+            float(np.median([runs[E47][c] for c in common])),
             float(np.median([runs[rival][c] for c in common])),
             len(common),
         )

@@ -39,6 +39,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from benchmarks.cells import finite, task, text, true
+from benchmarks.entries import ClockScope, default_start, entry, known
 from benchmarks.intervals import (
     MIN_REPEATS,
     MIN_SCENARIOS,
@@ -48,7 +49,6 @@ from benchmarks.intervals import (
     paired_ratio,
     scenario_ratios,
 )
-from benchmarks.measure import E47_ENGINE, default_start
 from benchmarks.noise import flag_noise, noise_of
 from benchmarks.results import Results
 from benchmarks.scenarios import FAMILIES
@@ -72,12 +72,8 @@ __all__ = [
     "verdicts",
 ]
 
-#: Rows that are no candidates, and why.
-NOT_RANKED = {
-    "exact": "the oracle every answer is measured against",
-    E47_ENGINE: "the compiled engine: its step time is its whole run's wall time over its steps, "
-    "no per-call time (a reference line)",
-}
+#: Rows that are no candidates, and why (:attr:`~benchmarks.entries.BenchEntry.unranked`).
+NOT_RANKED = {e.name: e.unranked for e in known() if not e.ranks}
 
 
 @dataclass(frozen=True)
@@ -319,7 +315,10 @@ def _verdict(group: str, preset: str, rows: list[dict], clock: Clock, engine) ->
 
 def _engine_reference(rows: list[dict]) -> float | None:
     times = [
-        t for r in rows if r["solver"] == E47_ENGINE if (t := finite(r.get("step_time_median_us")))
+        t
+        for r in rows
+        if entry(r["solver"], stored=True).scope is ClockScope.RUN
+        if (t := finite(r.get("step_time_median_us")))
     ]
     return float(np.median(times)) if times else None
 

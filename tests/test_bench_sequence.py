@@ -10,8 +10,9 @@ import pytest
 import statadj
 from benchmarks import one_sequence
 from benchmarks.__main__ import main
+from benchmarks.entries import E47_ENGINE, entry
 from benchmarks.matrix import Matrix
-from benchmarks.measure import E47_ENGINE, run_one, solver_starts
+from benchmarks.measure import run_one
 from benchmarks.recorded import PREFIX, RECORDED_ROBOT, RecordedSequence
 from benchmarks.results import Results
 from benchmarks.starts import arm_jobs
@@ -58,7 +59,7 @@ def test_a_replay_row_is_judged_against_the_exact_optimum(recorded):
 
 def test_every_start_at_every_preset_and_no_engine(recorded):
     (s,) = one_sequence.scenarios(recorded)
-    starts = solver_starts("osqp.native")
+    starts = entry("osqp.native").starts
     assert len(starts) == 3
     jobs = arm_jobs("osqp.native", ("default", "low"), [s])
     assert sorted((p, a) for p, _, a in jobs) == sorted(
@@ -131,7 +132,7 @@ def _verdicts(rows) -> dict:
     return {
         (r["solver"], r["preset"]): (r["success"], r["accurate"])
         for r in rows
-        if r["repeat"] == 0 and r["start"] == solver_starts(r["solver"])[0]
+        if r["repeat"] == 0 and r["start"] == entry(r["solver"]).default_start
     }
 
 

@@ -15,8 +15,8 @@ from benchmarks.confirm import (
     candidate_jobs,
     run_repeats,
 )
+from benchmarks.entries import default_start
 from benchmarks.matrix import Matrix
-from benchmarks.measure import default_start
 from benchmarks.results import Results
 from benchmarks.run_keys import KEY, full_key, run_name
 from benchmarks.scenarios import paper_scenarios

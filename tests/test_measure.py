@@ -6,16 +6,8 @@ import numpy as np
 import pytest
 
 import statadj
-from benchmarks.measure import (
-    COLUMNS,
-    E47_CLOCK,
-    E47_ENGINE,
-    E47_ENGINE_CLOCK,
-    NO_CALL_CLOCK,
-    clock_of,
-    registry_name,
-    run_one,
-)
+from benchmarks.entries import E47_CLOCK, E47_ENGINE, E47_ENGINE_CLOCK, NO_CALL_CLOCK, entry
+from benchmarks.measure import COLUMNS, run_one
 from benchmarks.scenarios import conditioned_scenarios, paper_scenarios
 from statadj import BoundQP, QPResult, Solver, Status
 from statadj.solvers import SolverSpec
@@ -50,9 +42,9 @@ def test_each_backends_own_clock_is_read(name):
     row, _ = run_one(name, "low", SITUATION_2, steps)
     assert row["success"], row["failure"]
     assert set(row) <= set(COLUMNS)
-    assert row["clock"] == clock_of(name)
+    assert row["clock"] == entry(name).clock
     own = row.get("backend_time_median_us")
-    if registry_name(name) == "e47":
+    if entry(name).solver == "e47":
         assert row["clock"] == (E47_CLOCK if name == "e47" else E47_ENGINE_CLOCK)
         # E47's own clock, its kernel per QP, is a column like any backend's.
         assert 0 < own and row["backend_time_max_us"] >= own

@@ -8,8 +8,9 @@ import io
 
 from benchmarks.__main__ import main
 from benchmarks.bench_csv import read_rows, write_rows
+from benchmarks.entries import default_start, entry
 from benchmarks.matrix import Matrix
-from benchmarks.measure import COLUMN_TYPES, COLUMNS, default_start, solver_starts
+from benchmarks.measure import COLUMN_TYPES, COLUMNS
 from benchmarks.results import Results
 from benchmarks.run_keys import KEY, START
 from benchmarks.scenarios import paper_scenarios
@@ -32,11 +33,11 @@ def test_the_start_column_is_typed_and_in_the_key():
 
 
 def test_default_starts_are_each_solvers_own():
-    assert default_start("e47") == "warm" and solver_starts("e47") == ("warm", "cold")
-    assert solver_starts("e47.engine") == ("warm",)
+    assert default_start("e47") == "warm" and entry("e47").starts == ("warm", "cold")
+    assert entry("e47.engine").starts == ("warm",)
     assert default_start("exact") == "cold"
-    assert solver_starts("osqp.native") == ("hot", "cold", "warm")
-    assert default_start("not-registered") == "cold"
+    assert entry("osqp.native").starts == ("hot", "cold", "warm")
+    assert default_start("not-registered") == "cold"  # a stored row of a plugin not imported
 
 
 def test_an_older_bench_csv_without_start_resumes_without_redoing_its_rows(tmp_path):

@@ -4,7 +4,7 @@ import math
 
 import pytest
 
-from benchmarks.measure import E47_ENGINE
+from benchmarks.entries import E47_ENGINE
 from benchmarks.report import write_report
 from benchmarks.results import Results
 from benchmarks.summary import (
@@ -149,7 +149,7 @@ def test_report_has_every_clock_section(rows, tmp_path):
     assert "## Ranking at `high`, family `paper`, on the solver's kernel" in text
     kernel = text.split("on the solver's kernel")[-1]
     assert "| — | `daqp` |" in kernel and "| — | `scs` |" in kernel
-    assert "E47's kernel time per QP against DAQP's own clock (`daqp.native`)" in text
+    assert "E47's kernel time per QP against the fastest other own clock (`daqp.native`)" in text
     assert "4× slower" in text
     for e47, how in (("e47", "through `Solver.solve`"), (E47_ENGINE, "in the compiled engine")):
         assert f"- `{e47}` (E47 {how}) vs the fastest native adapter (`daqp.native`" in text

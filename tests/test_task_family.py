@@ -4,9 +4,10 @@ through the same harness as every family; a task row's errors are the frame's po
 import numpy as np
 import pytest
 
+from benchmarks.entries import E47_ENGINE
 from benchmarks.families import family_scenarios
 from benchmarks.matrix import Matrix
-from benchmarks.measure import COLUMNS, E47_ENGINE, run_one
+from benchmarks.measure import COLUMNS, run_one
 from benchmarks.scenarios import FAMILIES, family_description, paper_scenarios
 from benchmarks.starts import arm_jobs
 from benchmarks.task_family import (
