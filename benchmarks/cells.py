@@ -7,7 +7,7 @@ import math
 
 import numpy as np
 
-from benchmarks.entries import default_start
+from benchmarks.bench_entries import default_start
 
 __all__ = ["finite", "run_of", "task", "text", "true"]
 

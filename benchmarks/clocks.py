@@ -18,7 +18,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from benchmarks.entries import entry
+from benchmarks.bench_entries import entry
 from statadj import QPResult, Solver
 
 __all__ = [
@@ -95,7 +95,7 @@ class StepClocks:
 def own_times(results: list[QPResult], solver: str, outside: list[float]) -> StepClocks:
     """The :class:`StepClocks` of the answers ``results`` of registry solver ``solver``.
 
-    The own clock is ``backend_time``; for E47 (:attr:`~benchmarks.entries.BenchEntry.own`) it
+    The own clock is ``backend_time``; for E47 (:attr:`~benchmarks.bench_entries.BenchEntry.own`) it
     is ``solve_time``, which is the time of E47's compiled kernel call alone
     (:class:`statadj.solvers.e47.E47Solver`), unless it reports a ``backend_time`` of its own.
     """

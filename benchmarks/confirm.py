@@ -16,7 +16,7 @@ import os
 from collections import defaultdict
 from dataclasses import replace
 
-from benchmarks.entries import default_start, entry
+from benchmarks.bench_entries import default_start, entry
 from benchmarks.matrix import Matrix
 from benchmarks.run_keys import REPEAT
 from benchmarks.runner import run_matrix
@@ -110,7 +110,7 @@ def candidate_jobs(rows: list[dict], matrix: Matrix) -> dict[str, list[tuple]]:
         and r["preset"] in REPEAT_PRESETS
         and r["scenario"] in scenarios
         and r["solver"] not in matrix.slices
-        and entry(r["solver"], stored=True).ranks
+        and entry(r["solver"], maybe_plugin=True).ranks
     ]
     jobs: dict[str, list[tuple]] = defaultdict(list)
     for (_, preset), group in groups(mine).items():

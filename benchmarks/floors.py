@@ -21,7 +21,7 @@ from time import perf_counter
 
 import numpy as np
 
-from benchmarks.entries import E47, entry
+from benchmarks.bench_entries import E47, entry
 from statadj import BoundQP
 from statadj.exceptions import InputError
 from statadj.solvers import available_solvers, make_solver

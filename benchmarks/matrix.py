@@ -12,7 +12,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass, replace
 from typing import NamedTuple
 
-from benchmarks.entries import ClockScope, default_start, entry
+from benchmarks.bench_entries import ClockScope, default_start, entry
 from benchmarks.run_keys import START
 from benchmarks.scenarios import Scenario
 from benchmarks.starts import arm_jobs
@@ -267,9 +267,9 @@ def routes(solvers: list[str]) -> frozenset[str]:
     does (the same backend at the same options), and what it adds, qpsolvers' Problem build and
     Python layer, does not depend on the preset, while it is most of ``make bench``'s time
     (about 1 ms a step for clarabel or gurobi, whose Problem is rebuilt every call). And
-    :data:`~benchmarks.entries.E47_ENGINE`: its step time is its whole run's over its steps, no
-    per-call time, so it is no verdict candidate; its row is the engine's bar, at that preset on
-    that family."""
+    :data:`~benchmarks.bench_entries.E47_ENGINE`: its step time is its whole run's over its
+    steps, no per-call time, so it is no verdict candidate; its row is the engine's bar, at that
+    preset on that family."""
     return frozenset(
         s
         for s in solvers

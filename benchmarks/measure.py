@@ -5,7 +5,7 @@ outside the call by the harness (:mod:`benchmarks.clocks`): that outside clock, 
 solver, fills the step-time columns and counts deadline misses. Beside it are the solver's own
 report (the backend's clock; for E47 its compiled kernel call, per QP) with a flag when a report
 cannot be true, and, for qpsolvers rows, qpsolvers' own ``build_time``/``solve_time``. One more
-row, :data:`~benchmarks.entries.E47_ENGINE`, runs E47 in the compiled engine as
+row, :data:`~benchmarks.bench_entries.E47_ENGINE`, runs E47 in the compiled engine as
 ``statadj.simulate`` does by default; the engine keeps no clock per call, so its step time is the
 whole run's wall time over its steps and it is not ranked among the solvers called from Python;
 its own clock is the kernel the engine runs for the run's W, timed per QP. Where the benchmark's
@@ -23,6 +23,7 @@ import traceback
 import numpy as np
 
 import statadj
+from benchmarks.bench_entries import EXACT, entry
 from benchmarks.clocks import (
     HIST_EDGES_US,
     OutsideClock,
@@ -32,7 +33,6 @@ from benchmarks.clocks import (
     own_times,
     step_histogram,
 )
-from benchmarks.entries import EXACT, entry
 from benchmarks.machine import machine_id
 from benchmarks.scenarios import Scenario
 from benchmarks.sequence_replay import e47_kernel_times, replay
@@ -120,8 +120,8 @@ COLUMN_TYPES: dict[str, type] = {
 COLUMNS = list(COLUMN_TYPES)
 
 #: Fewest passes of E47's kernel over a run's QPs for the own clock of
-#: :data:`~benchmarks.entries.E47_ENGINE` (the fastest of each QP is kept): one preemption on a
-#: shared machine would inflate a single one.
+#: :data:`~benchmarks.bench_entries.E47_ENGINE` (the fastest of each QP is kept): one preemption
+#: on a shared machine would inflate a single one.
 KERNEL_REPEATS = 3
 #: Passes of the binding floor and of the adapter over a run's QPs, in turn (A, B, A, B, …).
 FLOOR_ROUNDS = 2
@@ -197,8 +197,8 @@ def run_one(
 
     ``solver`` is a registry name, run step by step through ``Solver.solve`` on the outside clock
     (:class:`~benchmarks.clocks.OutsideClock`), or a pseudo-entry such as
-    :data:`~benchmarks.entries.E47_ENGINE`, E47 in the compiled engine. With ``replay_repeats``
-    > 0, a successful per-call run's QP sequence is then replayed that many times
+    :data:`~benchmarks.bench_entries.E47_ENGINE`, E47 in the compiled engine. With
+    ``replay_repeats`` > 0, a successful per-call run's QP sequence is then replayed that many times
     (:func:`~.sequence_replay.replay`), and where :mod:`benchmarks.floors` has a
     binding floor for the solver it goes over the same QPs in turn with the adapter
     (:data:`FLOOR_ROUNDS` each). Deadline misses are steps whose outside time is above
@@ -206,7 +206,7 @@ def run_one(
     a slow backend, whose failed run keeps the outside times of the calls it made. Returns the
     bench.csv row and, if ``trace`` and the run succeeded, a trace for the figures: t, per-step
     outside times, max_i |θi − θdi| and max_i |θi − θi of the exact oracle's run|. ``start`` is
-    the start arm (:attr:`~benchmarks.entries.BenchEntry.starts`; None: the solver's default).
+    the start arm (:attr:`~benchmarks.bench_entries.BenchEntry.starts`; None: the solver's default).
     """
     bench = entry(solver)
     name = bench.solver

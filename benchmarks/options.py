@@ -9,7 +9,7 @@ import argparse
 import statadj
 from benchmarks import cluster, confirm, one_robot, one_sequence
 from benchmarks.arguments import count, deadline, names, out_dir, seconds
-from benchmarks.entries import bench_names, entry
+from benchmarks.bench_entries import bench_names, entry
 from benchmarks.matrix import REPLAY_REPEATS, ROUTE_PRESET, SETUP_TIMEOUT, slices
 from benchmarks.one_robot import MAX_PAIRS
 from benchmarks.scenarios import FAMILIES
@@ -53,7 +53,7 @@ class _Parser(argparse.ArgumentParser):
 
 def bench_solvers() -> list[str]:
     """The solver rows a run may ask for: the installed solvers and, after ``e47``, E47 in the
-    compiled engine (:data:`~benchmarks.entries.E47_ENGINE`)."""
+    compiled engine (:data:`~benchmarks.bench_entries.E47_ENGINE`)."""
     return bench_names(statadj.available_solvers())
 
 

@@ -16,7 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
-from benchmarks.entries import E47, entry
+from benchmarks.bench_entries import E47, entry
 from benchmarks.measure import HIST_EDGES_US
 from benchmarks.profiles import profiles
 from benchmarks.results import Results
@@ -142,7 +142,7 @@ def plot_accuracy(
             ax.set_prop_cycle(color=plt.cm.tab10.colors)
         for solver in names:
             tr = traces.get((solver, preset))
-            style = {"label": solver, "lw": 2.2 if entry(solver, stored=True).own else 1.0}
+            style = {"label": solver, "lw": 2.2 if entry(solver, maybe_plugin=True).own else 1.0}
             if tr is None:  # failed: no trace, an ✕ at its step
                 t = H * max(failed.get(solver, 0), 0)
                 for ax in row:  # on the panel's top edge, whatever its scale
@@ -327,7 +327,7 @@ def plot_family_hist(results: Results, path: Path, family: str, preset: str = "h
                     c / c.sum(),
                     HIST_EDGES_US,
                     label=label,
-                    lw=1.6 if entry(solver, stored=True).own else 1,
+                    lw=1.6 if entry(solver, maybe_plugin=True).own else 1,
                 )
             if lost:  # in the solver's colour, spread along the top so that each stays visible
                 style = {**_FAILED, "color": plt.cm.tab10.colors[i]}

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import datetime as dt
 
-from benchmarks.entries import E47_ROWS, ClockScope, entry
+from benchmarks.bench_entries import E47_ROWS, ClockScope, entry
 from benchmarks.findings import high_failure
 from benchmarks.machine import machine
 from benchmarks.report_tables import (
@@ -68,7 +68,7 @@ def _clock_ratios(results: Results, orders: dict[str, list[str]]) -> list[str]:
 
 
 def _e47_rows(results: Results) -> list[str]:
-    """E47's rows (of :data:`~benchmarks.entries.E47_ROWS`) that ``results`` has, in that
+    """E47's rows (of :data:`~benchmarks.bench_entries.E47_ROWS`) that ``results`` has, in that
     order."""
     present = results.distinct("solver")
     return [e for e in E47_ROWS if e in present]
@@ -151,7 +151,7 @@ def _one_preset_note(results: Results, presets: list[str]) -> str:
     if not one:
         return ""
     declared = [s for s in one if s in BACKENDS and BACKENDS[s].one_preset]
-    whole_run = [s for s in one if entry(s, stored=True).scope is ClockScope.RUN]
+    whole_run = [s for s in one if entry(s, maybe_plugin=True).scope is ClockScope.RUN]
     routes = [s for s in one if s not in declared and s not in whole_run]
     parts = [
         f"`{s}`: its step time is its whole run's over its steps, no per-call time; its row is"

@@ -12,7 +12,7 @@ from collections.abc import Iterable, Iterator
 from pathlib import Path
 
 from benchmarks.bench_csv import read_rows, write_rows
-from benchmarks.entries import default_start
+from benchmarks.bench_entries import default_start
 from benchmarks.measure import COLUMN_TYPES, COLUMNS
 
 __all__ = ["Results", "DTYPES"]

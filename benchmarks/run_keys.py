@@ -1,13 +1,13 @@
 """The key of a bench.csv row: (solver, preset, scenario, n_steps, start, repeat), and a run's name.
 
 An older bench.csv has no ``start`` or ``repeat`` column and its keys lack them: such a row, or
-key, means the solver's default start (:func:`~benchmarks.entries.default_start`), which is what
-it ran, and the first run of its key (repeat 0).
+key, means the solver's default start (:func:`~benchmarks.bench_entries.default_start`), which is
+what it ran, and the first run of its key (repeat 0).
 """
 
 from __future__ import annotations
 
-from benchmarks.entries import default_start
+from benchmarks.bench_entries import default_start
 
 __all__ = ["KEY", "LEGACY", "REPEAT", "START", "Rows", "full_key", "row_key", "run_name"]
 

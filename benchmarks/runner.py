@@ -29,7 +29,7 @@ import sys
 import time
 from collections.abc import Sequence
 
-from benchmarks.entries import default_start, entry
+from benchmarks.bench_entries import default_start, entry
 from benchmarks.matrix import REPLAY_PRESET, Job, Matrix
 from benchmarks.measure import run_one
 from benchmarks.scenarios import ACCURACY_SCENARIO, Scenario, paper_scenarios
@@ -57,7 +57,7 @@ def _hide_jax(solver: str) -> None:
     and qpax adapters: 4–5 s of every qpsolvers worker's start-up, a fifth of ``make bench``'s
     overhead, for nothing. A solver the backend table does not know (a plugin's) sees JAX.
     """
-    bench = entry(solver)
+    bench = entry(solver, maybe_plugin=True)  # before the worker imports its plugins
     row = BACKENDS.get(bench.solver.removesuffix(".native"))
     builtin = row is not None or bench.kind == "core"
     if builtin and (row is None or row.prepare is not jax_float64):

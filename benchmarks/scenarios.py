@@ -163,8 +163,8 @@ class Scenario:
 
     @property
     def engine(self) -> bool:
-        """Whether the compiled engine can run it (:data:`~benchmarks.entries.E47_ENGINE`): the
-        joint-space scheme's scenarios only."""
+        """Whether the compiled engine can run it (:data:`~benchmarks.bench_entries.E47_ENGINE`):
+        the joint-space scheme's scenarios only."""
         return self.scheme is None
 
     def make_robot(self) -> Robot:

@@ -1,8 +1,8 @@
 """The start arms: cold, warm and hot starts run apart on a trimmed matrix, and what each pays.
 
 Every run of the matrix is at each solver's default start (what it does unasked:
-:func:`~benchmarks.entries.default_start`). The other starts a solver can run
-(:attr:`~benchmarks.entries.BenchEntry.starts`: ``cold`` every step from scratch, ``warm`` the
+:func:`~benchmarks.bench_entries.default_start`). The other starts a solver can run
+(:attr:`~benchmarks.bench_entries.BenchEntry.starts`: ``cold`` every step from scratch, ``warm`` the
 previous x and multipliers where the backend takes them, ``hot`` the model kept and updated) run on
 the same scenarios (same θ(0), θd, scheme and steps) at :data:`ARM_PRESET` only, on the scenarios of
 :data:`ARM_SCENARIOS` the matrix has: two per family, so that the arms add well under a minute to
@@ -18,8 +18,8 @@ from collections.abc import Iterable, Sequence
 
 import numpy as np
 
-from benchmarks import entries
-from benchmarks.entries import default_start
+from benchmarks import bench_entries
+from benchmarks.bench_entries import default_start
 from benchmarks.recorded import RecordedSequence
 
 __all__ = [
@@ -67,7 +67,7 @@ def arm_jobs(solver: str, presets: Sequence[str], scenarios: Sequence) -> list[t
     chosen = [(ARM_PRESET, c) for c in scenarios if c.name in ARM_SCENARIOS]
     chosen = chosen if ARM_PRESET in presets else []
     chosen += [(p, c) for p in presets for c in scenarios if isinstance(c.scheme, RecordedSequence)]
-    return [(p, c, start) for start in entries.entry(solver).starts[1:] for p, c in chosen]
+    return [(p, c, start) for start in bench_entries.entry(solver).starts[1:] for p, c in chosen]
 
 
 def bootstrap_ratio(
@@ -158,7 +158,7 @@ def payoff_rows(rows: Iterable[dict]) -> list[dict]:
     for (solver, family), arms in sorted(by.items()):
         cold = arms.get("cold", {})
         for arm in COMPARED:
-            if arm not in arms or entries.entry(solver, stored=True).engine:
+            if arm not in arms or bench_entries.entry(solver, maybe_plugin=True).engine:
                 continue  # the compiled engine's one start is how it runs, no arm
             pairs = sorted(set(arms[arm]) & set(cold))
             entry = {"solver": solver, "family": family, "arm": arm, "scenarios": len(pairs)}

@@ -3,7 +3,7 @@
 One row per (solver, preset, scenario, n_steps, start, repeat), the latest run of that key,
 stamped with its run id (bench.csv is read and written by :mod:`benchmarks.bench_csv`: an older
 one without the ``start`` or ``repeat`` column is read with each row's start the solver's
-default, :func:`~benchmarks.entries.default_start`, which is what it ran, and its repeat 0); an
+default, :func:`~benchmarks.measure.default_start`, which is what it ran, and its repeat 0); an
 invocation skips the keys bench.csv holds (all of them again with ``rerun``), and an interrupted
 one leaves a marker that the next run of the same matrix resumes from. Traces live in
 ``traces/``, failed QPs in ``failures/``; the folder is locked while in use (:class:`FolderLock`),

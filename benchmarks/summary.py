@@ -7,7 +7,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from benchmarks.entries import E47, entry
+from benchmarks.bench_entries import E47, entry
 from benchmarks.results import Results
 from benchmarks.scenarios import ACCURACY_SCENARIO, FAMILIES
 from statadj.model.paper import H
@@ -39,8 +39,8 @@ FAIL_US = H * 1e6
 
 def kind(solver: str) -> str:
     """'native' for persistent adapters, 'core' for E47's rows and exact, else 'qpsolvers'
-    (:attr:`~benchmarks.entries.BenchEntry.kind`)."""
-    return entry(solver, stored=True).kind
+    (:attr:`~benchmarks.bench_entries.BenchEntry.kind`)."""
+    return entry(solver, maybe_plugin=True).kind
 
 
 def families_in(results: Results) -> list[str]:
@@ -118,7 +118,7 @@ class Bar:
 def e47_bars(
     results: Results, preset: str = "high", e47: str = E47, order: list[str] | None = None
 ) -> dict[str, Bar | None]:
-    """The bench.md bars: the E47 row ``e47`` (one of :data:`~benchmarks.entries.E47_ROWS`) vs
+    """The bench.md bars: the E47 row ``e47`` (one of :data:`~benchmarks.bench_entries.E47_ROWS`) vs
     the fastest qpsolvers backend and the fastest native adapter.
 
     ``order``: the solvers fastest first as the verdict ranks them (its candidates only), the
@@ -266,7 +266,7 @@ class ClockRatio:
 
 def _rival(solver: str) -> bool:
     """Whether ``solver``'s row is a rival of E47's: a verdict candidate, not one of E47's."""
-    bench = entry(solver, stored=True)
+    bench = entry(solver, maybe_plugin=True)
     return bench.ranks and not bench.own
 
 

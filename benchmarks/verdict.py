@@ -38,8 +38,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from benchmarks.bench_entries import ClockScope, default_start, entry, known
 from benchmarks.cells import finite, task, text, true
-from benchmarks.entries import ClockScope, default_start, entry, known
 from benchmarks.intervals import (
     MIN_REPEATS,
     MIN_SCENARIOS,
@@ -72,7 +72,7 @@ __all__ = [
     "verdicts",
 ]
 
-#: Rows that are no candidates, and why (:attr:`~benchmarks.entries.BenchEntry.unranked`).
+#: Rows that are no candidates, and why (:attr:`~benchmarks.bench_entries.BenchEntry.unranked`).
 NOT_RANKED = {e.name: e.unranked for e in known() if not e.ranks}
 
 
@@ -317,7 +317,7 @@ def _engine_reference(rows: list[dict]) -> float | None:
     times = [
         t
         for r in rows
-        if entry(r["solver"], stored=True).scope is ClockScope.RUN
+        if entry(r["solver"], maybe_plugin=True).scope is ClockScope.RUN
         if (t := finite(r.get("step_time_median_us")))
     ]
     return float(np.median(times)) if times else None

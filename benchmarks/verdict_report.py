@@ -5,7 +5,7 @@ from __future__ import annotations
 
 from collections.abc import Iterable
 
-from benchmarks.entries import E47_ENGINE, entry
+from benchmarks.bench_entries import E47_ENGINE, entry
 from benchmarks.intervals import Interval
 from benchmarks.noise import NOISE_SPREAD
 from benchmarks.realtime import LOADED_PER_CORE, MACHINE_FACTOR, RealTime, real_time
@@ -85,7 +85,7 @@ def _who(v: Verdict) -> str:
 def verdict_line(v: Verdict) -> str:
     """One bullet: the group, preset and clock, the verdict, and who E47 is where it wins."""
     line = f"- **{v.group}** at `{v.preset}`, {v.clock.name}: {_who(v)}"
-    if v.winner and entry(v.winner, stored=True).own and v.runner_up and not v.status:
+    if v.winner and entry(v.winner, maybe_plugin=True).own and v.runner_up and not v.status:
         line += f" {E47_NOTE}; the best deployable alternative is `{v.runner_up}`."
     if v.reference is not None and v.clock is PYTHON:
         line += f" Reference, not ranked: `{E47_ENGINE}` {v.reference:.3g} µs a step (whole run)."

@@ -13,7 +13,7 @@ import pytest
 
 from benchmarks.__main__ import main
 from benchmarks.bench_csv import write_rows
-from benchmarks.entries import E47_CLOCK, E47_ENGINE, E47_ENGINE_CLOCK, default_start
+from benchmarks.bench_entries import E47_CLOCK, E47_ENGINE, E47_ENGINE_CLOCK, default_start
 from benchmarks.matrix import REPLAY_REPEATS, Matrix
 from benchmarks.measure import COLUMNS
 from benchmarks.results import Results

@@ -10,7 +10,7 @@ import pytest
 import statadj
 from benchmarks import one_sequence
 from benchmarks.__main__ import main
-from benchmarks.entries import E47_ENGINE, entry
+from benchmarks.bench_entries import E47_ENGINE, entry
 from benchmarks.matrix import Matrix
 from benchmarks.measure import run_one
 from benchmarks.recorded import PREFIX, RECORDED_ROBOT, RecordedSequence

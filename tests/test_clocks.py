@@ -94,7 +94,7 @@ def test_own_flag_names_each_report_that_cannot_be_true(solve, backend, flag):
     assert got.startswith(flag) and (flag != "" or got == "")
 
 
-def test_e47s_own_clock_is_its_solve_time_and_a_backends_its_backend_time():
+def test_e47s_own_clock_is_its_solve_time_and_a_backends_its_backend_time(sleeper):
     results = [QPResult(np.zeros(1), 1, Status.SOLVED, 3e-6, backend_time=1e-6)]
     assert own_times(results, "daqp.native", [4e-6]).own[0] == 1e-6
     bare = [QPResult(np.zeros(1), 1, Status.SOLVED, 3e-6)]

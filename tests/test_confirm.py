@@ -8,6 +8,7 @@ import pytest
 
 from benchmarks.__main__ import main
 from benchmarks.bench_csv import read_rows, write_rows
+from benchmarks.bench_entries import default_start
 from benchmarks.confirm import (
     CANDIDATES,
     DEFAULT_REPEATS,
@@ -15,7 +16,6 @@ from benchmarks.confirm import (
     candidate_jobs,
     run_repeats,
 )
-from benchmarks.entries import default_start
 from benchmarks.matrix import Matrix
 from benchmarks.results import Results
 from benchmarks.run_keys import KEY, full_key, run_name

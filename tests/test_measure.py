@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 import statadj
-from benchmarks.entries import E47_CLOCK, E47_ENGINE, E47_ENGINE_CLOCK, NO_CALL_CLOCK, entry
+from benchmarks.bench_entries import E47_CLOCK, E47_ENGINE, E47_ENGINE_CLOCK, NO_CALL_CLOCK, entry
 from benchmarks.measure import COLUMNS, run_one
 from benchmarks.scenarios import conditioned_scenarios, paper_scenarios
 from statadj import BoundQP, QPResult, Solver, Status

@@ -8,7 +8,7 @@ import io
 
 from benchmarks.__main__ import main
 from benchmarks.bench_csv import read_rows, write_rows
-from benchmarks.entries import default_start, entry
+from benchmarks.bench_entries import default_start, entry
 from benchmarks.matrix import Matrix
 from benchmarks.measure import COLUMN_TYPES, COLUMNS
 from benchmarks.results import Results

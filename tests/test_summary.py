@@ -4,7 +4,7 @@ import math
 
 import pytest
 
-from benchmarks.entries import E47_ENGINE
+from benchmarks.bench_entries import E47_ENGINE
 from benchmarks.report import write_report
 from benchmarks.results import Results
 from benchmarks.summary import (

@@ -4,7 +4,7 @@ through the same harness as every family; a task row's errors are the frame's po
 import numpy as np
 import pytest
 
-from benchmarks.entries import E47_ENGINE
+from benchmarks.bench_entries import E47_ENGINE
 from benchmarks.families import family_scenarios
 from benchmarks.matrix import Matrix
 from benchmarks.measure import COLUMNS, run_one

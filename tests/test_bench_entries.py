@@ -1,5 +1,5 @@
-"""The bench entries (benchmarks.entries): what a row's ``solver`` names, and that no other module
-of benchmarks/ decides by comparing a solver's name (issue 31)."""
+"""The bench entries (benchmarks.bench_entries): what a row's ``solver`` names, and that no other
+module of benchmarks/ decides by comparing a solver's name (issue 31)."""
 
 from __future__ import annotations
 
@@ -9,8 +9,7 @@ from pathlib import Path
 import pytest
 
 import statadj
-from benchmarks import entries
-from benchmarks.entries import (
+from benchmarks.bench_entries import (
     E47,
     E47_CLOCK,
     E47_ENGINE,
@@ -59,9 +58,9 @@ def test_the_oracle_is_shown_never_ranked_and_registry_solvers_rank():
 
 
 def test_an_unknown_name_is_one_clear_error_unless_read_back_from_bench_csv():
-    with pytest.raises(statadj.InputError, match=r"unknown bench entry 'e48'.*allowed: .*e47\.engine"):
+    with pytest.raises(statadj.InputError, match=r"unknown bench entry 'e48'.*: .*e47\.engine"):
         entry("e48")
-    plugin = entry("not-registered", stored=True)  # a plugin's row, its module not imported
+    plugin = entry("not-registered", maybe_plugin=True)  # a plugin's row, its module not imported
     assert plugin.ranks and plugin.starts == ("cold",) and plugin.clock == "" and not plugin.own
     assert default_start("not-registered") == "cold"
 
@@ -78,9 +77,10 @@ def _name_literal(node: ast.AST, names: set[str]) -> bool:
     """A string literal naming a solver, or one of entries.py's name constants."""
     if isinstance(node, ast.Constant) and isinstance(node.value, str):
         return node.value in names
-    return isinstance(node, ast.Name | ast.Attribute) and (
-        getattr(node, "id", None) or getattr(node, "attr", None)
-    ) in NAME_CONSTANTS
+    return (
+        isinstance(node, ast.Name | ast.Attribute)
+        and (getattr(node, "id", None) or getattr(node, "attr", None)) in NAME_CONSTANTS
+    )
 
 
 def _holds_name(node: ast.AST, names: set[str]) -> bool:
@@ -125,16 +125,16 @@ def test_no_module_of_the_benchmark_but_entries_compares_a_solver_name():
     found = {
         path.name: hits
         for path in sorted(BENCHMARKS.glob("*.py"))
-        if path.name != "entries.py"
+        if path.name != "bench_entries.py"
         if (hits := name_tests(path.read_text(encoding="utf-8"), names))
     }
-    assert found == {}, f"ask benchmarks.entries.entry(name) instead (module: lines): {found}"
+    assert found == {}, f"ask benchmarks.bench_entries.entry(name) instead (module: lines): {found}"
 
 
 def test_the_name_check_can_fail():
     planted = "\n".join(
         [
-            "from benchmarks.entries import E47_ENGINE, E47_ROWS",
+            "from benchmarks.bench_entries import E47_ENGINE, E47_ROWS",
             "def f(solver, r, runs, rows):",
             "    a = solver == 'e47'",  # 3
             "    b = r.rival.startswith('daqp')",  # 4
@@ -146,4 +146,6 @@ def test_the_name_check_can_fail():
         ]
     )
     assert name_tests(planted, _solver_names()) == [3, 4, 5, 6, 7, 9]
-    assert entries.__file__.endswith("entries.py")  # the one module the check leaves out
+    # The one module the check leaves out is the one that spells the names.
+    own = (BENCHMARKS / "bench_entries.py").read_text(encoding="utf-8")
+    assert name_tests(own, _solver_names())

@@ -159,29 +159,30 @@ _CORE = {
 }
 
 
-def entry(name: str, *, stored: bool = False) -> BenchEntry:
+def entry(name: str, *, maybe_plugin: bool = False) -> BenchEntry:
     """The bench entry a row's ``solver`` cell ``name`` names.
 
     Parameters
     ----------
     name : str
         A registry solver's name, or :data:`E47_ENGINE`.
-    stored : bool
-        ``name`` is read back from bench.csv: one the registry does not know here is a plugin's
-        solver whose module this process did not import (``--plugin``), run per call, ranked,
-        its default start taken as ``cold`` and no own clock known.
+    maybe_plugin : bool
+        ``name`` may be a plugin's solver whose module this process has not imported
+        (``--plugin``): a row read back from bench.csv, a worker before it imports its plugins.
+        Then a name the registry does not know is such a solver's: run per call, ranked, its
+        default start taken as ``cold``, no own clock known.
 
     Raises
     ------
     InputError
-        ``name`` is neither a registry name nor a pseudo-entry (unless ``stored``).
+        ``name`` is neither a registry name nor a pseudo-entry (unless ``maybe_plugin``).
     """
     if name == E47_ENGINE:
         return _E47_ENGINE
     spec = {s.name: s for s in solver_specs()}.get(name)
     if spec is not None:
         return _registered(spec)
-    if stored:
+    if maybe_plugin:
         return BenchEntry(name, name, "qpsolvers", ("cold",), "")
     raise InputError(
         f"unknown bench entry {name!r}: neither a registered solver nor {E47_ENGINE!r}; "
@@ -206,7 +207,7 @@ def _registered(spec: SolverSpec) -> BenchEntry:
 
 def default_start(name: str) -> str:
     """The start the stored row's solver ``name`` runs unasked (:attr:`BenchEntry.starts`)."""
-    return entry(name, stored=True).default_start
+    return entry(name, maybe_plugin=True).default_start
 
 
 def known() -> list[BenchEntry]:
