@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import enum
 from dataclasses import dataclass
+from typing import Literal
 
 from statadj.exceptions import InputError
 from statadj.solvers import SolverSpec, solver_specs
@@ -25,6 +26,7 @@ __all__ = [
     "NO_CALL_CLOCK",
     "BenchEntry",
     "ClockScope",
+    "Kind",
     "bench_names",
     "default_start",
     "entry",
@@ -52,6 +54,11 @@ E47_ENGINE_CLOCK = (
     " kernel the engine runs for this W (W = I: e47_identity; else e47_kernel or e47_prescaled)"
     " called from Python per QP of the run"
 )
+
+
+#: What kind of row an entry is: E47's rows and the oracle, a persistent adapter, a qpsolvers
+#: route (or a plugin's solver).
+Kind = Literal["core", "native", "qpsolvers"]
 
 
 class ClockScope(enum.Enum):
@@ -96,7 +103,7 @@ class BenchEntry:
 
     name: str
     solver: str
-    kind: str
+    kind: Kind
     starts: tuple[str, ...]
     clock: str
     engine: bool = False
@@ -146,6 +153,8 @@ _E47_ENGINE = BenchEntry(
     " has no clock per step, so its step time is its whole run's wall time over its steps, the"
     " bounds, the checks and the integration included",
 )
+#: The entries that are no registry name, by name.
+_PSEUDO = {e.name: e for e in (_E47_ENGINE,)}
 #: The facts of the registry's core solvers beyond their spec.
 _CORE = {
     E47: dict(
@@ -175,10 +184,11 @@ def entry(name: str, *, maybe_plugin: bool = False) -> BenchEntry:
     Raises
     ------
     InputError
-        ``name`` is neither a registry name nor a pseudo-entry (unless ``maybe_plugin``).
+        ``name`` is neither a registry name nor a pseudo-entry (unless ``maybe_plugin``); the
+        message lists the names there are.
     """
-    if name == E47_ENGINE:
-        return _E47_ENGINE
+    if name in _PSEUDO:
+        return _PSEUDO[name]
     spec = {s.name: s for s in solver_specs()}.get(name)
     if spec is not None:
         return _registered(spec)
@@ -206,7 +216,8 @@ def _registered(spec: SolverSpec) -> BenchEntry:
 
 
 def default_start(name: str) -> str:
-    """The start the stored row's solver ``name`` runs unasked (:attr:`BenchEntry.starts`)."""
+    """The start the bench row ``name`` runs unasked (:attr:`BenchEntry.starts`); a name the
+    registry does not know is a plugin's (:func:`entry`'s ``maybe_plugin``)."""
     return entry(name, maybe_plugin=True).default_start
 
 
@@ -221,5 +232,5 @@ def bench_names(registered) -> list[str]:
     pseudo-entries of its solver (:data:`E47_ENGINE` after ``e47``)."""
     out = []
     for name in registered:
-        out += [name, *(e.name for e in (_E47_ENGINE,) if e.solver == name)]
+        out += [name, *(e.name for e in _PSEUDO.values() if e.solver == name)]
     return out
