@@ -1,5 +1,5 @@
-"""The bench entries (benchmarks.bench_entries): what a row's ``solver`` names, and that no other
-module of benchmarks/ decides by comparing a solver's name (issue 31)."""
+"""The bench entries (benchmarks.bench_entries): what a row's ``solver`` names, and that no module
+of benchmarks/ decides by comparing a solver's name (issue 31)."""
 
 from __future__ import annotations
 
@@ -120,12 +120,12 @@ def _solver_names() -> set[str]:
     return registry | set(BACKENDS) | {E47_ENGINE}
 
 
-def test_no_module_of_the_benchmark_but_entries_compares_a_solver_name():
+def test_no_module_of_the_benchmark_compares_a_solver_name():
+    """bench_entries spells the names and looks them up in its tables; every module asks it."""
     names = _solver_names()
     found = {
         path.name: hits
         for path in sorted(BENCHMARKS.glob("*.py"))
-        if path.name != "bench_entries.py"
         if (hits := name_tests(path.read_text(encoding="utf-8"), names))
     }
     assert found == {}, f"ask benchmarks.bench_entries.entry(name) instead (module: lines): {found}"
@@ -146,6 +146,3 @@ def test_the_name_check_can_fail():
         ]
     )
     assert name_tests(planted, _solver_names()) == [3, 4, 5, 6, 7, 9]
-    # The one module the check leaves out is the one that spells the names.
-    own = (BENCHMARKS / "bench_entries.py").read_text(encoding="utf-8")
-    assert name_tests(own, _solver_names())
