@@ -16,6 +16,8 @@ package's ``__init__`` runs before any of its modules, whoever imports them.
 from __future__ import annotations
 
 import ast
+import re
+import shutil
 import textwrap
 from pathlib import Path
 
@@ -186,6 +188,64 @@ def _cycle_in(component: set[str], edges: dict[str, dict[str, int]]) -> list[str
     raise AssertionError(f"{component} is not strongly connected")  # pragma: no cover
 
 
+#: The harness's layers, lowest first (docs/contributing.md, *Layout*, names each module under
+#: its layer): inputs (what runs: arguments, scenarios, families), measuring (one run and its
+#: clocks), storing (bench.csv and a run's files), statistics (what the stored rows say; they
+#: start no process), running (processes over the matrix: the confirmation pass asks the
+#: statistics which candidates to run again), reporting (bench.md and its figures), commands
+#: (the entry points and their options). ``benchmarks`` is the package's ``__init__``, which
+#: every module's import runs first.
+BENCHMARK_LAYERS = (
+    (
+        "inputs",
+        ("benchmarks", "arguments", "scenarios", "task_family", "recorded", "families", "machine"),
+    ),
+    ("measuring", ("clocks", "floors", "measure", "sequence_replay")),
+    ("storing", ("bench_csv", "run_keys", "store", "results")),
+    (
+        "statistics",
+        (
+            "cells",
+            "intervals",
+            "noise",
+            "verdict",
+            "realtime",
+            "profiles",
+            "summary",
+            "findings",
+            "starts",
+        ),
+    ),
+    ("running", ("matrix", "runner", "cluster", "confirm")),
+    ("reporting", ("verdict_report", "report_tables", "report", "plots")),
+    (
+        "commands",
+        (
+            "__main__",
+            "options",
+            "one_robot",
+            "one_sequence",
+            "comparison",
+            "compare_report",
+            "compare",
+            "engine_speed",
+            "sweep_scaling",
+        ),
+    ),
+)
+
+#: The reproduction's layers, lowest first: the runs the paper reports (and the baselines'
+#: comparison, the stopping floor), the tables' numbers, their Markdown and the figures, the two
+#: reports, the two commands.
+REPRODUCE_LAYERS = (
+    ("runs", ("reproduce", "runs", "floor", "baselines_run")),
+    ("numbers", ("tables",)),
+    ("writing", ("sections", "figures")),
+    ("reports", ("report", "baselines_report")),
+    ("commands", ("__main__", "baselines")),
+)
+
+
 def layer_of(module: str) -> str:
     """The layer of a module: its subpackage or, for a top-level module, its own name; the
     package's own name for its ``__init__``."""
@@ -193,12 +253,16 @@ def layer_of(module: str) -> str:
     return parts[0] if len(parts) == 1 else parts[1]
 
 
-def problems(root: Path, package: str, layers=LAYERS, cli: str = "cli") -> list[str]:
+def problems(
+    root: Path, package: str, layers=LAYERS, cli: str = "cli", titles: tuple[str, ...] = ()
+) -> list[str]:
     """Every broken rule in the package at ``root``: an import of the CLI from outside it (the
-    ``__main__`` entry point may), an import cycle, an import of a later layer."""
+    ``__main__`` entry point may), an import cycle, an import of a later layer, a module of no
+    layer. ``titles`` names the layers in the messages (else a module's own entry does)."""
     known = modules(root, package)
     edges = graph(root, package)
     rank = {name: i for i, names in enumerate(layers) for name in names}
+    title = dict(enumerate(titles))
     found = []
     for module, targets in sorted(edges.items()):
         mine = layer_of(module)
@@ -208,11 +272,17 @@ def problems(root: Path, package: str, layers=LAYERS, cli: str = "cli") -> list[
             if theirs == cli and mine not in (cli, "__main__"):
                 found.append(f"{where}: {module} imports the CLI ({target})")
             elif mine in rank and theirs in rank and rank[theirs] > rank[mine]:
-                found.append(f"{where}: {module} ({mine}) imports {target} ({theirs}), above it")
+                ours, above = (title.get(rank[n], n) for n in (mine, theirs))
+                found.append(f"{where}: {module} ({ours}) imports {target} ({above}), above it")
     unplaced = {layer_of(m) for m in known} - set(rank) - {"__main__"}
     found += [f"{name!r} is in no layer: place it in LAYERS" for name in sorted(unplaced)]
     found += cycle_problems(root, package)
     return found
+
+
+def named_layers(layers) -> dict:
+    """``problems``' keywords for a package whose layers are named: (title, modules) pairs."""
+    return {"layers": tuple(names for _, names in layers), "titles": tuple(t for t, _ in layers)}
 
 
 def cycle_problems(root: Path, package: str) -> list[str]:
@@ -227,9 +297,38 @@ def test_the_library_keeps_its_layers():
     assert problems(ROOT / "statadj", "statadj") == []
 
 
-@pytest.mark.parametrize("top", ["reproduce", "benchmarks"])
-def test_the_reproduction_and_the_benchmark_have_no_import_cycle(top):
-    assert cycle_problems(ROOT / top, top) == []
+@pytest.mark.parametrize(
+    ("top", "layers"), [("benchmarks", BENCHMARK_LAYERS), ("reproduce", REPRODUCE_LAYERS)]
+)
+def test_the_benchmark_and_the_reproduction_keep_their_layers(top, layers):
+    """Each module imports its own layer or lower ones, sits in a layer, and no cycle."""
+    assert problems(ROOT / top, top, **named_layers(layers)) == []
+
+
+def test_every_declared_harness_module_exists():
+    """A module removed or renamed leaves no stale entry in the layers."""
+    for top, layers in (("benchmarks", BENCHMARK_LAYERS), ("reproduce", REPRODUCE_LAYERS)):
+        known = {layer_of(m) for m in modules(ROOT / top, top)} | {"__main__"}
+        declared = [name for _, names in layers for name in names]
+        assert sorted(set(declared) - known) == [], top
+        assert len(declared) == len(set(declared)), f"{top}: a module in two layers"
+
+
+def test_the_layout_names_each_harness_module_under_its_layer():
+    """docs/contributing.md's row of the package names each module in its layer's part."""
+    text = (ROOT / "docs" / "contributing.md").read_text(encoding="utf-8")
+    for top, layers in (("benchmarks", BENCHMARK_LAYERS), ("reproduce", REPRODUCE_LAYERS)):
+        row = next(line for line in text.splitlines() if line.startswith(f"| `{top}/` |"))
+        titles = [title.capitalize() for title, _ in layers]
+        heads = [re.search(rf" {t}(?: \([^)]*\))?: ", row) for t in titles]
+        assert all(heads), f"{top}: a layer's part (e.g. 'Inputs: ...') missing from its row"
+        starts = [head.start() for head in heads]
+        assert starts == sorted(starts), f"{top}: the layers in another order than the test's"
+        for (_, names), begin, end in zip(layers, starts, [*starts[1:], len(row)], strict=True):
+            part = row[begin:end]
+            shown = [n for n in names if n not in (top, "__main__")]
+            missing = [n for n in shown if f"`{n}`" not in part and f"`{n}/`" not in part]
+            assert missing == [], f"{top}: {part[:40]}"
 
 
 def test_the_benchmark_and_the_reproduction_use_the_library_not_its_cli():
@@ -297,3 +396,39 @@ def test_the_checks_can_fail(tmp_path):
         "pkg/high/f.py:2: pkg.high.f imports the CLI (pkg.cli)",
         "pkg/low/c.py:1: pkg.low.c (low) imports pkg.high.d (high), above it",
     ]
+
+
+def test_the_named_layers_can_fail(tmp_path):
+    """An upward import inside a function and a module left out of the layers are each reported,
+    by their layers' names."""
+    root = tmp_path / "bench"
+    _write(
+        root,
+        {
+            "__init__.py": "",
+            "inputs.py": "def f():\n    from bench.stats import g\n",
+            "stats.py": "from bench import inputs\ng = 1\n",
+            "new.py": "",
+        },
+    )
+    layers = (("inputs", ("bench", "inputs")), ("statistics", ("stats",)))
+    assert problems(root, "bench", **named_layers(layers)) == [
+        "bench/inputs.py:2: bench.inputs (inputs) imports bench.stats (statistics), above it",
+        "'new' is in no layer: place it in LAYERS",
+        "import cycle: bench.inputs -> bench.stats -> bench.inputs",
+    ]
+
+
+def test_the_harness_check_finds_a_planted_upward_import(tmp_path):
+    """The real benchmarks/ with one planted line, an input module importing a command, fails
+    the check: the rule reads the tree, not a list of known answers."""
+    copy = tmp_path / "benchmarks"
+    shutil.copytree(ROOT / "benchmarks", copy, ignore=shutil.ignore_patterns("__pycache__"))
+    planted = copy / "arguments.py"
+    text = planted.read_text(encoding="utf-8")
+    planted.write_text(text + "\n\ndef _planted():\n    import benchmarks.sweep_scaling\n")
+    found = problems(copy, "benchmarks", **named_layers(BENCHMARK_LAYERS))
+    assert len(found) == 1 and found[0].startswith("benchmarks/arguments.py:")
+    assert found[0].endswith(
+        "benchmarks.arguments (inputs) imports benchmarks.sweep_scaling (commands), above it"
+    )
