@@ -72,6 +72,7 @@ nav:
       - Overview: results.md
   - API reference:
       - Public names: api/index.md
+      - Internals the harness uses: api/harness.md
       - Base modules: api/base.md
       - statadj.model: api/model.md
       - statadj.qp: api/qp.md

@@ -432,3 +432,124 @@ def test_the_harness_check_finds_a_planted_upward_import(tmp_path):
     assert found[0].endswith(
         "benchmarks.arguments (inputs) imports benchmarks.sweep_scaling (commands), above it"
     )
+
+
+#: The page that lists the library's internal names the harness may import (and says why).
+HARNESS_INTERNALS = ROOT / "docs" / "api" / "harness.md"
+
+
+def module_all(module: str, root: Path = ROOT) -> set[str] | None:
+    """The ``__all__`` of the library module ``module`` (read, not imported), None without one."""
+    base = root.joinpath(*module.split("."))
+    path = base.with_suffix(".py") if base.with_suffix(".py").exists() else base / "__init__.py"
+    for node in ast.parse(path.read_text(encoding="utf-8")).body:
+        targets = node.targets if isinstance(node, ast.Assign) else []
+        if any(getattr(t, "id", None) == "__all__" for t in targets):
+            return set(ast.literal_eval(node.value))
+    return None
+
+
+def documented_internals(page: Path) -> dict[str, set[str]]:
+    """Module → the names the page's table lists for it (``| `module` | names | why |``)."""
+    found: dict[str, set[str]] = {}
+    for line in page.read_text(encoding="utf-8").splitlines():
+        row = re.match(r"\| `(statadj[\w.]*)` \| ([^|]*) \|", line)
+        if row:
+            found.setdefault(row[1], set()).update(re.findall(r"\[`(\w+)`\]", row[2]))
+    return found
+
+
+def library_names(root: Path) -> list[tuple[str, str, str]]:
+    """(file:line, module, name) of every library name a module under ``root`` imports: each
+    ``from statadj[.m] import name`` and each ``statadj.name`` read after ``import statadj``; a
+    module name after ``import statadj.m`` (which hides what it reads) as name ``*``."""
+    found = []
+    for path in sorted(root.rglob("*.py")):
+        tree = ast.parse(path.read_text(encoding="utf-8"), str(path))
+        where = path.relative_to(root.parent)
+        whole = False
+        for node in ast.walk(tree):
+            if isinstance(node, ast.ImportFrom) and not node.level and node.module:
+                if node.module.partition(".")[0] == "statadj":
+                    found += [(f"{where}:{node.lineno}", node.module, a.name) for a in node.names]
+            elif isinstance(node, ast.Import):
+                for alias in node.names:
+                    whole |= alias.name == "statadj" and alias.asname is None
+                    if alias.name.startswith("statadj."):
+                        found.append((f"{where}:{node.lineno}", alias.name, "*"))
+        if whole:
+            found += [
+                (f"{where}:{node.lineno}", "statadj", node.attr)
+                for node in ast.walk(tree)
+                if isinstance(node, ast.Attribute)
+                and isinstance(node.value, ast.Name)
+                and node.value.id == "statadj"
+            ]
+    return found
+
+
+def name_problems(root: Path, page: Path, library: Path = ROOT) -> list[str]:
+    """Every library name the code under ``root`` imports that is neither public (in
+    ``statadj.__all__``) nor a documented internal (in its module's ``__all__`` and listed on
+    ``page``), and every name ``page`` lists that the code no longer imports."""
+    public = module_all("statadj", library) or set()
+    listed = documented_internals(page)
+    used: set[tuple[str, str]] = set()
+    found = []
+    for where, module, name in library_names(root):
+        used.add((module, name))
+        if name == "*":
+            found.append(f"{where}: import {module}: import the names it uses from it instead")
+        elif module == "statadj":
+            if name not in public:
+                found.append(f"{where}: statadj.{name} is not public (statadj.__all__)")
+        elif name not in (module_all(module, library) or set()):
+            found.append(f"{where}: {module}.{name} is not in its module's __all__")
+        elif name not in public and name not in listed.get(module, set()):
+            found.append(f"{where}: {module}.{name} is neither public nor listed in {page.name}")
+    found += [
+        f"{page.name} lists {module}.{name}, which nothing under {root.name}/ imports"
+        for module, names in sorted(listed.items())
+        for name in sorted(names)
+        if (module, name) not in used
+    ]
+    return found
+
+
+def test_the_harness_uses_public_or_documented_names():
+    assert name_problems(ROOT / "benchmarks", HARNESS_INTERNALS) == []
+
+
+def test_the_name_check_can_fail(tmp_path):
+    """A private name, a public name read through ``import statadj`` that is not public, a name
+    outside its module's ``__all__``, a whole submodule imported, an internal the page does not
+    list, and a row of the page nothing imports: each is reported; a public name imported from
+    its own module and a listed internal pass."""
+    root = tmp_path / "bench"
+    _write(
+        root,
+        {
+            "a.py": """\
+                import statadj
+                import statadj.sweep.chunks
+                from statadj import simulate
+                from statadj.qp.problem import BoundQP
+                from statadj.io.render import md_table, _RULES
+                from statadj.model.paper import H
+                statadj.simulate, statadj.not_there
+            """,
+        },
+    )
+    page = tmp_path / "harness.md"
+    page.write_text(
+        "| `statadj.io.render` | [`md_table`][statadj.io.render.md_table] | tables |\n"
+        "| `statadj.atomic` | [`child`][statadj.atomic.child] | paths |\n",
+        encoding="utf-8",
+    )
+    assert name_problems(root, page) == [
+        "bench/a.py:2: import statadj.sweep.chunks: import the names it uses from it instead",
+        "bench/a.py:5: statadj.io.render._RULES is not in its module's __all__",
+        "bench/a.py:6: statadj.model.paper.H is neither public nor listed in harness.md",
+        "bench/a.py:7: statadj.not_there is not public (statadj.__all__)",
+        "harness.md lists statadj.atomic.child, which nothing under bench/ imports",
+    ]

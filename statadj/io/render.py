@@ -13,6 +13,8 @@ from pathlib import Path
 
 from statadj.atomic import atomic_write
 
+__all__ = ["DPI", "md_table", "pyplot", "save_figure"]
+
 #: Resolution of every figure in ``results/``.
 DPI = 110
 

@@ -33,6 +33,7 @@ __all__ = [
     "solver_specs",
     "discover_qpsolvers_backends",
     "bench_exclusion",
+    "DISCOVERED_BENCH",
 ]
 
 
