@@ -38,8 +38,8 @@ __all__ = [
     "MAX_PAIRS",
     "ROBOT_OPTIONS",
     "add_arguments",
+    "DEFAULT_WEIGHT",
     "arm_digest",
-    "default_weight",
     "joint_names",
     "robot_folder",
     "robot_scenarios",
@@ -50,6 +50,9 @@ DEFAULT_PAIRS = 2
 DEFAULT_STEPS = BEYOND_PAPER_STEPS
 #: Most ``--pairs``: each pair is a scenario that every solver runs at every preset.
 MAX_PAIRS = 1000
+#: ``--weight``'s default for every robot: the identity, the library's default W
+#: (docs/guide/robots.md, *One default W for every robot*, says why).
+DEFAULT_WEIGHT = "identity"
 #: The options that only ``--robot`` takes (argparse dests, None when not given).
 ROBOT_OPTIONS = ("lock", "weight", "pairs", "steps", "theta0", "theta_d", "task")
 
@@ -70,7 +73,7 @@ def add_arguments(p: argparse.ArgumentParser, *, count) -> None:
     g.add_argument(
         "--weight",
         choices=list(WEIGHT_SPECS),
-        help="W of the QP: identity or inertia, M(theta) (default inertia; identity for mdpr)",
+        help=f"W of the QP: identity or inertia, M(theta) (default {DEFAULT_WEIGHT}, as statadj's)",
     )
     g.add_argument(
         "--pairs",
@@ -107,30 +110,23 @@ def joint_names(text: str) -> list[str]:
     return names
 
 
-def default_weight(spec: str) -> str:
-    """``--weight``'s default: ``identity`` (the paper's W = I) for the MDPR, ``inertia``
-    (W = M(θ), the case a URDF arm's controller is in) for any other robot."""
-    return "identity" if spec == "mdpr" else "inertia"
-
-
 def _weight(args: argparse.Namespace) -> str:
-    return args.weight or default_weight(args.robot)
+    return args.weight or DEFAULT_WEIGHT
 
 
 def robot_folder(args: argparse.Namespace) -> str:
     """The folder under ``OUT/robots/`` of a ``--robot`` run, also its family: the robot's label
     (``panda``, ``ur5``, ``mdpr`` or the URDF's stem), ``-lock-<joints>`` when joints are locked,
-    and ``-<weight>`` when W is not the robot's default, each made of letters, digits, ``_`` and
-    ``-`` only (a stem ``..`` is no way out of ``OUT/robots/``); for a ``urdf:`` arm, then
-    ``-<digest>`` of :func:`arm_digest`. So a resumed run never takes rows of another arm, another
-    W or other locked joints for its own, even of a file with the same stem (issue 30)."""
+    then ``-<weight>`` (``identity`` or ``inertia``, always: a folder of a named arm made when its
+    default W was M(θ) is no folder of today's default) or, for ``--task``, ``-task-<frame>``,
+    each made of letters, digits, ``_`` and ``-`` only (a stem ``..`` is no way out of
+    ``OUT/robots/``); for a ``urdf:`` arm, then ``-<digest>`` of :func:`arm_digest`. So a resumed
+    run never takes rows of another arm, another W or other locked joints for its own, even of a
+    file with the same stem (issue 30)."""
     parts = [robot_label(args.robot)]
     if args.lock:
         parts += ["lock", *args.lock]
-    if _weight(args) != default_weight(args.robot):
-        parts.append(_weight(args))
-    if args.task is not None:
-        parts += ["task", args.task]
+    parts += [_weight(args)] if args.task is None else ["task", args.task]
     name = "-".join(re.sub(r"[^\w-]+", "_", part) or "_" for part in parts)
     return f"{name}-{arm_digest(args)}" if args.robot.startswith("urdf:") else name
 

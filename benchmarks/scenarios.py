@@ -371,12 +371,13 @@ def pair_scenarios(
     seed: int = 0,
     *,
     family: str = "urdf",
-    weight: str | None = "inertia",
+    weight: str | None,
     steps: int = BEYOND_PAPER_STEPS,
     lock: tuple[str, ...] = (),
 ) -> list[Scenario]:
     """``count`` seeded start/goal pairs of the robot ``spec``: ``<label>-<seed>-<i>``; λ = 1,
-    τ = 10 s, ramp, at most ``steps`` steps, W = M(θ) (``weight="inertia"``) or I (None).
+    τ = 10 s, ramp, at most ``steps`` steps, W = M(θ) (``weight="inertia"``) or I (None): the
+    caller's choice, no default.
 
     θ(0) and θd are drawn uniformly in the middle 80 % of each joint's range, so that the start is
     not pressed against a limit; ``lock``'s joints are held at mid-range first. Needs the
@@ -430,5 +431,6 @@ def _robot_scenario(name, spec, theta0, theta_d, family, weight, steps, lock) ->
 
 
 def urdf_scenarios(count: int = 2, seed: int = 0) -> list[Scenario]:
-    """``count`` start/goal pairs per robot of URDF_ROBOTS, W = M(θ) (:func:`pair_scenarios`)."""
-    return [s for spec in URDF_ROBOTS for s in pair_scenarios(spec, count, seed)]
+    """``count`` start/goal pairs per robot of URDF_ROBOTS (:func:`pair_scenarios`), W = M(θ):
+    the family's choice (what it measures is a real arm's inertia-weighted QP), not a default."""
+    return [s for spec in URDF_ROBOTS for s in pair_scenarios(spec, count, seed, weight="inertia")]

@@ -1,5 +1,6 @@
 """``python -m benchmarks --robot``: one arm's matrix in its own folder (issue 22, item 1)."""
 
+import argparse
 import re
 
 import numpy as np
@@ -13,6 +14,7 @@ from benchmarks.options import parser
 from benchmarks.results import Results
 from benchmarks.runner import _failure_row
 from benchmarks.scenarios import load_robot, pair_scenarios, urdf_scenarios
+from statadj.runs.options import add_robot_options
 
 #: The URDF of example-robot-data these tests run (no other test names it).
 Z1 = "z1_description/urdf/z1.urdf"
@@ -102,20 +104,33 @@ def test_bad_options_of_a_urdf_robot_exit_2_in_one_line(bad, says, z1, tmp_path,
     _exits_2(["--robot", z1, *bad], says, tmp_path / "out", capsys)
 
 
-def test_weight_and_steps_defaults_depend_on_the_robot(z1):
+def test_the_weight_default_is_the_identity_for_every_robot(z1):
+    """W = I unless --weight says otherwise, the MDPR and a URDF arm alike, as in the library."""
     (mdpr,) = one_robot.robot_scenarios(_args("--robot", "mdpr", "--pairs", "1"))
     assert mdpr.weight is None and mdpr.steps == one_robot.DEFAULT_STEPS == 200
-    assert mdpr.name == "mdpr-0-000" and mdpr.family == "mdpr" and len(mdpr.theta0) == 6
+    assert mdpr.name == "mdpr-0-000" and mdpr.family == "mdpr-identity" and len(mdpr.theta0) == 6
     arm = one_robot.robot_scenarios(_args("--robot", z1))
     assert [s.name for s in arm] == ["z1-0-000", "z1-0-001"]  # DEFAULT_PAIRS
-    family = f"z1-{one_robot.arm_digest(_args('--robot', z1))}"
-    assert {(s.weight, s.family, s.robot) for s in arm} == {("inertia", family, z1)}
-    (light,) = one_robot.robot_scenarios(
-        _args("--robot", z1, "--weight", "identity", "--pairs", "1")
+    family = f"z1-identity-{one_robot.arm_digest(_args('--robot', z1))}"
+    assert {(s.weight, s.family, s.robot) for s in arm} == {(None, family, z1)}
+    (heavy,) = one_robot.robot_scenarios(
+        _args("--robot", z1, "--weight", "inertia", "--pairs", "1")
     )
-    digest = one_robot.arm_digest(_args("--robot", z1, "--weight", "identity"))
-    assert light.weight is None and light.family == f"z1-identity-{digest}"  # its own folder
+    digest = one_robot.arm_digest(_args("--robot", z1, "--weight", "inertia"))
+    assert heavy.weight == "inertia" and heavy.family == f"z1-inertia-{digest}"  # its own folder
+    assert digest != one_robot.arm_digest(_args("--robot", z1))
     assert one_robot.robot_folder(_args("--robot", "mdpr", "--weight", "inertia")) == "mdpr-inertia"
+    assert (
+        one_robot.robot_folder(_args("--robot", "mdpr", "--weight", "identity"))
+        == (one_robot.robot_folder(_args("--robot", "mdpr")))
+        == "mdpr-identity"
+    )  # a folder names its W: `panda` was M(θ)'s when that was the default
+
+
+def test_the_benchmark_and_the_library_share_the_default_weight():
+    library = argparse.ArgumentParser()
+    add_robot_options(library)
+    assert one_robot.DEFAULT_WEIGHT == library.get_default("weight") == "identity"
 
 
 def test_pairs_are_drawn_mid_range_and_seeded(z1):
@@ -127,9 +142,15 @@ def test_pairs_are_drawn_mid_range_and_seeded(z1):
     margin = 0.1 * (arm.theta_hi - arm.theta_lo)
     assert (theta >= arm.theta_lo + margin).all() and (theta <= arm.theta_hi - margin).all()
     assert scenarios == one_robot.robot_scenarios(args)  # the same pairs again
-    # --robot panda draws the urdf family's Panda pairs: one function for both.
-    panda = pair_scenarios("panda", 2, 0)
+    # --robot panda draws the urdf family's Panda pairs: one function for both; the family
+    # chooses W = M(θ), --robot panda has the default W = I.
+    panda = pair_scenarios("panda", 2, 0, weight="inertia")
     assert panda == [s for s in urdf_scenarios(2, 0) if s.robot == "panda"]
+    assert {s.weight for s in panda} == {"inertia"}
+    plain = one_robot.robot_scenarios(_args("--robot", "panda"))
+    assert [(s.theta0, s.theta_d, s.weight) for s in plain] == [
+        (s.theta0, s.theta_d, None) for s in panda
+    ]
 
 
 def test_lock_reduces_the_joints_at_mid_range(z1):
@@ -138,7 +159,7 @@ def test_lock_reduces_the_joints_at_mid_range(z1):
     arm = s.make_robot()
     assert arm.n == 5 and arm.joint_names == Z1_JOINTS[:5] and len(s.theta0) == 5
     assert s.lock == ("jointGripper", "joint6")
-    assert s.family == f"z1-lock-jointGripper-joint6-{one_robot.arm_digest(args)}"
+    assert s.family == f"z1-lock-jointGripper-joint6-identity-{one_robot.arm_digest(args)}"
     # M(θ) is the whole arm's with joint6 (range ±2.79) and the gripper ([-1.5707, 0]) mid-range.
     q = np.r_[0.1, 1.0, -1.0, 0.2, 0.3, 0.0, -1.5707 / 2]
     assert np.allclose(arm.inertia(q[:5]), load_robot(z1).inertia(q)[:5, :5])
@@ -207,6 +228,6 @@ def test_a_locked_run_with_a_given_pair_writes_beside_it(z1, tmp_path):
     argv += ["--solvers", "daqp.native", "--presets", "high", "--steps", "10"]
     assert main([*argv, "--out", str(tmp_path)]) == 0
     folder = one_robot.robot_folder(_args(*argv))
-    assert folder.startswith("z1-lock-jointGripper-")
+    assert folder.startswith("z1-lock-jointGripper-identity-")
     (row,) = Results.read(tmp_path / "robots" / folder / "bench.csv").records()
     assert row["success"] is True and row["n_steps"] == 10 and row["scenario"].startswith("z1-pair")

@@ -62,11 +62,13 @@ def test_defect_1_a_stem_of_dots_stays_in_its_own_robot_folder(tmp_path, folders
     assert _main("--robot", spec, "--out", str(out)) == 0
     (folder,) = folders
     assert folder.parent == out / "robots" and folder.name not in (".", "..")
-    assert folder.name == f"_-{one_robot.arm_digest(parser().parse_args(['--robot', spec]))}"
+    assert (
+        folder.name == f"_-identity-{one_robot.arm_digest(parser().parse_args(['--robot', spec]))}"
+    )
     assert sorted(p.name for p in out.iterdir()) == ["robots"]  # OUT/bench.* untouched
 
 
-@pytest.mark.parametrize("planted", ["robots", "robots/mdpr"])
+@pytest.mark.parametrize("planted", ["robots", "robots/mdpr-identity"])
 def test_defect_2_a_link_planted_under_out_is_refused_not_followed(
     tmp_path, folders, planted, capsys
 ):
@@ -80,7 +82,8 @@ def test_defect_2_a_link_planted_under_out_is_refused_not_followed(
         _main("--robot", "mdpr", "--out", str(out))
     err = _one_line(capsys, info)
     assert err == (
-        f"benchmarks: error: argument --out: cannot create {str(out / 'robots' / 'mdpr')!r}: "
+        "benchmarks: error: argument --out: cannot create "
+        f"{str(out / 'robots' / 'mdpr-identity')!r}: "
         f"{link} is a symbolic link (statadj never writes or reads through one)"
     )
     assert list(target.iterdir()) == [] and folders == []
@@ -97,7 +100,7 @@ def test_defect_5_two_arms_of_one_stem_get_two_folders(tmp_path, folders):
     first, second, again, named, mdpr_file = (f.name for f in folders)
     assert first != second and first.startswith("arm-") and second.startswith("arm-")
     assert again == first  # the same file: the same folder, resumed
-    assert named == "mdpr" and mdpr_file.startswith("mdpr-") and mdpr_file != named
+    assert named == "mdpr-identity" and mdpr_file.startswith("mdpr-") and mdpr_file != named
 
 
 def test_defect_5_the_folder_follows_the_file_and_the_options_that_change_the_qps(tmp_path):
@@ -107,8 +110,8 @@ def test_defect_5_the_folder_follows_the_file_and_the_options_that_change_the_qp
     def folder(*argv):
         return one_robot.robot_folder(parser().parse_args(["--robot", spec, *argv]))
 
-    plain, locked, identity = folder(), folder("--lock", "joint3"), folder("--weight", "identity")
-    assert len({plain, locked, identity}) == 3 and locked.startswith("arm-lock-joint3-")
+    plain, locked, inertia = folder(), folder("--lock", "joint3"), folder("--weight", "inertia")
+    assert len({plain, locked, inertia}) == 3 and locked.startswith("arm-lock-joint3-")
     _urdf(path, masses=(2.0, 1.0, 1.0))  # the file edited: another arm
     assert folder() != plain
 
