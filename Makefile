@@ -13,7 +13,8 @@ help:
 	@echo "make lint    ruff check and format check"
 	@echo "make paper   regenerate results/paper.md and results/figures/ (the paper's tables and figures)"
 	@echo "make baselines  the QP scheme against ruckig, TOPP-RA, the trapezoid, and the real pulse loop: results/baselines.md"
-	@echo "make verify  10,000 random adjustments batched, every guarantee checked: results/verify.md, .png"
+	@echo "make verify  10,000 random adjustments batched, every guarantee checked: results/verify.md, .png;"
+	@echo "             then the batch engine against its batched peers: results/peers.md"
 	@echo "make engine  the engine against a bare compiled loop: results/engine.md"
 	@echo "make docs    the documentation site into site/ (mkdocs build --strict); open site/index.html"
 	@echo "make sweep   a 12-point grid x 1000 pairs, in-process and on 1 and 2 Dask workers: results/sweep.md, .png, sweep_scaling.png"
@@ -52,6 +53,7 @@ baselines: $(STAMP)
 
 verify: $(STAMP)
 	$(VENV)/bin/statadj verify --n 10000 --out results
+	$(PY) -m benchmarks peers --n 100 --out results
 
 sweep: $(STAMP)
 	$(PY) -m benchmarks.sweep_scaling --out results

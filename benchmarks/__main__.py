@@ -9,7 +9,7 @@ import time
 from pathlib import Path
 
 import statadj
-from benchmarks import cluster, compare, confirm, one_robot, one_sequence
+from benchmarks import cluster, compare, confirm, one_robot, one_sequence, peers_report
 from benchmarks.bench_csv import StoreError
 from benchmarks.families import family_scenarios
 from benchmarks.matrix import REPLAY_REPEATS, Matrix, routes, slices
@@ -156,11 +156,14 @@ def main(argv: list[str] | None = None) -> int:
     """``python -m benchmarks``: run the runs of the matrix bench.csv lacks, then the report.
 
     SIGTERM and SIGHUP end it as Ctrl-C does (:func:`statadj.signals.ending_signals`): the
-    finished rows kept, no temporary file left, every worker killed. ``compare BASE NEW`` is a
-    command of its own (:mod:`benchmarks.compare`)."""
+    finished rows kept, no temporary file left, every worker killed. ``compare BASE NEW`` and
+    ``peers`` are commands of their own (:mod:`benchmarks.compare`,
+    :mod:`benchmarks.peers_report`)."""
     argv = sys.argv[1:] if argv is None else argv
     if argv[:1] == ["compare"]:
         return compare.main(argv[1:])
+    if argv[:1] == ["peers"]:
+        return peers_report.main(argv[1:])
     p = parser()
     args = p.parse_args(argv)
     _check_robot_options(p, args)

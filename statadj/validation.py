@@ -9,6 +9,21 @@ import numpy as np
 
 from statadj.exceptions import InputError
 
+__all__ = [
+    "positive",
+    "vector",
+    "within",
+    "flag",
+    "one_of",
+    "count",
+    "kappa_h",
+    "MOST_STEPS",
+    "steps_for",
+    "robot_or_mdpr",
+    "states",
+    "per_row",
+]
+
 
 def positive(name: str, value: object) -> float:
     """Return ``value`` as a float, or raise unless it is finite and > 0 (and not a bool)."""

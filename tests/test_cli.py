@@ -87,7 +87,7 @@ def test_missing_optional_dependency_is_one_line_and_exit_3(tmp_path):
     code = (
         "import sys; sys.modules['matplotlib'] = None\n"
         "from statadj.cli import main\n"
-        f"sys.exit(main(['verify', '--n', '2', '--compare', '0', '--out', {str(tmp_path)!r}]))"
+        f"sys.exit(main(['verify', '--n', '2', '--out', {str(tmp_path)!r}]))"
     )
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
     assert done.returncode == 3

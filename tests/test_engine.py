@@ -203,7 +203,7 @@ def test_progress_goes_to_stderr(capsys):
 @pytest.mark.integration
 def test_sigint_stops_verify_with_status_130_and_no_traceback(tmp_path):
     main = "import sys; from statadj.cli import main; sys.exit(main(sys.argv[1:]))"
-    cmd = [sys.executable, "-c", main, "verify", "--n", "200000", "--compare", "0"]
+    cmd = [sys.executable, "-c", main, "verify", "--n", "200000"]
     proc = subprocess.Popen(
         [*cmd, "--out", str(tmp_path)],
         stderr=subprocess.PIPE,

@@ -50,7 +50,7 @@ def test_unknown_solver_is_its_own_type():
 
 THREE_LINK_URDF = Path(__file__).parent / "data" / "three_link.urdf"
 THETA0_TEXT = "1.2219,0.3491,0.5062,0.0611,0.0349"
-VERIFY = ["verify", "--n", "2", "--compare", "0", "--out", "{tmp}"]
+VERIFY = ["verify", "--n", "2", "--out", "{tmp}"]
 SWEEP = ["sweep", "--n", "2", "--out", "{tmp}/sweep"]
 EXPORT = ["export", "--out", "{tmp}"]
 REPLAY = ["replay", "{saved}"]
@@ -99,7 +99,6 @@ CLI_BAD = {
     ),
     "verify n": ([*VERIFY, "--n", "0"], "n must be an integer >= 1, got 0"),
     "verify seed": ([*VERIFY, "--seed", "-1"], "seed must be an integer >= 0, got -1"),
-    "verify compare": ([*VERIFY, "--compare", "-1"], "compare must be an integer >= 0, got -1"),
     "verify lam": ([*VERIFY, "--lam", "1", "0"], "lam must be a finite number > 0, got 0.0"),
     "verify tau": ([*VERIFY, "--tau", "0.333"], "must be a positive whole multiple of h"),
     "verify n not a number": ([*VERIFY, "--n", "many"], "argument --n: invalid int value"),

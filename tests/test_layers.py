@@ -200,7 +200,7 @@ BENCHMARK_LAYERS = (
         "inputs",
         ("benchmarks", "arguments", "scenarios", "task_family", "recorded", "families", "machine"),
     ),
-    ("measuring", ("clocks", "floors", "measure", "sequence_replay")),
+    ("measuring", ("clocks", "floors", "measure", "sequence_replay", "peers")),
     ("storing", ("bench_csv", "run_keys", "store", "results")),
     (
         "statistics",
@@ -230,6 +230,7 @@ BENCHMARK_LAYERS = (
             "compare",
             "engine_speed",
             "sweep_scaling",
+            "peers_report",
         ),
     ),
 )

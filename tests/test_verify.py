@@ -1,19 +1,17 @@
 """The Monte-Carlo verification end to end: :func:`statadj.verify.verify` and its report."""
 
 import dataclasses
-import importlib.util
 
 import numpy as np
 
 from statadj.cli import main
 from statadj.verify import find_violations, verify
 from statadj.verify.options import verify_command
-from statadj.verify.peers import PEERS
 from statadj.verify.report import to_markdown, write
 
 
 def test_verify_writes_the_report(tmp_path):
-    res = verify(40, seed=3, lam=[1.0, 4.0], tau=[0.5, 1.0], compare=2)
+    res = verify(40, seed=3, lam=[1.0, 4.0], tau=[0.5, 1.0])
     assert res.passed and res.violations == []
     assert res.batch.m == 40 and res.batch.solves == int(res.batch.summary.n_steps.sum())
     assert set(np.unique(res.batch.tau)) == {0.5, 1.0}
@@ -30,31 +28,18 @@ def test_verify_writes_the_report(tmp_path):
         assert needle in text
     assert "all guarantees hold" in text
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
-    assert "## Batched peers" in text and "| numpy clip |" in text
-    peers = {p.name: p for p in res.peers.peers}
-    assert res.peers.scenarios == 2 and res.peers.e47_solves > 0
-    assert set(peers) | set(res.peers.skipped) == set(PEERS)
-    assert "numpy clip" in peers  # numpy is always there
-    for peer in peers.values():
-        assert peer.solves > 0 and peer.failures == 0, peer
-        assert peer.max_deviation < 1e-6, peer  # every peer answers the same QPs
-        assert f"| {peer.name} |" in text
-    for name, why in res.peers.skipped.items():
-        assert "is not installed" in why and f"| {name} | – |" in text and why in text
-    if importlib.util.find_spec("proxsuite") is not None:
-        assert "proxsuite BatchQP" in peers and "daqp.native loop" in peers
+    assert "peers" not in text.lower()  # a timing comparison: the benchmark's, not verify's
 
 
 def test_verify_cli(tmp_path, capsys):
     out = tmp_path / "results"
-    assert main(["verify", "--n", "10", "--tau", "0.5", "--compare", "0", "--out", str(out)]) == 0
+    assert main(["verify", "--n", "10", "--tau", "0.5", "--out", str(out)]) == 0
     assert "all guarantees hold" in capsys.readouterr().out
     assert (out / "verify.md").exists() and (out / "verify.png").exists()
-    assert "skipped: not requested" in (out / "verify.md").read_text(encoding="utf-8")
 
 
 def test_report_lists_violations(tmp_path):
-    res = verify(3, seed=2, tau=[0.2], compare=0)
+    res = verify(3, seed=2, tau=[0.2])
     s = res.batch.summary
     bad = s.velocity_violation.copy()
     bad[0] = 0.5
@@ -67,8 +52,8 @@ def test_report_lists_violations(tmp_path):
 
 
 def test_verify_with_the_inertia_weight(tmp_path):
-    result = verify(20, tau=(0.5,), weight="inertia", compare=5)
-    assert result.passed and result.batch.weight == "inertia" and result.peers is None
+    result = verify(20, tau=(0.5,), weight="inertia")
+    assert result.passed and result.batch.weight == "inertia"
     assert verify_command(result).endswith("--weight inertia")
     assert main(["verify", "--n", "5", "--tau", "0.2", "--weight", "inertia", "--out",
                  str(tmp_path), "--no-progress"]) == 0  # fmt: skip

@@ -64,7 +64,7 @@ def test_replay_note_says_when_no_option_gives_the_tol():
 
 
 def test_verify_command_keeps_its_text_and_round_trips():
-    res = verify(3, tau=[0.2], compare=0)
+    res = verify(3, tau=[0.2])
     assert verify_command(res) == "statadj verify --n 3 --seed 0 --lam 1.0 --tau 0.2"
     args = parse(verify_command(res))
     assert (args.n, args.seed, args.lam, args.tau) == (3, 0, [1.0], [0.2])
@@ -103,7 +103,7 @@ def test_the_cli_attaches_the_options_the_library_declares(command):
 def test_command_options_follow_the_parser():
     parser = verify_options.parser()
     defaults = vars(build_parser().parse_args(["verify"]))
-    at_defaults = {dest: defaults[dest] for dest in ("kappa", "h", "ramp", "preset", "compare")}
+    at_defaults = {dest: defaults[dest] for dest in ("kappa", "h", "ramp", "preset")}
     assert command_options(parser, at_defaults) == []  # nothing at its default is written
     assert command_options(parser, {"kappa": 2.0}, always=["n"]) == ["--kappa", "2.0"]
     assert command_options(parser, {"n": 10_000}, always=["n"]) == ["--n", "10000"]

@@ -1,12 +1,11 @@
-"""Time and memory of a verification run, and the sample run again against the peers."""
+"""Time and memory of a verification run."""
 
 import sys
 
 import numpy as np
 
 from statadj import MDPR, simulate_batch
-from statadj.runs.options import solve_options
-from statadj.verify.profiling import compare_peers, peak_rss, profile
+from statadj.verify.profiling import peak_rss, profile
 
 ROBOT = MDPR()
 
@@ -31,10 +30,3 @@ def test_profile_times_the_first_run_and_traces_the_second():
     if sys.platform != "win32":
         assert prof.max_rss >= 10 * 2**20 and peak_rss() >= prof.max_rss
 
-
-def test_compare_peers_runs_the_sample_again_for_each_rows_tau():
-    batch = small_batch()
-    p = compare_peers(batch, np.arange(2), ROBOT, solve_options())
-    assert p.scenarios == 2 and p.e47_solves == 20 + 10 and p.e47_wall_time > 0
-    clip = next(peer for peer in p.peers if peer.name == "numpy clip")
-    assert clip.solves == 2 * 20 and clip.max_deviation == 0.0  # padded to the longest row

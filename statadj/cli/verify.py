@@ -28,13 +28,6 @@ def run(args) -> int:
         f"{b.m} scenarios, {b.solves:,} QP solves in {result.wall_time:.2f} s "
         f"({result.solves_per_second:,.0f} solves/s), peak RSS {result.max_rss / 2**20:.0f} MB"
     )
-    if result.peers is not None:
-        sample = result.peers
-        for peer in sample.peers:
-            print(
-                f"{peer.name}: {peer.solves_per_second:,.0f} solves/s on {sample.scenarios} "
-                f"scenarios (batched E47 on them: {sample.e47_solves_per_second:,.0f})"
-            )
     md, png = write(result, args.out)
     verdict = "all guarantees hold" if result.passed else f"{len(result.violations)} violating"
     print(f"{verdict}; report written to {md} and {png}")

@@ -2,8 +2,9 @@
 
 [`verify`][statadj.verify.run.verify] draws the scenarios ([`sampling`][statadj.verify.sampling]),
 runs them with [`statadj.simulate_batch`][statadj.runs.batch.simulate_batch] in summary mode, checks
-every guarantee at every step ([`guarantees`][statadj.verify.guarantees]), times it and compares it
-with its batched peers ([`profiling`][statadj.verify.profiling]);
+every guarantee at every step ([`guarantees`][statadj.verify.guarantees]), times and profiles it
+([`profiling`][statadj.verify.profiling]; its batched peers are the benchmark's,
+``python -m benchmarks peers``);
 [`commands`][statadj.verify.commands] writes the command that replays a scenario,
 [`options`][statadj.verify.options] ``statadj verify``'s options and the command that reproduces the
 run, [`report`][statadj.verify.report] ``verify.md`` and ``.png``.

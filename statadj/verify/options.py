@@ -41,13 +41,6 @@ def add_options(p) -> None:
     add_step_options(p)
     add_robot_options(p)
     add_preset_option(p)
-    p.add_argument(
-        "--compare",
-        type=int,
-        default=default_of(verify, "compare"),
-        help="scenarios re-run batched by E47 and by its batched peers for the speed ratios;"
-        f" 0 skips ({default_of(verify, 'compare')})",
-    )
     p.add_argument("--out", default="results", help="directory for verify.md and verify.png")
     add_off_switch(p, "progress", "no progress bar on stderr")
 

@@ -1,4 +1,8 @@
-"""How fast and how lean a verification run is, and how its batched E47 compares with its peers."""
+"""How fast and how lean a verification run is: its wall time, traced memory and peak RSS.
+
+The batched E47 against other solvers is a timing comparison, the benchmark's
+(``python -m benchmarks peers``), not the library's.
+"""
 
 from __future__ import annotations
 
@@ -10,12 +14,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from statadj.model.robot import Robot
-from statadj.runs.batch import BatchResult, simulate_batch
-from statadj.runs.options import SolveOptions
-from statadj.verify.peers import Peers, record, run_peers
+from statadj.runs.batch import BatchResult
 
-__all__ = ["Profile", "profile", "peak_rss", "compare_peers"]
+__all__ = ["Profile", "profile", "peak_rss"]
 
 
 @dataclass(frozen=True)
@@ -55,27 +56,3 @@ def peak_rss() -> float:
         return float("nan")
     peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
     return float(peak if sys.platform == "darwin" else peak * 1024)  # bytes on macOS, else KiB
-
-
-def compare_peers(
-    batch: BatchResult, rows: np.ndarray, robot: Robot, settings: SolveOptions
-) -> Peers:
-    """Run ``rows`` of ``batch`` again: batched with E47 at ``settings`` (each row for its τ, as
-    the batch did), and by each peer of [`statadj.verify.peers`][statadj.verify.peers] on their
-    recorded QPs."""
-    args = (batch.theta0[rows], batch.theta_d[rows])
-    task = dict(kappa=batch.kappa, h=batch.h, ramp=batch.ramp, robot=robot)
-    start = time.perf_counter()
-    sample = simulate_batch(
-        *args,
-        lam=batch.lam[rows],
-        tau=batch.tau[rows],
-        options=settings,
-        keep="summary",
-        on_failure="mark",
-        **task,
-    )
-    wall = time.perf_counter() - start
-    seq = record(*args, batch.lam[rows], batch.tau[rows], batch.duration[rows], **task)
-    peers, skipped = run_peers(seq)
-    return Peers(len(rows), sample.solves, wall, peers, skipped)

@@ -23,7 +23,7 @@ __all__ = ["to_markdown", "plot", "write"]
 
 
 def to_markdown(result: VerifyResult) -> str:
-    """The report: settings, checks, distributions, speed and memory, peers, violations."""
+    """The report: settings, checks, distributions, speed and memory, violations."""
     lines = [
         "# Monte-Carlo verification of the state-adjustment scheme",
         "",
@@ -38,7 +38,6 @@ def to_markdown(result: VerifyResult) -> str:
         "![histograms](verify.png)",
         "",
         *_speed(result),
-        *_peer_lines(result),
         "",
         *_notes(),
     ]
@@ -105,41 +104,6 @@ def _speed(result: VerifyResult) -> list[str]:
         ("second run bit-identical", "yes" if result.repeatable else "NO"),
     ]
     return ["## Speed and memory", "", *md_table(("quantity", "value"), rows)]
-
-
-def _peer_lines(result: VerifyResult) -> list[str]:
-    """The batched peers' section: E47's batch against each, on the same sample."""
-    p = result.peers
-    if p is None:
-        identity = result.batch.weight == "identity"
-        why = "not requested (compare = 0)" if identity else "they solve W = I only"
-        return ["", f"Batched peers: skipped: {why}."]
-    header = ("solver", "QPs", "wall time", "QPs per second", "E47 batch ÷ peer")
-    header += ("max \\|x − x*\\|", "failures", "note")
-    e47 = p.e47_solves_per_second
-    rows = [
-        ("batched E47 (this sample)", f"{p.e47_solves:,}", f"{p.e47_wall_time:.3f} s")
-        + (f"{e47:,.0f}", "1", "≤ tol", "0", "")
-    ]
-    for peer in p.peers:
-        rows.append(
-            (peer.name, f"{peer.solves:,}", f"{peer.wall_time:.3f} s")
-            + (f"{peer.solves_per_second:,.0f}", f"{e47 / peer.solves_per_second:.3g}")
-            + (f"{peer.max_deviation:.1e}", str(peer.failures), peer.note)
-        )
-    rows += [(name, *["–"] * 6, f"skipped: {why}") for name, why in p.skipped.items()]
-    return [
-        "",
-        "## Batched peers",
-        "",
-        f"The first {p.scenarios} scenarios, run again batched with E47 (`simulate_batch`:"
-        " bounds, E47, Euler step and checks) and solved by each peer (`verify.peers`) on their"
-        " recorded QPs, stepped by the exact optimum. A peer's time is its solves alone (for"
-        " proxsuite with the per-row updates it needs), so each ratio flatters the peer. Ratio:"
-        " E47's QPs per second over the peer's; below 1, the peer is faster.",
-        "",
-        *md_table(header, rows, align="lrrrrrrl"),
-    ]
 
 
 def _notes() -> list[str]:

@@ -5,18 +5,15 @@ from __future__ import annotations
 from collections.abc import Sequence
 from dataclasses import dataclass
 
-import numpy as np
-
 from statadj.exceptions import InputError
 from statadj.model.paper import KAPPA, LAM, TAU, H
 from statadj.model.robot import Robot
 from statadj.qp.presets import DEFAULT_ACCEPTANCE
 from statadj.runs.batch import BatchResult, simulate_batch
 from statadj.runs.options import SolveOptions, solve_options
-from statadj.validation import count, robot_or_mdpr
+from statadj.validation import robot_or_mdpr
 from statadj.verify.guarantees import Violation, find_violations
-from statadj.verify.peers import Peers
-from statadj.verify.profiling import compare_peers, profile
+from statadj.verify.profiling import profile
 from statadj.verify.sampling import draw
 
 __all__ = ["verify", "VerifyResult", "MAX_TOL"]
@@ -54,9 +51,6 @@ class VerifyResult:
         deterministic: each row is solved by one thread, in a fixed order).
     robot : str
         The robot's name (the batch's ``weight`` says which W).
-    peers : Peers or None
-        The batched E47 run of a sample of the scenarios against its batched peers, or None
-        when not requested.
     """
 
     batch: BatchResult
@@ -68,7 +62,6 @@ class VerifyResult:
     peak_traced: int
     max_rss: float
     repeatable: bool
-    peers: Peers | None
     robot: str = "MDPR"
 
     @property
@@ -93,7 +86,6 @@ def verify(
     ramp: bool = True,
     preset: str | None = None,
     options: SolveOptions | None = None,
-    compare: int = 100,
     progress: bool = False,
     robot: Robot | None = None,
     weight=None,
@@ -116,17 +108,11 @@ def verify(
         a preset name (``default``, ``high``, ``mid``; ``low`` is too loose) or raw
         [SolveOptions][statadj.runs.options.SolveOptions], not both. The tolerance is also the
         slack of the checks, so it is at most [`MAX_TOL`][statadj.verify.run.MAX_TOL] (1e-6).
-    compare : int
-        Scenarios of the sample run again batched with E47 and with each batched peer
-        ([`peers`][statadj.verify.peers]) for the speed ratios; 0 skips it. A peer whose package is
-        missing
-        is skipped with a note.
     progress : bool
         Show a progress bar with an ETA on stderr for the timed run.
     robot, weight
         The arm (default the MDPR) and W (default the identity), as in
-        [`statadj.simulate`][statadj.runs.simulate.simulate]; the batched peers, which solve W = I,
-        run only with the identity.
+        [`statadj.simulate`][statadj.runs.simulate.simulate].
 
     Returns
     -------
@@ -142,7 +128,6 @@ def verify(
             f"every check; allowed: a tol <= {MAX_TOL:g} (presets default, high, mid)"
         )
     s = draw(robot, n, seed=seed, lam=lam, tau=tau)
-    compare = count("compare", compare, 0)
     common = dict(kappa=kappa, h=h, robot=robot, options=settings, weight=weight)
     # Warm-up: load (or compile) the numba kernels, so that neither time nor memory counts it.
     simulate_batch(s.theta0[:1], s.theta_d[:1], duration=h, **common)
@@ -161,9 +146,6 @@ def verify(
         )
 
     batch, prof = profile(run, progress)
-    peers = None
-    if compare and batch.weight == "identity":  # the batched peers solve W = I only
-        peers = compare_peers(batch, np.arange(min(compare, batch.m)), robot, settings)
     return VerifyResult(
         batch=batch,
         seed=s.seed,
@@ -174,6 +156,5 @@ def verify(
         peak_traced=prof.peak_traced,
         max_rss=prof.max_rss,
         repeatable=prof.repeatable,
-        peers=peers,
         robot=robot.name,
     )

@@ -108,7 +108,7 @@ def read_only_folder():
     [
         ("simulate", "t.csv", []),
         ("pulses", "p.csv", []),
-        ("verify", "report", ["--n", "1", "--compare", "0"]),
+        ("verify", "report", ["--n", "1"]),
         ("export", "set", ["--max-steps", "1"]),
     ],
 )

@@ -74,7 +74,7 @@ def jax_float64() -> None:
     even the ``default`` acceptance of 1e-6 (jaxopt's OSQP answered 4.4e-4 outside the box at
     step 0 that way). Their modules call this as their ``prepare`` step, when one of their
     adapters is built (not at ``import statadj``: it changes every later JAX computation of the
-    process, as [`statadj.verify.peers`][statadj.verify.peers] also does for its jaxopt peer).
+    process, as the benchmark's batched jaxopt peer, ``benchmarks/peers.py``, also does).
     """
     import jax
 

@@ -1,10 +1,11 @@
 """Batched peers of the batch engine: other ways to solve the same (m, n) box QPs at once.
 
-[`statadj.verify.verify`][statadj.verify.run.verify] compares its batched E47 run with these on a
-sample of its scenarios: [`record`][statadj.verify.peers.record] poses the sample's QP sequence once
-(W = I, stepped by the exact optimum x* = P_Ω(−z) of Eq. 17), then each peer of
-[`PEERS`][statadj.verify.peers.PEERS] solves it step by step, all rows of a step at once where it
-can, and only its solves are timed. A peer whose package is missing is skipped, with the reason.
+:func:`compare_peers` runs a sample of random adjustments batched with E47
+(:func:`statadj.simulate_batch`) and times it; :func:`record` poses the sample's QP sequence once
+(W = I, stepped by the exact optimum x* = P_Ω(−z) of Eq. 17), then each peer of :data:`PEERS`
+solves it step by step, all rows of a step at once where it can, and only its solves are timed.
+A peer whose package is missing is skipped, with the reason. ``python -m benchmarks peers``
+(:mod:`benchmarks.peers_report`) writes the comparison.
 """
 
 from __future__ import annotations
@@ -17,13 +18,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from statadj.model.robot import Robot
-from statadj.qp.problem import BoundQP
-from statadj.scheme.adjustment import Scheme
-from statadj.solvers import make_solver
+from statadj import BoundQP, Robot, Scheme, make_solver, simulate_batch
+from statadj.model.paper import KAPPA, H
 from statadj.validation import steps_for
+from statadj.verify.sampling import Scenarios
 
-__all__ = ["Peer", "Sequence", "Peers", "record", "run_peers", "PEERS"]
+__all__ = ["Peer", "Sequence", "Peers", "record", "run_peers", "compare_peers", "PEERS"]
 
 #: Peer names, in the order they are run and reported. Rows whose τ has ended are handed their
 #: last QP again by the fixed-size batches (clip, proxsuite, jaxopt), and those solves count.
@@ -53,12 +53,12 @@ class Sequence:
 
 @dataclass(frozen=True)
 class Peer:
-    """One peer's pass over a [`Sequence`][statadj.verify.peers.Sequence].
+    """One peer's pass over a :class:`Sequence`.
 
     Attributes
     ----------
     name : str
-        A name of [`PEERS`][statadj.verify.peers.PEERS].
+        A name of :data:`PEERS`.
     solves : int
         QPs it solved (padded ones included for the fixed-size batches).
     wall_time : float
@@ -99,7 +99,7 @@ def record(
     """Run the m rows with the exact optimum and record every step's QP.
 
     θ(0), θd have shape (m, n) and λ, τ, the durations (s) shape (m,). Every step's QPs come
-    from [`Scheme.step`][statadj.scheme.adjustment.Scheme.step].
+    from :meth:`statadj.Scheme.step`.
     """
     m, n = theta0.shape
     steps = np.array([steps_for(float(d), h) for d in duration])
@@ -185,8 +185,7 @@ def _proxsuite(seq: Sequence) -> Peer:
 
 def _daqp_loop(seq: Sequence) -> Peer:
     """A Python loop over the active rows, one persistent, hot-started ``daqp.native`` solver
-    ([`DAQPNative`][statadj.solvers.backends.daqp_.DAQPNative], from
-    [`make_solver`][statadj.solvers.make_solver]) per row."""
+    (``DAQPNative``, from :func:`statadj.make_solver`) per row."""
     K, m, n = seq.z.shape
     W = np.eye(n)
     solvers = [make_solver("daqp.native", preset="high") for _ in range(m)]
@@ -259,7 +258,7 @@ class Peers:
     e47_solves : int
         QPs the batched E47 run of the sample solved.
     e47_wall_time : float
-        Its wall time ([`statadj.simulate_batch`][statadj.runs.batch.simulate_batch]: bounds, E47,
+        Its wall time (:func:`statadj.simulate_batch`: bounds, E47,
         Euler step and checks), s.
     peers : list of Peer
         Each installed peer's pass over the sample's recorded QPs.
@@ -280,7 +279,7 @@ class Peers:
 
 
 def run_peers(seq: Sequence) -> tuple[list[Peer], dict[str, str]]:
-    """Every installed peer's [`Peer`][statadj.verify.peers.Peer] on ``seq``, and why each other one
+    """Every installed peer's :class:`Peer` on ``seq``, and why each other one
     was skipped."""
     peers, skipped = [], {}
     for name in PEERS:
@@ -290,3 +289,34 @@ def run_peers(seq: Sequence) -> tuple[list[Peer], dict[str, str]]:
             continue
         peers.append(runner(seq))
     return peers, skipped
+
+
+def compare_peers(
+    sample: Scenarios,
+    robot: Robot,
+    *,
+    preset: str | None = None,
+    kappa: float = KAPPA,
+    h: float = H,
+    ramp: bool = True,
+) -> Peers:
+    """Run ``sample`` (m random adjustments, each for its τ) batched with E47 at ``preset``,
+    timed after a one-step warm-up that loads the compiled kernels, then each peer on the QPs
+    the same rows pose (:func:`record`)."""
+    args = (sample.theta0, sample.theta_d)
+    task = dict(kappa=kappa, h=h, ramp=ramp, robot=robot)
+    simulate_batch(args[0][:1], args[1][:1], duration=h, preset=preset, **task)
+    start = time.perf_counter()
+    batch = simulate_batch(
+        *args,
+        lam=sample.lam,
+        tau=sample.tau,
+        preset=preset,
+        keep="summary",
+        on_failure="mark",
+        **task,
+    )
+    wall = time.perf_counter() - start
+    seq = record(*args, sample.lam, sample.tau, batch.duration, **task)
+    peers, skipped = run_peers(seq)
+    return Peers(batch.m, batch.solves, wall, peers, skipped)
