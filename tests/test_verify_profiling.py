@@ -29,4 +29,3 @@ def test_profile_times_the_first_run_and_traces_the_second():
     assert prof.repeatable  # the same rows twice give the same final states, bit for bit
     if sys.platform != "win32":
         assert prof.max_rss >= 10 * 2**20 and peak_rss() >= prof.max_rss
-
