@@ -22,7 +22,7 @@ from benchmarks.scenarios import (
     family_description,
     paper_scenarios,
 )
-from benchmarks.starts import payoff_section
+from benchmarks.starts_report import payoff_section
 from benchmarks.summary import CLOCKS, e47_bars, e47_ratios
 from benchmarks.verdict import KERNEL, PYTHON, verdicts
 from benchmarks.verdict_report import verdict_section

@@ -217,7 +217,7 @@ BENCHMARK_LAYERS = (
         ),
     ),
     ("running", ("matrix", "runner", "cluster", "confirm")),
-    ("reporting", ("verdict_report", "report_tables", "report", "plots")),
+    ("reporting", ("verdict_report", "starts_report", "report_tables", "report", "plots")),
     (
         "commands",
         (

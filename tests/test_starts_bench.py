@@ -19,8 +19,8 @@ from benchmarks.starts import (
     arm_jobs,
     bootstrap_ratio,
     payoff_rows,
-    payoff_section,
 )
+from benchmarks.starts_report import payoff_section
 from benchmarks.store import Store
 
 SITUATION_2 = [s for s in paper_scenarios() if s.name == "situation-2"]
