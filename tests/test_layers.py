@@ -255,11 +255,17 @@ def layer_of(module: str) -> str:
 
 
 def problems(
-    root: Path, package: str, layers=LAYERS, cli: str = "cli", titles: tuple[str, ...] = ()
+    root: Path,
+    package: str,
+    layers=LAYERS,
+    cli: str = "cli",
+    titles: tuple[str, ...] = (),
+    declared_in: str = "LAYERS",
 ) -> list[str]:
     """Every broken rule in the package at ``root``: an import of the CLI from outside it (the
     ``__main__`` entry point may), an import cycle, an import of a later layer, a module of no
-    layer. ``titles`` names the layers in the messages (else a module's own entry does)."""
+    layer. ``titles`` names the layers in the messages (else a module's own entry does);
+    ``declared_in``, the constant a module of no layer is to be placed in."""
     known = modules(root, package)
     edges = graph(root, package)
     rank = {name: i for i, names in enumerate(layers) for name in names}
@@ -276,14 +282,19 @@ def problems(
                 ours, above = (title.get(rank[n], n) for n in (mine, theirs))
                 found.append(f"{where}: {module} ({ours}) imports {target} ({above}), above it")
     unplaced = {layer_of(m) for m in known} - set(rank) - {"__main__"}
-    found += [f"{name!r} is in no layer: place it in LAYERS" for name in sorted(unplaced)]
+    found += [f"{name!r} is in no layer: place it in {declared_in}" for name in sorted(unplaced)]
     found += cycle_problems(root, package)
     return found
 
 
-def named_layers(layers) -> dict:
-    """``problems``' keywords for a package whose layers are named: (title, modules) pairs."""
-    return {"layers": tuple(names for _, names in layers), "titles": tuple(t for t, _ in layers)}
+def named_layers(layers, declared_in: str = "LAYERS") -> dict:
+    """``problems``' keywords for a package whose layers are named, (title, modules) pairs,
+    declared in the constant ``declared_in``."""
+    return {
+        "layers": tuple(names for _, names in layers),
+        "titles": tuple(t for t, _ in layers),
+        "declared_in": f"{declared_in} (tests/test_layers.py) and docs/contributing.md's layout",
+    }
 
 
 def cycle_problems(root: Path, package: str) -> list[str]:
@@ -299,11 +310,15 @@ def test_the_library_keeps_its_layers():
 
 
 @pytest.mark.parametrize(
-    ("top", "layers"), [("benchmarks", BENCHMARK_LAYERS), ("reproduce", REPRODUCE_LAYERS)]
+    ("top", "layers", "declared"),
+    [
+        ("benchmarks", BENCHMARK_LAYERS, "BENCHMARK_LAYERS"),
+        ("reproduce", REPRODUCE_LAYERS, "REPRODUCE_LAYERS"),
+    ],
 )
-def test_the_benchmark_and_the_reproduction_keep_their_layers(top, layers):
+def test_the_benchmark_and_the_reproduction_keep_their_layers(top, layers, declared):
     """Each module imports its own layer or lower ones, sits in a layer, and no cycle."""
-    assert problems(ROOT / top, top, **named_layers(layers)) == []
+    assert problems(ROOT / top, top, **named_layers(layers, declared)) == []
 
 
 def test_every_declared_harness_module_exists():
@@ -415,7 +430,8 @@ def test_the_named_layers_can_fail(tmp_path):
     layers = (("inputs", ("bench", "inputs")), ("statistics", ("stats",)))
     assert problems(root, "bench", **named_layers(layers)) == [
         "bench/inputs.py:2: bench.inputs (inputs) imports bench.stats (statistics), above it",
-        "'new' is in no layer: place it in LAYERS",
+        "'new' is in no layer: place it in LAYERS (tests/test_layers.py) and"
+        " docs/contributing.md's layout",
         "import cycle: bench.inputs -> bench.stats -> bench.inputs",
     ]
 
