@@ -8,8 +8,7 @@ same scenarios (same θ(0), θd, scheme and steps) at :data:`ARM_PRESET` only, o
 :data:`ARM_SCENARIOS` the matrix has: two per family, so that the arms add well under a minute to
 ``make bench``. :func:`payoff_rows` turns them into bench.md's payoff table: per solver and
 family, the ratio of medians (over the family's arm scenarios) of iterations and of own-clock
-time, warm/cold and hot/cold, each with a seeded 95 % bootstrap interval over those scenarios;
-:mod:`benchmarks.starts_report` writes it.
+time, warm/cold and hot/cold, each with a seeded 95 % bootstrap interval over those scenarios.
 """
 
 from __future__ import annotations
