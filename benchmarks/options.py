@@ -9,8 +9,8 @@ import argparse
 import statadj
 from benchmarks import cluster, confirm, one_robot, one_sequence
 from benchmarks.arguments import count, deadline, names, out_dir, seconds
+from benchmarks.bench_entries import bench_names, entry
 from benchmarks.matrix import REPLAY_REPEATS, ROUTE_PRESET, SETUP_TIMEOUT
-from benchmarks.measure import E47_ENGINE
 from benchmarks.one_robot import MAX_PAIRS
 from benchmarks.policy import exclusion
 from benchmarks.scenarios import FAMILIES
@@ -53,18 +53,15 @@ class _Parser(argparse.ArgumentParser):
 
 def bench_solvers() -> list[str]:
     """The solver rows a run may ask for: the installed solvers and, after ``e47``, E47 in the
-    compiled engine (:data:`~benchmarks.measure.E47_ENGINE`)."""
-    out = []
-    for name in statadj.available_solvers():
-        out += [name, E47_ENGINE] if name == "e47" else [name]
-    return out
+    compiled engine (:data:`~benchmarks.bench_entries.E47_ENGINE`)."""
+    return bench_names(statadj.available_solvers())
 
 
 def default_solvers() -> list[str]:
     """Every solver row but those :func:`benchmarks.policy.exclusion` gives a reason for (the
     `exact` oracle, which the runs are measured against, one not usable here); a backend too slow
     for the whole matrix is in, and runs a short slice (:func:`benchmarks.matrix.slices`)."""
-    return [s for s in bench_solvers() if s == E47_ENGINE or not exclusion(s)]
+    return [s for s in bench_solvers() if entry(s).pseudo or not exclusion(s)]
 
 
 def _count_option(
