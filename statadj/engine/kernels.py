@@ -27,6 +27,8 @@ from statadj.engine.state import (
     T_LOWER,
     T_THETA,
     T_UPPER,
+    T_W,
+    T_Z,
     THETA,
     THETA_D,
     X,
@@ -77,7 +79,7 @@ def step(p, k, s, cfgs, box, W, work, inputs, vectors, summary, trace, its):
     ``work`` holds θ̇±(θ_k) (and, for an array W, its scaling). The QP's bounds (Eqs. 10, 14),
     z = λW(θ − θd), E47 (Eqs. 18–21) from the previous x or 0, the ε-KKT check of the answer
     ([`statadj.qp.check`][statadj.qp.check]), then [`account`][statadj.engine.kernels.account] and
-    the record. With ``mark`` a failed solve is counted and the row goes on from its iterate (a
+    the record (the QP's z and W too when ``trace`` has their rows). With ``mark`` a failed solve is counted and the row goes on from its iterate (a
     projection, Eq. 20, so inside the box).
     """
     cfg = cfgs[0]
@@ -114,4 +116,19 @@ def step(p, k, s, cfgs, box, W, work, inputs, vectors, summary, trace, its):
             trace[T_UPPER, p, k, i] = hi[i]
             trace[T_THETA, p, k + 1, i] = theta[i]
         its[p, k] = n_its
+        if trace.shape[0] > T_Z:  # the QP itself, asked for (state.QP_TRACE)
+            _record_qp(p, k, W, z, trace)
     return OK
+
+
+@compiled(error_model="numpy")
+def _record_qp(p, k, W, z, trace):
+    """z of row p's step k into ``trace``, and W (None: the identity) when it has W's rows."""
+    n = z.shape[0]
+    for i in range(n):
+        trace[T_Z, p, k, i] = z[i]
+    if W is not None:
+        if trace.shape[0] > T_W:
+            for i in range(n):
+                for j in range(n):
+                    trace[T_W + i, p, k, j] = W[i, j]

@@ -217,16 +217,22 @@ def check_environment() -> None:
         )
 
 
-def run_bytes(m: int, n: int, longest: int, record: bool) -> int:
-    """Bytes a run of m rows of n joints and ``longest`` steps allocates (record: every step)."""
+def run_bytes(m: int, n: int, longest: int, record: bool, *, qp_rows: int = 0) -> int:
+    """Bytes a run of m rows of n joints and ``longest`` steps allocates (record: every step;
+    ``qp_rows``: rows of n numbers per step for its QPs, 1 for z and n more for a W per step)."""
     need = 8 * m * n * 24  # per-row state, buffers and summary
     if record:
-        need += 8 * m * (longest + 1) * (4 * n + 1)  # θ, θ̇, lower, upper, iterations
+        # θ, θ̇, lower, upper, iterations, and the QPs' rows
+        need += 8 * m * (longest + 1) * ((4 + qp_rows) * n + 1)
     return need
 
 
-def guard(m: int, n: int, n_steps: np.ndarray, h: float, record: bool) -> None:
-    """Refuse, before allocating, a run with absurdly many steps or one that would not fit.
+def guard(
+    m: int, n: int, n_steps: np.ndarray, h: float, record: bool, *, qp_rows: int = 0
+) -> None:
+    """Refuse, before allocating, a run with absurdly many steps or one that would not fit
+    (``qp_rows``: the rows of n numbers it records per step for its QPs, as
+    [`run_bytes`][statadj.engine.resources.run_bytes]).
 
     Raises [`InputError`][statadj.exceptions.InputError] saying how much it needs and what to
     change.
@@ -239,7 +245,7 @@ def guard(m: int, n: int, n_steps: np.ndarray, h: float, record: bool) -> None:
         )
     hint = 'keep="summary", ' if record else ""
     fits(
-        run_bytes(m, n, longest, record),
+        run_bytes(m, n, longest, record, qp_rows=qp_rows),
         f"this run of {m} row(s) x {longest} steps",
         f"use {hint}fewer rows or a larger h",
     )

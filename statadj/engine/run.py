@@ -46,7 +46,9 @@ class Run:
     """What [`run`][statadj.engine.run.run] returns, rows in the caller's order.
 
     ``summary`` (m,) is [`SUMMARY`][statadj.engine.state.SUMMARY] (guarantees and outcome per row);
-    the recorded arrays are None unless ``record``.
+    the recorded arrays are None unless ``record``, ``z`` (m, N, n) and ``W`` unless
+    ``record_qps`` too: W (n, n) when every step of every row had the same (the identity, a
+    constant W: the array the kernels were handed), else (m, N, n, n), W_k of each row's step.
     """
 
     final_theta: np.ndarray
@@ -62,6 +64,8 @@ class Run:
     lower: np.ndarray | None = None
     upper: np.ndarray | None = None
     iteration_record: np.ndarray | None = None
+    z: np.ndarray | None = None
+    W: np.ndarray | None = None
 
 
 def run(
@@ -75,6 +79,7 @@ def run(
     eps: float,
     warm: bool = True,
     record: bool = True,
+    record_qps: bool = False,
     mark: bool = False,
     engine: Engine = "auto",
     progress: bool = False,
@@ -92,8 +97,9 @@ def run(
     h, tol, max_iter, eps, warm
         Sampling gap (s), E47's stopping tolerance and iteration cap, the ε of the answer check
         ([`statadj.qp.check`][statadj.qp.check]), and whether E47 starts from the previous step's x.
-    record, mark
-        Keep every sample; count failed solves and go on instead of stopping the row.
+    record, record_qps, mark
+        Keep every sample; with ``record``, keep every step's QP as the kernels solved it too
+        (``Run.z``, ``Run.W``); count failed solves and go on instead of stopping the row.
     engine : {"auto", "compiled", "stepwise"}
         The path ([Engine][statadj.engine.run.Engine]): the compiled loop when the robot and W
         allow it, insist on it, or the per-step path.
@@ -101,7 +107,9 @@ def run(
         A progress bar with an ETA on stderr.
     """
     m, n = theta0.shape
-    guard(m, n, n_steps, h, record)
+    record_qps = record and record_qps
+    per_step_W = record_qps and scheme.weight.matrix is None
+    guard(m, n, n_steps, h, record, qp_rows=(1 + n * per_step_W) * record_qps)
     path = _compiled_path(scheme, engine)
     # Rows by decreasing step count: the rows still running at a step are then a prefix.
     order = np.argsort(-n_steps, kind="stable") if m > 1 else np.zeros(1, dtype=np.int64)
@@ -111,7 +119,9 @@ def run(
     steps = n_steps[order]
     inputs = st.inputs(scheme.rows_lam[order], scheme.rows_tau[order], steps)
     summary = st.summary(vectors[:, st.THETA], vectors[:, st.THETA_D])
-    trace, its = st.trace(vectors[:, st.THETA], int(steps[0]), record)
+    trace, its = st.trace(
+        vectors[:, st.THETA], int(steps[0]), record, z=record_qps, W=per_step_W
+    )
     state = (inputs, vectors, summary, trace, its)
     cfgs = st.config(
         h=h,
@@ -140,7 +150,10 @@ def run(
             run_stepwise(scheme, cfgs, box, state, bar)
     wall = time.perf_counter() - start
     bar.close()
-    return _result(order, state, wall, path is not None, h, tol, max_iter, record)
+    out = _result(order, state, wall, path is not None, h, tol, max_iter, record)
+    if record_qps and not per_step_W:  # the one W both paths hand their kernels
+        out.W = np.ascontiguousarray(scheme.weight.matrix)
+    return out
 
 
 def _parallel_guard():
@@ -178,6 +191,11 @@ def _result(order, state, wall, compiled, h, tol, max_iter, record) -> Run:
             trace[k, inv, :N] for k in (st.T_DOT, st.T_LOWER, st.T_UPPER)
         )
         out.iteration_record = its[inv]
+        if trace.shape[0] > st.T_Z:
+            out.z = trace[st.T_Z, inv, :N]
+        if trace.shape[0] > st.T_W:  # trace[T_W + i, p, k, j] = W_k[i, j] → W[p, k, i, j]
+            n = trace.shape[-1]
+            out.W = np.ascontiguousarray(trace[st.T_W : st.T_W + n, inv, :N].transpose(1, 2, 0, 3))
     return out
 
 

@@ -10,7 +10,9 @@ Every kernel takes these few arrays instead of dozens of positional arguments:
   ``X`` (the names [`VECTORS`][statadj.engine.state.VECTORS]);
 - ``summary`` (m,) of [`SUMMARY`][statadj.engine.state.SUMMARY]: each row's guarantees and outcome;
 - ``trace`` (4, m, N + 1, n) float and ``its`` (m, N) int: the record
-  ([`TRACE`][statadj.engine.state.TRACE]), empty unless recorded.
+  ([`TRACE`][statadj.engine.state.TRACE]), empty unless recorded; with the QPs asked for
+  (``record_qps``) ``trace`` has a row z, and n rows of W_k when W changes every step
+  ([`QP_TRACE`][statadj.engine.state.QP_TRACE]).
 
 ``box`` (2, n) is (θ−, θ+), ``work`` a row's scratch ([`work_for`][statadj.engine.state.work_for]).
 """
@@ -29,6 +31,7 @@ __all__ = [
     "GUARANTEES",
     "VECTORS",
     "TRACE",
+    "QP_TRACE",
     "CONVERGED_BELOW",
     "OK",
     "BAD_LIMITS",
@@ -96,6 +99,11 @@ THETA, THETA_D, X = range(3)
 #: The recorded samples (axis 0 of ``trace``): θ at N + 1 samples, θ̇ and the bounds at N.
 TRACE = ("theta", "theta_dot", "lower", "upper")
 T_THETA, T_DOT, T_LOWER, T_UPPER = range(4)
+#: The rows ``trace`` has beyond TRACE when the QPs are recorded: z_k, then W_k's n rows
+#: (``trace[T_W + i, p, k, j]`` is W_k[i, j]) when W changes every step; a W shared by every
+#: step is the run's own, kept once by the caller.
+QP_TRACE = ("z", "W")
+T_Z, T_W = 4, 5
 #: The rows of a row's ``work`` after E47's scratch (n + 6 rows): θ̇±(θ), the QP's bounds and z,
 #: then W (n rows) for a W computed per step.
 BUFFERS = ("dlo", "dhi", "lo", "hi", "z")
@@ -128,13 +136,17 @@ def summary(theta: np.ndarray, theta_d: np.ndarray) -> np.ndarray:
     return out
 
 
-def trace(theta: np.ndarray, longest: int, record: bool) -> tuple[np.ndarray, np.ndarray]:
+def trace(
+    theta: np.ndarray, longest: int, record: bool, *, z: bool = False, W: bool = False
+) -> tuple[np.ndarray, np.ndarray]:
     """``(trace, its)`` for rows starting at θ (m, n): NaN and −1 until written; empty if not
-    ``record``."""
+    ``record``. ``z`` adds the row of each step's z, ``W`` (with ``z``) the n rows of each
+    step's W ([`QP_TRACE`][statadj.engine.state.QP_TRACE])."""
     m, n = theta.shape
     if not record:
         return np.empty((4, 0, 0, n)), np.empty((0, 0), dtype=np.int64)
-    samples = np.full((4, m, longest + 1, n), np.nan)
+    rows = len(TRACE) + (1 + (n if W else 0) if z else 0)
+    samples = np.full((rows, m, longest + 1, n), np.nan)
     samples[T_THETA, :, 0] = theta
     return samples, np.full((m, longest), -1, dtype=np.int64)
 

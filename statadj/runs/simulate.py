@@ -19,10 +19,12 @@ from statadj.model.robot import MDPR, Robot
 from statadj.qp.check import solve_timed
 from statadj.qp.presets import acceptance, check_preset
 from statadj.qp.problem import EngineSettings, Solver
+from statadj.runs.posed import PosedQPs, QPKeeper
 from statadj.runs.trajectory import Trajectory
 from statadj.scheme.adjustment import Scheme
 from statadj.solvers import make_solver
 from statadj.validation import (
+    flag,
     kappa_h,
     one_of,
     positive,
@@ -54,6 +56,7 @@ def simulate(
     duration: float | None = None,
     weight=None,
     engine: Engine = "auto",
+    record_qps: bool = False,
 ) -> Trajectory:
     """Adjust the robot from θ(0) to θd by solving the scheme's QP every h seconds.
 
@@ -95,6 +98,11 @@ def simulate(
         compiled step with the limits evaluated in Python; ``"compiled"``: insist on the
         compiled loop; ``"stepwise"``: step by step through the common
         [Solver][statadj.qp.problem.Solver] interface, as every other solver runs.
+    record_qps : bool
+        Keep every step's QP on ``Trajectory.qps`` ([PosedQPs][statadj.runs.posed.PosedQPs]):
+        bit for bit what the solver was handed (through the common interface) or what the
+        compiled engine's E47 kernel solved, W stored once when it is the same at every step.
+        Off by default: a run then records nothing more than its trajectory.
 
     Returns
     -------
@@ -126,6 +134,7 @@ def simulate(
     qp_solver = solver_for(solver, preset)
     eps = acceptance(qp_solver.preset)
     engine = one_of("engine", engine, ENGINES)
+    record_qps = flag("record_qps", record_qps)
     settings = qp_solver.engine_settings()
     params = {
         "lam": scheme.lam,
@@ -140,15 +149,16 @@ def simulate(
     }
     if settings is not None and engine != "stepwise":
         return _engine_run(
-            scheme, theta0, n_steps, h, qp_solver.name, settings, eps, engine, params
+            scheme, theta0, n_steps, h, qp_solver.name, settings, eps, engine, params, record_qps
         )
     if engine == "compiled":
         raise InputError(
             f"engine='compiled' runs a solver the engine can run (E47), not {qp_solver.name!r}; "
             "pass engine='auto'"
         )
-    guard(1, robot.n, np.array([n_steps]), h, record=True)
-    return _solver_loop(scheme, theta0, n_steps, h, qp_solver, eps, params)
+    qp_rows = (1 + robot.n * (scheme.weight.matrix is None)) * record_qps
+    guard(1, robot.n, np.array([n_steps]), h, record=True, qp_rows=qp_rows)
+    return _solver_loop(scheme, theta0, n_steps, h, qp_solver, eps, params, record_qps)
 
 
 def solver_for(solver: str | Solver, preset: str, start: str | None = None) -> Solver:
@@ -174,10 +184,19 @@ def solver_for(solver: str | Solver, preset: str, start: str | None = None) -> S
 
 
 def _engine_run(
-    scheme, theta0, n_steps, h, name: str, settings: EngineSettings, eps, path: Engine, params
+    scheme,
+    theta0,
+    n_steps,
+    h,
+    name: str,
+    settings: EngineSettings,
+    eps,
+    path: Engine,
+    params,
+    record_qps: bool,
 ) -> Trajectory:
     """The solver ``name`` in the engine ([run][statadj.engine.run.run]), m = 1, with its
-    settings; failures raised as a step would."""
+    settings (and its QPs, ``record_qps``); failures raised as a step would."""
     run = engine.run(
         scheme,
         theta0[None, :],
@@ -187,6 +206,7 @@ def _engine_run(
         max_iter=settings.max_iter,
         eps=eps,
         warm=settings.warm,
+        record_qps=record_qps,
         engine=path,
     )
     engine.raise_failure(run, scheme, name, eps, batch=False)
@@ -195,17 +215,22 @@ def _engine_run(
     # (Trajectory.solve_time says so).
     solve_time = np.full(n_steps, run.wall_time / n_steps)
     params["engine"] = "compiled" if run.compiled else "per-step limits"
+    lower, upper = run.lower[0], run.upper[0]
+    qps = None
+    if record_qps:
+        qps = PosedQPs(run.W if run.W.ndim == 2 else run.W[0], run.z[0], lower, upper)
     return Trajectory(
         t,
         run.theta[0],
         run.theta_dot[0],
-        run.lower[0],
-        run.upper[0],
+        lower,
+        upper,
         run.iteration_record[0],
         solve_time,
         scheme.theta_d.copy(),
         params,
         summary=_guarantees(run.summary[0]),
+        qps=qps,
     )
 
 
@@ -215,8 +240,11 @@ def _guarantees(row: np.void) -> dict:
     return {name: row[name].item() for name in state.GUARANTEES}
 
 
-def _solver_loop(scheme, theta0, n_steps, h, qp_solver: Solver, eps, params) -> Trajectory:
-    """Any solver through the common interface, one validated solve per step.
+def _solver_loop(
+    scheme, theta0, n_steps, h, qp_solver: Solver, eps, params, record_qps: bool
+) -> Trajectory:
+    """Any solver through the common interface, one validated solve per step (each step's QP
+    kept too, ``record_qps``: [`QPKeeper`][statadj.runs.posed.QPKeeper]).
 
     Each step is accounted as the engine does ([`account`][statadj.engine.kernels.account]); its
     ``solve_time`` is the outside clock ([`solve_timed`][statadj.qp.check.solve_timed]: around
@@ -235,9 +263,12 @@ def _solver_loop(scheme, theta0, n_steps, h, qp_solver: Solver, eps, params) -> 
     upper = np.empty((n_steps, n))
     iterations = np.empty(n_steps, dtype=np.int64)
     solve_time = np.empty(n_steps)
+    keep = QPKeeper(scheme.weight.matrix, n_steps, n) if record_qps else None
     theta[0] = theta0
     for k in range(n_steps):
         qp, dlo, dhi = scheme.posed(t[k], theta[k])
+        if keep is not None:
+            keep.keep(k, qp)
         # The outside clock: perf_counter around qp_solver.solve alone, for every solver alike.
         result, solve_time[k] = solve_timed(qp_solver, qp, eps=eps, step=k)
         theta_dot[k] = result.x
@@ -261,4 +292,5 @@ def _solver_loop(scheme, theta0, n_steps, h, qp_solver: Solver, eps, params) -> 
         scheme.theta_d.copy(),
         params,
         summary=_guarantees(summary[0]),
+        qps=None if keep is None else keep.posed(lower, upper),
     )

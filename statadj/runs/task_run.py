@@ -24,9 +24,10 @@ from statadj.model.urdf import URDFRobot
 from statadj.qp.check import solve_checked
 from statadj.qp.presets import acceptance
 from statadj.qp.problem import Solver
+from statadj.runs.posed import PosedQPs, QPKeeper
 from statadj.runs.simulate import solver_for
 from statadj.scheme.task import DAMPING, GAIN, TaskScheme
-from statadj.validation import kappa_h, positive, steps_for, vector, within
+from statadj.validation import flag, kappa_h, positive, steps_for, vector, within
 
 __all__ = ["TaskTrajectory", "simulate_task"]
 
@@ -56,6 +57,10 @@ class TaskTrajectory:
     params : dict
         The run's settings (frame, gain, damping, kappa, tau, h, ramp, solver, preset, …) and
         ``joint_violation``: how far θ ever left its limits, rad (0 when it never did).
+    qps : PosedQPs or None
+        Each step's QP, W(θ_k) = JᵀJ + μI per step, bit for bit as the solver was handed it
+        ([PosedQPs][statadj.runs.posed.PosedQPs]), when the run was asked to keep them
+        (``record_qps=True``); else None.
     """
 
     t: np.ndarray
@@ -68,6 +73,7 @@ class TaskTrajectory:
     position_error: np.ndarray
     orientation_error: np.ndarray
     params: dict = field(default_factory=dict)
+    qps: PosedQPs | None = None
 
     @property
     def final_position_error(self) -> float:
@@ -98,6 +104,7 @@ def simulate_task(
     solver: str | Solver = "e47",
     preset: str = "default",
     duration: float | None = None,
+    record_qps: bool = False,
 ) -> TaskTrajectory:
     """Drive ``frame`` of ``robot`` from θ(0) towards ``target`` by the task-space QP every h s.
 
@@ -115,6 +122,8 @@ def simulate_task(
         Accuracy preset; every answer is validated against it.
     duration : float, optional
         Simulated time T, s, a whole multiple of h; defaults to τ.
+    record_qps : bool
+        Keep every step's QP on ``TaskTrajectory.qps``, as the solver was handed it.
 
     Returns
     -------
@@ -152,8 +161,10 @@ def simulate_task(
         n_steps = steps_for(duration, h)
     qp_solver = solver_for(solver, preset)
     eps = acceptance(qp_solver.preset)
+    record_qps = flag("record_qps", record_qps)
     qp_solver.reset()
     n = robot.n
+    keep = QPKeeper(None, n_steps, n) if record_qps else None
     t = np.arange(n_steps + 1) * h
     theta = np.empty((n_steps + 1, n))
     theta_dot = np.empty((n_steps, n))
@@ -167,6 +178,8 @@ def simulate_task(
     for k in range(n_steps):
         qp, err = scheme.posed(t[k], theta[k])
         position[k], orientation[k] = err.position, err.orientation
+        if keep is not None:
+            keep.keep(k, qp)
         result = solve_checked(qp_solver, qp, eps=eps, step=k)
         theta_dot[k] = result.x
         lower[k], upper[k] = qp.lower, qp.upper
@@ -178,8 +191,9 @@ def simulate_task(
     last = scheme.error(theta[-1])
     position[-1], orientation[-1] = last.position, last.orientation
     params = _params(scheme, h, duration, qp_solver, max(0.0, float(outside)))
+    qps = None if keep is None else keep.posed(lower, upper)
     return TaskTrajectory(
-        t, theta, theta_dot, lower, upper, iterations, solve_time, position, orientation, params
+        t, theta, theta_dot, lower, upper, iterations, solve_time, position, orientation, params, qps
     )
 
 

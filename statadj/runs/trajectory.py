@@ -9,6 +9,7 @@ import numpy as np
 
 from statadj.atomic import atomic_write
 from statadj.exceptions import InputError
+from statadj.runs.posed import PosedQPs
 
 __all__ = ["Trajectory"]
 
@@ -46,6 +47,9 @@ class Trajectory:
         the names of [`statadj.engine.GUARANTEES`][statadj.engine.state.GUARANTEES] (worst joint,
         velocity and bound violations, E47 iterations, initial speed, convergence time, final
         error); empty for other planners.
+    qps : PosedQPs or None
+        The QPs the run handed its solver, bit for bit ([PosedQPs][statadj.runs.posed.PosedQPs]),
+        when it was asked to keep them (``simulate(..., record_qps=True)``); else None.
     """
 
     t: np.ndarray
@@ -58,6 +62,7 @@ class Trajectory:
     theta_d: np.ndarray
     params: dict = field(default_factory=dict)
     summary: dict = field(default_factory=dict)
+    qps: PosedQPs | None = None
 
     @property
     def n(self) -> int:
