@@ -24,8 +24,9 @@ import statadj
 from statadj import MDPR, InputError, Robot
 from statadj.model.paper import LAM, RUNS, TAU
 from statadj.model.urdf import URDFRobot
-from statadj.qp.problem import BoundQP
+from statadj.qp.problem import BoundQP, project
 from statadj.runs.options import robot_from_spec
+from statadj.runs.posed import PosedQPs
 from statadj.scheme.weight import CONSTANT, IDENTITY, INERTIA, STATE
 from statadj.solvers.exact import exact_solution
 
@@ -59,6 +60,7 @@ __all__ = [
     "conditioned_scenarios",
     "urdf_scenarios",
     "load_robot",
+    "posed_qps",
     "robot_label",
     "pair_scenarios",
     "given_scenario",
@@ -197,39 +199,34 @@ class Scenario:
         return np.broadcast_to(np.array(self.weight), (theta.shape[0], n, n))
 
     def recorded_qps(self, traj: statadj.Trajectory) -> list[BoundQP]:
-        """The QPs a run of this task posed, step by step: W_k, z_k = λW_k(θk − θd), the box.
+        """The QPs a run of this task posed, step by step, as the library recorded them
+        (``Trajectory.qps``, :class:`statadj.runs.posed.PosedQPs`): bit for bit what the solver
+        was handed, or what the compiled engine's kernel solved.
 
-        W as the scheme passes it: one array for every step when W is I or constant (a native
-        adapter sets up once for it), M(θk) per step for W = M(θ). For W = I the QPs are the
-        run's bit for bit; for W ≠ I, equal up to the rounding of W and of W(θk − θd).
+        W as the run passed it: one array for every step when W is I or constant (a native
+        adapter sets up once for it), W_k per step for W = M(θ). A run of :meth:`simulate`
+        records them; one made without ``record_qps=True`` is refused (InputError).
         """
         if self.scheme is not None:
             return self.scheme.recorded_qps(self, traj)
-        theta = traj.theta[:-1]
-        d = theta - traj.theta_d
-        if self.weight == "inertia":
-            Ws = self.weights(theta)
-            z = self.lam * np.einsum("kij,kj->ki", Ws, d)
-        else:
-            W = np.eye(traj.n) if self.weight is None else np.array(self.weight)
-            z = self.lam * (d if self.weight is None else d @ W.T)
-            Ws = [W] * theta.shape[0]
-        return [BoundQP(Ws[k], z[k], traj.lower[k], traj.upper[k]) for k in range(z.shape[0])]
+        return list(posed_qps(traj))
 
     def exact_velocities(self, traj: statadj.Trajectory) -> np.ndarray:
         """x*_k of every step's QP (:meth:`recorded_qps`), rad/s.
 
-        The clip of −z_k for W = I; the exact oracle (:mod:`statadj.solvers.exact`) for any other W.
+        The library's clip (:func:`statadj.qp.problem.project` of −z_k, as the exact oracle
+        takes it) for W = I; the exact oracle (:mod:`statadj.solvers.exact`) for any other W.
         """
         if self.scheme is not None:
             return self.scheme.exact_velocities(self, traj)
+        qps = posed_qps(traj)
         if self.weight is None:
-            theta = traj.theta[:-1]
-            return np.clip(-self.lam * (theta - traj.theta_d), traj.lower, traj.upper)
-        return np.array([exact_solution(qp) for qp in self.recorded_qps(traj)])
+            return project(-qps.z, qps.lower, qps.upper)
+        return np.array([exact_solution(qp) for qp in qps])
 
     def simulate(self, solver, n_steps: int, h: float, engine: str = "auto") -> statadj.Trajectory:
-        """Run this task for ``n_steps`` steps of ``h`` s with ``solver`` (a name or a Solver).
+        """Run this task for ``n_steps`` steps of ``h`` s with ``solver`` (a name or a Solver),
+        its QPs recorded (``record_qps=True``: :meth:`recorded_qps` reads them).
 
         ``engine`` as :func:`statadj.simulate`'s: ``"auto"`` runs E47 in the compiled engine,
         ``"stepwise"`` runs any solver step by step through ``Solver.solve``.
@@ -248,6 +245,7 @@ class Scenario:
             h=h,
             robot=self.make_robot(),
             engine=engine,
+            record_qps=True,
             **weight,
         )
 
@@ -274,6 +272,17 @@ class Scenario:
         """Steps of the run: τ/h, capped at the scenario's ``steps`` and at ``max_steps``."""
         caps = [c for c in (self.steps, max_steps) if c is not None]
         return min([round(self.tau / h), *caps])
+
+
+def posed_qps(traj) -> PosedQPs:
+    """The QPs ``traj`` recorded (its ``qps``); :class:`InputError` for a run made without
+    ``record_qps=True``, whose QPs the harness will not rebuild."""
+    qps = getattr(traj, "qps", None)
+    if qps is None:
+        raise InputError(
+            "this run did not record its QPs: run it with record_qps=True (Scenario.simulate does)"
+        )
+    return qps
 
 
 def paper_scenarios() -> list[Scenario]:

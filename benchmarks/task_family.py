@@ -20,7 +20,13 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 import statadj
-from benchmarks.scenarios import BEYOND_PAPER_STEPS, Scenario, load_robot, robot_label
+from benchmarks.scenarios import (
+    BEYOND_PAPER_STEPS,
+    Scenario,
+    load_robot,
+    posed_qps,
+    robot_label,
+)
 from statadj.exceptions import InputError
 from statadj.model.paper import H
 from statadj.model.pose import frame_pose
@@ -105,17 +111,18 @@ class TaskTarget:
             h=h,
             solver=solver,
             duration=n_steps * h,
+            record_qps=True,
         )
         return replace(traj, params={**traj.params, "weight": STATE})
 
     def recorded_qps(self, scenario: Scenario, traj) -> list[BoundQP]:
-        """The QPs the run posed, step by step: the scheme's at each (t_k, θ_k), bit for bit."""
-        scheme = self.scheme(scenario)
-        return [scheme.qp(t, theta) for t, theta in zip(traj.t[:-1], traj.theta[:-1], strict=True)]
+        """The QPs the run handed its solver, step by step, as the library recorded them
+        (``TaskTrajectory.qps``, bit for bit)."""
+        return list(posed_qps(traj))
 
     def exact_velocities(self, scenario: Scenario, traj) -> np.ndarray:
         """x*_k of every step's QP by the exact oracle (W is not diagonal), rad/s."""
-        return np.array([exact_solution(qp) for qp in self.recorded_qps(scenario, traj)])
+        return np.array([exact_solution(qp) for qp in posed_qps(traj)])
 
     @staticmethod
     def final_errors(traj) -> dict:

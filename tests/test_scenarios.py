@@ -14,6 +14,7 @@ from benchmarks.scenarios import (
     weighted_scenarios,
 )
 from statadj import MDPR, Trajectory
+from statadj.runs.posed import PosedQPs
 from statadj.scheme.adjustment import Scheme
 
 
@@ -102,18 +103,21 @@ def test_weights_per_state():
 
 
 def quadprog_trajectory(scenario, n_steps, h=0.01):
-    """The scenario's closed loop, each step's weighted QP solved by quadprog: a Trajectory."""
+    """The scenario's closed loop, each step's weighted QP solved by quadprog: a Trajectory with
+    the QPs quadprog was handed (its ``qps``)."""
     quadprog = pytest.importorskip("quadprog")
     robot = scenario.make_robot()
     scheme = Scheme(robot, scenario.theta_d, lam=scenario.lam, tau=scenario.tau)
     n = robot.n
     theta = np.empty((n_steps + 1, n))
     theta[0] = scenario.theta0
-    xs, lows, ups = (np.empty((n_steps, n)) for _ in range(3))
+    xs, lows, ups, zs = (np.empty((n_steps, n)) for _ in range(4))
+    Ws = np.empty((n_steps, n, n))
     for k in range(n_steps):
         qp = scheme.qp(k * h, theta[k])
-        W = np.array(scenario.weights(theta[k][None])[0])  # quadprog writes into W
-        z = scenario.lam * W @ (theta[k] - scheme.theta_d)
+        Ws[k] = scenario.weights(theta[k][None])[0]
+        W = Ws[k].copy()  # quadprog writes into W
+        z = zs[k] = scenario.lam * W @ (theta[k] - scheme.theta_d)
         c = np.hstack([np.eye(n), -np.eye(n)])
         if k == 0:  # s(0) = 0 makes the box {0}, which quadprog calls inconsistent
             xs[k] = 0.0
@@ -123,7 +127,8 @@ def quadprog_trajectory(scenario, n_steps, h=0.01):
         theta[k + 1] = theta[k] + h * xs[k]
     t = np.arange(n_steps + 1) * h
     zeros = np.zeros(n_steps)
-    return Trajectory(t, theta, xs, lows, ups, zeros.astype(int), zeros, scheme.theta_d)
+    qps = PosedQPs(Ws, zs, lows, ups)
+    return Trajectory(t, theta, xs, lows, ups, zeros.astype(int), zeros, scheme.theta_d, qps=qps)
 
 
 @pytest.mark.parametrize("which", ["weighted", "conditioned"])

@@ -1,7 +1,8 @@
 """A run's QP sequence out of statadj: qpsolvers ``.npz`` files and qpbenchmark test sets.
 
-Step k's QP is ``Scheme.qp(t_k, θ_k)`` (Eqs. 11–14) at the state θ_k of the exact oracle's
-trajectory, so every solver that solves each step to ε sees these QPs up to O(ε). A qpbenchmark
+Step k's QP is the one the run of the exact oracle posed at its state θ_k (Eqs. 11–14), as
+``simulate(..., record_qps=True)`` recorded it (``Trajectory.qps``), so every solver that solves
+each step to ε sees these QPs up to O(ε). A qpbenchmark
 test set is a Parquet problem list (``ProblemList`` format) and a module ``<set>.py`` defining its
 ``ParquetTestSet``. See docs/guide/export.md.
 """
@@ -27,7 +28,6 @@ from statadj.model.robot import Robot
 from statadj.optional import require
 from statadj.qp.problem import BoundQP
 from statadj.runs.simulate import simulate
-from statadj.scheme.adjustment import Scheme
 from statadj.validation import robot_or_mdpr
 
 __all__ = [
@@ -84,7 +84,8 @@ def qp_sequence(
     ramp: bool = True,
     duration: float | None = None,
 ) -> QPSequence:
-    """The QPs the scheme poses along the exact trajectory θ(0) → θd (module doc).
+    """The QPs the scheme poses along the exact trajectory θ(0) → θd (module doc): those the run
+    recorded (``Trajectory.qps``), bit for bit, not posed again.
 
     Parameters are [`statadj.simulate`][statadj.runs.simulate.simulate]'s (θ in rad, λ and κ in 1/s,
     τ, h and duration in s, ``weight`` the W of Eq. 11); ``max_steps`` keeps the first steps only,
@@ -113,12 +114,11 @@ def qp_sequence(
         robot=robot,
         weight=weight,
         duration=duration,
+        record_qps=True,
     )
-    scheme = Scheme(robot, theta_d, lam=lam, kappa=kappa, tau=tau, ramp=ramp, weight=weight)
     n_steps = len(traj.theta_dot) if max_steps is None else min(max_steps, len(traj.theta_dot))
     steps = list(range(0, n_steps, stride))
-    qps = [scheme.qp(traj.t[k], traj.theta[k]) for k in steps]
-    return QPSequence(name, qps, steps, traj.params["h"])
+    return QPSequence(name, [traj.qps[k] for k in steps], steps, traj.params["h"])
 
 
 def qp_count(duration, h, max_steps: int | None = None, stride: int = 1) -> int:
