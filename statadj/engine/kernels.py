@@ -79,8 +79,9 @@ def step(p, k, s, cfgs, box, W, work, inputs, vectors, summary, trace, its):
     ``work`` holds θ̇±(θ_k) (and, for an array W, its scaling). The QP's bounds (Eqs. 10, 14),
     z = λW(θ − θd), E47 (Eqs. 18–21) from the previous x or 0, the ε-KKT check of the answer
     ([`statadj.qp.check`][statadj.qp.check]), then [`account`][statadj.engine.kernels.account] and
-    the record (the QP's z and W too when ``trace`` has their rows). With ``mark`` a failed solve is counted and the row goes on from its iterate (a
-    projection, Eq. 20, so inside the box).
+    the record (the QP's z and W too when ``trace`` has their rows). With ``mark`` a failed
+    solve is counted and the row goes on from its iterate (a projection, Eq. 20, so inside the
+    box).
     """
     cfg = cfgs[0]
     n = box.shape[1]

@@ -227,9 +227,7 @@ def run_bytes(m: int, n: int, longest: int, record: bool, *, qp_rows: int = 0) -
     return need
 
 
-def guard(
-    m: int, n: int, n_steps: np.ndarray, h: float, record: bool, *, qp_rows: int = 0
-) -> None:
+def guard(m: int, n: int, n_steps: np.ndarray, h: float, record: bool, *, qp_rows: int = 0) -> None:
     """Refuse, before allocating, a run with absurdly many steps or one that would not fit
     (``qp_rows``: the rows of n numbers it records per step for its QPs, as
     [`run_bytes`][statadj.engine.resources.run_bytes]).

@@ -119,9 +119,7 @@ def run(
     steps = n_steps[order]
     inputs = st.inputs(scheme.rows_lam[order], scheme.rows_tau[order], steps)
     summary = st.summary(vectors[:, st.THETA], vectors[:, st.THETA_D])
-    trace, its = st.trace(
-        vectors[:, st.THETA], int(steps[0]), record, z=record_qps, W=per_step_W
-    )
+    trace, its = st.trace(vectors[:, st.THETA], int(steps[0]), record, z=record_qps, W=per_step_W)
     state = (inputs, vectors, summary, trace, its)
     cfgs = st.config(
         h=h,

@@ -193,7 +193,17 @@ def simulate_task(
     params = _params(scheme, h, duration, qp_solver, max(0.0, float(outside)))
     qps = None if keep is None else keep.posed(lower, upper)
     return TaskTrajectory(
-        t, theta, theta_dot, lower, upper, iterations, solve_time, position, orientation, params, qps
+        t,
+        theta,
+        theta_dot,
+        lower,
+        upper,
+        iterations,
+        solve_time,
+        position,
+        orientation,
+        params,
+        qps,
     )
 
 
