@@ -160,8 +160,17 @@ def simulate_task(
         duration = positive("duration", duration)
         n_steps = steps_for(duration, h)
     qp_solver = solver_for(solver, preset)
-    eps = acceptance(qp_solver.preset)
     record_qps = flag("record_qps", record_qps)
+    return _task_loop(scheme, theta0, n_steps, h, duration, qp_solver, record_qps)
+
+
+def _task_loop(
+    scheme: TaskScheme, theta0, n_steps: int, h: float, duration: float, qp_solver, record_qps
+) -> TaskTrajectory:
+    """The checked solves and Euler steps of [`simulate_task`][statadj.runs.task_run.simulate_task]
+    from θ(0) (n,), its arguments checked; each step's QP kept too, ``record_qps``."""
+    eps = acceptance(qp_solver.preset)
+    robot = scheme.robot
     qp_solver.reset()
     n = robot.n
     keep = QPKeeper(None, n_steps, n) if record_qps else None
@@ -192,19 +201,8 @@ def simulate_task(
     position[-1], orientation[-1] = last.position, last.orientation
     params = _params(scheme, h, duration, qp_solver, max(0.0, float(outside)))
     qps = None if keep is None else keep.posed(lower, upper)
-    return TaskTrajectory(
-        t,
-        theta,
-        theta_dot,
-        lower,
-        upper,
-        iterations,
-        solve_time,
-        position,
-        orientation,
-        params,
-        qps,
-    )
+    samples = (t, theta, theta_dot, lower, upper, iterations, solve_time, position, orientation)
+    return TaskTrajectory(*samples, params, qps)
 
 
 def _params(
