@@ -100,9 +100,11 @@ def test_both_kernels_give_the_runs_answers_on_w_identity(run):
 
 
 def test_general_kernel_on_a_weighted_runs_qps_gives_its_answers():
+    # The recorded QPs are those the engine's kernel solved (M(θ_k) as it computed it): the
+    # replayed kernel's answers are the run's bit for bit.
     traj = _run(WEIGHTED, 60)
     x = _answers(WEIGHTED.recorded_qps(traj), traj.params["weight"])
-    np.testing.assert_allclose(x, traj.theta_dot, rtol=0, atol=1e-9)
+    np.testing.assert_array_equal(x, traj.theta_dot)
 
 
 @pytest.mark.parametrize("scenario", [SITUATION_2, CONDITIONED])
