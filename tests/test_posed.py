@@ -171,3 +171,10 @@ def test_a_malformed_record_is_refused_in_one_line():
     assert len(qps) == 3 and qps[-1].W is qps[0].W
     with pytest.raises(InputError, match="outside the run's 3 QPs"):
         qps[3]
+
+
+def test_a_runs_record_replays_through_solve_sequence():
+    traj = _run("constant", record_qps=True)
+    replay = statadj.solve_sequence(traj.qps, "exact")
+    np.testing.assert_array_equal(replay.steps, np.arange(STEPS))
+    np.testing.assert_array_equal(replay.x, np.stack([exact_solution(q) for q in traj.qps]))

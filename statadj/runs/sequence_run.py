@@ -105,8 +105,9 @@ def solve_sequence(
 
     Parameters
     ----------
-    qps : QPSequence or sequence of BoundQP
-        The QPs, all of one size n.
+    qps : QPSequence, PosedQPs or sequence of BoundQP
+        The QPs, all of one size n: a run's own ``Trajectory.qps``
+        ([PosedQPs][statadj.runs.posed.PosedQPs], ``record_qps=True``) too.
     solver : str or Solver
         A registry name (built with ``preset`` and ``start``) or an instance.
     preset : str
