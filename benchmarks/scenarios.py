@@ -189,15 +189,6 @@ class Scenario:
             return self.weight
         return np.array(self.weight)
 
-    def weights(self, theta: np.ndarray) -> np.ndarray:
-        """W at each state of θ (m, n): shape (m, n, n)."""
-        n = theta.shape[1]
-        if self.weight is None:
-            return np.broadcast_to(np.eye(n), (theta.shape[0], n, n))
-        if self.weight == "inertia":
-            return self.make_robot().inertia(theta)
-        return np.broadcast_to(np.array(self.weight), (theta.shape[0], n, n))
-
     def recorded_qps(self, traj: statadj.Trajectory) -> list[BoundQP]:
         """The QPs a run of this task posed, step by step, as the library recorded them
         (``Trajectory.qps``, :class:`statadj.runs.posed.PosedQPs`): bit for bit what the solver

@@ -13,7 +13,7 @@ from benchmarks.scenarios import (
     urdf_scenarios,
     weighted_scenarios,
 )
-from statadj import MDPR, Trajectory
+from statadj import Trajectory
 from statadj.runs.posed import PosedQPs
 from statadj.scheme.adjustment import Scheme
 
@@ -90,18 +90,6 @@ def test_families_are_named_and_scenario_names_unique():
     assert len(names) == len(set(names))
 
 
-def test_weights_per_state():
-    theta = np.tile(np.array(paper_scenarios()[3].theta0), (4, 1))
-    paper, weighted, cond = (
-        paper_scenarios()[3],
-        weighted_scenarios()[3],
-        conditioned_scenarios()[2],
-    )
-    np.testing.assert_array_equal(paper.weights(theta), np.broadcast_to(np.eye(6), (4, 6, 6)))
-    np.testing.assert_array_equal(weighted.weights(theta), MDPR().inertia(theta))
-    np.testing.assert_array_equal(cond.weights(theta)[2], np.array(cond.weight))
-
-
 def quadprog_trajectory(scenario, n_steps, h=0.01):
     """The scenario's closed loop, each step's weighted QP solved by quadprog: a Trajectory with
     the QPs quadprog was handed (its ``qps``)."""
@@ -115,7 +103,8 @@ def quadprog_trajectory(scenario, n_steps, h=0.01):
     Ws = np.empty((n_steps, n, n))
     for k in range(n_steps):
         qp = scheme.qp(k * h, theta[k])
-        Ws[k] = scenario.weights(theta[k][None])[0]
+        inertia = scenario.weight == "inertia"
+        Ws[k] = robot.inertia(theta[k][None])[0] if inertia else np.array(scenario.weight)
         W = Ws[k].copy()  # quadprog writes into W
         z = zs[k] = scenario.lam * W @ (theta[k] - scheme.theta_d)
         c = np.hstack([np.eye(n), -np.eye(n)])
