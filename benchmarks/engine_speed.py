@@ -139,10 +139,11 @@ def kernel_replay(kernel, W, z, lower, upper, tol, scratch):
 
 
 def situation2_qps() -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """(z, lower, upper), (N, 6) each: the QPs of Situation 2 at tol :data:`TOL`."""
-    traj = statadj.simulate(THETA0, THETA_D, solver=statadj.E47Solver(tol=TOL))
-    z = LAM * (traj.theta[:-1] - THETA_D)
-    return np.ascontiguousarray(z), traj.lower.copy(), traj.upper.copy()
+    """(z, lower, upper), (N, 6) each: the QPs of Situation 2 at tol :data:`TOL`, as the run
+    recorded them (``record_qps=True``)."""
+    traj = statadj.simulate(THETA0, THETA_D, solver=statadj.E47Solver(tol=TOL), record_qps=True)
+    qps = traj.qps
+    return np.ascontiguousarray(qps.z), qps.lower.copy(), qps.upper.copy()
 
 
 def _mdpr_args() -> tuple:

@@ -11,7 +11,7 @@ from statadj import InputError, simulate
 from statadj.engine import state as st
 from statadj.engine.resources import run_bytes
 from statadj.io.export import qp_sequence
-from statadj.model.paper import THETA0, THETA_D, H
+from statadj.model.paper import LAM, THETA0, THETA_D, H
 from statadj.qp.problem import BoundQP, QPResult, Solver, project
 from statadj.runs.posed import PosedQPs
 from statadj.solvers import e47, make_solver
@@ -178,3 +178,14 @@ def test_a_runs_record_replays_through_solve_sequence():
     replay = statadj.solve_sequence(traj.qps, "exact")
     np.testing.assert_array_equal(replay.steps, np.arange(STEPS))
     np.testing.assert_array_equal(replay.x, np.stack([exact_solution(q) for q in traj.qps]))
+
+
+def test_the_engine_speed_sequence_is_the_runs_record():
+    from benchmarks.engine_speed import TOL, situation2_qps
+
+    z, lower, upper = situation2_qps()
+    traj = simulate(THETA0, THETA_D, solver=statadj.E47Solver(tol=TOL))
+    np.testing.assert_array_equal(z, LAM * (traj.theta[:-1] - THETA_D))
+    np.testing.assert_array_equal(lower, traj.lower)
+    np.testing.assert_array_equal(upper, traj.upper)
+    assert z.flags.c_contiguous
