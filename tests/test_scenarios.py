@@ -13,7 +13,8 @@ from benchmarks.scenarios import (
     urdf_scenarios,
     weighted_scenarios,
 )
-from statadj import MDPR, Trajectory
+from statadj import Trajectory
+from statadj.runs.posed import PosedQPs
 from statadj.scheme.adjustment import Scheme
 
 
@@ -89,31 +90,23 @@ def test_families_are_named_and_scenario_names_unique():
     assert len(names) == len(set(names))
 
 
-def test_weights_per_state():
-    theta = np.tile(np.array(paper_scenarios()[3].theta0), (4, 1))
-    paper, weighted, cond = (
-        paper_scenarios()[3],
-        weighted_scenarios()[3],
-        conditioned_scenarios()[2],
-    )
-    np.testing.assert_array_equal(paper.weights(theta), np.broadcast_to(np.eye(6), (4, 6, 6)))
-    np.testing.assert_array_equal(weighted.weights(theta), MDPR().inertia(theta))
-    np.testing.assert_array_equal(cond.weights(theta)[2], np.array(cond.weight))
-
-
 def quadprog_trajectory(scenario, n_steps, h=0.01):
-    """The scenario's closed loop, each step's weighted QP solved by quadprog: a Trajectory."""
+    """The scenario's closed loop, each step's weighted QP solved by quadprog: a Trajectory with
+    the QPs quadprog was handed (its ``qps``)."""
     quadprog = pytest.importorskip("quadprog")
     robot = scenario.make_robot()
     scheme = Scheme(robot, scenario.theta_d, lam=scenario.lam, tau=scenario.tau)
     n = robot.n
     theta = np.empty((n_steps + 1, n))
     theta[0] = scenario.theta0
-    xs, lows, ups = (np.empty((n_steps, n)) for _ in range(3))
+    xs, lows, ups, zs = (np.empty((n_steps, n)) for _ in range(4))
+    Ws = np.empty((n_steps, n, n))
     for k in range(n_steps):
         qp = scheme.qp(k * h, theta[k])
-        W = np.array(scenario.weights(theta[k][None])[0])  # quadprog writes into W
-        z = scenario.lam * W @ (theta[k] - scheme.theta_d)
+        inertia = scenario.weight == "inertia"
+        Ws[k] = robot.inertia(theta[k][None])[0] if inertia else np.array(scenario.weight)
+        W = Ws[k].copy()  # quadprog writes into W
+        z = zs[k] = scenario.lam * W @ (theta[k] - scheme.theta_d)
         c = np.hstack([np.eye(n), -np.eye(n)])
         if k == 0:  # s(0) = 0 makes the box {0}, which quadprog calls inconsistent
             xs[k] = 0.0
@@ -123,7 +116,8 @@ def quadprog_trajectory(scenario, n_steps, h=0.01):
         theta[k + 1] = theta[k] + h * xs[k]
     t = np.arange(n_steps + 1) * h
     zeros = np.zeros(n_steps)
-    return Trajectory(t, theta, xs, lows, ups, zeros.astype(int), zeros, scheme.theta_d)
+    qps = PosedQPs(Ws, zs, lows, ups)
+    return Trajectory(t, theta, xs, lows, ups, zeros.astype(int), zeros, scheme.theta_d, qps=qps)
 
 
 @pytest.mark.parametrize("which", ["weighted", "conditioned"])
