@@ -13,7 +13,7 @@ from dataclasses import dataclass
 from typing import Literal
 
 from statadj.exceptions import InputError
-from statadj.solvers import SolverSpec, solver_specs
+from statadj.solvers import SolverSpec, solver_spec, solver_specs
 from statadj.solvers.backends import BACKENDS
 
 __all__ = [
@@ -189,7 +189,7 @@ def entry(name: str, *, maybe_plugin: bool = False) -> BenchEntry:
     """
     if name in _PSEUDO:
         return _PSEUDO[name]
-    spec = {s.name: s for s in solver_specs()}.get(name)
+    spec = solver_spec(name)
     if spec is not None:
         return _registered(spec)
     if maybe_plugin:

@@ -24,7 +24,7 @@ import numpy as np
 from benchmarks.bench_entries import E47, entry
 from statadj import BoundQP
 from statadj.exceptions import InputError
-from statadj.solvers import available_solvers, make_solver
+from statadj.solvers import make_solver, solver_spec
 from statadj.solvers.backends import BACKENDS
 from statadj.solvers.e47 import e47_kernel, e47_scratch
 
@@ -296,7 +296,7 @@ def _check(solver: str) -> None:
         raise InputError(
             f"no binding floor for solver {solver!r}; floors exist for: {', '.join(floor_names())}"
         )
-    if solver not in available_solvers():
+    if not solver_spec(solver).installed:  # a known name: no discovery
         raise InputError(f"solver {solver!r} is not installed here, so it has no floor to time")
 
 

@@ -255,7 +255,7 @@ def _first_cells(
     """The cells of a run's row known before it runs: its key, its solver's package, a failure
     until it succeeds."""
     bench = entry(solver)
-    spec = {s.name: s for s in statadj.solver_specs()}[bench.solver]
+    spec = statadj.solver_spec(bench.solver)
     return {
         "solver": solver,
         "preset": preset,

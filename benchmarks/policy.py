@@ -15,7 +15,7 @@ from enum import Enum
 from types import MappingProxyType
 from typing import NamedTuple
 
-from statadj.solvers import SolverSpec, solver_specs
+from statadj.solvers import SolverSpec, solver_spec
 
 __all__ = ["DISCOVERED", "POLICY", "Policy", "Treatment", "exclusion", "reason", "treatment"]
 
@@ -102,7 +102,7 @@ DISCOVERED = Policy(
 
 
 def _spec(name: str) -> SolverSpec | None:
-    return next((s for s in solver_specs() if s.name == name), None)
+    return solver_spec(name)
 
 
 def treatment(name: str) -> Policy | None:

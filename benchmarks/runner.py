@@ -157,7 +157,7 @@ def _failure_row(
 ) -> dict:
     import statadj
 
-    spec = {s.name: s for s in statadj.solver_specs()}[entry(solver).solver]
+    spec = statadj.solver_spec(entry(solver).solver)
     return {
         "solver": solver,
         "preset": preset,

@@ -39,7 +39,14 @@ from statadj.runs.task_run import TaskTrajectory, simulate_task
 from statadj.runs.trajectory import Trajectory
 from statadj.scheme.adjustment import Scheme
 from statadj.scheme.task import TaskScheme
-from statadj.solvers import SolverSpec, available_solvers, make_solver, register, solver_specs
+from statadj.solvers import (
+    SolverSpec,
+    available_solvers,
+    make_solver,
+    register,
+    solver_spec,
+    solver_specs,
+)
 from statadj.solvers.e47 import E47Solver
 from statadj.sweep.run import SweepResult, sweep
 from statadj.sweep.store import read_sweep
@@ -103,6 +110,7 @@ __all__ = [
     "simulate_task",
     "solve_checked",
     "solve_sequence",
+    "solver_spec",
     "solver_specs",
     "sweep",
     "toppra_profile",

@@ -35,6 +35,7 @@ __all__ = [
     "register",
     "make_solver",
     "available_solvers",
+    "solver_spec",
     "solver_specs",
     "discover_qpsolvers_backends",
 ]
@@ -181,6 +182,13 @@ def register(spec: SolverSpec) -> SolverSpec:
     return spec
 
 
+def solver_spec(name: str) -> SolverSpec | None:
+    """The spec registered as ``name``, or None. A name statadj knows (its own solvers, its
+    backends' adapters, those registered) is found without discovery, which imports qpsolvers
+    and through it every backend; any other name asks for it."""
+    return _owned().get(name) or _specs().get(name)
+
+
 def solver_specs() -> list[SolverSpec]:
     """Every registered solver, installed or not, in registration order."""
     return list(_specs().values())
@@ -224,8 +232,7 @@ def make_solver(name: str, preset: str = "default", start: str | None = None, **
         ``name`` is registered but its package is absent; the message names the extra.
     """
     check_preset(preset)
-    # A name statadj knows needs no discovery (an import of every backend); any other does.
-    spec = _owned().get(name) or _specs().get(name)
+    spec = solver_spec(name)
     if spec is None:
         raise UnknownSolverError(
             f"unknown solver {name!r}; available: {', '.join(available_solvers())}"
