@@ -1,6 +1,6 @@
-"""bench.csv as a file: its rows read, typed and validated (a damaged, binary, truncated or
-foreign file refused in one line, :class:`StoreError`; an older file's missing ``start`` and
-``repeat`` filled in), and written back sorted by key, atomically.
+"""bench.csv as a file: its rows read, typed and validated (a damaged, binary, truncated,
+foreign or older file refused in one line, :class:`StoreError`), and written back sorted by key,
+atomically.
 
 :class:`benchmarks.store.Store` keeps a run's rows in it.
 """
@@ -15,11 +15,10 @@ from pathlib import Path
 import numpy as np
 
 from benchmarks.measure import COLUMN_TYPES, COLUMNS
-from benchmarks.run_keys import KEY, LEGACY, REPEAT, START, Rows, row_key
+from benchmarks.run_keys import KEY, RunKey
 from statadj.atomic import atomic_write_text, read_regular
 
 __all__ = [
-    "DROPPED",
     "FLOAT_FORMAT",
     "REQUIRED",
     "RUN_ID",
@@ -35,10 +34,6 @@ __all__ = [
 #: missing there (one another harness change adds) is read as a float when it parses as one,
 #: else as text.
 REQUIRED = frozenset({*KEY, "success", "run_id"})
-#: Columns an older bench.csv has and this one dropped (issue 29: clocks of different scope,
-#: replaced by the outside clock and the own clock per QP): read and ignored, so that ``make
-#: bench --rerun`` over an older file runs every key again instead of refusing it.
-DROPPED = frozenset({"overhead_share", "kernel_time_us"})
 #: How floats are written: 6 significant digits, enough for every metric the report compares.
 FLOAT_FORMAT = ".6g"
 #: A run id: the UTC time the run began, to the microsecond.
@@ -86,9 +81,10 @@ def format_cell(value) -> str:
     return format(float(value), FLOAT_FORMAT)
 
 
-def read_rows(path: Path) -> dict[tuple, dict]:
+def read_rows(path: Path) -> dict[RunKey, dict]:
     """The rows of bench.csv at ``path``, typed, by key; :class:`StoreError` if it is damaged,
-    binary, or no regular file (a link, a folder)."""
+    binary, no regular file (a link, a folder), or of another benchmark or an older one (whose
+    columns differ: its rows would resume as runs they were not)."""
     try:
         data = read_regular(path)
     except OSError as exc:
@@ -107,15 +103,17 @@ def read_rows(path: Path) -> dict[tuple, dict]:
         raise StoreError(f"{path} is truncated (its last line is cut short): {recover}")
     lines = csv.reader(io.StringIO(text, newline=""))
     header = next(lines, [])
-    unknown = [c for c in header if c not in COLUMNS and c not in DROPPED]
-    legacy = [c for c in LEGACY if c not in header]
-    if not header or unknown or not REQUIRED - set(legacy) <= set(header):
+    if not header or set(header) != set(COLUMNS):
+        unknown = [c for c in header if c not in COLUMNS]
+        missing = [c for c in COLUMNS if c not in header]
         raise StoreError(
             f"{path} is not a bench.csv of this benchmark (columns {', '.join(header[:4])}, …"
-            f"{'; unknown: ' + ', '.join(unknown[:3]) if unknown else ''}): move it away or "
-            "choose another --out"
+            f"{'; unknown: ' + ', '.join(unknown[:3]) if unknown else ''}"
+            f"{'; missing: ' + ', '.join(missing[:3]) if missing else ''}): an older benchmark's"
+            " cannot be resumed; move it away (or remove it) and run again, or choose another"
+            " --out"
         )
-    rows: dict[tuple, dict] = Rows()
+    rows: dict[RunKey, dict] = {}
     for cells in lines:
         line = lines.line_num
         if len(cells) != len(header):
@@ -124,21 +122,18 @@ def read_rows(path: Path) -> dict[tuple, dict]:
             )
         try:
             typed = {c: parse_cell(c, v) for c, v in zip(header, cells, strict=True)}
-            for column in legacy:
-                typed[column] = LEGACY[column](typed)
         except ValueError as exc:
             raise StoreError(f"{path} line {line}: {exc}: {recover}") from None
-        rows[row_key(typed)] = {c: typed.get(c, "") for c in COLUMNS}
+        rows[RunKey.of(typed)] = {c: typed[c] for c in COLUMNS}
     return rows
 
 
 def write_rows(path: Path, rows) -> None:
     """Write ``rows`` to ``path`` as bench.csv, sorted by key, atomically (:func:`read_rows`'s
-    inverse for rows it read; a row without a start has its solver's default)."""
-    rows = [{**r, "start": row_key(r)[START], "repeat": row_key(r)[REPEAT]} for r in rows]
+    inverse for rows it read)."""
     buf = io.StringIO()
     writer = csv.DictWriter(buf, fieldnames=COLUMNS, extrasaction="ignore", lineterminator="\n")
     writer.writeheader()
-    for row in sorted(rows, key=row_key):
+    for row in sorted(rows, key=RunKey.of):
         writer.writerow({c: format_cell(row.get(c, "")) for c in COLUMNS})
     atomic_write_text(path, buf.getvalue(), newline="")

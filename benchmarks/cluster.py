@@ -20,6 +20,8 @@ from pathlib import Path
 
 from benchmarks.bench_csv import StoreError
 from benchmarks.matrix import Matrix
+from benchmarks.measure import RunResult
+from benchmarks.run_keys import RunKey
 from benchmarks.store import Store
 from statadj.exceptions import InputError
 from statadj.sweep.dask_ import client_at, probe_scheduler
@@ -56,13 +58,13 @@ class _Collector:
     """The part of :class:`Store` that run_matrix uses, keeping the runs in memory."""
 
     def __init__(self) -> None:
-        self.items: list[tuple[dict, dict | None]] = []
+        self.items: list[RunResult] = []
 
-    def finished(self, key: tuple) -> bool:
+    def finished(self, key: RunKey) -> bool:
         return False
 
-    def add(self, row: dict, trace: dict | None = None) -> None:
-        self.items.append((row, trace))
+    def add(self, run: RunResult) -> None:
+        self.items.append(run)
 
 
 def _group_main(job_path: str, out_path: str) -> None:
@@ -80,7 +82,8 @@ def _group_main(job_path: str, out_path: str) -> None:
 def run_group(matrix: Matrix) -> dict:
     """Run one (solver, preset) group's ``matrix`` on this machine (a Dask task); returns its runs.
 
-    Returns a dict: ``items`` (the (row, trace) pairs run_matrix recorded), ``host``, and the
+    Returns a dict: ``items`` (the :class:`~benchmarks.measure.RunResult` run_matrix recorded),
+    ``host``, and the
     wall-clock ``start`` and ``end`` of the group (s since the epoch).
     """
     root = Path(__file__).resolve().parents[1]  # the checkout holding the benchmarks package
@@ -162,8 +165,8 @@ class ClusterRunner:
                 launch(host)
             for future in running:
                 result = future.result()
-                for row, trace in result["items"]:
-                    store.add(row, trace)
+                for run in result["items"]:
+                    store.add(run)
                     done += 1
                     if progress is not None:
                         progress(1)

@@ -23,7 +23,8 @@ import math
 from collections.abc import Iterable
 from dataclasses import dataclass, field
 
-from benchmarks.run_keys import row_key, run_name
+from benchmarks.measure import default_start
+from benchmarks.run_keys import RunKey
 from statadj.model.paper import RUNS, TABLE_III
 
 __all__ = [
@@ -55,7 +56,7 @@ COUNT_COLUMNS = ("iterations_mean", "iterations_max")
 #: Outside-clock step times (µs), compared best repeat against best repeat.
 TIME_COLUMNS = ("step_time_median_us", "step_time_p999_us")
 #: Every column the comparison reads but ``machine`` (a bench.csv older than it lacks it) and
-#: ``start`` / ``repeat`` (an older bench.csv lacks them too: :mod:`benchmarks.run_keys`).
+#: ``start`` / ``repeat`` (an older bench.csv lacks them too: :func:`_with_defaults`).
 NEEDED = (
     *(c for c in KEY if c not in ("start", "repeat")),
     "package",
@@ -108,7 +109,7 @@ class Change:
     """One regression or improvement.
 
     ``kind`` is ``"correctness"``, ``"iterations"`` or ``"timing"``; ``run`` names the run
-    (correctness) or the case (the others) as :func:`~benchmarks.run_keys.run_name` does;
+    (correctness) or the case (the others) as :attr:`~benchmarks.run_keys.RunKey.name` does;
     ``column`` the bench.csv column; ``base`` and ``new`` its values, as text; ``what`` one
     short phrase.
     """
@@ -156,7 +157,7 @@ class Comparison:
 
 def run_key(row: dict) -> tuple:
     """``row``'s :data:`KEY`, its start and repeat the defaults of an older bench.csv's rows
-    (:mod:`benchmarks.run_keys`)."""
+    (:func:`_with_defaults`)."""
     return _key(_with_defaults(row))
 
 
@@ -165,12 +166,12 @@ def _key(row: dict) -> tuple:
 
 
 def _name(row: dict) -> str:
-    return run_name(row_key(row))
+    return RunKey.of(_with_defaults(row)).name
 
 
 def _case_name(row: dict) -> str:
     """A case's name: its first run's (repeat 0) name."""
-    return run_name(row_key({**row, "repeat": 0}))
+    return RunKey.of(_with_defaults(row)).first().name
 
 
 def _num(value) -> float:
@@ -385,6 +386,9 @@ def compare_rows(base: Iterable[dict], new: Iterable[dict], thresholds: Threshol
 
 
 def _with_defaults(row: dict) -> dict:
-    """``row`` with the key columns an older bench.csv lacks (:mod:`benchmarks.run_keys`)."""
-    solver, preset, scenario, n_steps, start, repeat = row_key(row)
-    return {**row, "start": start, "repeat": repeat, "n_steps": n_steps}
+    """``row`` with the key columns a bench.csv older than them lacks: the solver's default
+    start, which is what such a run ran, and the first run (a baseline may come from an older
+    harness than the one comparing)."""
+    start = row.get("start") or default_start(row["solver"])
+    repeat = int(row.get("repeat") or 0)
+    return {**row, "start": start, "repeat": repeat, "n_steps": int(row["n_steps"])}

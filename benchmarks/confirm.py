@@ -18,7 +18,7 @@ from dataclasses import replace
 
 from benchmarks.matrix import Matrix
 from benchmarks.measure import E47_ENGINE, default_start
-from benchmarks.run_keys import REPEAT
+from benchmarks.run_keys import RunKey
 from benchmarks.runner import run_matrix
 from benchmarks.verdict import KERNEL, PYTHON, groups, ranked
 
@@ -146,11 +146,11 @@ def run_repeats(
     return done
 
 
-def repeat_keys(store, matrix: Matrix, repeats: int) -> list[tuple]:
+def repeat_keys(store, matrix: Matrix, repeats: int) -> list[RunKey]:
     """The keys of the repeats 1 to ``repeats - 1`` that ``store`` holds for ``matrix``'s keys.
 
     Only those this run asked for: after ``--rerun`` with fewer ``--repeats``, the rows an earlier
     run left at higher repeats are not this run's and must not enter its verdict.
     """
-    first = {k[:REPEAT] for k in matrix.keys()}
-    return [k for k in store.rows if 0 < k[REPEAT] < repeats and k[:REPEAT] in first]
+    first = {k.first() for k in matrix.keys()}
+    return [k for k in store.rows if 0 < k.repeat < repeats and k.first() in first]

@@ -13,7 +13,7 @@ from dataclasses import dataclass, replace
 from typing import NamedTuple
 
 from benchmarks.measure import E47_ENGINE, default_start
-from benchmarks.run_keys import START
+from benchmarks.run_keys import RunKey
 from benchmarks.scenarios import Scenario
 from benchmarks.starts import arm_jobs
 from benchmarks.store import Store
@@ -164,13 +164,11 @@ class Matrix:
         should run again: this matrix allows that phase more time."""
         return self.limit(phase) > limit
 
-    def key(
-        self, solver: str, preset: str, scenario: Scenario, start: str | None = None
-    ) -> tuple[str, str, str, int, str, int]:
+    def key(self, solver: str, preset: str, scenario: Scenario, start: str | None = None) -> RunKey:
         """The bench.csv key of one run (``start`` None: the solver's default)."""
         n_steps = scenario.n_steps(H, self.steps_of(solver))
         start = start or default_start(solver)
-        return (solver, preset, scenario.name, n_steps, start, self.repeat)
+        return RunKey(solver, preset, scenario.name, n_steps, start, self.repeat)
 
     def steps_of(self, solver: str) -> int | None:
         """The step cap of ``solver``'s runs: ``max_steps``, or a slice's (:data:`SLICE_STEPS`,
@@ -220,11 +218,11 @@ class Matrix:
             return chosen or self.scenarios
         return self.scenarios
 
-    def main_keys(self) -> list[tuple]:
+    def main_keys(self) -> list[RunKey]:
         """The keys of the runs at each solver's default start (bench.md's tables but one)."""
-        return [k for k in self.keys() if k[START] == default_start(k[0])]
+        return [k for k in self.keys() if k.start == default_start(k.solver)]
 
-    def keys(self) -> list[tuple]:
+    def keys(self) -> list[RunKey]:
         """Every run's key, solver by solver, preset by preset, the arms after."""
         return [self.key(s, p, c, a) for s in self.solvers for p, c, a in self.runs(s)]
 

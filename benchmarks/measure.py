@@ -19,6 +19,8 @@ from __future__ import annotations
 import os
 import time
 import traceback
+from collections.abc import Callable
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -55,6 +57,7 @@ __all__ = [
     "step_histogram",
     "default_start",
     "solver_starts",
+    "RunResult",
     "run_one",
 ]
 
@@ -185,6 +188,26 @@ def clock_of(solver: str) -> str:
     return f"qpsolvers extras: {row.clock}" if row.qpsolvers_clock else ""
 
 
+@dataclass(frozen=True)
+class RunResult:
+    """What one run hands the store: its bench.csv row, beside it a trace and the failure.
+
+    Attributes
+    ----------
+    row : dict
+        The bench.csv row (:data:`COLUMN_TYPES`); a failure is the text in ``failure``.
+    trace : dict or None
+        The figures' trace of a successful traced run (:func:`run_one`).
+    failure : statadj.SolverError or None
+        The error of a run that failed on a QP, with that QP: the store saves it beside
+        bench.csv for ``statadj replay`` (:func:`benchmarks.store.failure_path`).
+    """
+
+    row: dict
+    trace: dict | None = None
+    failure: SolverError | None = None
+
+
 def _clocks(results: list[QPResult], solver: str, outside: list[float], deadline: float) -> dict:
     """The outside-clock, own-clock, qpsolvers-clock and own-residual columns of one run's
     answers (registry solver ``solver``), misses counted against ``deadline`` (s)."""
@@ -250,7 +273,8 @@ def run_one(
     repeat: int = 0,
     deadline: float = H,
     slice_label: str = "",
-) -> tuple[dict, dict | None]:
+    after_run: Callable[[], None] | None = None,
+) -> RunResult:
     """Run ``scenario`` with a fresh ``solver`` at ``preset``, started ``start``; never raises.
 
     ``solver`` is a registry name, run step by step through ``Solver.solve`` on the outside clock
@@ -261,9 +285,12 @@ def run_one(
     (:data:`FLOOR_ROUNDS` each). Deadline misses are steps whose outside time is above
     ``deadline`` (s, default h); ``slice_label`` (e.g. ``first 40 steps``) marks a short slice of
     a slow backend, whose failed run keeps the outside times of the calls it made. Returns the
-    bench.csv row and, if ``trace`` and the run succeeded, a trace for the figures: t, per-step
-    outside times, max_i |θi − θdi| and max_i |θi − θi of the exact oracle's run|. ``start`` is
-    the start arm (:func:`solver_starts`; None: the solver's default).
+    bench.csv row, beside it the :class:`~statadj.SolverError` of a failed QP and, if ``trace``
+    and the run succeeded, a trace for the figures: t, per-step outside times, max_i |θi − θdi|
+    and max_i |θi − θi of the exact oracle's run|. ``start`` is the start arm
+    (:func:`solver_starts`; None: the solver's default). ``after_run``, if given, is called when
+    the timed simulation returns or raises, before the checks, the replay and the trace (the
+    runner's worker starts the clock of that phase there).
     """
     name = registry_name(solver)
     start = start or default_start(solver)
@@ -279,12 +306,17 @@ def run_one(
         # timed from outside its call, the list appends outside that clock.
         timed = None if engine else OutsideClock(qp_solver)
         t0 = time.perf_counter()
-        traj = scenario.simulate(
-            timed or qp_solver, n_steps, H, engine="auto" if engine else "stepwise"
-        )
-        run_time = time.perf_counter() - t0
+        try:
+            traj = scenario.simulate(
+                timed or qp_solver, n_steps, H, engine="auto" if engine else "stepwise"
+            )
+        finally:
+            run_time = time.perf_counter() - t0
+            if after_run is not None:
+                after_run()
     except Exception as exc:  # a backend raising anything is a failure of that backend
-        return _failed(row, exc, timed if slice_label else None, deadline), None
+        row = _failed(row, exc, timed if slice_label else None, deadline)
+        return RunResult(row, failure=exc if isinstance(exc, SolverError) else None)
     qps = scenario.recorded_qps(traj)
     if timed is None:  # the engine: its whole run's wall over its steps, the same every step
         step = traj.solve_time
@@ -302,7 +334,7 @@ def run_one(
         row.update(_replay_measures(name, preset, qps, replay_repeats))
         row.update(_floor_measures(name, preset, qps, FLOOR_ROUNDS))
     row["load_1min"] = os.getloadavg()[0]
-    return row, (_trace(traj, step, scenario, n_steps) if trace else None)
+    return RunResult(row, _trace(traj, step, scenario, n_steps) if trace else None)
 
 
 def _first_cells(
@@ -333,14 +365,13 @@ def _first_cells(
 
 
 def _failed(row: dict, exc: Exception, timed: OutsideClock | None, deadline: float) -> dict:
-    """``row`` of a run that raised ``exc``: a :class:`~statadj.SolverError` (its QP kept for the
-    store) or anything else a backend raised; ``timed``, a slice's clock, keeps its calls' times."""
+    """``row`` of a run that raised ``exc`` (a :class:`~statadj.SolverError`, or anything else a
+    backend raised), the failure as text; ``timed``, a slice's clock, keeps its calls' times."""
     if isinstance(exc, SolverError):
         row["failure"] = str(exc)
         row["failed_step"] = exc.step
         # qpbenchmark's "correct rate": the solver said it solved, the check says otherwise.
         row["claimed_but_invalid"] = exc.status == "invalid"
-        row["error"] = exc  # the store saves its QP beside bench.csv, for `statadj replay`
         if timed is not None and timed.outside:
             # A slice is a slow backend's one number: the calls it made, the failing one
             # included (it returned), are its time, on a row that says it failed.

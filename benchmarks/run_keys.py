@@ -1,61 +1,70 @@
-"""The key of a bench.csv row: (solver, preset, scenario, n_steps, start, repeat), and a run's name.
-
-An older bench.csv has no ``start`` or ``repeat`` column and its keys lack them: such a row, or
-key, means the solver's default start (:func:`~benchmarks.measure.default_start`), which is what
-it ran, and the first run of its key (repeat 0).
-"""
+"""The key of a bench.csv row, :class:`RunKey` (solver, preset, scenario, n_steps, start,
+repeat), and a run's name in files and messages."""
 
 from __future__ import annotations
 
+from collections.abc import Mapping
+from typing import NamedTuple
+
 from benchmarks.measure import default_start
 
-__all__ = ["KEY", "LEGACY", "REPEAT", "START", "Rows", "full_key", "row_key", "run_name"]
-
-#: The columns that identify a row; they may not be blank.
-KEY = ("solver", "preset", "scenario", "n_steps", "start", "repeat")
-#: Key columns an older bench.csv may lack, each with how a row's value is derived.
-LEGACY = {"start": lambda row: default_start(row["solver"]), "repeat": lambda row: 0}
-#: Where a key's start and repeat are.
-START, REPEAT = KEY.index("start"), KEY.index("repeat")
+__all__ = ["KEY", "RunKey"]
 
 
-def row_key(row: dict) -> tuple[str, str, str, int, str, int]:
-    start = row.get("start") or default_start(row["solver"])
-    repeat = int(row.get("repeat") or 0)
-    return (row["solver"], row["preset"], row["scenario"], int(row["n_steps"]), start, repeat)
+class RunKey(NamedTuple):
+    """What identifies one run, and so one row of bench.csv.
+
+    Attributes
+    ----------
+    solver : str
+        The bench row's solver (a registry name, or a pseudo-entry such as the compiled engine).
+    preset : str
+        The accuracy preset.
+    scenario : str
+        The scenario's name.
+    n_steps : int
+        The steps the run covers (a step cap shortens a scenario).
+    start : str
+        The start arm (:func:`~benchmarks.measure.solver_starts`).
+    repeat : int
+        Which run of the same case (0: the first; :mod:`benchmarks.confirm` adds the others).
+    """
+
+    solver: str
+    preset: str
+    scenario: str
+    n_steps: int
+    start: str
+    repeat: int = 0
+
+    @classmethod
+    def of(cls, row: Mapping) -> RunKey:
+        """The key of ``row`` (a bench.csv row, or one being built); KeyError names a key
+        column it lacks."""
+        return cls(
+            row["solver"],
+            row["preset"],
+            row["scenario"],
+            int(row["n_steps"]),
+            row["start"],
+            int(row["repeat"]),
+        )
+
+    def first(self) -> RunKey:
+        """The key of the first run (repeat 0) of the same case."""
+        return self._replace(repeat=0)
+
+    @property
+    def name(self) -> str:
+        """``solver@preset@scenario@N``, ``…@N@start`` for a start arm other than the solver's
+        default, ``…@N@start@r`` for a repeat r > 0."""
+        parts: list = [self.solver, self.preset, self.scenario, self.n_steps]
+        if self.repeat or self.start != default_start(self.solver):
+            parts.append(self.start)
+        if self.repeat:
+            parts.append(self.repeat)
+        return "@".join(map(str, parts))
 
 
-def full_key(key) -> tuple:
-    """``key`` with its start and repeat: a key of an older form (without them) means the
-    solver's default start and the first run."""
-    key = tuple(key)
-    if len(key) == START:
-        key = (*key, default_start(key[0]))
-    return (*key, 0) if len(key) == REPEAT else key
-
-
-class Rows(dict):
-    """Rows by key; a key without its start (the older form) is read as the default start's."""
-
-    def __getitem__(self, key):
-        return super().__getitem__(full_key(key))
-
-    def __setitem__(self, key, value) -> None:
-        super().__setitem__(full_key(key), value)
-
-    def __contains__(self, key) -> bool:
-        return super().__contains__(full_key(key))
-
-    def get(self, key, default=None):
-        return super().get(full_key(key), default)
-
-
-def run_name(key: tuple) -> str:
-    """A run's name in files and messages: ``solver@preset@scenario@N``, ``…@N@start`` for a
-    start arm other than the solver's default, ``…@N@start@r`` for a repeat r > 0."""
-    parts = list(full_key(key))
-    if parts[REPEAT] == 0:
-        parts.pop()
-        if parts[START] == default_start(parts[0]):
-            parts.pop()
-    return "@".join(map(str, parts))
+#: The columns that identify a row, in :class:`RunKey`'s order; they may not be blank.
+KEY = RunKey._fields

@@ -27,10 +27,11 @@ import queue
 import signal
 import sys
 import time
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
+from dataclasses import dataclass
 
 from benchmarks.matrix import REPLAY_PRESET, Job, Matrix
-from benchmarks.measure import default_start, registry_name, run_one
+from benchmarks.measure import RunResult, default_start, registry_name, run_one
 from benchmarks.scenarios import ACCURACY_SCENARIO, Scenario, paper_scenarios
 from benchmarks.store import TIMED_OUT, Store
 from statadj.model.paper import H
@@ -45,8 +46,50 @@ WARMUP_STEPS = 20
 #: Steps of the warm-up run before a slice's timed runs: the first call compiles what a JAX or
 #: QTQP backend compiles; 20 steps at 1.5 s would cost more than the slice.
 SLICE_WARMUP_STEPS = 1
-#: The first item of a worker's message that starts a phase: (_PHASE, name, seconds it may take).
-_PHASE = "statadj-bench-phase"
+
+
+@dataclass(frozen=True)
+class Phase:
+    """The worker's message that it starts a phase: the driver's clock restarts with ``limit``.
+
+    ``name`` is "" for the run itself, ``"warming up"`` or ``"replaying"`` (what follows the
+    run: its checks, the replay, the trace).
+    """
+
+    name: str
+    limit: float
+
+
+@dataclass(frozen=True)
+class Done:
+    """The worker's message that a run finished (successful or not: ``run.row`` says)."""
+
+    run: RunResult
+
+
+@dataclass(frozen=True)
+class Died:
+    """The driver's finding that the worker process ended before its run's message."""
+
+    exitcode: int | None
+
+    @property
+    def failure(self) -> str:
+        return f"worker process died (exit code {self.exitcode})"
+
+
+@dataclass(frozen=True)
+class TimedOut:
+    """The driver's finding that the worker overran ``limit`` s in ``phase`` (:class:`Phase`)."""
+
+    limit: float
+    phase: str
+
+    @property
+    def failure(self) -> str:
+        """The row's failure text (:data:`~benchmarks.store.TIMED_OUT`: a later invocation
+        reads it back with :func:`~benchmarks.store.timed_out_after`)."""
+        return TIMED_OUT.format(self.limit, f" {self.phase}" if self.phase else "")
 
 
 def _hide_jax(solver: str) -> None:
@@ -99,7 +142,7 @@ def _worker(
         # on the preset, whose tolerances are arguments of the same compiled code.
         warm = (scenario.robot, scenario.weight_kind)
         if warm not in warmed:
-            out.put((_PHASE, "warming up", matrix.limit("warming up")))
+            out.put(Phase("warming up", matrix.limit("warming up")))
             steps = SLICE_WARMUP_STEPS if solver in matrix.slices else WARMUP_STEPS
             run_one(solver, preset, scenario, steps)
             warmed.add(warm)
@@ -113,42 +156,24 @@ def _worker(
         replayed = replayed and solver not in matrix.routes and solver not in matrix.slices
         repeats = matrix.replay_repeats if replayed else 0
         trace = main and scenario.name == ACCURACY_SCENARIO
-        after = (_PHASE, "replaying", matrix.limit("replaying", repeats))
-        watched = _Watched(scenario, lambda after=after: out.put(after))
-        out.put((_PHASE, "", matrix.limit("")))
-        out.put(
-            run_one(
-                solver,
-                preset,
-                watched,
-                matrix.steps_of(solver),
-                trace,
-                repeats,
-                start,
-                matrix.repeat,
-                deadline=matrix.deadline,
-                slice_label=matrix.slice_label(solver),
-            )
+        # The clock of the run stops when its simulation returns; that of the checks, the
+        # replay and the trace starts there.
+        after = Phase("replaying", matrix.limit("replaying", repeats))
+        out.put(Phase("", matrix.limit("")))
+        run = run_one(
+            solver,
+            preset,
+            scenario,
+            matrix.steps_of(solver),
+            trace,
+            repeats,
+            start,
+            matrix.repeat,
+            deadline=matrix.deadline,
+            slice_label=matrix.slice_label(solver),
+            after_run=lambda after=after: out.put(after),
         )
-
-
-class _Watched:
-    """``scenario``, calling ``after()`` when its first simulation (the run) returns: the clock
-    of the run stops there, and that of the checks, the replay and the trace starts."""
-
-    def __init__(self, scenario: Scenario, after) -> None:
-        self._scenario, self._after = scenario, after
-
-    def __getattr__(self, name: str):
-        return getattr(self._scenario, name)
-
-    def simulate(self, *args, **kwargs):
-        try:
-            return self._scenario.simulate(*args, **kwargs)
-        finally:
-            after, self._after = self._after, None
-            if after is not None:
-                after()
+        out.put(Done(run))
 
 
 def _failure_row(
@@ -176,14 +201,15 @@ def _failure_row(
     }
 
 
-def _results(proc, out: mp.Queue, count: int, setup: float):
-    """Yield each run's (row, trace) in order; on a crash or a hang, yield (why, None) and stop.
+def _results(proc, out: mp.Queue, count: int, setup: float) -> Iterator[Done | Died | TimedOut]:
+    """Yield each run's :class:`Done` in order; on a crash or a hang, yield :class:`Died` or
+    :class:`TimedOut` and stop.
 
-    The clock restarts at each phase the worker announces, with the seconds it announces; the
-    start-up, before the first, has ``setup``.
+    The clock restarts at each :class:`Phase` the worker announces, with the seconds it
+    announces; the start-up, before the first, has ``setup``.
     """
-    phase, limit = "starting", setup
-    deadline = time.monotonic() + limit
+    phase = Phase("starting", setup)
+    deadline = time.monotonic() + phase.limit
     for _ in range(count):
         while True:
             try:
@@ -192,32 +218,32 @@ def _results(proc, out: mp.Queue, count: int, setup: float):
                 if not proc.is_alive():
                     message = _last(out)  # a row sent just before a clean exit may be in the pipe
                     if message is None:
-                        yield f"worker process died (exit code {proc.exitcode})", None
+                        yield Died(proc.exitcode)
                         return
                 elif time.monotonic() > deadline:
-                    yield TIMED_OUT.format(limit, f" {phase}" if phase else ""), None
+                    yield TimedOut(phase.limit, phase.name)
                     return
                 else:
                     continue
             if time.monotonic() > deadline:  # sent within the wait, but after its phase's limit
-                yield TIMED_OUT.format(limit, f" {phase}" if phase else ""), None
+                yield TimedOut(phase.limit, phase.name)
                 return
-            if isinstance(message, tuple) and len(message) == 3 and message[0] == _PHASE:
-                _, phase, limit = message
-                deadline = time.monotonic() + limit
+            if isinstance(message, Phase):
+                phase = message
+                deadline = time.monotonic() + phase.limit
                 continue
             yield message
             break
 
 
-def _last(out: mp.Queue):
-    """The row a dead worker sent last, if one is still in the pipe (phases skipped), or None."""
+def _last(out: mp.Queue) -> Done | None:
+    """The run a dead worker sent last, if it is still in the pipe (phases skipped), or None."""
     while True:
         try:
             message = out.get(timeout=1.0)
         except queue.Empty:
             return None
-        if not (isinstance(message, tuple) and len(message) == 3 and message[0] == _PHASE):
+        if isinstance(message, Done):
             return message
 
 
@@ -248,21 +274,22 @@ def _run_solvers(store: Store, matrix: Matrix, progress, workers: list) -> int:
             proc = ctx.Process(target=_worker, args=args, daemon=True)
             proc.start()
             workers.append(proc)
-            for row, trace in _results(proc, out, len(jobs), matrix.setup_timeout):
+            for result in _results(proc, out, len(jobs), matrix.setup_timeout):
                 preset, scenario, start = jobs.pop(0)
-                if isinstance(row, str):  # the worker crashed or hung on this run
-                    why = row
-                    row, trace = _failure_row(solver, preset, scenario, matrix, why, start), None
-                    if why.startswith("timed out"):
-                        # A backend that hangs once would cost the timeout on each of its runs.
-                        skipped = f"skipped: {solver} hung on {preset}:{scenario.name} ({why})"
-                        for p, s, a in jobs:
-                            store.add(_failure_row(solver, p, s, matrix, skipped, a))
-                        done += len(jobs)
-                        if progress is not None:
-                            progress(len(jobs))
-                        jobs.clear()
-                store.add(row, trace)
+                if isinstance(result, Done):
+                    store.add(result.run)
+                else:  # the worker crashed or hung on this run
+                    why = result.failure
+                    store.add(RunResult(_failure_row(solver, preset, scenario, matrix, why, start)))
+                if isinstance(result, TimedOut):
+                    # A backend that hangs once would cost the timeout on each of its runs.
+                    skipped = f"skipped: {solver} hung on {preset}:{scenario.name} ({why})"
+                    for p, c, a in jobs:
+                        store.add(RunResult(_failure_row(solver, p, c, matrix, skipped, a)))
+                    done += len(jobs)
+                    if progress is not None:
+                        progress(len(jobs))
+                    jobs.clear()
                 done += 1
                 if progress is not None:
                     progress(1)

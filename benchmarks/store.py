@@ -1,13 +1,12 @@
 """Benchmark results on disk: bench.csv rewritten atomically after every finished run.
 
-One row per (solver, preset, scenario, n_steps, start, repeat), the latest run of that key,
-stamped with its run id (bench.csv is read and written by :mod:`benchmarks.bench_csv`: an older
-one without the ``start`` or ``repeat`` column is read with each row's start the solver's
-default, :func:`~benchmarks.measure.default_start`, which is what it ran, and its repeat 0); an
-invocation skips the keys bench.csv holds (all of them again with ``rerun``), and an interrupted
-one leaves a marker that the next run of the same matrix resumes from. Traces live in
-``traces/``, failed QPs in ``failures/``; the folder is locked while in use (:class:`FolderLock`),
-and a damaged or foreign file is refused in one line
+One row per :class:`~benchmarks.run_keys.RunKey` (solver, preset, scenario, n_steps, start,
+repeat), the latest run of that key, stamped with its run id (bench.csv is read and written by
+:mod:`benchmarks.bench_csv`, which refuses an older benchmark's file: its rows cannot be resumed
+as this one's); an invocation skips the keys bench.csv holds (all of them again with ``rerun``),
+and an interrupted one leaves a marker that the next run of the same matrix resumes from.
+Traces live in ``traces/``, failed QPs in ``failures/``; the folder is locked while in use
+(:class:`FolderLock`), and a damaged or foreign file is refused in one line
 (:class:`~benchmarks.bench_csv.StoreError`).
 
 Nothing here writes through a symbolic link or outside the folder (issue 20): bench.csv, the
@@ -40,8 +39,8 @@ from benchmarks.bench_csv import (
     unusable,
     write_rows,
 )
-from benchmarks.measure import COLUMNS
-from benchmarks.run_keys import REPEAT, START, Rows, row_key, run_name
+from benchmarks.measure import COLUMNS, RunResult
+from benchmarks.run_keys import RunKey
 from statadj import SolverError
 from statadj.atomic import (
     FileLock,
@@ -73,11 +72,11 @@ def timed_out_after(failure: str) -> tuple[float, str] | None:
         return None
 
 
-def failure_path(out_dir: Path, key: tuple) -> Path:
+def failure_path(out_dir: Path, key: RunKey) -> Path:
     """Where the failed run ``key``'s QP is saved: ``failures/solver@preset@scenario@N.npz``
     for the solver's default start, ``…@N@start.npz`` for another arm; ValueError if the names
     would put it outside ``failures/``."""
-    return child(Path(out_dir) / "failures", run_name(key) + ".npz")
+    return child(Path(out_dir) / "failures", key.name + ".npz")
 
 
 class FolderLock:
@@ -165,8 +164,8 @@ class Store:
         self.rerun = rerun
         self.retry = retry
         self.warn = warn or (lambda message: print(message, file=sys.stderr))
-        self.rows: dict[tuple, dict] = (
-            read_rows(self.csv_path) if os.path.lexists(self.csv_path) else Rows()
+        self.rows: dict[RunKey, dict] = (
+            read_rows(self.csv_path) if os.path.lexists(self.csv_path) else {}
         )
         matrix = matrix or {}
         previous = self._read_marker()
@@ -203,7 +202,7 @@ class Store:
                 "rows in bench.csv are kept)"
             ) from None
 
-    def finished(self, key: tuple) -> bool:
+    def finished(self, key: RunKey) -> bool:
         """True when ``key`` needs no run: bench.csv has it (from this run, with ``rerun``), it
         is no failure that an older benchmark recorded for a bad ``STATADJ_MEMORY_SHARE`` (an
         error of the environment, now refused before any run), and no timeout of another run
@@ -218,23 +217,21 @@ class Store:
             limit is None or row["run_id"] == self.run_id or not (self.retry and self.retry(*limit))
         )
 
-    def add(self, row: dict, trace: dict | None = None) -> None:
+    def add(self, run: RunResult) -> None:
         """Record one finished run and rewrite bench.csv atomically.
 
-        A row carrying the run's :class:`~statadj.SolverError` under ``"error"`` has that QP saved
-        at :func:`failure_path` (``statadj replay`` re-solves it); a successful run removes the
-        key's earlier failure file. The row is written first: a trace or a failure QP that cannot
-        be written (a read-only ``traces/``, say) is a warning.
+        A run failed on a QP (``run.failure``, a :class:`~statadj.SolverError` carrying it) has
+        that QP saved at :func:`failure_path` (``statadj replay`` re-solves it); a successful run
+        removes the key's earlier failure file. The row is written first: a trace or a failure QP
+        that cannot be written (a read-only ``traces/``, say) is a warning.
         """
-        row = dict(row)
-        error = row.pop("error", None)
-        key = row_key(row)
-        row["start"], row["repeat"] = key[START], key[REPEAT]
+        row, trace, error = dict(run.row), run.trace, run.failure
+        key = RunKey.of(row)
         # What is kept in memory is what bench.csv holds: the same rounding, the same types.
         row["run_id"] = self.run_id
         self.rows[key] = {c: parse_cell(c, format_cell(row.get(c, ""))) for c in COLUMNS}
         self._write()
-        run = run_name(key)
+        run = key.name
         try:
             self._save_failure(key, error, row)
         except (OSError, ValueError) as exc:
@@ -245,8 +242,8 @@ class Store:
             except (OSError, ValueError) as exc:
                 self.warn(f"warning: {_why(exc)}: {run}'s trace is not saved (row kept)")
 
-    def _save_failure(self, key: tuple, error, row: dict) -> None:
-        saving = isinstance(error, SolverError) and error.qp is not None
+    def _save_failure(self, key: RunKey, error: SolverError | None, row: dict) -> None:
+        saving = error is not None and error.qp is not None
         if not (saving or os.path.lexists(self.out_dir / "failures")):
             return
         failed = failure_path(self.out_dir, key)
@@ -273,7 +270,7 @@ class Store:
             if row["success"]:
                 continue
             with contextlib.suppress(OSError, ValueError):
-                path = failure_path(self.out_dir, row_key(row))
+                path = failure_path(self.out_dir, RunKey.of(row))
                 if stat.S_ISREG(os.lstat(path).st_mode):
                     found.append(path)
         return found

@@ -16,7 +16,6 @@ from benchmarks.bench_csv import write_rows
 from benchmarks.matrix import REPLAY_REPEATS, Matrix
 from benchmarks.measure import COLUMNS, E47_CLOCK, E47_ENGINE, E47_ENGINE_CLOCK, default_start
 from benchmarks.results import Results
-from benchmarks.run_keys import START
 from tests.inline import run_inline
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -276,8 +275,8 @@ def test_typed_rows_and_float_format(good_csv, tmp_path):
     text = good_csv
     (tmp_path / "bench.csv").write_text(text)
     rows = read_rows(tmp_path / "bench.csv")  # e47 at its default start, and its cold arm
-    assert sorted(k[START] for k in rows) == ["cold", "warm"]
-    row = rows[("e47", "high", "situation-2", 50, "warm")]
+    assert sorted(k.start for k in rows) == ["cold", "warm"]
+    row = rows[("e47", "high", "situation-2", 50, "warm", 0)]
     assert row["success"] is True and row["n_steps"] == 50
     assert isinstance(row["step_time_median_us"], float)
     header, *lines = csv.reader(text.splitlines())  # quoted cells (machine) hold commas

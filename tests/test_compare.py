@@ -12,7 +12,7 @@ from benchmarks.__main__ import main as benchmarks_main
 from benchmarks.bench_csv import write_rows
 from benchmarks.compare import main
 from benchmarks.machine import machine_id
-from benchmarks.run_keys import row_key, run_name
+from benchmarks.run_keys import RunKey
 
 from .test_comparison import row
 
@@ -234,7 +234,7 @@ def test_committed_copy_with_one_accurate_false_names_that_run(tmp_path, capsys)
     def inaccurate(r):
         if not changed and r["accurate"] == "True":
             r["accurate"] = "False"
-            changed.append(run_name(row_key(r)))
+            changed.append(RunKey.of(r).name)
 
     code, out, _ = compare(capsys, COMMITTED, rewrite(tmp_path / "acc.csv", inaccurate))
     assert code == 1 and regressed_runs(out) == changed
@@ -268,7 +268,7 @@ def test_a_benchmark_row_carries_the_machine_and_bench_csv_keeps_it(tmp_path):
     from benchmarks.scenarios import paper_scenarios
 
     situation_2 = next(s for s in paper_scenarios() if s.name == "situation-2")
-    measured, _ = run_one("e47", "default", situation_2, 5)
+    measured = run_one("e47", "default", situation_2, 5).row
     assert measured["machine"] == machine_id()
     [kept] = read_rows(write(tmp_path / "bench.csv", [measured])).values()
     assert kept["machine"] == machine_id()

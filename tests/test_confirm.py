@@ -7,7 +7,7 @@ import csv
 import pytest
 
 from benchmarks.__main__ import main
-from benchmarks.bench_csv import read_rows, write_rows
+from benchmarks.bench_csv import StoreError, read_rows, write_rows
 from benchmarks.confirm import (
     CANDIDATES,
     DEFAULT_REPEATS,
@@ -18,7 +18,7 @@ from benchmarks.confirm import (
 from benchmarks.matrix import Matrix
 from benchmarks.measure import default_start
 from benchmarks.results import Results
-from benchmarks.run_keys import KEY, full_key, run_name
+from benchmarks.run_keys import KEY, RunKey
 from benchmarks.scenarios import paper_scenarios
 from benchmarks.verdict import verdicts
 
@@ -91,23 +91,20 @@ def test_the_repeats_are_passes_over_the_candidates_in_order():
     assert run_repeats(None, matrix, jobs, 1, runner) == 0
 
 
-def test_the_key_ends_with_the_repeat_and_an_older_key_means_the_first_run():
+def test_the_key_ends_with_the_repeat_and_names_a_run():
     assert KEY[-1] == "repeat"
-    assert full_key(("e47", "high", "situation-2", 20)) == (
-        "e47",
-        "high",
-        "situation-2",
-        20,
-        "warm",
-        0,
-    )
-    assert run_name(("e47", "high", "situation-2", 20, "warm", 0)) == "e47@high@situation-2@20"
-    assert run_name(("e47", "high", "situation-2", 20, "warm", 1)) == (
-        "e47@high@situation-2@20@warm@1"
-    )
+    first = RunKey("e47", "high", "situation-2", 20, "warm")
+    assert first.repeat == 0 and first.name == "e47@high@situation-2@20"
+    again = first._replace(repeat=1)
+    assert again.name == "e47@high@situation-2@20@warm@1" and again.first() == first
+    assert RunKey("e47", "high", "situation-2", 20, "cold").name == "e47@high@situation-2@20@cold"
+    row = {"solver": "e47", "preset": "high", "scenario": "situation-2", "n_steps": "20"}
+    assert RunKey.of({**row, "start": "warm", "repeat": 1}) == again  # n_steps as an int
+    with pytest.raises(KeyError, match="start"):
+        RunKey.of(row)
 
 
-def test_a_bench_csv_without_the_repeat_column_reads_as_first_runs(tmp_path):
+def test_a_bench_csv_without_the_repeat_column_is_refused_not_resumed(tmp_path):
     path = tmp_path / "bench.csv"
     write_rows(path, [{**_row("e47", "situation-2", 1.0), "run_id": "20261221T000000.000000Z"}])
     with open(path, newline="") as f:
@@ -115,8 +112,9 @@ def test_a_bench_csv_without_the_repeat_column_reads_as_first_runs(tmp_path):
     at = lines[0].index("repeat")
     with open(path, "w", newline="") as f:
         csv.writer(f).writerows([[c for i, c in enumerate(line) if i != at] for line in lines])
-    (key,) = read_rows(path)
-    assert key[-1] == 0
+    with pytest.raises(StoreError, match="missing: repeat") as info:
+        read_rows(path)
+    assert "an older benchmark's cannot be resumed; move it away (or remove it)" in str(info.value)
 
 
 @pytest.mark.parametrize(

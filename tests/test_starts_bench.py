@@ -6,12 +6,14 @@ from __future__ import annotations
 import csv
 import io
 
+import pytest
+
 from benchmarks.__main__ import main
-from benchmarks.bench_csv import read_rows, write_rows
+from benchmarks.bench_csv import StoreError, read_rows, write_rows
 from benchmarks.matrix import Matrix
 from benchmarks.measure import COLUMN_TYPES, COLUMNS, default_start, solver_starts
 from benchmarks.results import Results
-from benchmarks.run_keys import KEY, START
+from benchmarks.run_keys import KEY
 from benchmarks.scenarios import paper_scenarios
 from benchmarks.starts import (
     ARM_PRESET,
@@ -39,8 +41,8 @@ def test_default_starts_are_each_solvers_own():
     assert default_start("not-registered") == "cold"
 
 
-def test_an_older_bench_csv_without_start_resumes_without_redoing_its_rows(tmp_path):
-    matrix = Matrix(("e47", "exact"), ("high",), tuple(SITUATION_2), max_steps=20, arms=False)
+def test_an_older_bench_csv_without_start_is_refused_not_resumed(tmp_path):
+    # Its rows would resume as runs at some start they may not have run: refused in one line.
     rows = [
         {
             "solver": solver,
@@ -48,6 +50,8 @@ def test_an_older_bench_csv_without_start_resumes_without_redoing_its_rows(tmp_p
             "scenario": "situation-2",
             "family": "paper",
             "n_steps": 20,
+            "start": default_start(solver),
+            "repeat": 0,
             "success": True,
             "run_id": "20261214T011209.722151Z",
         }
@@ -60,18 +64,13 @@ def test_an_older_bench_csv_without_start_resumes_without_redoing_its_rows(tmp_p
     buf = io.StringIO()
     csv.writer(buf, lineterminator="\n").writerows([r[:at] + r[at + 1 :] for r in old])
     (tmp_path / "bench.csv").write_text(buf.getvalue())  # as an older harness wrote it
-    assert "start" not in (tmp_path / "bench.csv").read_text().splitlines()[0].split(",")
-    read = read_rows(tmp_path / "bench.csv")
-    assert set(read) == {("e47", "high", "situation-2", 20, "warm", 0),
-                         ("exact", "high", "situation-2", 20, "cold", 0)}  # fmt: skip
-    store = Store(tmp_path, matrix.describe())
-    assert matrix.todo(store, "e47") == [] and matrix.todo(store, "exact") == []
-    # With the arms, only E47's cold arm is left to run.
-    with_arms = Matrix(("e47", "exact"), ("high",), tuple(SITUATION_2), max_steps=20)
-    assert [(p, c.name, a) for p, c, a in with_arms.todo(store, "e47")] == [
-        ("high", "situation-2", "cold")
-    ]
-    assert with_arms.todo(store, "exact") == []
+    older = (tmp_path / "bench.csv").read_text()
+    with pytest.raises(StoreError) as info:
+        Store(tmp_path, {})
+    message = str(info.value)
+    assert "\n" not in message and "missing: start" in message
+    assert "cannot be resumed; move it away (or remove it) and run again" in message
+    assert (tmp_path / "bench.csv").read_text() == older  # left as it was
 
 
 def test_the_arms_run_on_the_trimmed_matrix_only():
@@ -82,8 +81,8 @@ def test_the_arms_run_on_the_trimmed_matrix_only():
     assert arm_jobs("osqp.native", ("default",), scenarios) == []
     assert arm_jobs("quadprog.native", ("high",), scenarios) == []  # cold only: no arm
     matrix = Matrix(("e47",), ("high",), tuple(SITUATION_2))
-    assert [k[START] for k in matrix.keys()] == ["warm", "cold"]
-    assert [k[START] for k in matrix.main_keys()] == ["warm"]
+    assert [k.start for k in matrix.keys()] == ["warm", "cold"]
+    assert [k.start for k in matrix.main_keys()] == ["warm"]
 
 
 def test_bootstrap_ratio_on_a_hand_checked_input():
@@ -104,6 +103,7 @@ def _arm_row(solver, scenario, start, iterations, own_us, success=True):
         "scenario": scenario,
         "family": "paper",
         "start": start,
+        "repeat": 0,
         "success": success,
         "iterations_mean": iterations,
         "backend_time_median_us": own_us,
@@ -154,7 +154,7 @@ def test_results_keep_the_arms_apart_and_save_them_too(tmp_path):
     results = Results.from_rows(rows)
     assert len(results) == 1 and [r["start"] for r in results.arms] == ["cold"]
     results.save(tmp_path / "bench.csv")
-    assert {k[START] for k in read_rows(tmp_path / "bench.csv")} == {"hot", "cold"}
+    assert {k.start for k in read_rows(tmp_path / "bench.csv")} == {"hot", "cold"}
 
 
 def test_a_quick_run_has_cold_and_warm_rows_and_the_payoff_table(
@@ -172,7 +172,7 @@ def test_a_quick_run_has_cold_and_warm_rows_and_the_payoff_table(
         "1",
     ]
     assert main([*args, "--scenarios", "situation-2", "--out", str(tmp_path)]) == 0
-    starts = {(k[0], k[START]) for k in read_rows(tmp_path / "bench.csv")}
+    starts = {(k.solver, k.start) for k in read_rows(tmp_path / "bench.csv")}
     assert starts == {("e47", "warm"), ("e47", "cold"), ("osqp.native", "hot"),
                       ("osqp.native", "cold"), ("osqp.native", "warm")}  # fmt: skip
     report = (tmp_path / "bench.md").read_text()

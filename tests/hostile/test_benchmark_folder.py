@@ -15,7 +15,8 @@ import pytest
 
 from benchmarks.__main__ import main
 from benchmarks.bench_csv import read_rows
-from benchmarks.measure import COLUMNS
+from benchmarks.measure import COLUMNS, RunResult
+from benchmarks.run_keys import RunKey
 from benchmarks.store import Store
 
 #: Each test here starts processes: the integration tier (tests/tiers.py).
@@ -24,7 +25,7 @@ pytestmark = pytest.mark.integration
 ROOT = Path(__file__).resolve().parents[2]
 RUN = ["--solvers", "exact", "--scenarios", "situation-2", "--presets", "high"]
 RUN += ["--max-steps", "20", "--replay-repeats", "0", "--repeats", "1"]
-KEY = ("exact", "high", "situation-2", 20)
+KEY = RunKey("exact", "high", "situation-2", 20, "cold")
 HEADER = ",".join(COLUMNS) + "\n"  # an empty bench.csv: one that a run would read and use
 MARKER = json.dumps({"run_id": "20261214T011209.722151Z", "matrix": {}})
 
@@ -147,13 +148,7 @@ def _trace():
 
 
 def _row():
-    return {
-        "solver": "exact",
-        "preset": "high",
-        "scenario": "situation-2",
-        "n_steps": 20,
-        "success": True,
-    }
+    return {**KEY._asdict(), "success": True}
 
 
 @pytest.mark.parametrize("kind", ["link to another folder", "file"])
@@ -168,7 +163,7 @@ def test_defect_1_and_6_traces_that_is_no_real_folder_keeps_the_row(tmp_path, ki
         (out / "traces").symlink_to(elsewhere, target_is_directory=True)
     warnings = []
     store = Store(out, {}, warn=warnings.append)
-    store.add(_row(), _trace())
+    store.add(RunResult(_row(), _trace()))
     assert read_rows(out / "bench.csv")[KEY]["success"] is True
     says = {
         "file": "is a file, not a folder",
@@ -186,10 +181,10 @@ def test_defect_1_a_name_that_would_leave_the_folder_is_not_written(tmp_path):
     out.mkdir()
     warnings = []
     store = Store(out, {}, warn=warnings.append)
-    store.add({**_row(), "preset": "../../escaped"}, _trace())
+    store.add(RunResult({**_row(), "preset": "../../escaped"}, _trace()))
     assert not (tmp_path / "escaped.npz").exists() and not list(tmp_path.glob("*.npz"))
     assert len(warnings) == 1 and "is not a plain file name" in warnings[0]
-    assert ("exact", "../../escaped", "situation-2", 20) in read_rows(out / "bench.csv")
+    assert KEY._replace(preset="../../escaped") in read_rows(out / "bench.csv")
 
 
 def test_defect_6_a_damaged_or_foreign_trace_is_skipped(tmp_path):
@@ -199,7 +194,7 @@ def test_defect_6_a_damaged_or_foreign_trace_is_skipped(tmp_path):
     os.mkfifo(out / "traces" / "other@high.npz")  # np.load would wait for a writer for ever
     warnings = []
     store = Store(out, {}, warn=warnings.append)
-    store.add(_row(), _trace())
+    store.add(RunResult(_row(), _trace()))
     shutil.copy(out / "traces" / "exact@high.npz", tmp_path / "good.npz")
     (out / "traces" / "exact@high.npz").write_bytes(b"PK\x03\x04 damaged")
     rows = store.run_rows() + [{**_row(), "solver": "other", "run_id": store.run_id}]
@@ -240,7 +235,7 @@ def test_defect_1_a_link_at_a_trace_or_failure_name_is_replaced_not_followed(tmp
     error = SolverError("returned status 'max_iter'", solver="exact", step=3, qp=qp)
     warnings = []
     store = Store(out, {}, warn=warnings.append)
-    store.add({**_row(), "success": False, "failure": str(error), "error": error}, _trace())
+    store.add(RunResult({**_row(), "success": False, "failure": str(error)}, _trace(), error))
     assert victim.read_text() == "precious\n" and warnings == []
     for path in (trace, failure):  # the run's own files, where the links were
         assert not path.is_symlink() and path.read_bytes()[:2] == b"PK"

@@ -13,6 +13,7 @@ import pytest
 
 from benchmarks.bench_csv import read_rows, write_rows
 from benchmarks.matrix import Matrix
+from benchmarks.run_keys import RunKey
 from benchmarks.scenarios import paper_scenarios
 from benchmarks.sequence_replay import replay
 from benchmarks.store import Store, timed_out_after
@@ -25,17 +26,13 @@ pytestmark = pytest.mark.integration
 
 ROOT = Path(__file__).resolve().parents[2]
 SITUATION_2 = {s.name: s for s in paper_scenarios()}["situation-2"]
-KEY = ("slowstart", "high", "situation-2", 20)
+KEY = RunKey("slowstart", "high", "situation-2", 20, "cold")
 OLD_RUN = "20261214T011209.722151Z"
 
 
 def _timed_out_row(failure: str, run_id: str = OLD_RUN) -> dict:
-    solver, preset, scenario, n_steps = KEY
     return {
-        "solver": solver,
-        "preset": preset,
-        "scenario": scenario,
-        "n_steps": n_steps,
+        **KEY._asdict(),
         "success": False,
         "failure": failure,
         "run_id": run_id,

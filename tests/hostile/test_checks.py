@@ -109,7 +109,7 @@ def test_defect_4_the_benchmark_records_a_cheat_as_a_failure(monkeypatch, factor
 
     spec = SolverSpec("cheat", factory, "statadj", "numpy", description="test only")
     monkeypatch.setitem(solvers._REGISTRY, "cheat", spec)
-    row, _ = run_one("cheat", "high", SITUATION_2, 30)
+    row = run_one("cheat", "high", SITUATION_2, 30).row
     assert row["success"] is False and failure in row["failure"]
     assert "max_dev_exact" not in row and "step_time_median_us" not in row
 

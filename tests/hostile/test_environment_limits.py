@@ -13,6 +13,7 @@ import pytest
 
 import benchmarks.__main__ as bench
 from benchmarks.bench_csv import write_rows
+from benchmarks.run_keys import RunKey
 from benchmarks.store import Store
 from statadj.cli import EXIT_ERROR
 from statadj.cli import main as cli_main
@@ -23,7 +24,7 @@ pytestmark = pytest.mark.integration
 ROOT = Path(__file__).resolve().parents[2]
 RUN = ["--solvers", "e47", "--scenarios", "situation-2", "--presets", "high"]
 RUN += ["--max-steps", "20", "--repeats", "1", "--no-arms", "--replay-repeats", "0"]
-KEY = ("e47", "high", "situation-2", 20)
+KEY = RunKey("e47", "high", "situation-2", 20, "cold")
 OLD_RUN = "20261214T011209.722151Z"
 
 
@@ -70,14 +71,13 @@ def test_defect_3_a_row_failed_for_a_malformed_share_is_run_again(tmp_path):
     )
     too_big = "e47 raised InputError: needs 3 GiB, more than 50% (or raise STATADJ_MEMORY_SHARE)"
     rows = [
-        {"solver": s, "preset": "high", "scenario": "situation-2", "n_steps": 20}
-        | {"success": False, "failure": why, "run_id": OLD_RUN}
+        KEY._replace(solver=s)._asdict() | {"success": False, "failure": why, "run_id": OLD_RUN}
         for s, why in (("e47", failure), ("exact", too_big))
     ]
     write_rows(tmp_path / "bench.csv", rows)
     store = Store(tmp_path)
     assert not store.finished(KEY)
-    assert store.finished(("exact", "high", "situation-2", 20))  # a run's own failure stays
+    assert store.finished(KEY._replace(solver="exact"))  # a run's own failure stays
 
 
 def _capped_data(*argv: str, cwd: Path) -> subprocess.CompletedProcess:

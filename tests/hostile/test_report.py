@@ -7,6 +7,7 @@ import pytest
 
 import benchmarks.__main__ as bench
 from benchmarks import plots
+from benchmarks.measure import RunResult
 from benchmarks.results import Results
 from benchmarks.runner import _failure_row
 from statadj import BoundQP, SolverError
@@ -65,10 +66,11 @@ def _failing_runner(saved: bool):
         for solver in matrix.solvers:
             for preset, scenario, start in matrix.todo(store, solver):
                 row = _failure_row(solver, preset, scenario, matrix, "returned 'failed'", start)
+                error = None
                 if saved:
                     qp = BoundQP(np.eye(2), np.ones(2), -np.ones(2), np.ones(2))
-                    row["error"] = SolverError("returned 'failed'", solver=solver, step=3, qp=qp)
-                store.add(row)
+                    error = SolverError("returned 'failed'", solver=solver, step=3, qp=qp)
+                store.add(RunResult(row, failure=error))
 
     return run
 

@@ -19,7 +19,8 @@ import pytest
 
 from benchmarks.bench_csv import read_rows
 from benchmarks.matrix import Matrix
-from benchmarks.runner import _PHASE, _results, run_matrix
+from benchmarks.measure import RunResult
+from benchmarks.runner import Done, Phase, TimedOut, _results, run_matrix
 from benchmarks.scenarios import paper_scenarios
 from benchmarks.store import Store
 from statadj.atomic import FileLock
@@ -63,9 +64,9 @@ def _late(limit: float, after: float) -> list:
     out = queue.Queue()
 
     def worker():
-        out.put((_PHASE, "", limit))
+        out.put(Phase("", limit))
         time.sleep(after)
-        out.put(({"row": "finished"}, None))
+        out.put(Done(RunResult({"row": "finished"})))
 
     threading.Thread(target=worker, daemon=True).start()
     return list(_results(_Alive(), out, 1, 60.0))
@@ -73,8 +74,9 @@ def _late(limit: float, after: float) -> list:
 
 def test_minor_a_limit_under_the_poll_interval_is_enforced():
     # was: a row that arrived within the driver's 0.2 s wait was taken, however late
-    assert _late(0.05, 0.15) == [("timed out after 0.05 s", None)]
-    assert _late(5.0, 0.01) == [({"row": "finished"}, None)]  # one in time is taken
+    (late,) = _late(0.05, 0.15)
+    assert late == TimedOut(0.05, "") and late.failure == "timed out after 0.05 s"
+    assert _late(5.0, 0.01) == [Done(RunResult({"row": "finished"}))]  # one in time is taken
 
 
 def test_defect_12_a_helper_tied_to_its_parent_dies_with_it(tmp_path):
