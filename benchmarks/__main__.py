@@ -13,7 +13,6 @@ from benchmarks import cluster, compare, confirm, one_robot, one_sequence
 from benchmarks.bench_csv import StoreError
 from benchmarks.families import family_scenarios
 from benchmarks.matrix import REPLAY_REPEATS, Matrix, routes, slices
-from benchmarks.noise import flag_noise
 from benchmarks.options import (
     DEFAULT_PRESETS,
     DEFAULT_RANDOM,
@@ -265,8 +264,6 @@ def _run(store: Store, matrix: Matrix, args: argparse.Namespace, full: bool) -> 
     store.complete()
     wall = time.perf_counter() - t0
     keys += confirm.repeat_keys(store, matrix, args.repeats)
-    flag_noise(store.matrix_rows(keys))  # in place: the rows the store holds
-    store.save()
     results = Results.from_rows(store.matrix_rows(keys))
     _write_report(store, results, matrix, args.seed, wall, full, skipped)
     out = store.out_dir

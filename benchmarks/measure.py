@@ -86,8 +86,6 @@ COLUMN_TYPES: dict[str, type] = {
     "max_dev_rel": float,
     "accuracy_delta": float,
     "accurate": bool,
-    "repeat_spread": float,
-    "noisy": bool,
     "max_bound_violation": float,
     "max_joint_violation": float,
     "step_time_median_us": float,

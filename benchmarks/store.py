@@ -283,13 +283,6 @@ class Store:
         """The rows of ``keys`` that bench.csv holds, whichever run wrote them: the report's."""
         return [self.rows[k] for k in keys if k in self.rows]
 
-    def save(self) -> None:
-        """Rewrite bench.csv from the rows held (after :func:`benchmarks.noise.flag_noise`
-        annotated them in place)."""
-        for key, row in self.rows.items():
-            self.rows[key] = {c: parse_cell(c, format_cell(row.get(c, ""))) for c in COLUMNS}
-        self._write()
-
     def complete(self) -> None:
         """Mark the run finished: the next run gets a new id."""
         self.marker.unlink(missing_ok=True)

@@ -141,10 +141,11 @@ def test_a_bench_run_repeats_its_candidates_pinned(tmp_path, inline_runner, no_f
     again = sorted(k[0] for k in rows if k[-1] == 1)
     assert again == ["daqp.native", "e47", "quadprog.native"]  # CANDIDATES: all three pass
     assert len(rows) == 3 * DEFAULT_REPEATS
-    # Every run of a candidate carries its repeats' spread.
-    spread = {k[0]: r["repeat_spread"] for k, r in rows.items()}
-    assert all(isinstance(spread[s], float) for s in again)
-    assert "## Verdict" in (out / "bench.md").read_text()
+    # The repeats' spread is the report's (its noise column), never written into bench.csv.
+    assert not any("repeat_spread" in r or "noisy" in r for r in rows.values())
+    assert "repeat_spread" not in (out / "bench.csv").read_text().splitlines()[0]
+    report = (out / "bench.md").read_text()
+    assert "## Verdict" in report and ("noisy" in report or "quiet" in report)
 
 
 def test_the_repeats_are_the_verdicts_only():

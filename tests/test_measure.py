@@ -187,6 +187,27 @@ def test_a_claimed_but_rejected_answer_is_flagged(monkeypatch, status, claimed):
     assert row["claimed_but_invalid"] is claimed
 
 
+def test_a_failed_row_is_text_and_its_qp_travels_beside_it(monkeypatch):
+    """A failure is text in the row; the SolverError with the failing QP is the RunResult's own
+    field (the store saves it for ``statadj replay``); ``after_run`` is called once, when the
+    timed simulation ends, whether it returned or raised."""
+    from statadj import solvers
+
+    liar = SolverSpec(
+        "liar", lambda preset="default": _Liar(preset, Status.SOLVED), "statadj", "numpy"
+    )
+    monkeypatch.setitem(solvers._REGISTRY, "liar", liar)
+    ended = []
+    failed = run_one("liar", "high", SITUATION_2, 5, after_run=lambda: ended.append("liar"))
+    assert not failed.row["success"] and isinstance(failed.row["failure"], str)
+    assert "error" not in failed.row and failed.trace is None
+    assert isinstance(failed.failure, statadj.SolverError) and failed.failure.qp is not None
+    assert str(failed.failure) == failed.row["failure"]
+    solved = run_one("exact", "high", SITUATION_2, 5, after_run=lambda: ended.append("exact"))
+    assert solved.row["success"] and solved.failure is None
+    assert ended == ["liar", "exact"]
+
+
 def test_residuals_of_own_multipliers_match_qpsolvers():
     qpsolvers = pytest.importorskip("qpsolvers")
     from statadj.solvers.own_residuals import own_residuals

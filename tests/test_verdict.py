@@ -284,7 +284,8 @@ def test_flag_noise_on_synthetic_repeats():
     assert spread[5:] == ["", ""]
     assert [r["noisy"] for r in rows] == [False, False, True, True, True, False, False]
     assert 0.1 < NOISE_SPREAD < 1.0
-    assert COLUMN_TYPES["repeat_spread"] is float and COLUMN_TYPES["noisy"] is bool
+    # Computed when the report is written: bench.csv keeps neither (point 2 of issue 31).
+    assert "repeat_spread" not in COLUMN_TYPES and "noisy" not in COLUMN_TYPES
     assert noise_of(rows[:2]) == "quiet" and noise_of(rows[2:4]) == "noisy"
     assert noise_of(rows[5:6]) == "not measured"
 
