@@ -14,7 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
-from benchmarks.measure import COLUMN_TYPES, COLUMNS
+from benchmarks.bench_row import COLUMN_TYPES, COLUMNS
 from benchmarks.run_keys import KEY, RunKey
 from statadj.atomic import atomic_write_text, read_regular
 
@@ -30,9 +30,9 @@ __all__ = [
     "write_rows",
 ]
 
-#: The type of each column (measure.COLUMN_TYPES; blank allowed but in REQUIRED). A column
-#: missing there (one another harness change adds) is read as a float when it parses as one,
-#: else as text.
+#: The columns that may not be blank (each column's type is its
+#: :class:`~benchmarks.bench_row.BenchRow` field's). A column missing there (one another harness
+#: change adds) is read as a float when it parses as one, else as text.
 REQUIRED = frozenset({*KEY, "success", "run_id"})
 #: How floats are written: 6 significant digits, enough for every metric the report compares.
 FLOAT_FORMAT = ".6g"

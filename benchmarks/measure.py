@@ -25,6 +25,7 @@ from dataclasses import dataclass
 import numpy as np
 
 import statadj
+from benchmarks.bench_row import COLUMN_TYPES, COLUMNS, BenchRow
 from benchmarks.clocks import (
     HIST_EDGES_US,
     OutsideClock,
@@ -61,72 +62,6 @@ __all__ = [
     "run_one",
 ]
 
-
-#: bench.csv columns, in order, with the type each is read back as; times are in microseconds
-#: (us) or seconds (s).
-COLUMN_TYPES: dict[str, type] = {
-    "solver": str,
-    "preset": str,
-    "scenario": str,
-    "family": str,
-    "robot": str,
-    "n_steps": int,
-    "start": str,
-    "repeat": int,
-    "package": str,
-    "version": str,
-    "warm_starts": bool,
-    "success": bool,
-    "failure": str,
-    "failed_step": int,
-    "final_error": float,
-    "final_position_error_m": float,
-    "final_orientation_error_rad": float,
-    "max_dev_exact": float,
-    "max_dev_rel": float,
-    "accuracy_delta": float,
-    "accurate": bool,
-    "max_bound_violation": float,
-    "max_joint_violation": float,
-    "step_time_median_us": float,
-    "step_time_p99_us": float,
-    "step_time_max_us": float,
-    "step_time_p999_us": float,
-    "step_time_hist": str,
-    "slice": str,
-    "final_error_time_s": float,
-    "solve_time_total_s": float,
-    "run_time_s": float,
-    "outside_solve_mean_us": float,
-    "iterations_mean": float,
-    "iterations_max": int,
-    "deadline_misses": int,
-    "deadline_us": float,
-    "clock": str,
-    "backend_time_median_us": float,
-    "backend_time_p99_us": float,
-    "backend_time_max_us": float,
-    "backend_time_total_s": float,
-    "own_clock_flag": str,
-    "floor_median_us": float,
-    "adapter_overhead_us": float,
-    "qpsolvers_build_median_us": float,
-    "qpsolvers_solve_median_us": float,
-    "replay_repeats": int,
-    "replay_wall_median_us": float,
-    "replay_backend_median_us": float,
-    "replay_failures": int,
-    "own_primal_residual_max": float,
-    "own_dual_residual_max": float,
-    "own_duality_gap_max": float,
-    "check_dual_residual_max": float,
-    "check_gap_max": float,
-    "claimed_but_invalid": bool,
-    "machine": str,
-    "load_1min": float,
-    "run_id": str,
-}
-COLUMNS = list(COLUMN_TYPES)
 
 #: Fewest passes of E47's kernel over a run's QPs for the own clock of :data:`E47_ENGINE` (the
 #: fastest of each QP is kept): one preemption on a shared machine would inflate a single one.
@@ -192,8 +127,8 @@ class RunResult:
 
     Attributes
     ----------
-    row : dict
-        The bench.csv row (:data:`COLUMN_TYPES`); a failure is the text in ``failure``.
+    row : BenchRow
+        The bench.csv row; a failure is the text in its ``failure``.
     trace : dict or None
         The figures' trace of a successful traced run (:func:`run_one`).
     failure : statadj.SolverError or None
@@ -201,7 +136,7 @@ class RunResult:
         bench.csv for ``statadj replay`` (:func:`benchmarks.store.failure_path`).
     """
 
-    row: dict
+    row: BenchRow
     trace: dict | None = None
     failure: SolverError | None = None
 
@@ -283,9 +218,10 @@ def run_one(
     (:data:`FLOOR_ROUNDS` each). Deadline misses are steps whose outside time is above
     ``deadline`` (s, default h); ``slice_label`` (e.g. ``first 40 steps``) marks a short slice of
     a slow backend, whose failed run keeps the outside times of the calls it made. Returns the
-    bench.csv row, beside it the :class:`~statadj.SolverError` of a failed QP and, if ``trace``
-    and the run succeeded, a trace for the figures: t, per-step outside times, max_i |θi − θdi|
-    and max_i |θi − θi of the exact oracle's run|. ``start`` is the start arm
+    bench.csv row (a :class:`~benchmarks.bench_row.BenchRow`), beside it the
+    :class:`~statadj.SolverError` of a failed QP and, if ``trace`` and the run succeeded, a trace
+    for the figures: t, per-step outside times, max_i |θi − θdi| and max_i |θi − θi of the exact
+    oracle's run|. ``start`` is the start arm
     (:func:`solver_starts`; None: the solver's default). ``after_run``, if given, is called when
     the timed simulation returns or raises, before the checks, the replay and the trace (the
     runner's worker starts the clock of that phase there).
@@ -314,7 +250,7 @@ def run_one(
                 after_run()
     except Exception as exc:  # a backend raising anything is a failure of that backend
         row = _failed(row, exc, timed if slice_label else None, deadline)
-        return RunResult(row, failure=exc if isinstance(exc, SolverError) else None)
+        return RunResult(BenchRow(**row), failure=exc if isinstance(exc, SolverError) else None)
     qps = scenario.recorded_qps(traj)
     if timed is None:  # the engine: its whole run's wall over its steps, the same every step
         step = traj.solve_time
@@ -332,7 +268,7 @@ def run_one(
         row.update(_replay_measures(name, preset, qps, replay_repeats))
         row.update(_floor_measures(name, preset, qps, FLOOR_ROUNDS))
     row["load_1min"] = os.getloadavg()[0]
-    return RunResult(row, _trace(traj, step, scenario, n_steps) if trace else None)
+    return RunResult(BenchRow(**row), _trace(traj, step, scenario, n_steps) if trace else None)
 
 
 def _first_cells(

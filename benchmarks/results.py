@@ -1,7 +1,7 @@
 """bench.csv as a typed table: the benchmark's rows and the questions the report asks of them.
 
 After qpbenchmark's ``Results``: a pandas DataFrame whose columns have the types of
-:data:`benchmarks.measure.COLUMN_TYPES` (a blank cell is NaN, <NA> or ""), read and written
+:class:`benchmarks.bench_row.BenchRow`'s fields (a blank cell is NaN, <NA> or ""), read and written
 through :mod:`benchmarks.bench_csv`'s parsing and formatting, so the two never disagree.
 """
 
@@ -12,7 +12,8 @@ from collections.abc import Iterable, Iterator
 from pathlib import Path
 
 from benchmarks.bench_csv import read_rows, write_rows
-from benchmarks.measure import COLUMN_TYPES, COLUMNS, default_start
+from benchmarks.bench_row import COLUMN_TYPES, COLUMNS
+from benchmarks.measure import default_start
 
 __all__ = ["Results", "DTYPES"]
 

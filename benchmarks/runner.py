@@ -30,6 +30,7 @@ import time
 from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
 
+from benchmarks.bench_row import BenchRow
 from benchmarks.matrix import REPLAY_PRESET, Job, Matrix
 from benchmarks.measure import RunResult, default_start, registry_name, run_one
 from benchmarks.scenarios import ACCURACY_SCENARIO, Scenario, paper_scenarios
@@ -178,27 +179,27 @@ def _worker(
 
 def _failure_row(
     solver: str, preset: str, scenario: Scenario, matrix: Matrix, why: str, start: str
-) -> dict:
+) -> BenchRow:
+    """The row of a run that no worker finished (it crashed, hung, or was skipped): ``why``."""
     import statadj
 
     spec = {s.name: s for s in statadj.solver_specs()}[registry_name(solver)]
-    return {
-        "solver": solver,
-        "preset": preset,
-        "scenario": scenario.name,
-        "family": scenario.family,
-        "robot": scenario.robot,
-        "n_steps": scenario.n_steps(H, matrix.steps_of(solver)),
-        "start": start,
-        "repeat": matrix.repeat,
-        "slice": matrix.slice_label(solver),
-        "package": spec.package,
-        "version": spec.version or "",
-        "warm_starts": spec.warm_starts,
-        "success": False,
-        "failure": why,
-        "failed_step": None,
-    }
+    return BenchRow(
+        solver=solver,
+        preset=preset,
+        scenario=scenario.name,
+        family=scenario.family,
+        robot=scenario.robot,
+        n_steps=scenario.n_steps(H, matrix.steps_of(solver)),
+        start=start,
+        repeat=matrix.repeat,
+        slice=matrix.slice_label(solver),
+        package=spec.package,
+        version=spec.version or "",
+        warm_starts=spec.warm_starts,
+        success=False,
+        failure=why,
+    )
 
 
 def _results(proc, out: mp.Queue, count: int, setup: float) -> Iterator[Done | Died | TimedOut]:

@@ -225,7 +225,7 @@ class Store:
         removes the key's earlier failure file. The row is written first: a trace or a failure QP
         that cannot be written (a read-only ``traces/``, say) is a warning.
         """
-        row, trace, error = dict(run.row), run.trace, run.failure
+        row, trace, error = run.row.cells(), run.trace, run.failure
         key = RunKey.of(row)
         # What is kept in memory is what bench.csv holds: the same rounding, the same types.
         row["run_id"] = self.run_id

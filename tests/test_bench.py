@@ -269,6 +269,31 @@ def test_damaged_bench_csv_is_refused_in_one_line(damage, says, good_csv, tmp_pa
     assert (tmp_path / "bench.csv").read_text() == damage(text)  # left as it was
 
 
+def test_the_row_dataclass_is_the_schema(tmp_path):
+    """BenchRow's fields are bench.csv's columns and their types; a cell no column names is an
+    error where the row is built, and a row goes to disk and back as its cells."""
+    import dataclasses
+
+    from benchmarks.bench_csv import read_rows, write_rows
+    from benchmarks.bench_row import COLUMN_TYPES, COLUMNS, BenchRow
+    from benchmarks.run_keys import KEY, RunKey
+
+    assert [f.name for f in dataclasses.fields(BenchRow)] == COLUMNS
+    assert COLUMN_TYPES["n_steps"] is int and COLUMN_TYPES["final_error"] is float
+    assert COLUMN_TYPES["success"] is bool and COLUMN_TYPES["failure"] is str
+    assert COLUMNS[: len(KEY)] != list(KEY)  # family and robot sit between scenario and n_steps
+    with pytest.raises(TypeError, match="final_eror"):
+        BenchRow(solver="e47", preset="high", scenario="s", n_steps=5, start="warm", final_eror=1)
+    row = BenchRow(
+        solver="e47", preset="high", scenario="s", n_steps=5, start="warm", success=True,
+        final_error=1.25e-7, failure="", run_id="20261221T000000.000000Z",
+    )  # fmt: skip
+    write_rows(tmp_path / "bench.csv", [row.cells()])
+    back = read_rows(tmp_path / "bench.csv")[RunKey.of(row.cells())]
+    assert back["final_error"] == 1.25e-7 and back["success"] is True
+    assert back["max_dev_exact"] == "" and back["repeat"] == 0  # a blank measure, the first run
+
+
 def test_typed_rows_and_float_format(good_csv, tmp_path):
     from benchmarks.bench_csv import read_rows
 

@@ -161,7 +161,7 @@ def test_theta0_and_theta_d_give_one_scenario_with_those_values(z1):
 def test_a_failure_row_carries_the_robot():
     (s,) = one_robot.robot_scenarios(_args("--robot", "mdpr", "--pairs", "1"))
     row = _failure_row("e47", "high", s, Matrix(("e47",), ("high",), (s,)), "died", "warm")
-    assert row["robot"] == "mdpr" and COLUMNS.index("robot") == COLUMNS.index("family") + 1
+    assert row.robot == "mdpr" and COLUMNS.index("robot") == COLUMNS.index("family") + 1
 
 
 @pytest.mark.integration

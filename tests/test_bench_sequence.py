@@ -45,14 +45,14 @@ def test_a_replay_row_is_judged_against_the_exact_optimum(recorded):
     """A row of a replayed sequence: each answer the solver's, its distance to the exact optimum
     the one solve_sequence measures; no θ, so no joint violation and no final error."""
     (s,) = one_sequence.scenarios(recorded)
-    row = run_one("osqp.native", "low", s, None, start="cold").row
+    row = run_one("osqp.native", "low", s, None, start="cold").row.cells()
     assert row["success"], row["failure"]
     replay = statadj.solve_sequence(s.scheme.qps(STEPS), "osqp.native", preset="low", start="cold")
     assert row["max_dev_exact"] == pytest.approx(replay.max_distance, rel=1e-9)
     assert row["max_dev_exact"] > 1e-9  # osqp at low is visibly off x*, and the row says so
     assert row["n_steps"] == STEPS and row["final_error"] is None
     assert row["max_joint_violation"] is None and row["final_error_time_s"] is None
-    exact = run_one("daqp.native", "high", s, None).row
+    exact = run_one("daqp.native", "high", s, None).row.cells()
     assert exact["success"] and exact["accurate"] and exact["max_dev_exact"] < 1e-12
 
 
@@ -194,5 +194,5 @@ def test_a_qpbenchmark_parquet_set_is_a_sequence_too(tmp_path):
     (s,) = one_sequence.scenarios(str(parquet))
     assert (s.name, s.family, s.n_steps(0.01, None)) == (f"{PREFIX}run_p", "sequence-mine_set", 5)
     assert re.fullmatch(r"mine_set-[0-9a-f]{12}", one_sequence.sequence_folder(str(parquet)))
-    row = run_one("daqp.native", "high", s, None).row
+    row = run_one("daqp.native", "high", s, None).row.cells()
     assert row["success"] and row["accurate"], row["failure"]

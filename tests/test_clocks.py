@@ -45,7 +45,7 @@ def sleeper(monkeypatch):
 
 
 def test_a_solver_that_sleeps_and_reports_a_nanosecond_is_timed_by_its_sleep(sleeper):
-    row = measure.run_one("sleeper", "high", SITUATION_2, 10).row
+    row = measure.run_one("sleeper", "high", SITUATION_2, 10).row.cells()
     assert row["success"], row["failure"]
     assert row["step_time_median_us"] >= 2000.0  # the outside clock sees the sleep
     assert row["own_clock_flag"] == "far below outside clock (10 steps)"
@@ -54,9 +54,9 @@ def test_a_solver_that_sleeps_and_reports_a_nanosecond_is_timed_by_its_sleep(sle
 
 
 def test_a_deadline_below_every_step_misses_every_step(sleeper):
-    row = measure.run_one("sleeper", "high", SITUATION_2, 10, deadline=1e-3).row
+    row = measure.run_one("sleeper", "high", SITUATION_2, 10, deadline=1e-3).row.cells()
     assert row["deadline_misses"] == 10 and row["deadline_us"] == pytest.approx(1000.0)
-    row = measure.run_one("sleeper", "high", SITUATION_2, 10, deadline=1.0).row
+    row = measure.run_one("sleeper", "high", SITUATION_2, 10, deadline=1.0).row.cells()
     assert row["deadline_misses"] == 0
 
 
@@ -197,8 +197,10 @@ def test_a_failed_slice_keeps_the_time_of_its_calls(monkeypatch):
 
     spec = SolverSpec("fails-second", _FailsSecond, "statadj", "numpy", description="test only")
     monkeypatch.setitem(solvers._REGISTRY, "fails-second", spec)
-    row = measure.run_one("fails-second", "high", SITUATION_2, 10, slice_label="first 10 steps").row
+    row = measure.run_one(
+        "fails-second", "high", SITUATION_2, 10, slice_label="first 10 steps"
+    ).row.cells()
     assert not row["success"] and row["failed_step"] == 1 and row["slice"] == "first 10 steps"
     assert row["step_time_median_us"] >= 2000.0  # two calls, the failing one included
-    whole = measure.run_one("fails-second", "high", SITUATION_2, 10).row
-    assert not whole["success"] and "step_time_median_us" not in whole  # no slice: no time
+    whole = measure.run_one("fails-second", "high", SITUATION_2, 10).row.cells()
+    assert not whole["success"] and whole["step_time_median_us"] is None  # no slice: no time

@@ -36,7 +36,7 @@ def scenario(family: str):
 def e47_run(request):
     """E47 through ``Solver.solve`` at ``high``: its row and its trace (per-step times, error)."""
     run = run_one("e47", "high", scenario(request.param), STEPS, trace=True)
-    return run.row, run.trace
+    return run.row.cells(), run.trace
 
 
 def test_step_time_percentiles_and_max_are_of_the_steps(e47_run):
@@ -96,7 +96,7 @@ class _Direct(Solver):
 @pytest.mark.parametrize(("backend", "key"), [("cvxopt", "iterations"), ("ecos", "iter")])
 def test_qpsolvers_iterations_are_the_backends_own_counts(family, backend, key):
     sc = scenario(family)
-    row = run_one(backend, "high", sc, STEPS, start="cold").row
+    row = run_one(backend, "high", sc, STEPS, start="cold").row.cells()
     options = make_solver(backend, preset="high", start="cold").options
     direct = _Direct(backend, key, options)
     sc.simulate(direct, STEPS, H, engine="stepwise")
@@ -110,10 +110,10 @@ def test_qpsolvers_iterations_are_the_backends_own_counts(family, backend, key):
 
 def test_iterations_are_blank_only_for_a_backend_that_reports_none():
     sc = scenario("paper")
-    row = run_one("daqp", "high", sc, STEPS).row  # qpsolvers' daqp interface keeps no count
+    row = run_one("daqp", "high", sc, STEPS).row.cells()  # qpsolvers' daqp interface keeps no count
     assert row["success"] and row["iterations_mean"] is None and row["iterations_max"] is None
     # The exact oracle's clip takes 0 iterations at every step on W = I: a count, not a blank.
-    row = run_one("exact", "high", sc, STEPS).row
+    row = run_one("exact", "high", sc, STEPS).row.cells()
     assert row["iterations_mean"] == 0.0 and row["iterations_max"] == 0
 
 
@@ -128,7 +128,7 @@ def mixed_rows():
         for solver in ("piqp", "quadprog", "daqp.native"):
             for sc in (paper["experiment"], cond["cond-1e5"]):
                 replay = 1 if sc.name == "experiment" and preset == "high" else 0
-                runs.append(run_one(solver, preset, sc, STEPS, replay_repeats=replay).row)
+                runs.append(run_one(solver, preset, sc, STEPS, replay_repeats=replay).row.cells())
     return runs
 
 
@@ -160,7 +160,7 @@ def test_the_replay_rankings_count_replayed_scenarios_only(mixed_rows):
 def test_quadprog_fails_the_ramps_zero_box_as_findings_says():
     quadprog = pytest.importorskip("quadprog")
     sc = {s.name: s for s in family_scenarios(["conditioned"])}["cond-1e5"]
-    row = run_one("quadprog", "high", sc, STEPS).row
+    row = run_one("quadprog", "high", sc, STEPS).row.cells()
     assert not row["success"] and row["failed_step"] == 0
     assert row["failure"].endswith("returned status 'failed'")
     W = np.array(sc.weight)
@@ -171,7 +171,7 @@ def test_quadprog_fails_the_ramps_zero_box_as_findings_says():
     with pytest.raises(ValueError, match="constraints are inconsistent"):
         quadprog.solve_qp(W, -z, C, np.zeros(2 * n), 0)
     quadprog.solve_qp(np.eye(n), -z, C, np.zeros(2 * n), 0)  # W = I solves
-    native = run_one("quadprog.native", "high", sc, STEPS).row
+    native = run_one("quadprog.native", "high", sc, STEPS).row.cells()
     assert native["success"]  # one equality per fixed coordinate
 
 

@@ -268,7 +268,7 @@ def test_a_benchmark_row_carries_the_machine_and_bench_csv_keeps_it(tmp_path):
     from benchmarks.scenarios import paper_scenarios
 
     situation_2 = next(s for s in paper_scenarios() if s.name == "situation-2")
-    measured = run_one("e47", "default", situation_2, 5).row
+    measured = run_one("e47", "default", situation_2, 5).row.cells()
     assert measured["machine"] == machine_id()
     [kept] = read_rows(write(tmp_path / "bench.csv", [measured])).values()
     assert kept["machine"] == machine_id()

@@ -47,7 +47,7 @@ def _steps(name: str) -> int:
 def test_each_backends_own_clock_is_read(name):
     # `low`: the preset at which every solver solves the first steps of Situation 2.
     steps = _steps(name)
-    row = run_one(name, "low", SITUATION_2, steps).row
+    row = run_one(name, "low", SITUATION_2, steps).row.cells()
     assert row["success"], row["failure"]
     assert set(row) <= set(COLUMNS)
     assert row["clock"] == clock_of(name)
@@ -74,7 +74,7 @@ def test_each_backends_own_clock_is_read(name):
 def test_own_multipliers_give_small_residuals_at_high(name):
     if name not in statadj.available_solvers():
         pytest.skip(f"{name} is not installed")
-    row = run_one(name, "high", SITUATION_2, 50).row
+    row = run_one(name, "high", SITUATION_2, 50).row.cells()
     assert row["success"], row["failure"]
     for col in ("own_primal_residual_max", "own_dual_residual_max", "own_duality_gap_max"):
         assert 0.0 <= row[col] < 1e-7, col
@@ -100,7 +100,7 @@ class _Calls:
 def test_e47s_per_call_row_is_timed_from_outside_each_solver_solve_call(monkeypatch):
     calls = _Calls(monkeypatch)
     run = run_one("e47", "high", SITUATION_2, 40, trace=True)
-    row, trace = run.row, run.trace
+    row, trace = run.row.cells(), run.trace
     assert row["success"], row["failure"]
     # One outside time per step, each at least the kernel call the solver timed inside it.
     assert len(calls.times) == 40 and trace["solve_time"].shape == (40,)
@@ -115,7 +115,7 @@ def test_e47s_per_call_row_is_timed_from_outside_each_solver_solve_call(monkeypa
 def test_e47_engine_row_is_a_share_of_the_compiled_run(monkeypatch):
     calls = _Calls(monkeypatch)
     run = run_one(E47_ENGINE, "high", SITUATION_2, 40, trace=True, replay_repeats=2)
-    row, trace = run.row, run.trace
+    row, trace = run.row.cells(), run.trace
     assert row["success"], row["failure"]
     assert calls.times == []  # the engine never goes through Solver.solve
     share = trace["solve_time"]
@@ -123,7 +123,7 @@ def test_e47_engine_row_is_a_share_of_the_compiled_run(monkeypatch):
     assert row["step_time_median_us"] == row["step_time_p99_us"] == row["step_time_max_us"]
     assert row["clock"] == E47_ENGINE_CLOCK and row["clock"].startswith(NO_CALL_CLOCK)
     assert row["package"] == "statadj" and row["backend_time_median_us"] > 0
-    assert "replay_wall_median_us" not in row  # no per-QP call to replay
+    assert row["replay_wall_median_us"] is None  # no per-QP call to replay
 
 
 def test_e47_engine_own_clock_is_the_kernel_for_the_runs_w(monkeypatch):
@@ -138,7 +138,7 @@ def test_e47_engine_own_clock_is_the_kernel_for_the_runs_w(monkeypatch):
     monkeypatch.setattr(measure, "e47_kernel_times", kernel_times)
     cond = conditioned_scenarios()[0]
     for scenario, kind in ((SITUATION_2, "identity"), (cond, "constant")):
-        row = run_one(E47_ENGINE, "high", scenario, 20).row
+        row = run_one(E47_ENGINE, "high", scenario, 20).row.cells()
         assert row["success"] and row["backend_time_median_us"] == pytest.approx(0.1)
         assert seen[-1][0] == kind
         W = np.eye(6) if scenario.weight is None else np.array(scenario.weight)
@@ -155,13 +155,13 @@ def test_replay_columns_only_when_asked(monkeypatch):
     fake = types.SimpleNamespace(has_floor=lambda solver: False, floor=None)
     monkeypatch.setitem(sys.modules, "benchmarks.floors", fake)
     monkeypatch.setattr(benchmarks, "floors", fake, raising=False)  # once imported, read here
-    row = run_one("daqp.native", "high", SITUATION_2, 40, replay_repeats=2).row
-    assert "floor_median_us" not in row and "adapter_overhead_us" not in row
+    row = run_one("daqp.native", "high", SITUATION_2, 40, replay_repeats=2).row.cells()
+    assert row["floor_median_us"] is None and row["adapter_overhead_us"] is None
     assert row["replay_repeats"] == 2 and row["replay_failures"] == 0
     assert 0 < row["replay_backend_median_us"] <= row["replay_wall_median_us"]
     assert row["load_1min"] >= 0
-    row = run_one("daqp.native", "high", SITUATION_2, 40).row
-    assert "replay_wall_median_us" not in row
+    row = run_one("daqp.native", "high", SITUATION_2, 40).row.cells()
+    assert row["replay_wall_median_us"] is None
 
 
 class _Liar(Solver):
@@ -182,7 +182,7 @@ def test_a_claimed_but_rejected_answer_is_flagged(monkeypatch, status, claimed):
 
     spec = SolverSpec("liar", lambda preset="default": _Liar(preset, status), "statadj", "numpy")
     monkeypatch.setitem(solvers._REGISTRY, "liar", spec)
-    row = run_one("liar", "high", SITUATION_2, 5).row
+    row = run_one("liar", "high", SITUATION_2, 5).row.cells()
     assert not row["success"]
     assert row["claimed_but_invalid"] is claimed
 
@@ -199,12 +199,12 @@ def test_a_failed_row_is_text_and_its_qp_travels_beside_it(monkeypatch):
     monkeypatch.setitem(solvers._REGISTRY, "liar", liar)
     ended = []
     failed = run_one("liar", "high", SITUATION_2, 5, after_run=lambda: ended.append("liar"))
-    assert not failed.row["success"] and isinstance(failed.row["failure"], str)
-    assert "error" not in failed.row and failed.trace is None
+    assert not failed.row.success and isinstance(failed.row.failure, str)
+    assert "error" not in failed.row.cells() and failed.trace is None
     assert isinstance(failed.failure, statadj.SolverError) and failed.failure.qp is not None
-    assert str(failed.failure) == failed.row["failure"]
+    assert str(failed.failure) == failed.row.failure
     solved = run_one("exact", "high", SITUATION_2, 5, after_run=lambda: ended.append("exact"))
-    assert solved.row["success"] and solved.failure is None
+    assert solved.row.success and solved.failure is None
     assert ended == ["liar", "exact"]
 
 

@@ -74,7 +74,7 @@ def test_a_task_row_has_pose_errors_and_no_joint_error(scenarios):
     """daqp at high on a Panda target: every answer within δ of the exact optimum; the row's
     final_error is blank and the pose errors are the run's own."""
     s = scenarios[0]
-    row = run_one("daqp.native", "high", s, STEPS).row
+    row = run_one("daqp.native", "high", s, STEPS).row.cells()
     assert row["success"], row["failure"]
     assert row["accurate"] and row["max_dev_exact"] < 1e-9
     assert row["final_error"] is None

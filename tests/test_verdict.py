@@ -317,7 +317,7 @@ def test_the_detail_table_fits_the_page():
 )
 def test_distance_columns_recomputed_on_a_tiny_run(solver, scenario, preset):
     task = PAPER[scenario]
-    row = run_one(solver, preset, task, 30).row
+    row = run_one(solver, preset, task, 30).row.cells()
     # The same deterministic run, with a solver made as run_one makes it.
     traj = task.simulate(make_solver(solver, preset=preset), 30, H, engine="stepwise")
     theta = traj.theta[:-1]
@@ -334,7 +334,7 @@ def test_distance_columns_recomputed_on_a_tiny_run(solver, scenario, preset):
 
 def test_a_run_farther_than_delta_is_not_accurate(monkeypatch):
     monkeypatch.setattr(measure, "distance", lambda preset: -1.0)  # no answer is that close
-    row = run_one("e47", "high", SITUATION_2, 5).row
+    row = run_one("e47", "high", SITUATION_2, 5).row.cells()
     assert row["success"] and row["accurate"] is False
 
 

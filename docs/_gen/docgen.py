@@ -3,7 +3,8 @@
 Each function returns Markdown for one placeholder ``<!-- gen: NAME ARGS -->`` of a page (see
 :data:`GENERATORS`) or one generated page (a backend's, the API reference). Nothing here holds a
 fact of its own but the column descriptions of ``columns.md`` beside this file, which the build
-checks against ``benchmarks.measure.COLUMN_TYPES`` both ways.
+checks against ``benchmarks.bench_row.COLUMN_TYPES`` (the ``BenchRow`` dataclass's fields)
+both ways.
 """
 
 from __future__ import annotations
@@ -298,7 +299,7 @@ def column_descriptions() -> dict[str, str]:
 
 def columns_table() -> str:
     """bench.csv's columns in order, each with the type it is read as and its description."""
-    from benchmarks.measure import COLUMN_TYPES
+    from benchmarks.bench_row import COLUMN_TYPES
 
     described = column_descriptions()
     missing = [c for c in COLUMN_TYPES if c not in described]
@@ -306,7 +307,7 @@ def columns_table() -> str:
     if missing or stale:
         raise GenError(
             f"docs/_gen/columns.md: describe the bench.csv columns {missing} and drop {stale} "
-            "(benchmarks.measure.COLUMN_TYPES is the schema)"
+            "(benchmarks.bench_row.BenchRow is the schema)"
         )
     rows = [(_code(c), t.__name__, described[c]) for c, t in COLUMN_TYPES.items()]
     return table(("column", "type", "what"), rows)

@@ -8,6 +8,7 @@ import os
 import shutil
 import subprocess
 import sys
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -15,6 +16,7 @@ import pytest
 
 from benchmarks.__main__ import main
 from benchmarks.bench_csv import read_rows
+from benchmarks.bench_row import BenchRow
 from benchmarks.measure import COLUMNS, RunResult
 from benchmarks.run_keys import RunKey
 from benchmarks.store import Store
@@ -147,8 +149,8 @@ def _trace():
     return {"t": np.arange(3.0), "solve_time": np.ones(3)}
 
 
-def _row():
-    return {**KEY._asdict(), "success": True}
+def _row() -> BenchRow:
+    return BenchRow(**KEY._asdict(), success=True)
 
 
 @pytest.mark.parametrize("kind", ["link to another folder", "file"])
@@ -181,7 +183,7 @@ def test_defect_1_a_name_that_would_leave_the_folder_is_not_written(tmp_path):
     out.mkdir()
     warnings = []
     store = Store(out, {}, warn=warnings.append)
-    store.add(RunResult({**_row(), "preset": "../../escaped"}, _trace()))
+    store.add(RunResult(replace(_row(), preset="../../escaped"), _trace()))
     assert not (tmp_path / "escaped.npz").exists() and not list(tmp_path.glob("*.npz"))
     assert len(warnings) == 1 and "is not a plain file name" in warnings[0]
     assert KEY._replace(preset="../../escaped") in read_rows(out / "bench.csv")
@@ -197,7 +199,7 @@ def test_defect_6_a_damaged_or_foreign_trace_is_skipped(tmp_path):
     store.add(RunResult(_row(), _trace()))
     shutil.copy(out / "traces" / "exact@high.npz", tmp_path / "good.npz")
     (out / "traces" / "exact@high.npz").write_bytes(b"PK\x03\x04 damaged")
-    rows = store.run_rows() + [{**_row(), "solver": "other", "run_id": store.run_id}]
+    rows = store.run_rows() + [{**_row().cells(), "solver": "other", "run_id": store.run_id}]
     assert store.traces(rows) == {}
     assert warnings == [
         f"warning: {out / 'traces' / 'exact@high.npz'} is unreadable (BadZipFile): not plotted"
@@ -235,7 +237,7 @@ def test_defect_1_a_link_at_a_trace_or_failure_name_is_replaced_not_followed(tmp
     error = SolverError("returned status 'max_iter'", solver="exact", step=3, qp=qp)
     warnings = []
     store = Store(out, {}, warn=warnings.append)
-    store.add(RunResult({**_row(), "success": False, "failure": str(error)}, _trace(), error))
+    store.add(RunResult(replace(_row(), success=False, failure=str(error)), _trace(), error))
     assert victim.read_text() == "precious\n" and warnings == []
     for path in (trace, failure):  # the run's own files, where the links were
         assert not path.is_symlink() and path.read_bytes()[:2] == b"PK"

@@ -109,9 +109,9 @@ def test_defect_4_the_benchmark_records_a_cheat_as_a_failure(monkeypatch, factor
 
     spec = SolverSpec("cheat", factory, "statadj", "numpy", description="test only")
     monkeypatch.setitem(solvers._REGISTRY, "cheat", spec)
-    row = run_one("cheat", "high", SITUATION_2, 30).row
+    row = run_one("cheat", "high", SITUATION_2, 30).row.cells()
     assert row["success"] is False and failure in row["failure"]
-    assert "max_dev_exact" not in row and "step_time_median_us" not in row
+    assert row["max_dev_exact"] is None and row["step_time_median_us"] is None
 
 
 @pytest.mark.parametrize(

@@ -52,8 +52,8 @@ def liar(monkeypatch):
 
 def test_defect_4_a_sleeper_that_claims_a_nanosecond_is_ranked_by_its_sleep(liar):
     liar(2e-3)
-    lied = measure.run_one("liar", "high", SITUATION_2, STEPS).row
-    honest = measure.run_one("e47", "high", SITUATION_2, STEPS).row
+    lied = measure.run_one("liar", "high", SITUATION_2, STEPS).row.cells()
+    honest = measure.run_one("e47", "high", SITUATION_2, STEPS).row.cells()
     assert lied["success"] and honest["success"]
     assert lied["step_time_median_us"] >= 2000.0
     assert lied["own_clock_flag"].startswith("far below outside clock")
@@ -63,6 +63,6 @@ def test_defect_4_a_sleeper_that_claims_a_nanosecond_is_ranked_by_its_sleep(liar
 
 def test_defect_4_a_28_ms_step_misses_every_10_ms_deadline(liar):
     liar(28e-3)
-    row = measure.run_one("liar", "high", SITUATION_2, STEPS).row
+    row = measure.run_one("liar", "high", SITUATION_2, STEPS).row.cells()
     assert row["deadline_misses"] == STEPS and row["deadline_us"] == pytest.approx(1e4)
     assert row["step_time_median_us"] >= 28_000.0
