@@ -59,7 +59,7 @@ class Results:
         arms = [r for r in rows if r.get("start", "") not in ("", defaults[r["solver"]])]
         main = [r for r in rows if r.get("start", "") in ("", defaults[r["solver"]])]
         # A column the store does not know yet (a newer bench.csv's, or a test's) is kept as text.
-        extra = sorted({c for r in rows for c in r} - set(COLUMNS) - {"error"})
+        extra = sorted({c for r in rows for c in r} - set(COLUMNS))
         columns = COLUMNS + extra
         df = pd.DataFrame.from_records(main, columns=columns)
         for column, kind in COLUMN_TYPES.items():
