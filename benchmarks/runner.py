@@ -40,7 +40,7 @@ from statadj.signals import tie_to_parent
 from statadj.solvers.backends import BACKENDS
 from statadj.solvers.backends.shared import jax_float64
 
-__all__ = ["run_matrix"]
+__all__ = ["Died", "Done", "Phase", "TimedOut", "run_matrix"]
 
 #: Steps of the discarded warm-up run before a (solver, robot, kind of W)'s timed runs.
 WARMUP_STEPS = 20
