@@ -23,7 +23,7 @@ import math
 from collections.abc import Iterable
 from dataclasses import dataclass, field
 
-from benchmarks.measure import default_start
+from benchmarks.bench_entries import default_start
 from benchmarks.run_keys import RunKey
 from statadj.model.paper import RUNS, TABLE_III
 

@@ -12,8 +12,8 @@ from collections.abc import Iterable, Iterator
 from pathlib import Path
 
 from benchmarks.bench_csv import read_rows, write_rows
+from benchmarks.bench_entries import default_start
 from benchmarks.bench_row import COLUMN_TYPES, COLUMNS
-from benchmarks.measure import default_start
 
 __all__ = ["Results", "DTYPES"]
 

@@ -6,7 +6,7 @@ from __future__ import annotations
 from collections.abc import Mapping
 from typing import NamedTuple
 
-from benchmarks.measure import default_start
+from benchmarks.bench_entries import default_start
 
 __all__ = ["KEY", "RunKey"]
 
@@ -25,7 +25,7 @@ class RunKey(NamedTuple):
     n_steps : int
         The steps the run covers (a step cap shortens a scenario).
     start : str
-        The start arm (:func:`~benchmarks.measure.solver_starts`).
+        The start arm (:attr:`~benchmarks.bench_entries.BenchEntry.starts`).
     repeat : int
         Which run of the same case (0: the first; :mod:`benchmarks.confirm` adds the others).
     """

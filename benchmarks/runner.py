@@ -30,9 +30,10 @@ import time
 from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
 
+from benchmarks.bench_entries import default_start, entry
 from benchmarks.bench_row import BenchRow
 from benchmarks.matrix import REPLAY_PRESET, Job, Matrix
-from benchmarks.measure import RunResult, default_start, registry_name, run_one
+from benchmarks.measure import RunResult, run_one
 from benchmarks.scenarios import ACCURACY_SCENARIO, Scenario, paper_scenarios
 from benchmarks.store import TIMED_OUT, Store
 from statadj.model.paper import H
@@ -100,9 +101,9 @@ def _hide_jax(solver: str) -> None:
     and qpax adapters: 4–5 s of every qpsolvers worker's start-up, a fifth of ``make bench``'s
     overhead, for nothing. A solver the backend table does not know (a plugin's) sees JAX.
     """
-    name = registry_name(solver)
-    row = BACKENDS.get(name.removesuffix(".native"))
-    builtin = row is not None or name in ("e47", "exact")
+    bench = entry(solver, maybe_plugin=True)  # before the worker imports its plugins
+    row = BACKENDS.get(bench.solver.removesuffix(".native"))
+    builtin = row is not None or bench.kind == "core"
     if builtin and (row is None or row.prepare is not jax_float64):
         sys.modules.setdefault("jax", None)  # None in sys.modules: import raises ImportError
 
@@ -183,7 +184,7 @@ def _failure_row(
     """The row of a run that no worker finished (it crashed, hung, or was skipped): ``why``."""
     import statadj
 
-    spec = {s.name: s for s in statadj.solver_specs()}[registry_name(solver)]
+    spec = {s.name: s for s in statadj.solver_specs()}[entry(solver).solver]
     return BenchRow(
         solver=solver,
         preset=preset,

@@ -16,6 +16,8 @@ package's ``__init__`` runs before any of its modules, whoever imports them.
 from __future__ import annotations
 
 import ast
+import re
+import shutil
 import textwrap
 from pathlib import Path
 
@@ -186,6 +188,74 @@ def _cycle_in(component: set[str], edges: dict[str, dict[str, int]]) -> list[str
     raise AssertionError(f"{component} is not strongly connected")  # pragma: no cover
 
 
+#: The harness's layers, lowest first (docs/contributing.md, *Layout*, names each module under
+#: its layer): inputs (what runs: arguments, scenarios, families), measuring (one run and its
+#: clocks), storing (bench.csv and a run's files), statistics (what the stored rows say; they
+#: start no process), running (processes over the matrix: the confirmation pass asks the
+#: statistics which candidates to run again), reporting (bench.md and its figures), commands
+#: (the entry points and their options). ``benchmarks`` is the package's ``__init__``, which
+#: every module's import runs first.
+BENCHMARK_LAYERS = (
+    (
+        "inputs",
+        (
+            "benchmarks",
+            "bench_entries",
+            "arguments",
+            "scenarios",
+            "task_family",
+            "recorded",
+            "families",
+            "machine",
+        ),
+    ),
+    ("measuring", ("bench_row", "clocks", "floors", "measure", "sequence_replay", "peers")),
+    ("storing", ("bench_csv", "run_keys", "store", "results")),
+    (
+        "statistics",
+        (
+            "cells",
+            "intervals",
+            "noise",
+            "verdict",
+            "realtime",
+            "profiles",
+            "summary",
+            "findings",
+            "starts",
+        ),
+    ),
+    ("running", ("matrix", "runner", "cluster", "confirm")),
+    ("reporting", ("verdict_report", "starts_report", "report_tables", "report", "plots")),
+    (
+        "commands",
+        (
+            "__main__",
+            "options",
+            "one_robot",
+            "one_sequence",
+            "comparison",
+            "compare_report",
+            "compare",
+            "engine_speed",
+            "sweep_scaling",
+            "peers_report",
+        ),
+    ),
+)
+
+#: The reproduction's layers, lowest first: the runs the paper reports (and the baselines'
+#: comparison, the stopping floor), the tables' numbers, their Markdown and the figures, the two
+#: reports, the two commands.
+REPRODUCE_LAYERS = (
+    ("runs", ("reproduce", "runs", "floor", "baselines_run")),
+    ("numbers", ("tables",)),
+    ("writing", ("sections", "figures")),
+    ("reports", ("report", "baselines_report")),
+    ("commands", ("__main__", "baselines")),
+)
+
+
 def layer_of(module: str) -> str:
     """The layer of a module: its subpackage or, for a top-level module, its own name; the
     package's own name for its ``__init__``."""
@@ -193,12 +263,22 @@ def layer_of(module: str) -> str:
     return parts[0] if len(parts) == 1 else parts[1]
 
 
-def problems(root: Path, package: str, layers=LAYERS, cli: str = "cli") -> list[str]:
+def problems(
+    root: Path,
+    package: str,
+    layers=LAYERS,
+    cli: str = "cli",
+    titles: tuple[str, ...] = (),
+    declared_in: str = "LAYERS",
+) -> list[str]:
     """Every broken rule in the package at ``root``: an import of the CLI from outside it (the
-    ``__main__`` entry point may), an import cycle, an import of a later layer."""
+    ``__main__`` entry point may), an import cycle, an import of a later layer, a module of no
+    layer. ``titles`` names the layers in the messages (else a module's own entry does);
+    ``declared_in``, the constant a module of no layer is to be placed in."""
     known = modules(root, package)
     edges = graph(root, package)
     rank = {name: i for i, names in enumerate(layers) for name in names}
+    title = dict(enumerate(titles))
     found = []
     for module, targets in sorted(edges.items()):
         mine = layer_of(module)
@@ -208,11 +288,22 @@ def problems(root: Path, package: str, layers=LAYERS, cli: str = "cli") -> list[
             if theirs == cli and mine not in (cli, "__main__"):
                 found.append(f"{where}: {module} imports the CLI ({target})")
             elif mine in rank and theirs in rank and rank[theirs] > rank[mine]:
-                found.append(f"{where}: {module} ({mine}) imports {target} ({theirs}), above it")
+                ours, above = (title.get(rank[n], n) for n in (mine, theirs))
+                found.append(f"{where}: {module} ({ours}) imports {target} ({above}), above it")
     unplaced = {layer_of(m) for m in known} - set(rank) - {"__main__"}
-    found += [f"{name!r} is in no layer: place it in LAYERS" for name in sorted(unplaced)]
+    found += [f"{name!r} is in no layer: place it in {declared_in}" for name in sorted(unplaced)]
     found += cycle_problems(root, package)
     return found
+
+
+def named_layers(layers, declared_in: str = "LAYERS") -> dict:
+    """``problems``' keywords for a package whose layers are named, (title, modules) pairs,
+    declared in the constant ``declared_in``."""
+    return {
+        "layers": tuple(names for _, names in layers),
+        "titles": tuple(t for t, _ in layers),
+        "declared_in": f"{declared_in} (tests/test_layers.py) and docs/contributing.md's layout",
+    }
 
 
 def cycle_problems(root: Path, package: str) -> list[str]:
@@ -227,9 +318,42 @@ def test_the_library_keeps_its_layers():
     assert problems(ROOT / "statadj", "statadj") == []
 
 
-@pytest.mark.parametrize("top", ["reproduce", "benchmarks"])
-def test_the_reproduction_and_the_benchmark_have_no_import_cycle(top):
-    assert cycle_problems(ROOT / top, top) == []
+@pytest.mark.parametrize(
+    ("top", "layers", "declared"),
+    [
+        ("benchmarks", BENCHMARK_LAYERS, "BENCHMARK_LAYERS"),
+        ("reproduce", REPRODUCE_LAYERS, "REPRODUCE_LAYERS"),
+    ],
+)
+def test_the_benchmark_and_the_reproduction_keep_their_layers(top, layers, declared):
+    """Each module imports its own layer or lower ones, sits in a layer, and no cycle."""
+    assert problems(ROOT / top, top, **named_layers(layers, declared)) == []
+
+
+def test_every_declared_harness_module_exists():
+    """A module removed or renamed leaves no stale entry in the layers."""
+    for top, layers in (("benchmarks", BENCHMARK_LAYERS), ("reproduce", REPRODUCE_LAYERS)):
+        known = {layer_of(m) for m in modules(ROOT / top, top)} | {"__main__"}
+        declared = [name for _, names in layers for name in names]
+        assert sorted(set(declared) - known) == [], top
+        assert len(declared) == len(set(declared)), f"{top}: a module in two layers"
+
+
+def test_the_layout_names_each_harness_module_under_its_layer():
+    """docs/contributing.md's row of the package names each module in its layer's part."""
+    text = (ROOT / "docs" / "contributing.md").read_text(encoding="utf-8")
+    for top, layers in (("benchmarks", BENCHMARK_LAYERS), ("reproduce", REPRODUCE_LAYERS)):
+        row = next(line for line in text.splitlines() if line.startswith(f"| `{top}/` |"))
+        titles = [title.capitalize() for title, _ in layers]
+        heads = [re.search(rf" {t}(?: \([^)]*\))?: ", row) for t in titles]
+        assert all(heads), f"{top}: a layer's part (e.g. 'Inputs: ...') missing from its row"
+        starts = [head.start() for head in heads]
+        assert starts == sorted(starts), f"{top}: the layers in another order than the test's"
+        for (_, names), begin, end in zip(layers, starts, [*starts[1:], len(row)], strict=True):
+            part = row[begin:end]
+            shown = [n for n in names if n not in (top, "__main__")]
+            missing = [n for n in shown if f"`{n}`" not in part and f"`{n}/`" not in part]
+            assert missing == [], f"{top}: {part[:40]}"
 
 
 def test_the_benchmark_and_the_reproduction_use_the_library_not_its_cli():
@@ -296,4 +420,162 @@ def test_the_checks_can_fail(tmp_path):
         "pkg/high/e.py:1: pkg.high.e imports the CLI (pkg.cli)",
         "pkg/high/f.py:2: pkg.high.f imports the CLI (pkg.cli)",
         "pkg/low/c.py:1: pkg.low.c (low) imports pkg.high.d (high), above it",
+    ]
+
+
+def test_the_named_layers_can_fail(tmp_path):
+    """An upward import inside a function and a module left out of the layers are each reported,
+    by their layers' names."""
+    root = tmp_path / "bench"
+    _write(
+        root,
+        {
+            "__init__.py": "",
+            "inputs.py": "def f():\n    from bench.stats import g\n",
+            "stats.py": "from bench import inputs\ng = 1\n",
+            "new.py": "",
+        },
+    )
+    layers = (("inputs", ("bench", "inputs")), ("statistics", ("stats",)))
+    assert problems(root, "bench", **named_layers(layers)) == [
+        "bench/inputs.py:2: bench.inputs (inputs) imports bench.stats (statistics), above it",
+        "'new' is in no layer: place it in LAYERS (tests/test_layers.py) and"
+        " docs/contributing.md's layout",
+        "import cycle: bench.inputs -> bench.stats -> bench.inputs",
+    ]
+
+
+def test_the_harness_check_finds_a_planted_upward_import(tmp_path):
+    """The real benchmarks/ with one planted line, an input module importing a command, fails
+    the check: the rule reads the tree, not a list of known answers."""
+    copy = tmp_path / "benchmarks"
+    shutil.copytree(ROOT / "benchmarks", copy, ignore=shutil.ignore_patterns("__pycache__"))
+    planted = copy / "arguments.py"
+    text = planted.read_text(encoding="utf-8")
+    planted.write_text(text + "\n\ndef _planted():\n    import benchmarks.sweep_scaling\n")
+    found = problems(copy, "benchmarks", **named_layers(BENCHMARK_LAYERS))
+    assert len(found) == 1 and found[0].startswith("benchmarks/arguments.py:")
+    assert found[0].endswith(
+        "benchmarks.arguments (inputs) imports benchmarks.sweep_scaling (commands), above it"
+    )
+
+
+#: The page that lists the library's internal names the harness may import (and says why).
+HARNESS_INTERNALS = ROOT / "docs" / "api" / "harness.md"
+
+
+def module_all(module: str, root: Path = ROOT) -> set[str] | None:
+    """The ``__all__`` of the library module ``module`` (read, not imported), None without one."""
+    base = root.joinpath(*module.split("."))
+    path = base.with_suffix(".py") if base.with_suffix(".py").exists() else base / "__init__.py"
+    for node in ast.parse(path.read_text(encoding="utf-8")).body:
+        targets = node.targets if isinstance(node, ast.Assign) else []
+        if any(getattr(t, "id", None) == "__all__" for t in targets):
+            return set(ast.literal_eval(node.value))
+    return None
+
+
+def documented_internals(page: Path) -> dict[str, set[str]]:
+    """Module → the names the page's table lists for it (``| `module` | names | why |``)."""
+    found: dict[str, set[str]] = {}
+    for line in page.read_text(encoding="utf-8").splitlines():
+        row = re.match(r"\| `(statadj[\w.]*)` \| ([^|]*) \|", line)
+        if row:
+            found.setdefault(row[1], set()).update(re.findall(r"\[`(\w+)`\]", row[2]))
+    return found
+
+
+def library_names(root: Path) -> list[tuple[str, str, str]]:
+    """(file:line, module, name) of every library name a module under ``root`` imports: each
+    ``from statadj[.m] import name`` and each ``statadj.name`` read after ``import statadj``; a
+    module name after ``import statadj.m`` (which hides what it reads) as name ``*``."""
+    found = []
+    for path in sorted(root.rglob("*.py")):
+        tree = ast.parse(path.read_text(encoding="utf-8"), str(path))
+        where = path.relative_to(root.parent)
+        whole = False
+        for node in ast.walk(tree):
+            if isinstance(node, ast.ImportFrom) and not node.level and node.module:
+                if node.module.partition(".")[0] == "statadj":
+                    found += [(f"{where}:{node.lineno}", node.module, a.name) for a in node.names]
+            elif isinstance(node, ast.Import):
+                for alias in node.names:
+                    whole |= alias.name == "statadj" and alias.asname is None
+                    if alias.name.startswith("statadj."):
+                        found.append((f"{where}:{node.lineno}", alias.name, "*"))
+        if whole:
+            found += [
+                (f"{where}:{node.lineno}", "statadj", node.attr)
+                for node in ast.walk(tree)
+                if isinstance(node, ast.Attribute)
+                and isinstance(node.value, ast.Name)
+                and node.value.id == "statadj"
+            ]
+    return found
+
+
+def name_problems(root: Path, page: Path, library: Path = ROOT) -> list[str]:
+    """Every library name the code under ``root`` imports that is neither public (in
+    ``statadj.__all__``) nor a documented internal (in its module's ``__all__`` and listed on
+    ``page``), and every name ``page`` lists that the code no longer imports."""
+    public = module_all("statadj", library) or set()
+    listed = documented_internals(page)
+    used: set[tuple[str, str]] = set()
+    found = []
+    for where, module, name in library_names(root):
+        used.add((module, name))
+        if name == "*":
+            found.append(f"{where}: import {module}: import the names it uses from it instead")
+        elif module == "statadj":
+            if name not in public:
+                found.append(f"{where}: statadj.{name} is not public (statadj.__all__)")
+        elif name not in (module_all(module, library) or set()):
+            found.append(f"{where}: {module}.{name} is not in its module's __all__")
+        elif name not in public and name not in listed.get(module, set()):
+            found.append(f"{where}: {module}.{name} is neither public nor listed in {page.name}")
+    found += [
+        f"{page.name} lists {module}.{name}, which nothing under {root.name}/ imports"
+        for module, names in sorted(listed.items())
+        for name in sorted(names)
+        if (module, name) not in used
+    ]
+    return found
+
+
+def test_the_harness_uses_public_or_documented_names():
+    assert name_problems(ROOT / "benchmarks", HARNESS_INTERNALS) == []
+
+
+def test_the_name_check_can_fail(tmp_path):
+    """A private name, a public name read through ``import statadj`` that is not public, a name
+    outside its module's ``__all__``, a whole submodule imported, an internal the page does not
+    list, and a row of the page nothing imports: each is reported; a public name imported from
+    its own module and a listed internal pass."""
+    root = tmp_path / "bench"
+    _write(
+        root,
+        {
+            "a.py": """\
+                import statadj
+                import statadj.sweep.chunks
+                from statadj import simulate
+                from statadj.qp.problem import BoundQP
+                from statadj.io.render import md_table, _RULES
+                from statadj.model.paper import H
+                statadj.simulate, statadj.not_there
+            """,
+        },
+    )
+    page = tmp_path / "harness.md"
+    page.write_text(
+        "| `statadj.io.render` | [`md_table`][statadj.io.render.md_table] | tables |\n"
+        "| `statadj.atomic` | [`child`][statadj.atomic.child] | paths |\n",
+        encoding="utf-8",
+    )
+    assert name_problems(root, page) == [
+        "bench/a.py:2: import statadj.sweep.chunks: import the names it uses from it instead",
+        "bench/a.py:5: statadj.io.render._RULES is not in its module's __all__",
+        "bench/a.py:6: statadj.model.paper.H is neither public nor listed in harness.md",
+        "bench/a.py:7: statadj.not_there is not public (statadj.__all__)",
+        "harness.md lists statadj.atomic.child, which nothing under bench/ imports",
     ]

@@ -10,8 +10,9 @@ import pytest
 
 from benchmarks.__main__ import main
 from benchmarks.bench_csv import StoreError, read_rows, write_rows
+from benchmarks.bench_entries import default_start, entry
 from benchmarks.matrix import Matrix
-from benchmarks.measure import COLUMN_TYPES, COLUMNS, default_start, solver_starts
+from benchmarks.measure import COLUMN_TYPES, COLUMNS
 from benchmarks.results import Results
 from benchmarks.run_keys import KEY
 from benchmarks.scenarios import paper_scenarios
@@ -21,8 +22,8 @@ from benchmarks.starts import (
     arm_jobs,
     bootstrap_ratio,
     payoff_rows,
-    payoff_section,
 )
+from benchmarks.starts_report import payoff_section
 from benchmarks.store import Store
 
 SITUATION_2 = [s for s in paper_scenarios() if s.name == "situation-2"]
@@ -34,11 +35,11 @@ def test_the_start_column_is_typed_and_in_the_key():
 
 
 def test_default_starts_are_each_solvers_own():
-    assert default_start("e47") == "warm" and solver_starts("e47") == ("warm", "cold")
-    assert solver_starts("e47.engine") == ("warm",)
+    assert default_start("e47") == "warm" and entry("e47").starts == ("warm", "cold")
+    assert entry("e47.engine").starts == ("warm",)
     assert default_start("exact") == "cold"
-    assert solver_starts("osqp.native") == ("hot", "cold", "warm")
-    assert default_start("not-registered") == "cold"
+    assert entry("osqp.native").starts == ("hot", "cold", "warm")
+    assert default_start("not-registered") == "cold"  # a stored row of a plugin not imported
 
 
 def test_an_older_bench_csv_without_start_is_refused_not_resumed(tmp_path):
