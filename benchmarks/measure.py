@@ -19,11 +19,14 @@ from __future__ import annotations
 import os
 import time
 import traceback
+from collections.abc import Callable
+from dataclasses import dataclass
 
 import numpy as np
 
 import statadj
 from benchmarks.bench_entries import EXACT, entry
+from benchmarks.bench_row import COLUMN_TYPES, COLUMNS, BenchRow
 from benchmarks.clocks import (
     HIST_EDGES_US,
     OutsideClock,
@@ -47,77 +50,10 @@ __all__ = [
     "COLUMN_TYPES",
     "HIST_EDGES_US",
     "step_histogram",
+    "RunResult",
     "run_one",
 ]
 
-
-#: bench.csv columns, in order, with the type each is read back as; times are in microseconds
-#: (us) or seconds (s).
-COLUMN_TYPES: dict[str, type] = {
-    "solver": str,
-    "preset": str,
-    "scenario": str,
-    "family": str,
-    "robot": str,
-    "n_steps": int,
-    "start": str,
-    "repeat": int,
-    "package": str,
-    "version": str,
-    "warm_starts": bool,
-    "success": bool,
-    "failure": str,
-    "failed_step": int,
-    "final_error": float,
-    "final_position_error_m": float,
-    "final_orientation_error_rad": float,
-    "max_dev_exact": float,
-    "max_dev_rel": float,
-    "accuracy_delta": float,
-    "accurate": bool,
-    "repeat_spread": float,
-    "noisy": bool,
-    "max_bound_violation": float,
-    "max_joint_violation": float,
-    "step_time_median_us": float,
-    "step_time_p99_us": float,
-    "step_time_max_us": float,
-    "step_time_p999_us": float,
-    "step_time_hist": str,
-    "slice": str,
-    "final_error_time_s": float,
-    "solve_time_total_s": float,
-    "run_time_s": float,
-    "outside_solve_mean_us": float,
-    "iterations_mean": float,
-    "iterations_max": int,
-    "deadline_misses": int,
-    "deadline_us": float,
-    "clock": str,
-    "backend_time_median_us": float,
-    "backend_time_p99_us": float,
-    "backend_time_max_us": float,
-    "backend_time_total_s": float,
-    "own_clock_flag": str,
-    "floor_median_us": float,
-    "adapter_overhead_us": float,
-    "qpsolvers_build_median_us": float,
-    "qpsolvers_solve_median_us": float,
-    "replay_repeats": int,
-    "replay_wall_median_us": float,
-    "replay_backend_median_us": float,
-    "replay_failures": int,
-    "own_primal_residual_max": float,
-    "own_dual_residual_max": float,
-    "own_duality_gap_max": float,
-    "check_dual_residual_max": float,
-    "check_gap_max": float,
-    "claimed_but_invalid": bool,
-    "machine": str,
-    "load_1min": float,
-    "run_id": str,
-}
-COLUMNS = list(COLUMN_TYPES)
 
 #: Fewest passes of E47's kernel over a run's QPs for the own clock of
 #: :data:`~benchmarks.bench_entries.E47_ENGINE` (the fastest of each QP is kept): one preemption
@@ -125,6 +61,26 @@ COLUMNS = list(COLUMN_TYPES)
 KERNEL_REPEATS = 3
 #: Passes of the binding floor and of the adapter over a run's QPs, in turn (A, B, A, B, …).
 FLOOR_ROUNDS = 2
+
+
+@dataclass(frozen=True)
+class RunResult:
+    """What one run hands the store: its bench.csv row, beside it a trace and the failure.
+
+    Attributes
+    ----------
+    row : BenchRow
+        The bench.csv row; a failure is the text in its ``failure``.
+    trace : dict or None
+        The figures' trace of a successful traced run (:func:`run_one`).
+    failure : statadj.SolverError or None
+        The error of a run that failed on a QP, with that QP: the store saves it beside
+        bench.csv for ``statadj replay`` (:func:`benchmarks.store.failure_path`).
+    """
+
+    row: BenchRow
+    trace: dict | None = None
+    failure: SolverError | None = None
 
 
 def _clocks(results: list[QPResult], solver: str, outside: list[float], deadline: float) -> dict:
@@ -192,7 +148,8 @@ def run_one(
     repeat: int = 0,
     deadline: float = H,
     slice_label: str = "",
-) -> tuple[dict, dict | None]:
+    after_run: Callable[[], None] | None = None,
+) -> RunResult:
     """Run ``scenario`` with a fresh ``solver`` at ``preset``, started ``start``; never raises.
 
     ``solver`` is a registry name, run step by step through ``Solver.solve`` on the outside clock
@@ -204,9 +161,13 @@ def run_one(
     (:data:`FLOOR_ROUNDS` each). Deadline misses are steps whose outside time is above
     ``deadline`` (s, default h); ``slice_label`` (e.g. ``first 40 steps``) marks a short slice of
     a slow backend, whose failed run keeps the outside times of the calls it made. Returns the
-    bench.csv row and, if ``trace`` and the run succeeded, a trace for the figures: t, per-step
-    outside times, max_i |θi − θdi| and max_i |θi − θi of the exact oracle's run|. ``start`` is
-    the start arm (:attr:`~benchmarks.bench_entries.BenchEntry.starts`; None: the solver's default).
+    bench.csv row (a :class:`~benchmarks.bench_row.BenchRow`), beside it the
+    :class:`~statadj.SolverError` of a failed QP and, if ``trace`` and the run succeeded, a trace
+    for the figures: t, per-step outside times, max_i |θi − θdi| and max_i |θi − θi of the exact
+    oracle's run|. ``start`` is the start arm (:attr:`~benchmarks.bench_entries.BenchEntry.starts`;
+    None: the solver's default). ``after_run``, if given, is called when the timed simulation
+    returns or raises, before the checks, the replay and the trace (the runner's worker starts
+    the clock of that phase there).
     """
     bench = entry(solver)
     name = bench.solver
@@ -223,12 +184,17 @@ def run_one(
         # timed from outside its call, the list appends outside that clock.
         timed = None if engine else OutsideClock(qp_solver)
         t0 = time.perf_counter()
-        traj = scenario.simulate(
-            timed or qp_solver, n_steps, H, engine="auto" if engine else "stepwise"
-        )
-        run_time = time.perf_counter() - t0
+        try:
+            traj = scenario.simulate(
+                timed or qp_solver, n_steps, H, engine="auto" if engine else "stepwise"
+            )
+        finally:
+            run_time = time.perf_counter() - t0
+            if after_run is not None:
+                after_run()
     except Exception as exc:  # a backend raising anything is a failure of that backend
-        return _failed(row, exc, timed if slice_label else None, deadline), None
+        row = _failed(row, exc, timed if slice_label else None, deadline)
+        return RunResult(BenchRow(**row), failure=exc if isinstance(exc, SolverError) else None)
     qps = scenario.recorded_qps(traj)
     if timed is None:  # the engine: its whole run's wall over its steps, the same every step
         step = traj.solve_time
@@ -246,7 +212,7 @@ def run_one(
         row.update(_replay_measures(name, preset, qps, replay_repeats))
         row.update(_floor_measures(name, preset, qps, FLOOR_ROUNDS))
     row["load_1min"] = os.getloadavg()[0]
-    return row, (_trace(traj, step, scenario, n_steps) if trace else None)
+    return RunResult(BenchRow(**row), _trace(traj, step, scenario, n_steps) if trace else None)
 
 
 def _first_cells(
@@ -278,14 +244,13 @@ def _first_cells(
 
 
 def _failed(row: dict, exc: Exception, timed: OutsideClock | None, deadline: float) -> dict:
-    """``row`` of a run that raised ``exc``: a :class:`~statadj.SolverError` (its QP kept for the
-    store) or anything else a backend raised; ``timed``, a slice's clock, keeps its calls' times."""
+    """``row`` of a run that raised ``exc`` (a :class:`~statadj.SolverError`, or anything else a
+    backend raised), the failure as text; ``timed``, a slice's clock, keeps its calls' times."""
     if isinstance(exc, SolverError):
         row["failure"] = str(exc)
         row["failed_step"] = exc.step
         # qpbenchmark's "correct rate": the solver said it solved, the check says otherwise.
         row["claimed_but_invalid"] = exc.status == "invalid"
-        row["error"] = exc  # the store saves its QP beside bench.csv, for `statadj replay`
         if timed is not None and timed.outside:
             # A slice is a slow backend's one number: the calls it made, the failing one
             # included (it returned), are its time, on a row that says it failed.

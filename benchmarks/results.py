@@ -1,7 +1,7 @@
 """bench.csv as a typed table: the benchmark's rows and the questions the report asks of them.
 
 After qpbenchmark's ``Results``: a pandas DataFrame whose columns have the types of
-:data:`benchmarks.measure.COLUMN_TYPES` (a blank cell is NaN, <NA> or ""), read and written
+:class:`benchmarks.bench_row.BenchRow`'s fields (a blank cell is NaN, <NA> or ""), read and written
 through :mod:`benchmarks.bench_csv`'s parsing and formatting, so the two never disagree.
 """
 
@@ -13,7 +13,7 @@ from pathlib import Path
 
 from benchmarks.bench_csv import read_rows, write_rows
 from benchmarks.bench_entries import default_start
-from benchmarks.measure import COLUMN_TYPES, COLUMNS
+from benchmarks.bench_row import COLUMN_TYPES, COLUMNS
 
 __all__ = ["Results", "DTYPES"]
 
@@ -59,7 +59,7 @@ class Results:
         arms = [r for r in rows if r.get("start", "") not in ("", defaults[r["solver"]])]
         main = [r for r in rows if r.get("start", "") in ("", defaults[r["solver"]])]
         # A column the store does not know yet (a newer bench.csv's, or a test's) is kept as text.
-        extra = sorted({c for r in rows for c in r} - set(COLUMNS) - {"error"})
+        extra = sorted({c for r in rows for c in r} - set(COLUMNS))
         columns = COLUMNS + extra
         df = pd.DataFrame.from_records(main, columns=columns)
         for column, kind in COLUMN_TYPES.items():

@@ -210,7 +210,7 @@ BENCHMARK_LAYERS = (
             "machine",
         ),
     ),
-    ("measuring", ("clocks", "floors", "measure", "sequence_replay", "peers")),
+    ("measuring", ("bench_row", "clocks", "floors", "measure", "sequence_replay", "peers")),
     ("storing", ("bench_csv", "run_keys", "store", "results")),
     (
         "statistics",

@@ -284,7 +284,8 @@ def test_flag_noise_on_synthetic_repeats():
     assert spread[5:] == ["", ""]
     assert [r["noisy"] for r in rows] == [False, False, True, True, True, False, False]
     assert 0.1 < NOISE_SPREAD < 1.0
-    assert COLUMN_TYPES["repeat_spread"] is float and COLUMN_TYPES["noisy"] is bool
+    # Computed when the report is written: bench.csv keeps neither (point 2 of issue 31).
+    assert "repeat_spread" not in COLUMN_TYPES and "noisy" not in COLUMN_TYPES
     assert noise_of(rows[:2]) == "quiet" and noise_of(rows[2:4]) == "noisy"
     assert noise_of(rows[5:6]) == "not measured"
 
@@ -316,7 +317,7 @@ def test_the_detail_table_fits_the_page():
 )
 def test_distance_columns_recomputed_on_a_tiny_run(solver, scenario, preset):
     task = PAPER[scenario]
-    row, _ = run_one(solver, preset, task, 30)
+    row = run_one(solver, preset, task, 30).row.cells()
     # The same deterministic run, with a solver made as run_one makes it.
     traj = task.simulate(make_solver(solver, preset=preset), 30, H, engine="stepwise")
     theta = traj.theta[:-1]
@@ -333,7 +334,7 @@ def test_distance_columns_recomputed_on_a_tiny_run(solver, scenario, preset):
 
 def test_a_run_farther_than_delta_is_not_accurate(monkeypatch):
     monkeypatch.setattr(measure, "distance", lambda preset: -1.0)  # no answer is that close
-    row, _ = run_one("e47", "high", SITUATION_2, 5)
+    row = run_one("e47", "high", SITUATION_2, 5).row.cells()
     assert row["success"] and row["accurate"] is False
 
 

@@ -8,6 +8,7 @@ import os
 import shutil
 import subprocess
 import sys
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -15,7 +16,9 @@ import pytest
 
 from benchmarks.__main__ import main
 from benchmarks.bench_csv import read_rows
-from benchmarks.measure import COLUMNS
+from benchmarks.bench_row import BenchRow
+from benchmarks.measure import COLUMNS, RunResult
+from benchmarks.run_keys import RunKey
 from benchmarks.store import Store
 
 #: Each test here starts processes: the integration tier (tests/tiers.py).
@@ -24,7 +27,7 @@ pytestmark = pytest.mark.integration
 ROOT = Path(__file__).resolve().parents[2]
 RUN = ["--solvers", "exact", "--scenarios", "situation-2", "--presets", "high"]
 RUN += ["--max-steps", "20", "--replay-repeats", "0", "--repeats", "1"]
-KEY = ("exact", "high", "situation-2", 20)
+KEY = RunKey("exact", "high", "situation-2", 20, "cold")
 HEADER = ",".join(COLUMNS) + "\n"  # an empty bench.csv: one that a run would read and use
 MARKER = json.dumps({"run_id": "20261214T011209.722151Z", "matrix": {}})
 
@@ -146,14 +149,8 @@ def _trace():
     return {"t": np.arange(3.0), "solve_time": np.ones(3)}
 
 
-def _row():
-    return {
-        "solver": "exact",
-        "preset": "high",
-        "scenario": "situation-2",
-        "n_steps": 20,
-        "success": True,
-    }
+def _row() -> BenchRow:
+    return BenchRow(**KEY._asdict(), success=True)
 
 
 @pytest.mark.parametrize("kind", ["link to another folder", "file"])
@@ -168,7 +165,7 @@ def test_defect_1_and_6_traces_that_is_no_real_folder_keeps_the_row(tmp_path, ki
         (out / "traces").symlink_to(elsewhere, target_is_directory=True)
     warnings = []
     store = Store(out, {}, warn=warnings.append)
-    store.add(_row(), _trace())
+    store.add(RunResult(_row(), _trace()))
     assert read_rows(out / "bench.csv")[KEY]["success"] is True
     says = {
         "file": "is a file, not a folder",
@@ -186,10 +183,10 @@ def test_defect_1_a_name_that_would_leave_the_folder_is_not_written(tmp_path):
     out.mkdir()
     warnings = []
     store = Store(out, {}, warn=warnings.append)
-    store.add({**_row(), "preset": "../../escaped"}, _trace())
+    store.add(RunResult(replace(_row(), preset="../../escaped"), _trace()))
     assert not (tmp_path / "escaped.npz").exists() and not list(tmp_path.glob("*.npz"))
     assert len(warnings) == 1 and "is not a plain file name" in warnings[0]
-    assert ("exact", "../../escaped", "situation-2", 20) in read_rows(out / "bench.csv")
+    assert KEY._replace(preset="../../escaped") in read_rows(out / "bench.csv")
 
 
 def test_defect_6_a_damaged_or_foreign_trace_is_skipped(tmp_path):
@@ -199,10 +196,10 @@ def test_defect_6_a_damaged_or_foreign_trace_is_skipped(tmp_path):
     os.mkfifo(out / "traces" / "other@high.npz")  # np.load would wait for a writer for ever
     warnings = []
     store = Store(out, {}, warn=warnings.append)
-    store.add(_row(), _trace())
+    store.add(RunResult(_row(), _trace()))
     shutil.copy(out / "traces" / "exact@high.npz", tmp_path / "good.npz")
     (out / "traces" / "exact@high.npz").write_bytes(b"PK\x03\x04 damaged")
-    rows = store.run_rows() + [{**_row(), "solver": "other", "run_id": store.run_id}]
+    rows = store.run_rows() + [{**_row().cells(), "solver": "other", "run_id": store.run_id}]
     assert store.traces(rows) == {}
     assert warnings == [
         f"warning: {out / 'traces' / 'exact@high.npz'} is unreadable (BadZipFile): not plotted"
@@ -240,7 +237,7 @@ def test_defect_1_a_link_at_a_trace_or_failure_name_is_replaced_not_followed(tmp
     error = SolverError("returned status 'max_iter'", solver="exact", step=3, qp=qp)
     warnings = []
     store = Store(out, {}, warn=warnings.append)
-    store.add({**_row(), "success": False, "failure": str(error), "error": error}, _trace())
+    store.add(RunResult(replace(_row(), success=False, failure=str(error)), _trace(), error))
     assert victim.read_text() == "precious\n" and warnings == []
     for path in (trace, failure):  # the run's own files, where the links were
         assert not path.is_symlink() and path.read_bytes()[:2] == b"PK"
