@@ -184,12 +184,10 @@ def test_a_failed_row_is_text_and_its_qp_travels_beside_it(monkeypatch):
     """A failure is text in the row; the SolverError with the failing QP is the RunResult's own
     field (the store saves it for ``statadj replay``); ``after_run`` is called once, when the
     timed simulation ends, whether it returned or raised."""
-    from statadj import solvers
-
     liar = SolverSpec(
         "liar", lambda preset="default": _Liar(preset, Status.SOLVED), "statadj", "numpy"
     )
-    monkeypatch.setitem(solvers._REGISTRY, "liar", liar)
+    with_solvers(monkeypatch, liar)
     ended = []
     failed = run_one("liar", "high", SITUATION_2, 5, after_run=lambda: ended.append("liar"))
     assert not failed.row.success and isinstance(failed.row.failure, str)
