@@ -4,6 +4,7 @@
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import numpy as np
 
@@ -19,6 +20,8 @@ __all__ = [
     "kappa_h",
     "MOST_STEPS",
     "steps_for",
+    "RunLength",
+    "run_length",
     "robot_or_mdpr",
     "states",
     "per_row",
@@ -138,6 +141,26 @@ def steps_for(duration: float, h: float, name: str = "duration") -> int:
     if n_steps < 1 or abs(n_steps * h - duration) > 1e-9 * max(1.0, duration):
         raise InputError(f"{name} = {duration} s must be a positive whole multiple of h = {h} s")
     return n_steps
+
+
+class RunLength(NamedTuple):
+    """A run's step h (s), its duration T (s) and its N steps, N h = T, checked by
+    [`run_length`][statadj.validation.run_length]."""
+
+    h: float
+    duration: float
+    n_steps: int
+
+
+def run_length(h: object, duration: object, kappa: float, tau: float) -> RunLength:
+    """``h`` > 0 with κh ≤ 1 ([`kappa_h`][statadj.validation.kappa_h]), and ``duration`` (None:
+    τ, the ramp's) a positive whole multiple of it ([`steps_for`][statadj.validation.steps_for])."""
+    h = positive("h", h)
+    kappa_h(kappa, h)
+    if duration is None:
+        return RunLength(h, tau, steps_for(tau, h, "tau (the duration by default)"))
+    duration = positive("duration", duration)
+    return RunLength(h, duration, steps_for(duration, h))
 
 
 def robot_or_mdpr(robot: object):

@@ -28,7 +28,7 @@ from statadj.qp.presets import acceptance, check_preset
 from statadj.runs.trajectory import Trajectory
 from statadj.scheme.adjustment import Scheme
 from statadj.solvers import make_solver
-from statadj.validation import kappa_h, positive, steps_for, vector, within
+from statadj.validation import run_length, vector, within
 
 __all__ = ["LoopRun", "closed_loop", "open_loop"]
 
@@ -134,10 +134,7 @@ def closed_loop(
     theta0 = vector("theta0", theta0, robot.n)
     within("theta0", theta0, robot.theta_lo, robot.theta_hi, " rad")
     scheme = Scheme(robot, theta_d, lam=lam, kappa=kappa, tau=tau, ramp=True)
-    h = positive("h", h)
-    kappa_h(scheme.kappa, h)
-    duration = scheme.tau if duration is None else positive("duration", duration)
-    n_steps = steps_for(duration, h)
+    h, duration, n_steps = run_length(h, duration, scheme.kappa, scheme.tau)
     qp_solver = make_solver(solver, preset=check_preset(preset))
     eps = acceptance(qp_solver.preset)
     qp_solver.reset()

@@ -25,11 +25,9 @@ from statadj.scheme.adjustment import Scheme
 from statadj.solvers import make_solver
 from statadj.validation import (
     flag,
-    kappa_h,
     one_of,
-    positive,
     robot_or_mdpr,
-    steps_for,
+    run_length,
     vector,
     within,
 )
@@ -123,14 +121,7 @@ def simulate(
     if np.ndim(theta_d) != 1:
         raise InputError(f"theta_d must have shape ({robot.n},), got shape {np.shape(theta_d)}")
     scheme = Scheme(robot, theta_d, lam=lam, kappa=kappa, tau=tau, ramp=ramp, weight=weight)
-    h = positive("h", h)
-    kappa_h(scheme.kappa, h)
-    if duration is None:
-        duration = scheme.tau
-        n_steps = steps_for(duration, h, "tau (the duration by default)")
-    else:
-        duration = positive("duration", duration)
-        n_steps = steps_for(duration, h)
+    h, duration, n_steps = run_length(h, duration, scheme.kappa, scheme.tau)
     qp_solver = solver_for(solver, preset)
     eps = acceptance(qp_solver.preset)
     engine = one_of("engine", engine, ENGINES)

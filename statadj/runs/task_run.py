@@ -27,7 +27,7 @@ from statadj.qp.problem import Solver
 from statadj.runs.posed import PosedQPs, QPKeeper
 from statadj.runs.simulate import solver_for
 from statadj.scheme.task import DAMPING, GAIN, TaskScheme
-from statadj.validation import flag, kappa_h, positive, steps_for, vector, within
+from statadj.validation import flag, run_length, vector, within
 
 __all__ = ["TaskTrajectory", "simulate_task"]
 
@@ -152,14 +152,7 @@ def simulate_task(
     )
     theta0 = vector("theta0", theta0, robot.n)
     within("theta0", theta0, robot.theta_lo, robot.theta_hi, " rad")
-    h = positive("h", h)
-    kappa_h(scheme.kappa, h)
-    if duration is None:
-        duration = scheme.tau
-        n_steps = steps_for(duration, h, "tau (the duration by default)")
-    else:
-        duration = positive("duration", duration)
-        n_steps = steps_for(duration, h)
+    h, duration, n_steps = run_length(h, duration, scheme.kappa, scheme.tau)
     qp_solver = solver_for(solver, preset)
     record_qps = flag("record_qps", record_qps)
     return _task_loop(scheme, theta0, n_steps, h, duration, qp_solver, record_qps)
