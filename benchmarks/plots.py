@@ -66,6 +66,15 @@ def _panels(solvers: list[str]) -> list[tuple[str, list[str]]]:
     return out
 
 
+def _log_scale(ax, axis: str = "y") -> None:
+    """A log scale on ``axis``; a panel whose data sit at one value (only failed runs, drawn at
+    h, and the deadline line) gets a decade either side instead of singular limits."""
+    lo, hi = ax.dataLim.intervaly if axis == "y" else ax.dataLim.intervalx
+    if 0 < lo < np.inf and np.isclose(lo, hi, rtol=1e-9, atol=0):
+        (ax.set_ylim if axis == "y" else ax.set_xlim)(lo / 10, hi * 10)
+    (ax.set_yscale if axis == "y" else ax.set_xscale)("log")
+
+
 def _deadline(ax, horizontal: bool = True) -> None:
     """The deadline h, where failed runs are drawn."""
     line = ax.axhline if horizontal else ax.axvline
@@ -93,7 +102,7 @@ def plot_times(
             ax.scatter([i + 1], [FAIL_US], **_FAILED)
         _deadline(ax)
         ax.set_xticks(range(1, len(names) + 1), names, rotation=30, ha="right")
-        ax.set_yscale("log")
+        _log_scale(ax, "y")
         ax.set_ylabel("µs")
         ax.set_title(
             f"family paper, Situation 2 (λ = 1, τ = 10 s), preset {preset}: {STEP_CLOCK},"
@@ -234,7 +243,7 @@ def plot_clocks(results: Results, path: Path, preset: str = "high") -> None:
         if lost:
             ax.scatter([FAIL_US] * len(lost), y[len(shares) :], **_FAILED, label="no solved run")
         ax.set_yticks(y, [t.solver for t in shares] + lost, fontsize=8)
-        ax.set_xscale("log")
+        _log_scale(ax, "x")
         ax.set_xlabel("median per-step time (µs)")
         ax.set_title(
             f"family {fam}, preset {preset}: where the time goes (no 2nd bar: no own clock)"
@@ -283,7 +292,7 @@ def plot_family_times(results: Results, path: Path, family: str) -> bool:
         ax.scatter(bad["solver"].map(x), [FAIL_US] * len(bad), **_FAILED)
         _deadline(ax)
         ax.set_xticks(range(len(order)), order, rotation=35, ha="right", fontsize=8)
-        ax.set_yscale("log")
+        _log_scale(ax, "y")
         ax.set_ylabel("µs")
         ax.set_title(f"family {family}, preset {preset}: {STEP_CLOCK}", fontsize=10)
         ax.grid(True, which="both", axis="y", alpha=0.3)
@@ -333,7 +342,7 @@ def plot_family_hist(results: Results, path: Path, family: str, preset: str = "h
                 style = {**_FAILED, "color": plt.cm.tab10.colors[i]}
                 ax.scatter([FAIL_US * 1.15**i], [1.0], **style, label=None if c.sum() else label)
         _deadline(ax, horizontal=False)
-        ax.set_xscale("log")
+        _log_scale(ax, "x")
         ax.set_ylim(0, 1.05)
         ax.set_ylabel("share of steps")
         ax.set_title(f"family {family}, preset {preset}, {title}: {STEP_CLOCK}", fontsize=9)
@@ -361,7 +370,7 @@ def plot_profiles(results: Results, path: Path, family: str) -> bool:
         best = sorted(prof.ratios, key=lambda s: (-prof.rho(s, np.inf)[0], -prof.rho(s, 1)[0], s))
         for solver in best[:PANEL_SERIES]:
             ax.step(grid, prof.rho(solver, grid), where="post", label=f"{solver}")
-        ax.set_xscale("log")
+        _log_scale(ax, "x")
         ax.set_xlim(1.0, top)
         ax.set_ylim(-0.02, 1.02)
         ax.set_xlabel("τ (× the fastest on each scenario)")

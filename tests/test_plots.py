@@ -117,3 +117,21 @@ def test_bench_clocks_has_a_panel_per_family_with_its_failures(results, drawn, t
     assert _crosses(drawn["c2.png"]) == 1 and "highs" in [
         t.get_text() for t in ax.get_yticklabels()
     ]
+
+
+def test_a_panel_whose_runs_all_failed_draws_its_crosses_without_a_warning(tmp_path):
+    """Such a panel holds one value (h, where a failed run is drawn, and the deadline line): it
+    gets a decade either side, not matplotlib's singular-limits warning. The times figure of a
+    family whose every run failed; the histogram's natives panel when only e47 solved."""
+    import warnings
+
+    natives = [
+        _row(s, "cond-1", "doomed", "high", 1.0, ok=False) for s in ("daqp.native", "osqp.native")
+    ]
+    doomed = Results.from_rows([_row("e47", "cond-1", "doomed", "high", 1.0, ok=False), *natives])
+    half = Results.from_rows([_row("e47", "cond-1", "doomed", "high", 1.0), *natives])
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        assert plots.plot_family_times(doomed, tmp_path / "t.png", "doomed")
+        assert plots.plot_family_hist(half, tmp_path / "h.png", "doomed")
+    assert (tmp_path / "t.png").stat().st_size > 0 and (tmp_path / "h.png").stat().st_size > 0
