@@ -77,16 +77,18 @@ class Trim(NamedTuple):
 
 
 #: The default matrix's trims, each where it costs least information, so that ``make bench``
-#: stays within 10 minutes (issue 29); the report prints them as its inputs.
+#: stays within 10 minutes (issue 29); bench.md prints them, after the trims of its own run's
+#: families (their steps, the random pairs).
 TRIMS = (
     Trim(
         "the mid preset is not run (--all-presets runs it)",
         "default's acceptance already asks its ε = 1e-6",
     ),
     Trim(
-        "the verdict's two candidates per group run 3 times at high and default; at low once",
-        "the verdict reports high and default; low's acceptance (1e-3) ranks answers 0.05–0.3"
-        " off the optimum, so no verdict is drawn there",
+        "only the three fastest solvers of each clock per group and preset run again (3 runs in"
+        " all, interleaved: benchmarks.confirm); every other solver runs once",
+        "a verdict line needs 3 runs of each of its two candidates per scenario; the third is"
+        " there in case the repeats put it second",
     ),
     Trim(
         f"a qpsolvers route of a backend with a native adapter runs at {ROUTE_PRESET} on"
@@ -106,8 +108,8 @@ TRIMS = (
         "the clock tables and the adapter overheads are read at that preset",
     ),
     Trim(
-        "the start arms (cold, warm, hot beyond a solver's default) run at one preset on a few"
-        " scenarios (benchmarks.starts)",
+        "the start arms (cold, warm, hot beyond a solver's default) run at high on two scenarios"
+        " a family (benchmarks.starts)",
         "they compare starts of one solver, not solvers",
     ),
 )

@@ -7,6 +7,7 @@ import datetime as dt
 from benchmarks.bench_entries import E47_ROWS, ClockScope, entry
 from benchmarks.findings import high_failure
 from benchmarks.machine import machine
+from benchmarks.matrix import TRIMS
 from benchmarks.policy import Treatment, reason
 from benchmarks.report_tables import (
     PRESET_ORDER,
@@ -176,25 +177,26 @@ def _names(solvers: list[str]) -> str:
     return ", ".join(f"`{s}`" for s in solvers)
 
 
-def _budget(results: Results) -> str:
-    """What the matrix trims to keep ``make bench`` within 10 minutes."""
+def _budget(results: Results) -> list[str]:
+    """What the matrix trims to keep ``make bench`` within 10 minutes: this run's families (their
+    steps, the random pairs), then the default matrix's trims and why
+    ([`TRIMS`][benchmarks.matrix.TRIMS])."""
     beyond = sorted({r["n_steps"] for r in results.records() if r["family"] != "paper"})
     random = sum(1 for s in results.distinct("scenario") if s.startswith("random-"))
-    paper = f"the `paper` family has {random} random pairs (`--random`); " if random else ""
-    steps = f"the first {', '.join(map(str, beyond))} steps of each task" if beyond else ""
-    return (
-        "To keep `make bench` within 10 minutes: "
-        + (
-            f"the families beyond `paper` run {steps} (the ramp and the steps where the bounds"
-            " bind, where W matters); "
-            if steps
-            else ""
+    own = []
+    if beyond:
+        own.append(
+            f"the families beyond `paper` run the first {', '.join(map(str, beyond))} steps of"
+            " each task: the ramp and the steps where the bounds bind, where W matters"
         )
-        + paper
-        + "the start arms run at `high` on two scenarios per family; only the verdict's two"
-        " candidates per group run again (`--repeats`); and some solvers run at one preset"
-        " (above)."
-    )
+    if random:
+        own.append(f"the `paper` family has {random} random pairs (`--random`)")
+    return [
+        "To keep `make bench` within 10 minutes:",
+        "",
+        *(f"- {line}." for line in own),
+        *(f"- {t.what}: {t.why}." for t in TRIMS),
+    ]
 
 
 def _wall_time(wall_time: float | None, full: bool, resumed: int) -> list[str]:
@@ -325,7 +327,7 @@ def write_report(
         " floor (`floor_median_us`) is the backend's raw Python API in a bare loop, and"
         " `adapter_overhead_us` what the adapter costs over it." + _e47_note(results),
         "",
-        _budget(results),
+        *_budget(results),
         "",
         "## Machine",
         "",

@@ -568,6 +568,19 @@ def test_the_wall_time_is_held_to_the_bar_only_for_a_whole_default_run(
     assert f"- Wall time of this `python -m benchmarks` {says}" in path.read_text()
 
 
+def test_bench_md_prints_each_trim_of_the_default_matrix_with_its_reason(tmp_path):
+    from benchmarks.matrix import TRIMS
+    from benchmarks.report import write_report
+
+    rows = [_row("e47", "situation-2", "paper", 1.0), _row("e47", "random-0", "paper", 1.0)]
+    path = tmp_path / "bench.md"
+    write_report(Results.from_rows(rows), path, wall_time=420.0, full=True, resumed=0)
+    text = path.read_text()
+    assert "- the `paper` family has 1 random pairs (`--random`)." in text
+    for trim in TRIMS:
+        assert f"- {trim.what}: {trim.why}." in text
+
+
 def test_a_warm_up_run_precedes_each_new_robot_and_kind_of_w(monkeypatch):
     # What a warm-up compiles depends on the robot and the kind of W (the engine's kernels for
     # them), not on the preset (its tolerances are arguments), so a run of a new (robot, kind of
