@@ -103,6 +103,23 @@ def test_the_kept_x_is_handed_over_only_where_no_solve_reads_it_again():
         assert result.x is not solver._x and not np.shares_memory(result.x, solver._x)
 
 
+@pytest.mark.parametrize("name", ["pyqpmad.native"])
+def test_after_a_failed_solve_the_next_answers_as_a_fresh_solver(name):
+    """pyqpmad drops its model on a failure: the next call must set one up again, not take the
+    kept model's one-test path."""
+    if name not in statadj.available_solvers():
+        pytest.skip(f"{name} is not installed")
+    W = np.eye(2)
+    ok = BoundQP(W, np.array([0.5, -0.5]), -np.ones(2), np.ones(2))
+    infeasible = BoundQP(W, np.array([0.5, -0.5]), np.ones(2), -np.ones(2))
+    solver = statadj.make_solver(name, preset=PRESET)
+    assert solver.solve(ok).status is Status.SOLVED
+    assert solver.solve(infeasible).status is Status.FAILED
+    again = solver.solve(ok)
+    assert again.status is Status.SOLVED
+    np.testing.assert_allclose(again.x, np.clip(-ok.z, ok.lower, ok.upper), atol=1e-9)
+
+
 @pytest.mark.parametrize("name", NATIVES)
 def test_the_hot_arms_kept_model_answers_as_a_fresh_one_through_a_new_w(name):
     """The one-test path (the same W array, the same n) and the general one (a new W array, a

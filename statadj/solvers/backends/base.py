@@ -247,8 +247,8 @@ class NativeSolver(Solver):
         else:
             fresh = self._prepare(qp)
         x, iterations, own, z_box = self._solve(qp, fresh)
-        if x is None:
-            self._x = self._z_box = None
+        if x is None:  # the next call goes the general way: an adapter may drop its model
+            self._x = self._z_box = self._hot_n = None
             result = new_result(np.full(qp.n, np.nan), iterations, Status.FAILED, own)
         else:
             if type(x) is not np.ndarray or x.dtype is not _FLOAT64 or x.ndim != 1:
