@@ -160,7 +160,7 @@ def situation_2_qps() -> list[BoundQP]:
 @pytest.mark.parametrize("base,native", sized(NATIVE_PAIRS))
 def test_native_and_qpsolvers_counterpart_agree_at_high(base, native):
     if base not in SOLVERS or native not in SOLVERS:
-        pytest.skip(f"{base} or {native} is not installed or is left out of the bench (SLOW)")
+        pytest.skip(f"{base} or {native} is not installed or is slow (seconds a call: SLOW)")
     # Same trajectories: where both pass validation, compare the runs ...
     runs = {}
     for name in (base, native):
