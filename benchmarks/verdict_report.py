@@ -75,6 +75,8 @@ def _who(v: Verdict) -> str:
             f"**depends on the scenario**: {who} (overall {runner} ÷ {winner} "
             f"{interval_text(v.ratio)}; per scenario: {_per_scenario(v)})."
         )
+    if v.tied and not v.ratio.has_interval:  # fewer than 3 scenarios: each its own interval
+        return f"{winner} and {runner} **tied** ({runner} per scenario: {_per_scenario(v)})."
     if v.tied:
         return f"{winner} and {runner} **tied** ({runner} ÷ {winner} {interval_text(v.ratio)})."
     if not v.ratio.has_interval:

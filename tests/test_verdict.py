@@ -206,6 +206,14 @@ def test_two_scenarios_give_per_scenario_intervals_only():
     assert not v.tied and "per scenario: sc-0 " in verdict_line(v)
 
 
+def test_a_tie_on_two_scenarios_gives_their_own_intervals():
+    """Fewer than 3 scenarios: no overall interval, so a tie states each scenario's interval."""
+    v = verdicts(_matrix({"e47": 1.0, "daqp.native": 1.0}, scenarios=2, seed=2))[0]
+    assert v.tied and not v.ratio.has_interval
+    line = verdict_line(v)
+    assert "**tied**" in line and "per scenario: sc-0 " in line and "(no interval)" not in line
+
+
 def test_the_kernel_verdict_ranks_own_clocks_only_unflagged_ones():
     rows = _matrix({"e47": 4.0, "daqp.native": 5.0, "plugin": 2000.0})
     for r in rows:
