@@ -156,14 +156,16 @@ def test_interrupted_run_resumes_without_recomputing(tmp_path):
     rows[0]["step_time_median_us"] = 123456.0  # a marker no real run produces
     write_rows(tmp_path / "bench.csv", rows)
 
-    limits = ["--timeout", "3", "--setup-timeout", "3"]  # hang hangs in its warm-up
+    # hang hangs in its warm-up; the worker's start-up, under the same limit, must fit in it on a
+    # loaded machine too (at 3 s, CI's 2-core machine timed out starting)
+    limits = ["--timeout", "3", "--setup-timeout", "10"]
     done = subprocess.run([*args, *limits], cwd=ROOT, capture_output=True, text=True)
     assert done.returncode == 0, done.stderr
     assert "resuming the interrupted run" in done.stderr
     _, rows = _rows(tmp_path)
     by_solver = {r["solver"]: r for r in rows}
     assert by_solver["e47"]["step_time_median_us"] == 123456.0
-    assert by_solver["hang"]["failure"] == "timed out after 3 s warming up"
+    assert by_solver["hang"]["failure"] == "timed out after 10 s warming up"
     assert not (tmp_path / ".bench-run.json").exists()
 
 
