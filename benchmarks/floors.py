@@ -341,7 +341,7 @@ class BindingLoop:
             model = adapter._model = self._model = adapter._setup(qp)
             self._key, self._W = structure, qp.W
             # The first solve of a set-up model, as the adapter's first call makes it.
-            x = adapter._x = adapter._solve(qp, True).x
+            x = adapter._x = adapter._solve(qp, True)[0]
             if self._binding.set_up is not None:
                 self._binding.set_up(adapter, model)
             return x

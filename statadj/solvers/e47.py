@@ -326,6 +326,9 @@ class E47Solver(Solver):
         fields = result.__dict__
         fields["x"] = handed
         fields["iterations"] = iterations
-        fields["status"] = Status.SOLVED if converged else Status.MAX_ITER
+        fields["status"] = _SOLVED if converged else _MAX_ITER
         fields["solve_time"] = fields["backend_time"] = own  # its own clock: the kernel call
         return result
+
+
+_SOLVED, _MAX_ITER = Status.SOLVED, Status.MAX_ITER

@@ -106,14 +106,19 @@ def declare(backend: Backend) -> Backend:
 
 
 class Answer(NamedTuple):
-    """What one backend solve gave.
+    """What one backend solve gave: the record a plug-in's ``_solve`` may return.
+
+    statadj's own adapters return the same four fields as a plain tuple, in this order: a
+    NamedTuple's constructor is Python code, a measurable share of the per-call overhead over the
+    binding that the benchmark measures (``results/bench.md``'s *floor / overhead* column).
 
     Attributes
     ----------
     x : ndarray, shape (n,), or None
         The solution, or None when the backend reports failure: a float64 array the backend
         does not write into again (an adapter copies a view of the backend's own memory; the
-        base class keeps it as the warm start and hands the caller a copy).
+        base class keeps it as the warm start and hands the caller a copy, or x itself where no
+        later solve reads it: `NativeSolver._reads_kept_x`).
     iterations : int
         Iterations it reports (0 when none).
     backend_time : float
@@ -136,7 +141,8 @@ class NativeSolver(Solver):
     """A backend driven through its own API: one model, set up once and updated every step.
 
     A subclass fills in ``_import``, ``_setup``, ``_update`` (z and the bounds),
-    ``_solve`` (an [`Answer`][statadj.solvers.backends.base.Answer]; on a ``fresh`` model with
+    ``_solve`` (an [`Answer`][statadj.solvers.backends.base.Answer], or its four fields as a plain
+    tuple in its order; on a ``fresh`` model with
     ``self._x`` set, the warm arm's point, which it hands the backend if it takes one) and, where
     the backend can change its Hessian in place, ``_update_weight``; it is built with its
     [`Backend`][statadj.solvers.backends.facts.Backend] (``row``: the registry's factory hands it
@@ -234,7 +240,7 @@ class NativeSolver(Solver):
         return False
 
     @abstractmethod
-    def _solve(self, qp: BoundQP, fresh: bool) -> Answer:
+    def _solve(self, qp: BoundQP, fresh: bool) -> Answer | tuple:
         """Solve the model as set up or updated for ``qp``; ``fresh`` after a setup."""
 
     def solve(self, qp: BoundQP) -> QPResult:

@@ -18,7 +18,6 @@ import numpy as np
 from statadj.qp.problem import BoundQP
 from statadj.solvers.backends.base import (
     AdapterStarts,
-    Answer,
     Backend,
     Clocks,
     Identity,
@@ -79,11 +78,11 @@ class ClarabelNative(NativeSolver):
     def _update(self, qp: BoundQP) -> None:
         self._model.update(q=qp.z, b=self._b(qp))
 
-    def _solve(self, qp: BoundQP, fresh: bool) -> Answer:
+    def _solve(self, qp: BoundQP, fresh: bool) -> tuple:
         sol = self._model.solve()
         if sol.status != self._clarabel.SolverStatus.Solved:
-            return Answer(None, sol.iterations, math.nan)
-        return Answer(sol.x, sol.iterations, math.nan, partial(self._z_box_of, qp.n, sol.z))
+            return (None, sol.iterations, math.nan, None)
+        return (sol.x, sol.iterations, math.nan, partial(self._z_box_of, qp.n, sol.z))
 
     def _z_box_of(self, n: int, z) -> np.ndarray:
         """The box multipliers of the cone rows' z (read only when the residuals are)."""

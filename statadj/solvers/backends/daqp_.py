@@ -15,7 +15,6 @@ import numpy as np
 from statadj.qp.problem import BoundQP
 from statadj.solvers.backends.base import (
     AdapterStarts,
-    Answer,
     Backend,
     Clocks,
     Identity,
@@ -59,12 +58,12 @@ class DAQPNative(NativeSolver):
     def _update(self, qp: BoundQP) -> None:
         self._model.update(f=qp.z, bupper=qp.upper, blower=qp.lower)
 
-    def _solve(self, qp: BoundQP, fresh: bool) -> Answer:
+    def _solve(self, qp: BoundQP, fresh: bool) -> tuple:
         x, _, exitflag, info = self._model.solve()
         own = info["setup_time"] + info["solve_time"]
         if exitflag < 1:
-            return Answer(None, info["iterations"], own)
-        return Answer(x, info["iterations"], own, info["lam"])  # n entries: A has no rows
+            return (None, info["iterations"], own, None)
+        return (x, info["iterations"], own, info["lam"])  # n entries: A has no rows
 
 
 BACKEND = declare(

@@ -26,7 +26,6 @@ import numpy as np
 from statadj.qp.problem import BoundQP
 from statadj.solvers.backends.base import (
     AdapterStarts,
-    Answer,
     Backend,
     Clocks,
     Identity,
@@ -103,15 +102,15 @@ class GurobiNative(NativeSolver):
         self._var.LB = np.where(np.isfinite(qp.lower), qp.lower, -grb.INFINITY)
         self._var.UB = np.where(np.isfinite(qp.upper), qp.upper, grb.INFINITY)
 
-    def _solve(self, qp: BoundQP, fresh: bool) -> Answer:
+    def _solve(self, qp: BoundQP, fresh: bool) -> tuple:
         grb = self._gurobipy.GRB
         model = self._model
         model.optimize()
         iterations = int(model.BarIterCount + model.IterCount)
         own = float(model.Runtime)
         if model.Status != grb.OPTIMAL:
-            return Answer(None, iterations, own)
-        return Answer(self._var.X, iterations, own)  # a new array on every read
+            return (None, iterations, own, None)
+        return (self._var.X, iterations, own, None)  # a new array on every read
 
 
 BACKEND = declare(

@@ -20,7 +20,6 @@ import numpy as np
 from statadj.qp.problem import BoundQP
 from statadj.solvers.backends.base import (
     AdapterStarts,
-    Answer,
     Backend,
     Clocks,
     Identity,
@@ -88,7 +87,7 @@ class HiGHSNative(NativeSolver):
         self._model.changeColsCost(n, self._cols, qp.z)
         self._model.changeColsBounds(n, self._cols, qp.lower, qp.upper)
 
-    def _solve(self, qp: BoundQP, fresh: bool) -> Answer:
+    def _solve(self, qp: BoundQP, fresh: bool) -> tuple:
         model = self._model
         start = model.getRunTime()
         if fresh or start + self._limit > self._deadline:
@@ -100,9 +99,9 @@ class HiGHSNative(NativeSolver):
         info = model.getInfo()
         iterations = int(info.qp_iteration_count)
         if model.getModelStatus() != self._highspy.HighsModelStatus.kOptimal:
-            return Answer(None, iterations, own)
+            return (None, iterations, own, None)
         sol = model.getSolution()
-        return Answer(np.array(sol.col_value), iterations, own, partial(_negated, sol.col_dual))
+        return (np.array(sol.col_value), iterations, own, partial(_negated, sol.col_dual))
 
 
 BACKEND = declare(

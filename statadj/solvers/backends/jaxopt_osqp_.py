@@ -32,7 +32,6 @@ import numpy as np
 from statadj.qp.problem import BoundQP
 from statadj.solvers.backends.base import (
     AdapterStarts,
-    Answer,
     Backend,
     Identity,
     NativeSolver,
@@ -92,7 +91,7 @@ class JaxoptOSQPNative(NativeSolver):
     def _update(self, qp: BoundQP) -> None:
         """Nothing to update: the data go to each call."""
 
-    def _solve(self, qp: BoundQP, fresh: bool) -> Answer:
+    def _solve(self, qp: BoundQP, fresh: bool) -> tuple:
         init = self._init if self._x is not None else None
         if init is None:
             init = self._start(qp.W, qp.z, qp.lower, qp.upper)
@@ -100,9 +99,9 @@ class JaxoptOSQPNative(NativeSolver):
         iterations = int(state.iter_num)
         if int(state.status) != 1:  # BoxOSQP.SOLVED
             self._init = None
-            return Answer(None, iterations, math.nan)
+            return (None, iterations, math.nan, None)
         self._init = params
-        return Answer(np.asarray(params.primal[0]), iterations, math.nan)
+        return (np.asarray(params.primal[0]), iterations, math.nan, None)
 
 
 BACKEND = declare(

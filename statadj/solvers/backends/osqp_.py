@@ -15,7 +15,6 @@ from types import MappingProxyType
 from statadj.qp.problem import BoundQP
 from statadj.solvers.backends.base import (
     AdapterStarts,
-    Answer,
     Backend,
     Clocks,
     Identity,
@@ -36,11 +35,15 @@ class OSQPNative(NativeSolver):
     """Persistent OSQP, warm-started from the previous step (settings: ``osqp.OSQP.setup``)."""
 
     defaults = MappingProxyType({"verbose": False})
+    # Each solve's res.x is a new array (osqp copies its solution out); the hot arm hands it over
+    # uncopied and, set up again for a W of another pattern, warm-starts from y alone (_solve).
+    _reads_kept_x = False
 
     def _import(self) -> None:
         import osqp
 
         self._osqp = osqp
+        self._solved = osqp.SolverStatus.OSQP_SOLVED
 
     def _setup(self, qp: BoundQP):
         import scipy.sparse as spa
@@ -68,13 +71,14 @@ class OSQPNative(NativeSolver):
     def _update(self, qp: BoundQP) -> None:
         self._model.update(q=qp.z, l=qp.lower, u=qp.upper)
 
-    def _solve(self, qp: BoundQP, fresh: bool) -> Answer:
-        if fresh and self._x is not None:  # the warm arm: a new model from the previous x, y
-            self._model.warm_start(x=self._x, y=self._z_box)  # y is z_box for A = I
+    def _solve(self, qp: BoundQP, fresh: bool) -> tuple:
+        if fresh and self._x is not None:  # a new model from the previous x (the warm arm), y
+            # y is z_box for A = I; the hot arm's x is the caller's (_reads_kept_x), so not read
+            self._model.warm_start(x=self._x if self._copy_x else None, y=self._z_box)
         res = self._model.solve(raise_error=False)
         info = res.info
-        solved = info.status_val == self._osqp.SolverStatus.OSQP_SOLVED
-        return Answer(res.x if solved else None, info.iter, info.run_time, res.y)
+        solved = info.status_val == self._solved
+        return (res.x if solved else None, info.iter, info.run_time, res.y)
 
 
 BACKEND = declare(

@@ -15,7 +15,6 @@ import numpy as np
 from statadj.qp.problem import BoundQP
 from statadj.solvers.backends.base import (
     AdapterStarts,
-    Answer,
     Backend,
     Clocks,
     Identity,
@@ -54,11 +53,11 @@ class PIQPNative(NativeSolver):
     def _update(self, qp: BoundQP) -> None:
         self._model.update(c=qp.z, x_l=qp.lower, x_u=qp.upper)
 
-    def _solve(self, qp: BoundQP, fresh: bool) -> Answer:
+    def _solve(self, qp: BoundQP, fresh: bool) -> tuple:
         status = self._model.solve()
         result = self._model.result
         solved = status == self._piqp.PIQP_SOLVED
-        return Answer(
+        return (
             np.array(result.x) if solved else None,  # a view of PIQP's memory: copied
             result.info.iter,
             result.info.run_time,

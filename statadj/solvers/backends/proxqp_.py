@@ -18,7 +18,6 @@ from statadj.qp.check import OPTIMALITY_SLACK, residuals
 from statadj.qp.problem import BoundQP
 from statadj.solvers.backends.base import (
     AdapterStarts,
-    Answer,
     Backend,
     Clocks,
     Identity,
@@ -79,7 +78,7 @@ class ProxQPNative(NativeSolver):
         )
         return violation <= eps and kkt <= limit
 
-    def _solve(self, qp: BoundQP, fresh: bool) -> Answer:
+    def _solve(self, qp: BoundQP, fresh: bool) -> tuple:
         proxqp, model = self._proxqp, self._model
         if fresh:  # a new model: its settings read once, its initial guess as set up
             self._eps, self._guess = model.settings.eps_abs, None
@@ -100,7 +99,7 @@ class ProxQPNative(NativeSolver):
         info = model.results.info
         solved = info.status == proxqp.QPSolverOutput.PROXQP_SOLVED
         z_box = np.array(model.results.z[-qp.n :], dtype=np.float64)
-        return Answer(np.array(model.results.x) if solved else None, info.iter, own * 1e-6, z_box)
+        return (np.array(model.results.x) if solved else None, info.iter, own * 1e-6, z_box)
 
 
 BACKEND = declare(

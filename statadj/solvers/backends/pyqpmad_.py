@@ -23,7 +23,6 @@ import numpy as np
 from statadj.qp.problem import BoundQP
 from statadj.solvers.backends.base import (
     AdapterStarts,
-    Answer,
     Backend,
     Clocks,
     Identity,
@@ -46,6 +45,7 @@ class QpmadNative(NativeSolver):
         import pyqpmad
 
         self._pyqpmad = pyqpmad
+        self._ok = pyqpmad.ReturnStatus.OK
 
     def _setup(self, qp: BoundQP):
         pyqpmad = self._pyqpmad
@@ -53,34 +53,34 @@ class QpmadNative(NativeSolver):
         for key, value in self.settings.items():
             setattr(self._params, key, value)
         self._H = np.array(qp.W, dtype=np.float64, order="F")  # becomes its Cholesky factor
+        self._factorise = True
         return pyqpmad.Solver()
 
     def _update_weight(self, qp: BoundQP) -> bool:
         # The workspace is kept; the new W is factorised on the next solve, as after a setup.
         self._H = np.array(qp.W, dtype=np.float64, order="F")
         self._params.hessian_type = self._pyqpmad.HessianType.HESSIAN_LOWER_TRIANGULAR
+        self._factorise = True
         return True
 
     def _update(self, qp: BoundQP) -> None:
         """Nothing to hand over: z and the bounds go to each solve; the factor is kept."""
 
-    def _solve(self, qp: BoundQP, fresh: bool) -> Answer:
-        pyqpmad = self._pyqpmad
+    def _solve(self, qp: BoundQP, fresh: bool) -> tuple:
         x = np.zeros(qp.n)
         try:
             status = self._model.solve(x, self._H, qp.z, qp.lower, qp.upper, None, None, None,
                                        self._params)  # fmt: skip
         except (RuntimeError, ValueError):  # qpmad raises on an infeasible box
             status = None
-        # self._H now holds the factor (after a setup or a new W): hand it over as such from now on
-        self._params.hessian_type = pyqpmad.HessianType.HESSIAN_CHOLESKY_FACTOR
+        if self._factorise:  # self._H now holds the factor: hand it over as such from now on
+            self._params.hessian_type = self._pyqpmad.HessianType.HESSIAN_CHOLESKY_FACTOR
+            self._factorise = False
         iterations = int(self._model.get_num_iterations())
-        if status != pyqpmad.ReturnStatus.OK:
+        if status != self._ok:
             self._model = None  # set up again (from W) at the next step
-            return Answer(None, iterations, math.nan)
-        return Answer(
-            x, iterations, math.nan, partial(_z_box, qp.n, self._model.get_inequality_dual())
-        )
+            return (None, iterations, math.nan, None)
+        return (x, iterations, math.nan, partial(_z_box, qp.n, self._model.get_inequality_dual()))
 
 
 BACKEND = declare(

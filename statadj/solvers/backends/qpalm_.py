@@ -16,7 +16,6 @@ import numpy as np
 from statadj.qp.problem import BoundQP
 from statadj.solvers.backends.base import (
     AdapterStarts,
-    Answer,
     Backend,
     Clocks,
     Identity,
@@ -76,7 +75,7 @@ class QPALMNative(NativeSolver):
         if self._x is not None and self._y is not None:
             model.warm_start(self._x, self._y)
 
-    def _solve(self, qp: BoundQP, fresh: bool) -> Answer:
+    def _solve(self, qp: BoundQP, fresh: bool) -> tuple:
         model = self._model
         if fresh and self._x is not None and self._y is not None:  # the warm arm
             model.warm_start(self._x, self._y)
@@ -85,10 +84,10 @@ class QPALMNative(NativeSolver):
         own = info.run_time
         if info.status != "solved":
             self._y = None
-            return Answer(None, info.iter, own)
+            return (None, info.iter, own, None)
         self._y = np.array(model.solution.y)
         # solution.x is a view of QPALM's memory, which the next solve overwrites: copied.
-        return Answer(np.array(model.solution.x), info.iter, own, self._y)
+        return (np.array(model.solution.x), info.iter, own, self._y)
 
 
 BACKEND = declare(

@@ -31,7 +31,6 @@ import numpy as np
 from statadj.qp.problem import BoundQP
 from statadj.solvers.backends.base import (
     AdapterStarts,
-    Answer,
     Backend,
     Identity,
     NativeSolver,
@@ -93,15 +92,15 @@ class QpaxNative(NativeSolver):
     def _update(self, qp: BoundQP) -> None:
         """Nothing to update: the data go to each call."""
 
-    def _solve(self, qp: BoundQP, fresh: bool) -> Answer:
+    def _solve(self, qp: BoundQP, fresh: bool) -> tuple:
         x, _, z, _, converged, iterations = self._jax.block_until_ready(
             self._model(qp.W, qp.z, qp.lower, qp.upper)
         )
         iterations = int(iterations)  # one scalar at a time: cheaper than jax.device_get
         if not bool(converged):
-            return Answer(None, iterations, math.nan)
+            return (None, iterations, math.nan, None)
         # z (a JAX array, immutable) is turned into box multipliers only when they are read.
-        return Answer(np.asarray(x), iterations, math.nan, partial(_box, qp.n, z))
+        return (np.asarray(x), iterations, math.nan, partial(_box, qp.n, z))
 
 
 BACKEND = declare(

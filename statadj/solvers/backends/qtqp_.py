@@ -22,7 +22,6 @@ import numpy as np
 from statadj.qp.problem import BoundQP
 from statadj.solvers.backends.base import (
     AdapterStarts,
-    Answer,
     Backend,
     Identity,
     NativeSolver,
@@ -60,18 +59,18 @@ class QTQPNative(NativeSolver):
     def _update(self, qp: BoundQP) -> None:
         """Nothing to update: each step builds its own QTQP (the warm start is kept)."""
 
-    def _solve(self, qp: BoundQP, fresh: bool) -> Answer:
+    def _solve(self, qp: BoundQP, fresh: bool) -> tuple:
         b = np.concatenate((qp.upper[self._hi], -qp.lower[self._lo]))
         if b.size == 0:  # QTQP needs a cone row: an unconstrained QP is solved directly
-            return Answer(np.linalg.solve(qp.W, -qp.z), 0, math.nan, np.zeros(qp.n))
+            return (np.linalg.solve(qp.W, -qp.z), 0, math.nan, np.zeros(qp.n))
         solver = self._qtqp.QTQP(a=self._A, b=b, c=qp.z, z=0, p=self._P)
         warm = self._warm if self._x is not None else None  # None: cold, or no previous answer
         result = solver.solve(warm_start=warm, **self.settings)
         if result.status != self._qtqp.SolutionStatus.SOLVED:
             self._warm = None
-            return Answer(None, int(result.iterations), math.nan)
+            return (None, int(result.iterations), math.nan, None)
         self._warm = (result.x, result.y, result.s)
-        return Answer(
+        return (
             np.array(result.x),
             int(result.iterations),
             math.nan,

@@ -16,7 +16,6 @@ import numpy as np
 from statadj.qp.problem import BoundQP
 from statadj.solvers.backends.base import (
     AdapterStarts,
-    Answer,
     Backend,
     Identity,
     NativeSolver,
@@ -62,7 +61,7 @@ class QuadprogNative(NativeSolver):
     def _update(self, qp: BoundQP) -> None:
         """Nothing to update: every solve starts from scratch."""
 
-    def _solve(self, qp: BoundQP, fresh: bool) -> Answer:
+    def _solve(self, qp: BoundQP, fresh: bool) -> tuple:
         eq, lo, hi = self._eq, self._lo, self._hi
         b = np.concatenate((qp.lower[eq], qp.lower[lo], -qp.upper[hi]))
         # quadprog wants no constraint matrix at all rather than one without columns.
@@ -70,10 +69,10 @@ class QuadprogNative(NativeSolver):
         try:
             x, _, _, iterations, lag, _ = self._model.solve_qp(self._G, -qp.z, C, b, eq.size)
         except ValueError:  # quadprog's way of reporting an infeasible or non-convex problem
-            return Answer(None, 0, math.nan)
+            return (None, 0, math.nan, None)
         # The rows of this solve go with its multipliers: a later step may set up other rows
         # before the residuals are read.
-        return Answer(x, int(iterations[0]), math.nan, partial(_z_box_of, qp.n, lag, eq, lo, hi))
+        return (x, int(iterations[0]), math.nan, partial(_z_box_of, qp.n, lag, eq, lo, hi))
 
 
 def _z_box_of(

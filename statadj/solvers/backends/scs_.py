@@ -18,7 +18,6 @@ import numpy as np
 from statadj.qp.problem import BoundQP
 from statadj.solvers.backends.base import (
     AdapterStarts,
-    Answer,
     Backend,
     Clocks,
     Identity,
@@ -65,7 +64,7 @@ class SCSNative(NativeSolver):
     def _update(self, qp: BoundQP) -> None:
         self._model.update(b=self._b(qp), c=qp.z)
 
-    def _solve(self, qp: BoundQP, fresh: bool) -> Answer:
+    def _solve(self, qp: BoundQP, fresh: bool) -> tuple:
         if not fresh:  # the hot arm: SCS starts from its own previous x, y, s
             result = self._model.solve(warm_start=True)
         elif self._x is not None and self._prev is not None:  # the warm arm: handed over
@@ -77,10 +76,10 @@ class SCSNative(NativeSolver):
         info = result["info"]
         own = 1e-3 * (info["solve_time"] + (info["setup_time"] if fresh else 0.0))
         if info["status_val"] != 1:  # 1: solved (2, solved inaccurate, is a failure)
-            return Answer(None, info["iter"], own)
+            return (None, info["iter"], own, None)
         x, y = result["x"], result["y"]  # SCS hands back new arrays on every solve
         self._prev = (x, y, result["s"])
-        return Answer(x, info["iter"], own, partial(self._z_box_of, qp.n, y))
+        return (x, info["iter"], own, partial(self._z_box_of, qp.n, y))
 
     def _z_box_of(self, n: int, y: np.ndarray) -> np.ndarray:
         """The box multipliers of the rows' y (read only when the residuals are)."""
