@@ -95,12 +95,31 @@ def test_writing_into_the_x_handed_over_spoils_no_later_answer(name, start):
 
 def test_the_kept_x_is_handed_over_only_where_no_solve_reads_it_again():
     qp = _qps(1)[0]
-    hot = statadj.make_solver("daqp.native", preset=PRESET)  # its hot start: the active set
-    assert hot.solve(qp).x is hot._x
-    for name, start in (("daqp.native", "cold"), ("osqp.native", None)):
+    for name in ("daqp.native", "osqp.native", "pyqpmad.native"):  # each solve: a new x
+        if name in statadj.available_solvers():
+            hot = statadj.make_solver(name, preset=PRESET)
+            assert hot.solve(qp).x is hot._x
+    for name, start in (("daqp.native", "cold"), ("osqp.native", "warm"), ("proxqp.native", None)):
+        if name not in statadj.available_solvers():
+            continue
         solver = statadj.make_solver(name, preset=PRESET, start=start)
         result = solver.solve(qp)
         assert result.x is not solver._x and not np.shares_memory(result.x, solver._x)
+
+
+def test_osqps_hot_arm_set_up_again_for_another_pattern_reads_no_x_of_the_callers():
+    """A W with a nonzero where the set-up W had none: OSQP is set up again, warm-started from
+    its multipliers alone, since the x it was handed last is the caller's to write into."""
+    if "osqp.native" not in statadj.available_solvers():
+        pytest.skip("osqp.native is not installed")
+    qps = _qps(2)
+    dense = np.full((6, 6), 0.1) + np.eye(6)
+    second = BoundQP(dense, qps[1].z, qps[1].lower, qps[1].upper)
+    hot, fresh = (statadj.make_solver("osqp.native", preset=PRESET) for _ in range(2))
+    hot.solve(qps[0]).x[:] = np.nan  # the caller's x
+    got = hot.solve(second)
+    assert got.status is Status.SOLVED and hot._key is not None
+    np.testing.assert_allclose(got.x, fresh.solve(second).x, atol=1e-6, rtol=0)
 
 
 @pytest.mark.parametrize("name", ["pyqpmad.native"])
