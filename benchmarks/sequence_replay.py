@@ -2,11 +2,12 @@
 
 The QPs a closed-loop run posed (:meth:`~benchmarks.scenarios.Scenario.recorded_qps`) are handed
 to a fresh solver in order, warm-started as in the run, ``repeats`` times, keeping each QP's
-fastest time (comparable with qpbenchmark's per-QP times) on the outside clock
-(:class:`~benchmarks.clocks.OutsideClock`) and the own clock. Each solve goes through the engine's
-guarded call (:func:`statadj.qp.check.solve_checked`): the solver is handed its own copy of the QP,
-its answer is checked against the recorded one and its clocks are validated, so a solver that
-writes into its QP or reports −1 s is a failure of the replay, never a time. E47's kernel, the
+fastest time (comparable with qpbenchmark's per-QP times) on the outside clock (``perf_counter``
+around each ``Solver.solve`` call, as the closed loop's) and the own clock. Each pass is a hot
+loop, a user's own loop over the same calls: the solver is handed copies of the QPs made before
+the pass, and its answers are checked against the recorded QPs and its clocks validated after it
+(:func:`statadj.qp.check.check_answer`), so a solver that writes into its QP or reports −1 s is
+a failure of the replay, never a time. E47's kernel, the
 one the engine runs for the run's W, is called from Python on each QP of the same sequence and
 timed per QP (:func:`e47_kernel_times`): the own clock of ``e47.engine``, whose compiled run keeps
 no clock per step.
@@ -19,10 +20,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from benchmarks.clocks import OutsideClock, own_times
+from benchmarks.clocks import own_times
 from statadj import BoundQP
-from statadj.exceptions import InputError, SolverError
-from statadj.qp.check import solve_checked
+from statadj.exceptions import InputError, SolverError, StatadjError
+from statadj.qp.check import HandOver, check_answer
+from statadj.qp.presets import acceptance
 from statadj.scheme.weight import CONSTANT, IDENTITY, INERTIA, STATE
 from statadj.solvers import make_solver
 from statadj.solvers.e47 import engine_kernel
@@ -42,7 +44,7 @@ class SequenceReplay:
         The solver's own clock of each QP (:func:`~benchmarks.clocks.own_times`), s (NaN where
         it keeps none).
     failures : int
-        Solves of the last repeat that failed :func:`~statadj.qp.check.solve_checked` (no valid
+        Solves of the last repeat that failed :func:`~statadj.qp.check.check_answer` (no valid
         answer, or a clock that is negative or not finite); their times are not kept.
     repeats : int
         How many times the sequence was solved.
@@ -55,28 +57,57 @@ class SequenceReplay:
 
 
 def replay(solver: str, preset: str, qps: list[BoundQP], repeats: int) -> SequenceReplay:
-    """Solve ``qps`` in order with a fresh ``solver`` at ``preset``, ``repeats`` times, each
-    solve guarded as in the engine (:func:`~statadj.qp.check.solve_checked`): ``qps`` are never
-    handed to the solver, only copies."""
-    s = OutsideClock(make_solver(solver, preset=preset))
+    """Solve ``qps`` in order with a fresh ``solver`` at ``preset``, ``repeats`` times, in a hot
+    loop: nothing but the solver runs between two of its calls, as in a user's own loop.
+
+    Each pass hands the solver copies of the QPs made before it
+    (:class:`~statadj.qp.check.HandOver`, W copied once while it is the same array: ``qps``
+    themselves are never handed over), times each ``Solver.solve`` call alone and checks the
+    answers after the pass
+    (:func:`~statadj.qp.check.check_answer`, against ``qps``).
+    """
+    s = make_solver(solver, preset=preset)
+    eps = acceptance(s.preset)
     wall = np.full(len(qps), np.inf)
     own = np.full(len(qps), np.inf)
     failures = 0
     for _ in range(repeats):
         s.reset()
-        failures = 0
-        for k, qp in enumerate(qps):
+        hand = HandOver()
+        results, seconds = _hot_pass(s, [hand(qp) for qp in qps])
+        valid = np.zeros(len(qps), dtype=bool)
+        for k, (qp, result) in enumerate(zip(qps, results, strict=True)):
             try:
-                solve_checked(s, qp, step=k)
+                check_answer(result, qp, eps, solver=solver, step=k)
             except SolverError:  # no valid answer, or a clock that lies: no time of it is kept
-                failures += 1
                 continue
-            clocks = own_times(s.results[-1:], solver, s.outside[-1:])
-            wall[k] = min(wall[k], clocks.outside[0])
-            own[k] = min(own[k], clocks.own[0])  # a NaN clock never wins: inf, then NaN
+            valid[k] = True
+        ok = np.flatnonzero(valid)
+        failures = len(qps) - ok.size
+        clocks = own_times([results[k] for k in ok], solver, seconds[ok])
+        wall[ok] = np.minimum(wall[ok], clocks.outside)
+        own[ok] = np.fmin(own[ok], clocks.own)  # a NaN clock never wins: inf, then NaN
     never = np.isinf(wall)  # no repeat solved it
     wall[never] = np.nan
     return SequenceReplay(wall, np.where(np.isinf(own), np.nan, own), failures, repeats)
+
+
+def _hot_pass(solver, handed: list[BoundQP]) -> tuple[list, np.ndarray]:
+    """Each QP's answer (or the exception its call raised) and the outside clock of its call, s;
+    statadj's own errors pass through, as in :func:`~statadj.qp.check.solve_timed`."""
+    results: list = []
+    seconds = np.empty(len(handed))
+    for k, qp in enumerate(handed):
+        t0 = time.perf_counter()
+        try:
+            result = solver.solve(qp)
+        except StatadjError:
+            raise
+        except Exception as exc:  # a backend's own failure: a failed solve of the pass
+            result = exc
+        seconds[k] = time.perf_counter() - t0
+        results.append(result)
+    return results, seconds
 
 
 def engine_sequence(qps: list[BoundQP], kind: str) -> tuple:

@@ -1,10 +1,12 @@
 """The independent check of every answer: its measures and its verdicts."""
 
+import re
+
 import numpy as np
 import pytest
 
-from statadj import BoundQP, SolverError
-from statadj.qp.check import OPTIMALITY_SLACK, Residuals, measure, validate
+from statadj import BoundQP, QPResult, SolverError, Status
+from statadj.qp.check import OPTIMALITY_SLACK, Residuals, check_answer, measure, validate
 
 #: min ½‖x‖² + zᵀx on [-1, 1]³ with z = (0.5, -3, 2): x* = (-0.5, 1, -1), the last two on a bound.
 QP = BoundQP(np.eye(3), np.array([0.5, -3.0, 2.0]), -np.ones(3), np.ones(3))
@@ -45,3 +47,19 @@ def test_distance_is_only_reported_for_a_diagonal_w():
     W = np.array([[2.0, 0.5], [0.5, 1.0]])
     qp = BoundQP(W, np.zeros(2), -np.ones(2), np.ones(2))
     assert measure(qp, np.zeros(2), 1e-9).distance == -1.0
+
+
+def test_check_answer_is_solve_timeds_checks_of_an_answer_given():
+    qp = BoundQP(np.eye(2), np.array([0.5, -3.0]), -np.ones(2), np.ones(2))
+    good = QPResult(np.array([-0.5, 1.0]), 1, Status.SOLVED, 1e-6)
+    assert check_answer(good, qp, 1e-6, solver="s", step=3) is good
+    bad = [
+        (None, "returned NoneType, not a QPResult"),
+        (QPResult(np.zeros(2), 1, Status.FAILED, 1e-6), "returned status 'failed'"),
+        (QPResult(np.array([-0.5, 1.0]), 1, Status.SOLVED, -1.0), "solve_time"),
+        (QPResult(np.zeros(3), 1, Status.SOLVED, 1e-6), "not a float64 array of shape (2,)"),
+        (QPResult(np.zeros(2), 1, Status.SOLVED, 1e-6), "step 3"),
+    ]
+    for result, message in bad:
+        with pytest.raises(SolverError, match=re.escape(message)):
+            check_answer(result, qp, 1e-6, solver="s", step=3)

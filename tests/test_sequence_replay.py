@@ -142,3 +142,70 @@ def test_replay_keeps_per_qp_minima_of_each_clock(run, name):
         assert np.isfinite(rep.backend).all() and (rep.backend <= rep.wall).all()
     else:
         assert np.isnan(rep.backend).all()
+
+
+class _Logged(statadj.Solver):
+    """The exact clip (W = I), logging each call; raises ``error`` on the QPs of ``fails``."""
+
+    name = "logged"
+    warm_starts = False
+
+    def __init__(self, preset="default", log=None, fails=(), error=RuntimeError):
+        self.preset, self.log, self.fails, self.error, self.k = preset, log, set(fails), error, 0
+
+    def reset(self):
+        self.k = 0
+
+    def solve(self, qp):
+        k, self.k = self.k, self.k + 1
+        self.log.append(("solve", k))
+        if k in self.fails:
+            raise self.error(f"fails on QP {k}")
+        x = np.clip(-qp.z, qp.lower, qp.upper)
+        return statadj.QPResult(x, 1, statadj.Status.SOLVED, 1e-6, backend_time=1e-6)
+
+
+def _logged(monkeypatch, **kwargs):
+    from statadj.solvers import SolverSpec
+    from tests.solver_registry import with_solvers
+
+    log: list = []
+    factory = lambda preset="default": _Logged(preset, log, **kwargs)  # noqa: E731
+    with_solvers(monkeypatch, SolverSpec("logged", factory, "statadj", "numpy", description="t"))
+    return log
+
+
+def _identity_qps(k):
+    rng = np.random.default_rng(5)
+    W = np.eye(3)
+    return [statadj.BoundQP(W, rng.normal(size=3), -np.ones(3), np.ones(3)) for _ in range(k)]
+
+
+def test_replay_checks_a_pass_only_after_its_last_call(monkeypatch):
+    """A hot loop: no check runs between two calls of the solver, as in a user's own loop."""
+    log = _logged(monkeypatch)
+    checked = sequence_replay.check_answer
+
+    def check(result, qp, eps, *, solver, step=None):
+        log.append(("check", step))
+        return checked(result, qp, eps, solver=solver, step=step)
+
+    monkeypatch.setattr(sequence_replay, "check_answer", check)
+    rep = replay("logged", "high", _identity_qps(4), repeats=2)
+    assert rep.failures == 0 and np.isfinite(rep.wall).all()
+    one_pass = [("solve", k) for k in range(4)] + [("check", k) for k in range(4)]
+    assert log == one_pass * 2
+
+
+def test_a_call_that_raises_is_a_failure_of_the_pass_which_goes_on(monkeypatch):
+    _logged(monkeypatch, fails={1, 3})
+    rep = replay("logged", "high", _identity_qps(5), repeats=2)
+    assert rep.failures == 2
+    assert np.isnan(rep.wall[[1, 3]]).all() and np.isfinite(rep.wall[[0, 2, 4]]).all()
+    np.testing.assert_allclose(rep.backend[[0, 2, 4]], 1e-6)
+
+
+def test_statadjs_own_error_in_a_pass_is_raised(monkeypatch):
+    _logged(monkeypatch, fails={2}, error=statadj.InputError)
+    with pytest.raises(statadj.InputError, match="fails on QP 2"):
+        replay("logged", "high", _identity_qps(4), repeats=1)

@@ -22,6 +22,7 @@ from statadj.qp.problem import BoundQP, QPResult, Solver
 
 __all__ = [
     "HandOver",
+    "check_answer",
     "Residuals",
     "measure",
     "residuals",
@@ -280,10 +281,25 @@ def solve_timed(
         raise SolverError(
             f"raised {type(exc).__name__}: {exc}", solver=name, step=step, qp=qp, status="raised"
         ) from exc
+    return Timed(check_answer(result, qp, eps, solver=name, step=step), seconds)
+
+
+def check_answer(
+    result: object, qp: BoundQP, eps: float, *, solver: str, step: int | None = None
+) -> QPResult:
+    """``result`` if it is a valid answer to ``qp`` at tolerance ``eps``; raise
+    [`SolverError`][statadj.exceptions.SolverError] otherwise.
+
+    [`solve_timed`][statadj.qp.check.solve_timed]'s checks of what a solver returned, for a
+    caller that times the calls of a whole pass first and checks the answers after it (the
+    benchmark's replay): a [`QPResult`][statadj.qp.problem.QPResult] with status SOLVED, no
+    reported time negative or not finite, a float64 x of ``qp``'s shape that passes
+    [`validate`][statadj.qp.check.validate]. ``solver`` names the solver in the error.
+    """
     if not isinstance(result, QPResult):
         raise SolverError(
             f"returned {type(result).__name__}, not a QPResult",
-            solver=name,
+            solver=solver,
             step=step,
             qp=qp,
             status="no answer",
@@ -291,22 +307,22 @@ def solve_timed(
     if not result.success:
         raise SolverError(
             f"returned status {result.status.value!r}",
-            solver=name,
+            solver=solver,
             step=step,
             qp=qp,
             status=result.status.value,
         )
     problem = result.bad_times()
     if problem is not None:
-        raise SolverError(problem, solver=name, step=step, qp=qp, status="bad time")
+        raise SolverError(problem, solver=solver, step=step, qp=qp, status="bad time")
     x = result.x
     if type(x) is not np.ndarray or x.dtype != _FLOAT64 or x.shape != qp.z.shape:
         raise SolverError(
             f"returned x = {x!r}, not a float64 array of shape {qp.z.shape}",
-            solver=name,
+            solver=solver,
             step=step,
             qp=qp,
             status="no answer",
         )
-    validate(qp, x, eps, solver=name, step=step)
-    return Timed(result, seconds)
+    validate(qp, x, eps, solver=solver, step=step)
+    return result
