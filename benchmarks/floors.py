@@ -81,11 +81,18 @@ def _daqp(a, m, qp, new_w):
 def _osqp(a, m, qp, new_w):
     if new_w:
         m.update(Px=qp.W[a._pattern])
-    m.update(q=qp.z, l=qp.lower, u=qp.upper)
-    res = m.solve(raise_error=False)
-    info = res.info
-    _ = res.y, info.iter, info.run_time  # read back
-    return res.x if info.status_val == a._osqp.SolverStatus.OSQP_SOLVED else None
+    core = a._core  # the compiled solver the osqp.OSQP class wraps (None: the class's calls)
+    if core is None:
+        m.update(q=qp.z, l=qp.lower, u=qp.upper)
+        res = m.solve(raise_error=False)
+        info, solution = res.info, res
+    else:
+        big = a._infinity  # the bounds clipped as osqp.OSQP.update clips them
+        core.update_data_vec(q=qp.z, l=np.maximum(qp.lower, -big), u=np.minimum(qp.upper, big))
+        core.solve()
+        info, solution = core.info, core.solution
+    _ = solution.y, info.iter, info.run_time  # read back
+    return solution.x if info.status_val == a._osqp.SolverStatus.OSQP_SOLVED else None
 
 
 def _proxqp(a, m, qp, new_w):
@@ -243,7 +250,11 @@ class _Binding:
 
 _BINDINGS: dict[str, _Binding] = {
     "daqp": _Binding(_daqp, "daqp.Model.update(f, bupper, blower) [+ update(H)], solve(), info"),
-    "osqp": _Binding(_osqp, "osqp.OSQP.update(q, l, u) [+ update(Px)], solve(), res.x/y/info"),
+    "osqp": _Binding(
+        _osqp,
+        "osqp.OSQP's compiled solver: update_data_vec(q, l, u) [+ update(Px)], solve(), "
+        "info, solution x/y",
+    ),
     "proxqp": _Binding(
         _proxqp,
         "proxqp.dense.QP.update(g, l_box, u_box) [+ update(H)], solve(), results",

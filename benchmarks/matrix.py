@@ -15,7 +15,7 @@ from typing import NamedTuple
 from benchmarks.bench_entries import ClockScope, default_start, entry
 from benchmarks.policy import Treatment, reason
 from benchmarks.run_keys import RunKey
-from benchmarks.scenarios import Scenario
+from benchmarks.scenarios import Scenario, paper_scenarios
 from benchmarks.starts import arm_jobs
 from benchmarks.store import Store
 from statadj.model.paper import H
@@ -103,8 +103,8 @@ TRIMS = (
         "every backend gets a number; its whole matrix would take longer than all the others'",
     ),
     Trim(
-        f"the replay and the binding floors run at {REPLAY_PRESET} on the paper scenarios only,"
-        " the floor and the adapter in turn twice each",
+        f"the replay and the binding floors run at {REPLAY_PRESET} on the paper scenarios only"
+        " (a --robot run: on its own), the floor and the adapter in turn twice each",
         "the clock tables and the adapter overheads are read at that preset",
     ),
     Trim(
@@ -124,7 +124,7 @@ class Matrix:
 
     ``max_steps`` caps each run's steps, ``timeout`` bounds each run alone (s),
     ``setup_timeout`` a worker's start-up and each warm-up (s), ``plugins`` are imported in every
-    worker first, and each successful run of a paper scenario at :data:`REPLAY_PRESET` is replayed
+    worker first, and each successful run at :data:`REPLAY_PRESET` that :meth:`replays` is replayed
     ``replay_repeats`` times (0: no replay). Every run is at each solver's default start; with
     ``arms``, the other starts it can run are added on the trimmed matrix of
     :func:`benchmarks.starts.arm_jobs`. ``jobs``, when given, are the only runs (a cluster group).
@@ -152,6 +152,13 @@ class Matrix:
     pin: int | None = None
     slices: frozenset[str] = frozenset()
     deadline: float = H
+
+    def replays(self, scenario: Scenario) -> bool:
+        """Whether a run of ``scenario`` at :data:`REPLAY_PRESET` is replayed (and its binding
+        floors timed): a paper scenario's, or any run of a matrix with none (a ``--robot``
+        run)."""
+        names = {s.name for s in paper_scenarios()}
+        return scenario.name in names or not any(s.name in names for s in self.scenarios)
 
     def limit(self, phase: str, repeats: int | None = None) -> float:
         """Seconds the worker may spend in ``phase``: "" (a run), "replaying" (what follows a

@@ -56,6 +56,10 @@ def _pair(a: float, b: float) -> str:
     return "—" if a != a and b != b else f"{fmt(a)} / {fmt(b)}"
 
 
+def _factor(value: float) -> str:
+    return "—" if value != value else f"{value:.2f}×"
+
+
 def time_table(results: Results, preset: str = "high") -> list[str]:
     """Where the time goes at ``preset``: per solver row the outside clock, its own report, the
     binding floor and the adapter's overhead, qpsolvers' clocks, and the replay's."""
@@ -69,21 +73,26 @@ def time_table(results: Results, preset: str = "high") -> list[str]:
         " outside clock (the harness's own, around `Solver.solve`, the same boundary for every"
         " solver; for E47 in the compiled engine, its whole run's wall time over its steps); the"
         " solver's own report (E47: its kernel timed per QP; never a ranking input); the binding"
-        " floor (the backend's own Python API, update, solve and read-back, in a bare loop over"
+        " floor (the backend's own binding, update, solve and read-back, in a bare loop over"
         " the same QPs) and the adapter's overhead (outside clock − floor); qpsolvers' build_time"
-        " and solve_time for the qpsolvers rows; the replay's per-QP minima. Fastest outside"
-        " clock first; a column no run measured is left out.",
+        " and solve_time for the qpsolvers rows; the replay's per-QP minima (a hot loop over each"
+        " run's own QPs, nothing but the solver between two calls: what a user's own loop over"
+        " the same calls measures) and, per replayed run, its closed loop's median call over its"
+        " replay's (what the loop's own work between calls adds to each: a controller's step"
+        " does such work too). Fastest outside clock first; a column no run measured is left"
+        " out.",
         "",
     ]
     header = ["solver", "outside clock (µs)", "own clock (µs)", "floor / overhead (µs)"]
-    header += ["qpsolvers build / solve (µs)", "replay outside / own (µs)", "own clock"]
+    header += ["qpsolvers build / solve (µs)", "replay outside / own (µs)", "closed ÷ replay"]
+    header += ["own clock"]
     cells = [
         [f"`{t.solver}`", fmt(t.wall_us), fmt(t.own_us), _pair(t.floor_us, t.overhead_us)]
         + [_pair(t.build_us, t.qps_solve_us), _pair(t.replay_wall_us, t.replay_own_us)]
-        + [cell(t.clock) or "—"]
+        + [_factor(t.loop_factor), cell(t.clock) or "—"]
         for t in shares
     ]
-    header, cells, align = _drop_blank(header, cells, "lrrrrrl")
+    header, cells, align = _drop_blank(header, cells, "lrrrrrrl")
     return lines + md_table(header, cells, align) + [""]
 
 

@@ -34,7 +34,7 @@ from benchmarks.bench_entries import default_start, entry
 from benchmarks.bench_row import BenchRow
 from benchmarks.matrix import REPLAY_PRESET, Job, Matrix
 from benchmarks.measure import RunResult, run_one
-from benchmarks.scenarios import ACCURACY_SCENARIO, Scenario, paper_scenarios
+from benchmarks.scenarios import ACCURACY_SCENARIO, Scenario
 from benchmarks.store import TIMED_OUT, Store
 from statadj.model.paper import H
 from statadj.signals import tie_to_parent
@@ -136,7 +136,6 @@ def _worker(
     _hide_jax(solver)
     for name in matrix.plugins:
         importlib.import_module(name)
-    paper = {s.name for s in paper_scenarios()}
     warmed: set[tuple[str, str]] = set()
     for preset, scenario, start in jobs:
         # JIT, caches and first-call set-up stay out of the timings; what they compile depends on
@@ -153,7 +152,7 @@ def _worker(
         main = start == default_start(solver) and matrix.repeat == 0
         # A route is not replayed: its closed-loop step is already one qpsolvers call, and its
         # replay would double its share of ``make bench`` (1–5 ms a step).
-        replayed = main and scenario.name in paper and preset == REPLAY_PRESET
+        replayed = main and matrix.replays(scenario) and preset == REPLAY_PRESET
         # Nor is a slice: its closed loop is what it can afford, 7 ms to 1.5 s a step.
         replayed = replayed and solver not in matrix.routes and solver not in matrix.slices
         repeats = matrix.replay_repeats if replayed else 0

@@ -217,6 +217,7 @@ class TimeShare:
     qps_solve_us: float  # qpsolvers' solve_time
     replay_wall_us: float
     replay_own_us: float
+    loop_factor: float  # per replayed run, its closed loop's median over its replay's, median
 
 
 def _median_of(values) -> float:
@@ -226,6 +227,18 @@ def _median_of(values) -> float:
 
 def _column(runs: Results, column: str) -> list:
     return runs.values(column) if column in runs.df else []
+
+
+def _loop_factors(runs: Results) -> list[float]:
+    """Per replayed run: its closed loop's median call over its replay's (a hot loop over the
+    same QPs), what the loop's own work between two calls adds to each."""
+    closed, hot = runs.values("step_time_median_us"), runs.values("replay_wall_median_us")
+    pairs = zip(closed, hot, strict=True)
+    return [c / h for c, h in pairs if _positive(c) and _positive(h)]
+
+
+def _positive(value) -> bool:
+    return isinstance(value, (int, float)) and value > 0 and math.isfinite(value)
 
 
 def time_shares(results: Results, preset: str) -> list[TimeShare]:
@@ -244,6 +257,7 @@ def time_shares(results: Results, preset: str) -> list[TimeShare]:
                 _median_of(runs.values("qpsolvers_solve_median_us")),
                 _median_of(runs.values("replay_wall_median_us")),
                 _median_of(_column(runs, "replay_backend_median_us")),
+                _median_of(_loop_factors(runs)),
             )
         )
     return sorted(out, key=lambda s: (s.wall_us != s.wall_us, s.wall_us))

@@ -13,7 +13,7 @@ from benchmarks.measure import COLUMNS
 from benchmarks.options import parser
 from benchmarks.results import Results
 from benchmarks.runner import _failure_row
-from benchmarks.scenarios import load_robot, pair_scenarios, urdf_scenarios
+from benchmarks.scenarios import load_robot, pair_scenarios, paper_scenarios, urdf_scenarios
 from statadj.runs.options import add_robot_options
 
 #: The URDF of example-robot-data these tests run (no other test names it).
@@ -185,6 +185,14 @@ def test_a_failure_row_carries_the_robot():
     assert row.robot == "mdpr" and COLUMNS.index("robot") == COLUMNS.index("family") + 1
 
 
+def test_a_robot_run_replays_its_own_scenarios_where_the_main_matrix_replays_the_papers():
+    (robot,) = one_robot.robot_scenarios(_args("--robot", "mdpr", "--pairs", "1"))
+    assert Matrix(("e47",), ("high",), (robot,)).replays(robot)
+    paper = paper_scenarios()
+    mixed = Matrix(("e47",), ("high",), (*paper, robot))
+    assert all(mixed.replays(s) for s in paper) and not mixed.replays(robot)
+
+
 @pytest.mark.integration
 def test_a_robot_run_writes_its_own_csv_and_report(z1, tmp_path, capsys):
     argv = ["--robot", z1, "--solvers", "e47,daqp.native", "--presets", "high"]
@@ -201,6 +209,7 @@ def test_a_robot_run_writes_its_own_csv_and_report(z1, tmp_path, capsys):
         assert r["success"] is True and r["n_steps"] == 30, r
         assert (r["family"], r["robot"]) == (folder.name, z1)
         assert r["max_dev_exact"] < 1e-6, r
+        assert r["replay_wall_median_us"] > 0 and r["floor_median_us"] > 0, r  # its own replay
     report = (folder / "bench.md").read_text()
     assert f"## Ranking at `high`, family `{folder.name}`" in report and "`daqp.native`" in report
     # It opens with the verdict: a winner, the runner-up's ratio with its interval, over both

@@ -111,6 +111,18 @@ def test_where_the_time_goes_floor_and_overhead_as_measured(rows):
     assert list(shares)[0] == E47_ENGINE and list(shares)[-1] == "scs"  # outside clock order
 
 
+def test_the_loop_factor_pairs_each_replayed_runs_closed_loop_with_its_own_replay(rows):
+    base = next(r for r in rows.records() if r["solver"] == "daqp.native")
+    runs = [
+        {**base, "scenario": "a", "step_time_median_us": 11.0, "replay_wall_median_us": 10.0},
+        {**base, "scenario": "b", "step_time_median_us": 26.0, "replay_wall_median_us": 20.0},
+        {**base, "scenario": "c", "step_time_median_us": 99.0, "replay_wall_median_us": None},
+    ]
+    (share,) = time_shares(Results.from_rows(runs), "high")
+    assert share.loop_factor == pytest.approx(1.2)  # median of 1.1 and 1.3; c has no replay
+    assert share.replay_wall_us == 15.0 and share.wall_us == 26.0
+
+
 def test_both_e47_rows_are_ranked_and_barred_as_core_rows(rows):
     assert kind("e47") == kind(E47_ENGINE) == kind("exact") == "core"
     ranked = [r.solver for r in rank(rows, "high")]
@@ -144,7 +156,7 @@ def test_report_has_every_clock_section(rows, tmp_path):
     text = path.read_text()
     assert "## Where the time goes (at `high`)" in text
     # qpsolvers' build and solve: blank in every row, so the column is left out.
-    assert "| `daqp.native` | 4.4 | 0.2 | 3.9 / 0.5 | 4.2 / 0.16 | c |" in text
+    assert "| `daqp.native` | 4.4 | 0.2 | 3.9 / 0.5 | 4.2 / 0.16 | 1.05× | c |" in text
     # scs failed a run; qpsolvers' daqp keeps no own clock: neither is a kernel candidate.
     assert "## Ranking at `high`, family `paper`, on the solver's kernel" in text
     kernel = text.split("on the solver's kernel")[-1]
