@@ -234,3 +234,34 @@ def test_qtqp_native_exists_and_solves():
         result = solver.solve(qp)
         assert result.status is Status.SOLVED
         np.testing.assert_allclose(result.x, np.clip(-qp.z, qp.lower, qp.upper), atol=1e-6)
+
+
+def test_osqp_without_its_compiled_solver_answers_through_the_class(monkeypatch):
+    """An osqp whose OSQP class keeps no compiled solver with the calls each step makes is driven
+    through the class's update and solve, to the same answers."""
+    if "osqp.native" not in statadj.available_solvers():
+        pytest.skip("osqp.native is not installed")
+    from statadj.solvers.backends import osqp_
+
+    qps = _qps(4)
+    lean = statadj.make_solver("osqp.native", preset=PRESET)
+    lean_x = [lean.solve(qp).x for qp in qps]
+    assert lean._core is not None  # this osqp has one
+    monkeypatch.setattr(osqp_, "_compiled_solver", lambda model: None)
+    through = statadj.make_solver("osqp.native", preset=PRESET)
+    for qp, x in zip(qps, lean_x, strict=True):
+        np.testing.assert_allclose(through.solve(qp).x, x, atol=1e-9, rtol=0)
+    assert through._core is None
+
+
+def test_osqps_compiled_path_clips_infinite_bounds_as_the_class_does():
+    if "osqp.native" not in statadj.available_solvers():
+        pytest.skip("osqp.native is not installed")
+    W = np.eye(3)
+    lower, upper = np.array([-np.inf, -1.0, 0.2]), np.array([1.0, np.inf, np.inf])
+    solver = statadj.make_solver("osqp.native", preset=PRESET)
+    for z in (np.array([-3.0, 2.0, 0.5]), np.array([5.0, -7.0, -1.0])):
+        qp = BoundQP(W, z, lower, upper)
+        result = solver.solve(qp)
+        assert result.status is Status.SOLVED
+        np.testing.assert_allclose(result.x, np.clip(-z, lower, upper), atol=1e-6, rtol=0)
