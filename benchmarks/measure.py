@@ -41,7 +41,7 @@ from benchmarks.scenarios import Scenario
 from benchmarks.sequence_replay import e47_kernel_times, replay
 from statadj import QPResult, Solver, SolverError
 from statadj.model.paper import H  # the sampling gap: the default deadline of each step's solve
-from statadj.qp.check import OPTIMALITY_SLACK, residuals, solve_checked
+from statadj.qp.check import OPTIMALITY_SLACK, residuals
 from statadj.qp.presets import acceptance, distance
 from statadj.solvers import make_solver
 
@@ -299,7 +299,9 @@ def _floor_measures(solver: str, preset: str, qps: list, rounds: int) -> dict:
     """``floor_median_us`` and ``adapter_overhead_us``: the binding floor of ``solver``
     (:func:`benchmarks.floors.floor`) and the adapter on the outside clock over ``qps``, in turn
     ``rounds`` times each (A, B, A, B, … in this process, so that a drift of the machine falls
-    on both), per-QP minima; the overhead is median(adapter) − median(floor). Blank where the
+    on both), per-QP minima; the overhead is median(adapter) − median(floor). Both are bare
+    loops: the adapter's is the replay's hot pass (:func:`~.sequence_replay.replay`, its answers
+    checked after the pass), so the overhead is the adapter's code alone. Blank where the
     solver has no floor, or where an adapter's call fails (its failure is the run's replay's)."""
     from benchmarks import floors  # the floors of the native adapters and E47
 
@@ -307,16 +309,12 @@ def _floor_measures(solver: str, preset: str, qps: list, rounds: int) -> dict:
         return {}
     floor = np.full(len(qps), np.inf)
     adapter = np.full(len(qps), np.inf)
-    timed = OutsideClock(make_solver(solver, preset=preset))
     for _ in range(rounds):
         floor = np.minimum(floor, floors.floor(solver, qps, preset).times)
-        timed.reset()
-        try:
-            for k, qp in enumerate(qps):
-                solve_checked(timed, qp, step=k)
-        except SolverError:
+        hot = replay(solver, preset, qps, 1)
+        if hot.failures:
             return {}
-        adapter = np.minimum(adapter, timed.outside)
+        adapter = np.minimum(adapter, hot.wall)
     floor_median = float(np.median(floor))
     return {
         "floor_median_us": floor_median * 1e6,

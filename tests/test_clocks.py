@@ -104,14 +104,14 @@ def test_e47s_own_clock_is_its_solve_time_and_a_backends_its_backend_time(sleepe
 
 
 def test_the_floor_and_the_adapter_go_in_turn_over_the_same_qps(monkeypatch):
-    """The floors module (benchmarks.floors) replaced by one that records its calls: A, B, A, B."""
+    """The floors module (benchmarks.floors) replaced by one that records its calls: A, B, A, B;
+    the adapter's side is the replay's hot pass (its answers checked after the pass)."""
     order = []
-    timed_solve = OutsideClock.solve
+    hot_pass = measure.replay
 
-    def solve(self, qp):
-        if not order or order[-1] != "adapter":
-            order.append("adapter")
-        return timed_solve(self, qp)
+    def replay(solver, preset, qps, repeats):
+        order.append("adapter")
+        return hot_pass(solver, preset, qps, repeats)
 
     def floor(solver, qps, preset):
         order.append("floor")
@@ -120,7 +120,7 @@ def test_the_floor_and_the_adapter_go_in_turn_over_the_same_qps(monkeypatch):
     fake = types.SimpleNamespace(has_floor=lambda s: s == "e47", floor=floor)
     monkeypatch.setitem(sys.modules, "benchmarks.floors", fake)
     monkeypatch.setattr(benchmarks, "floors", fake, raising=False)
-    monkeypatch.setattr(OutsideClock, "solve", solve)
+    monkeypatch.setattr(measure, "replay", replay)
     qps = SITUATION_2.recorded_qps(SITUATION_2.simulate("e47", 20, 0.01))
     order.clear()
     got = measure._floor_measures("e47", "high", qps, 2)
