@@ -10,6 +10,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass, replace
+from functools import cache
 from typing import NamedTuple
 
 from benchmarks.bench_entries import ClockScope, default_start, entry
@@ -118,6 +119,12 @@ TRIMS = (
 SETUP_TIMEOUT = 120.0
 
 
+@cache
+def _paper_names() -> frozenset[str]:
+    """The paper family's scenario names (built once: :meth:`Matrix.replays` asks every job)."""
+    return frozenset(s.name for s in paper_scenarios())
+
+
 @dataclass(frozen=True)
 class Matrix:
     """What one invocation runs: every (solver, preset, scenario), and how each run goes.
@@ -157,8 +164,8 @@ class Matrix:
         """Whether a run of ``scenario`` at :data:`REPLAY_PRESET` is replayed (and its binding
         floors timed): a paper scenario's, or any run of a matrix with none (a ``--robot``
         run)."""
-        names = {s.name for s in paper_scenarios()}
-        return scenario.name in names or not any(s.name in names for s in self.scenarios)
+        names = _paper_names()
+        return scenario.name in names or names.isdisjoint(s.name for s in self.scenarios)
 
     def limit(self, phase: str, repeats: int | None = None) -> float:
         """Seconds the worker may spend in ``phase``: "" (a run), "replaying" (what follows a

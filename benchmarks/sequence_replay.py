@@ -63,8 +63,7 @@ def replay(solver: str, preset: str, qps: list[BoundQP], repeats: int) -> Sequen
     Each pass hands the solver copies of the QPs made before it
     (:class:`~statadj.qp.check.HandOver`, W copied once while it is the same array: ``qps``
     themselves are never handed over), times each ``Solver.solve`` call alone and checks the
-    answers after the pass
-    (:func:`~statadj.qp.check.check_answer`, against ``qps``).
+    answers after the pass (:func:`~statadj.qp.check.check_answer`, against ``qps``).
     """
     s = make_solver(solver, preset=preset)
     eps = acceptance(s.preset)
